@@ -1,0 +1,36 @@
+//! The CLI's error: a message and the exit code it maps to.
+
+use std::fmt;
+
+/// A failure of a command: bad input (exit code 2) or a numerical failure (exit code 1).
+#[derive(Debug)]
+pub enum CliError {
+    /// The user's input is wrong; the message says what is valid.
+    Input(String),
+    /// The computation failed; the message names the cause.
+    Numerical(String),
+}
+
+impl CliError {
+    /// Process exit code.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Numerical(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(m) | CliError::Numerical(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<granhydro_closures::ClosureError> for CliError {
+    fn from(e: granhydro_closures::ClosureError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}

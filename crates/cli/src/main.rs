@@ -1,0 +1,47 @@
+//! `granhydro`: steady hydrodynamics of vibrofluidized granular beds from the command line.
+//!
+//! Every failure prints one message on stderr and exits non-zero: 2 for bad input (unknown
+//! names, out-of-range numbers, malformed files), 1 for a numerical failure.
+
+mod closure_cmd;
+mod error;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub use error::CliError;
+
+/// Steady hydrodynamics of vibrofluidized granular beds with pluggable kinetic-theory closures.
+#[derive(Parser, Debug)]
+#[command(name = "granhydro", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List or evaluate kinetic-theory closures.
+    #[command(subcommand)]
+    Closure(closure_cmd::ClosureCommand),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::Closure(cmd) => closure_cmd::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! Elastic hard-sphere Enskog fluid (revised Enskog theory, first Sonine order) with the
+//! quasi-elastic Haff loss.
+//!
+//! Chapman & Cowling, *The Mathematical Theory of Non-uniform Gases*, 3rd ed. (1970), §16.5,
+//! eqs. (16.5.2)–(16.5.6) in the revised-Enskog form of van Beijeren & Ernst, Physica 68, 437
+//! (1973); collected in `shared/physics/closures.md` §2:
+//!
+//! ```text
+//! f   = 1 + 4φχ,   df/dn* = (2π/3)(χ + φχ')
+//! κ   = κ0 [ (1/χ)(1 + (12/5) φχ)² + (512/(25π)) φ² χ ],   κ0 = (75/64) √(T/π)
+//! μ   = 0
+//! P_c = 2√π (1-ε²) χ n² T^{3/2}     (Haff 1983 loss with the closure's ε; 0 at ε = 1)
+//! ```
+//!
+//! At ε = 1 (the default) it is the elastic fluid every inelastic theory must reduce to; with
+//! ε < 1 it is the quasi-elastic model "elastic transport + Haff loss".
+
+use crate::{
+    Closure, CoefficientDerivatives, Coefficients, PairCorrelation, Restitution, State,
+    hard_sphere_derivatives, kappa0,
+};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Elastic Enskog closure (registry name `elastic-enskog`); restitution defaults to 1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticEnskog {
+    #[serde(default)]
+    restitution: Restitution,
+    #[serde(default)]
+    pair_correlation: PairCorrelation,
+}
+
+impl ElasticEnskog {
+    /// An Enskog closure with Haff loss at restitution ε ∈ (0, 1].
+    pub fn new(
+        restitution: f64,
+        pair_correlation: PairCorrelation,
+    ) -> Result<Self, crate::ClosureError> {
+        Ok(ElasticEnskog {
+            restitution: Restitution::new(restitution)?,
+            pair_correlation,
+        })
+    }
+
+    /// The purely elastic fluid (ε = 1).
+    pub fn elastic(pair_correlation: PairCorrelation) -> Self {
+        ElasticEnskog {
+            restitution: Restitution::default(),
+            pair_correlation,
+        }
+    }
+}
+
+#[typetag::serde(name = "elastic-enskog")]
+impl Closure for ElasticEnskog {
+    fn name(&self) -> &'static str {
+        "elastic-enskog"
+    }
+
+    fn restitution(&self) -> f64 {
+        self.restitution.get()
+    }
+
+    fn pair_correlation(&self) -> Option<PairCorrelation> {
+        Some(self.pair_correlation)
+    }
+
+    fn evaluate(&self, state: State) -> Coefficients {
+        let (n, t) = (state.density, state.temperature);
+        let phi = state.solid_fraction();
+        let chi = self.pair_correlation.chi(phi);
+        let dchi = self.pair_correlation.dchi(phi);
+        let a = 1.0 + 2.4 * phi * chi;
+        Coefficients {
+            f: 1.0 + 4.0 * phi * chi,
+            dfdn: 2.0 * PI / 3.0 * (chi + phi * dchi),
+            pc: crate::haff_loss(self.restitution.get(), chi, n, t),
+            kappa: kappa0(t) * (a * a / chi + 512.0 / (25.0 * PI) * phi * phi * chi),
+            mu: 0.0,
+            n_mu: 0.0,
+        }
+    }
+
+    fn derivatives(&self, state: State) -> CoefficientDerivatives {
+        hard_sphere_derivatives(self, state)
+    }
+}

@@ -1,0 +1,355 @@
+//! # granhydro-closures
+//!
+//! Kinetic-theory closures of steady granular hydrodynamics for hard smooth spheres in 3D.
+//!
+//! A closure supplies, for a state (n*, T*) and a normal restitution coefficient ε:
+//!
+//! | symbol | meaning | field |
+//! |---|---|---|
+//! | f(n*) = p/(nT) | equation of state | [`Coefficients::f`] |
+//! | df/dn* | its density derivative | [`Coefficients::dfdn`] |
+//! | P_c(n*, T*) | collisional energy loss per unit volume and time | [`Coefficients::pc`] |
+//! | κ(n*, T*) | coefficient of dT/dz in the heat flux | [`Coefficients::kappa`] |
+//! | μ(n*, T*) | coefficient of dn/dz in the heat flux | [`Coefficients::mu`] |
+//! | n μ | finite as n* → 0 (μ grows like 1/n*) | [`Coefficients::n_mu`] |
+//!
+//! with the heat flux q = -κ dT/dz - μ dn/dz. All quantities are dimensionless with the grain
+//! diameter d, the grain mass m and gravity g (m = d = g = k_B = 1): n* = n d³, T* = T/(m g d),
+//! φ = (π/6) n* is the solid volume fraction.
+//!
+//! The built-in theories (one file each, named after the paper):
+//!
+//! | name | paper |
+//! |---|---|
+//! | `garzo-dufty` | Garzó & Dufty, Phys. Rev. E 59, 5895 (1999) |
+//! | `lun` | Lun, Savage, Jeffrey & Chepurniy, J. Fluid Mech. 140, 223 (1984) |
+//! | `sela-goldhirsch` | Sela & Goldhirsch, J. Fluid Mech. 361, 41 (1998) |
+//! | `elastic-enskog` | Chapman & Cowling (revised Enskog, first Sonine) + Haff loss |
+//! | `brey-dufty-kim-santos` | Brey, Dufty, Kim & Santos, Phys. Rev. E 58, 4638 (1998) |
+//!
+//! Closures are trait objects registered by name through `typetag`, so a closure written in any
+//! crate (de)serializes the same way:
+//!
+//! ```
+//! use granhydro_closures::{Closure, State};
+//! let closure: Box<dyn Closure> = toml::from_str(
+//!     r#"type = "garzo-dufty"
+//!        restitution = 0.87
+//!        pair_correlation = "carnahan-starling""#,
+//! ).unwrap();
+//! let c = closure.coefficients(State::new(0.5, 1.0)).unwrap();
+//! assert!(c.f > 1.0 && c.kappa > 0.0 && c.mu > 0.0);
+//! ```
+
+mod brey_dufty_kim_santos;
+mod elastic_enskog;
+mod error;
+mod garzo_dufty;
+mod lun;
+pub mod pair_correlation;
+mod registry;
+mod sela_goldhirsch;
+
+pub use brey_dufty_kim_santos::BreyDuftyKimSantos;
+pub use elastic_enskog::ElasticEnskog;
+pub use error::ClosureError;
+pub use garzo_dufty::GarzoDufty;
+pub use lun::Lun;
+pub use pair_correlation::PairCorrelation;
+pub use registry::{BUILTIN, ClosureInfo, closure_by_name, closure_from_json, closure_from_toml};
+pub use sela_goldhirsch::SelaGoldhirsch;
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A thermodynamic state: reduced density n* = n d³ and reduced temperature T* = T/(m g d).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// n* = n d³ (dimensionless).
+    pub density: f64,
+    /// T* = T/(m g d) (dimensionless).
+    pub temperature: f64,
+}
+
+impl State {
+    /// A state from reduced density and temperature.
+    pub const fn new(density: f64, temperature: f64) -> Self {
+        State {
+            density,
+            temperature,
+        }
+    }
+
+    /// Solid volume fraction φ = (π/6) n*.
+    #[inline]
+    pub fn solid_fraction(&self) -> f64 {
+        PI / 6.0 * self.density
+    }
+}
+
+/// Everything a profile solver needs at one state, from one call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Coefficients {
+    /// Equation of state f = p/(n T) (dimensionless).
+    pub f: f64,
+    /// df/dn*.
+    pub dfdn: f64,
+    /// Collisional energy loss per unit volume and time P_c, in units of m g^{3/2} d^{-5/2}.
+    pub pc: f64,
+    /// Thermal conductivity κ (coefficient of -dT/dz in q), in units of g^{1/2} d^{-3/2} (k_B = 1).
+    pub kappa: f64,
+    /// Density-gradient coefficient μ (coefficient of -dn/dz in q), in units of
+    /// m g^{3/2} d^{5/2}. Infinite at n* = 0 for
+    /// theories where μ ∝ 1/n*; use [`Coefficients::n_mu`] there.
+    pub mu: f64,
+    /// n* μ, finite as n* → 0.
+    pub n_mu: f64,
+}
+
+impl Coefficients {
+    /// The quantities as (name, value) pairs, in declaration order.
+    pub fn fields(&self) -> [(&'static str, f64); 6] {
+        [
+            ("f", self.f),
+            ("dfdn", self.dfdn),
+            ("pc", self.pc),
+            ("kappa", self.kappa),
+            ("mu", self.mu),
+            ("n_mu", self.n_mu),
+        ]
+    }
+
+    fn map2(a: &Self, b: &Self, op: impl Fn(f64, f64) -> f64) -> Self {
+        Coefficients {
+            f: op(a.f, b.f),
+            dfdn: op(a.dfdn, b.dfdn),
+            pc: op(a.pc, b.pc),
+            kappa: op(a.kappa, b.kappa),
+            mu: op(a.mu, b.mu),
+            n_mu: op(a.n_mu, b.n_mu),
+        }
+    }
+}
+
+/// Partial derivatives of every coefficient with respect to n* and to T*.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CoefficientDerivatives {
+    /// ∂/∂n* at fixed T* of each field of [`Coefficients`] (so `d_density.f` = df/dn*).
+    pub d_density: Coefficients,
+    /// ∂/∂T* at fixed n* of each field of [`Coefficients`].
+    pub d_temperature: Coefficients,
+}
+
+/// A kinetic-theory closure.
+///
+/// Implementors supply [`Closure::evaluate`] (formulas, no checks) and identify themselves;
+/// everything else has defaults. [`Closure::coefficients`] is the checked entry point; solvers
+/// that have already validated their state may call `evaluate` in the hot loop.
+///
+/// To add a closure in any crate, implement this trait with `#[typetag::serde(name = "...")]`;
+/// it then deserializes by name like the built-ins (see `tests/external_closure.rs`).
+#[typetag::serde(tag = "type")]
+pub trait Closure: std::fmt::Debug + Send + Sync {
+    /// Registry name, e.g. `"garzo-dufty"`.
+    fn name(&self) -> &'static str;
+
+    /// The normal restitution coefficient ε ∈ (0, 1].
+    fn restitution(&self) -> f64;
+
+    /// The pair-correlation model, for dense closures.
+    fn pair_correlation(&self) -> Option<PairCorrelation> {
+        None
+    }
+
+    /// Reduced density at which the closure diverges (packing pole), +∞ for dilute theories.
+    fn max_density(&self) -> f64 {
+        self.pair_correlation()
+            .map_or(f64::INFINITY, |m| m.pole_density())
+    }
+
+    /// The coefficients at a state, without validation (hot path).
+    fn evaluate(&self, state: State) -> Coefficients;
+
+    /// ∂/∂n* and ∂/∂T* of the coefficients. Default: central differences with step
+    /// h = ε_mach^{1/3} · max(|x|, 1e-3). Closures override this with analytic forms.
+    fn derivatives(&self, state: State) -> CoefficientDerivatives {
+        central_difference_derivatives(self, state)
+    }
+
+    /// Checked evaluation: validates the state and that every returned value is finite
+    /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
+    fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
+        check_state(state, self.max_density(), self.pair_correlation())?;
+        let c = self.evaluate(state);
+        for (quantity, v) in c.fields() {
+            let allowed_infinite = quantity == "mu" && state.density == 0.0 && v == f64::INFINITY;
+            if !v.is_finite() && !allowed_infinite {
+                return Err(ClosureError::NonFinite {
+                    closure: self.name(),
+                    quantity,
+                    density: state.density,
+                    temperature: state.temperature,
+                });
+            }
+        }
+        Ok(c)
+    }
+}
+
+/// Validates a state against a closure's range: n* ≥ 0 finite and below the pole, T* > 0 finite.
+pub fn check_state(
+    state: State,
+    max_density: f64,
+    model: Option<PairCorrelation>,
+) -> Result<(), ClosureError> {
+    if !(state.density.is_finite() && state.density >= 0.0) {
+        return Err(ClosureError::InvalidDensity(state.density));
+    }
+    if !(state.temperature.is_finite() && state.temperature > 0.0) {
+        return Err(ClosureError::InvalidTemperature(state.temperature));
+    }
+    if state.density >= max_density {
+        let model = model.unwrap_or_default();
+        return Err(ClosureError::BeyondPacking {
+            density: state.density,
+            pole: max_density,
+            pole_phi: model.pole(),
+            model: model.name(),
+        });
+    }
+    Ok(())
+}
+
+/// Central-difference ∂/∂n*, ∂/∂T* of any closure's coefficients (the trait's default).
+///
+/// Near n* = 0 a one-sided difference is used so that n* stays ≥ 0; near the pole the step is
+/// reduced to stay inside the range.
+pub fn central_difference_derivatives<C: Closure + ?Sized>(
+    closure: &C,
+    state: State,
+) -> CoefficientDerivatives {
+    let h_rel = f64::EPSILON.cbrt();
+    let n = state.density;
+    let t = state.temperature;
+    let mut hn = h_rel * n.abs().max(1e-3);
+    let room = closure.max_density() - n;
+    if room.is_finite() {
+        hn = hn.min(0.25 * room);
+    }
+    let d_density = if n - hn < 0.0 {
+        // forward second-order difference: (-3 f0 + 4 f1 - f2) / (2h)
+        let f0 = closure.evaluate(State::new(n, t));
+        let f1 = closure.evaluate(State::new(n + hn, t));
+        let f2 = closure.evaluate(State::new(n + 2.0 * hn, t));
+        let a = Coefficients::map2(&f1, &f0, |x, y| 4.0 * x - 3.0 * y);
+        Coefficients::map2(&a, &f2, |x, y| (x - y) / (2.0 * hn))
+    } else {
+        let fp = closure.evaluate(State::new(n + hn, t));
+        let fm = closure.evaluate(State::new(n - hn, t));
+        Coefficients::map2(&fp, &fm, |x, y| (x - y) / (2.0 * hn))
+    };
+    let ht = h_rel * t;
+    let fp = closure.evaluate(State::new(n, t + ht));
+    let fm = closure.evaluate(State::new(n, t - ht));
+    let d_temperature = Coefficients::map2(&fp, &fm, |x, y| (x - y) / (2.0 * ht));
+    CoefficientDerivatives {
+        d_density,
+        d_temperature,
+    }
+}
+
+/// ∂/∂T* of hard-sphere coefficients, exact from their temperature scaling: f and df/dn* do not
+/// depend on T*; P_c ∝ T*^{3/2}, κ ∝ T*^{1/2}, μ and n μ ∝ T*^{3/2} (hard spheres have no energy
+/// scale but the temperature itself).
+pub fn hard_sphere_temperature_derivatives(c: &Coefficients, temperature: f64) -> Coefficients {
+    let inv_t = 1.0 / temperature;
+    Coefficients {
+        f: 0.0,
+        dfdn: 0.0,
+        pc: 1.5 * c.pc * inv_t,
+        kappa: 0.5 * c.kappa * inv_t,
+        mu: 1.5 * c.mu * inv_t,
+        n_mu: 1.5 * c.n_mu * inv_t,
+    }
+}
+
+/// Derivatives of a hard-sphere closure: ∂/∂T* exact from the scaling, ∂/∂n* by central
+/// differences (see [`central_difference_derivatives`]).
+pub fn hard_sphere_derivatives<C: Closure + ?Sized>(
+    closure: &C,
+    state: State,
+) -> CoefficientDerivatives {
+    let c = closure.evaluate(state);
+    let fd = central_difference_derivatives(closure, state);
+    CoefficientDerivatives {
+        d_density: Coefficients {
+            dfdn: fd.d_density.dfdn,
+            f: c.dfdn,
+            ..fd.d_density
+        },
+        d_temperature: hard_sphere_temperature_derivatives(&c, state.temperature),
+    }
+}
+
+/// κ0(T*) = (75/64) √(T*/π): the dilute elastic thermal conductivity at first Sonine order
+/// (Chapman & Cowling, *The Mathematical Theory of Non-uniform Gases*, 3rd ed., §10.21),
+/// dimensionless with m = d = k_B = 1.
+#[inline]
+pub fn kappa0(temperature: f64) -> f64 {
+    75.0 / 64.0 * (temperature / PI).sqrt()
+}
+
+/// Haff / Jenkins–Savage loss for a Maxwellian: P_c = 2√π (1-ε²) χ n*² T*^{3/2}
+/// (Haff, J. Fluid Mech. 134, 401 (1983); Jenkins & Savage, J. Fluid Mech. 130, 187 (1983),
+/// eq. (30) in engineering units (12/√π)(1-ε²) ρ_p φ² χ θ^{3/2}/σ).
+#[inline]
+pub fn haff_loss(restitution: f64, chi: f64, density: f64, temperature: f64) -> f64 {
+    2.0 * PI.sqrt()
+        * (1.0 - restitution * restitution)
+        * chi
+        * density
+        * density
+        * temperature
+        * temperature.sqrt()
+}
+
+/// A validated restitution coefficient ε ∈ (0, 1]; (de)serializes as a plain number and rejects
+/// anything else with a message that states the valid range.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize, Deserialize)]
+#[serde(try_from = "f64", into = "f64")]
+pub struct Restitution(f64);
+
+impl Restitution {
+    /// Checks ε ∈ (0, 1].
+    pub fn new(value: f64) -> Result<Self, ClosureError> {
+        if value > 0.0 && value <= 1.0 {
+            Ok(Restitution(value))
+        } else {
+            Err(ClosureError::InvalidRestitution(value))
+        }
+    }
+    /// The value.
+    #[inline]
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl Default for Restitution {
+    fn default() -> Self {
+        Restitution(1.0)
+    }
+}
+
+impl TryFrom<f64> for Restitution {
+    type Error = ClosureError;
+    fn try_from(value: f64) -> Result<Self, Self::Error> {
+        Restitution::new(value)
+    }
+}
+
+impl From<Restitution> for f64 {
+    fn from(r: Restitution) -> f64 {
+        r.0
+    }
+}

@@ -1,0 +1,25 @@
+//! Lun–Savage contact value, Acta Mech. 63, 15 (1986), eq. (2.6).
+
+use super::ContactValue;
+
+/// χ = (1 - φ/φ_max)^(-2.5 φ_max), φ_max = 0.64. Simple and singular at φ_max, but poor at
+/// moderate φ (it is 11 % above Carnahan–Starling at φ = 0.3).
+#[derive(Clone, Copy, Debug)]
+pub struct LunSavage;
+
+const PHI_MAX: f64 = 0.64;
+
+impl ContactValue for LunSavage {
+    const POLE: f64 = PHI_MAX;
+
+    #[inline]
+    fn chi(phi: f64) -> f64 {
+        (1.0 - phi / PHI_MAX).powf(-2.5 * PHI_MAX)
+    }
+
+    /// χ' = 2.5 (1 - φ/φ_max)^(-2.5 φ_max - 1).
+    #[inline]
+    fn dchi(phi: f64) -> f64 {
+        2.5 * (1.0 - phi / PHI_MAX).powf(-2.5 * PHI_MAX - 1.0)
+    }
+}
