@@ -1,0 +1,178 @@
+//! What a solve returns: end state, recorded steps, dense output, events, statistics.
+
+use crate::Stats;
+use nalgebra::{DefaultAllocator, Dim, OVector, allocator::Allocator};
+
+/// One step's collocation polynomial: y(t0 + θh) = y0 + Σ_j z_j ℓ_j(θ), θ ∈ [0, 1], where ℓ_j
+/// are the Lagrange polynomials on the nodes {0, c1, c2, 1} for the nodes c_j.
+#[derive(Clone, Debug)]
+pub struct StepPolynomial<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Step start.
+    pub t0: f64,
+    /// Step size.
+    pub h: f64,
+    /// State at the step start.
+    pub y0: OVector<f64, D>,
+    /// Stage increments z_j = Y_j - y0.
+    pub z: [OVector<f64, D>; 3],
+}
+
+/// Weights ℓ_j(θ), j = 1..3, of the cubic through (0, 0), (c1, z1), (c2, z2), (1, z3).
+#[inline]
+pub(crate) fn collocation_weights(c: [f64; 3], theta: f64) -> [f64; 3] {
+    let nodes = [0.0, c[0], c[1], c[2]];
+    let mut w = [0.0; 3];
+    for (j, wj) in w.iter_mut().enumerate() {
+        let xj = nodes[j + 1];
+        let mut l = 1.0;
+        for (m, &xm) in nodes.iter().enumerate() {
+            if m != j + 1 {
+                l *= (theta - xm) / (xj - xm);
+            }
+        }
+        *wj = l;
+    }
+    w
+}
+
+impl<D: Dim> StepPolynomial<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The state at time t (meant for t in [t0, t0 + h]; extrapolates outside).
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
+        let mut y = self.y0.clone();
+        self.eval_into(t, &mut y);
+        y
+    }
+
+    /// Like [`StepPolynomial::eval`], writing into `out` (no allocation).
+    pub fn eval_into(&self, t: f64, out: &mut OVector<f64, D>) {
+        let c = crate::tableau::RADAU5.tableau.c;
+        let w = collocation_weights([c[0], c[1], c[2]], (t - self.t0) / self.h);
+        out.copy_from(&self.y0);
+        for (wj, zj) in w.iter().zip(&self.z) {
+            out.axpy(*wj, zj, 1.0);
+        }
+    }
+}
+
+/// Event search direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Direction {
+    /// g goes from negative to positive.
+    Rising,
+    /// g goes from positive to negative.
+    Falling,
+    /// Either.
+    #[default]
+    Either,
+}
+
+/// An event function g(t, y).
+pub type EventFn<'a, D> = Box<dyn Fn(f64, &OVector<f64, D>) -> f64 + 'a>;
+
+/// An event: a root of g(t, y), located to the solver's `event_tolerance` through the dense
+/// output. A terminal event ends the integration there.
+pub struct Event<'a, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The event function.
+    pub g: EventFn<'a, D>,
+    /// Which sign changes count.
+    pub direction: Direction,
+    /// Stop the integration at the first occurrence.
+    pub terminal: bool,
+}
+
+impl<'a, D: Dim> Event<'a, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// A non-terminal event on any sign change of g.
+    pub fn new(g: impl Fn(f64, &OVector<f64, D>) -> f64 + 'a) -> Self {
+        Event {
+            g: Box::new(g),
+            direction: Direction::Either,
+            terminal: false,
+        }
+    }
+    /// Sets the direction.
+    pub fn direction(mut self, d: Direction) -> Self {
+        self.direction = d;
+        self
+    }
+    /// Makes the event terminal.
+    pub fn terminal(mut self) -> Self {
+        self.terminal = true;
+        self
+    }
+}
+
+/// An event occurrence.
+#[derive(Clone, Debug)]
+pub struct EventHit<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Index of the event in the list given to the solver.
+    pub index: usize,
+    /// Time of the root.
+    pub t: f64,
+    /// State there.
+    pub y: OVector<f64, D>,
+}
+
+/// The result of a solve.
+#[derive(Clone, Debug)]
+pub struct Solution<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Where the integration ended (the end point, or a terminal event's time).
+    pub t_end: f64,
+    /// The state there.
+    pub y_end: OVector<f64, D>,
+    /// Accepted step times (with the start), when `save_steps` is set.
+    pub t: Vec<f64>,
+    /// States at those times.
+    pub y: Vec<OVector<f64, D>>,
+    /// Event occurrences, in time order.
+    pub events: Vec<EventHit<D>>,
+    /// Whether a terminal event stopped the integration.
+    pub stopped_by_event: bool,
+    /// Work counters.
+    pub stats: Stats,
+    /// Dense output of every step, when `dense_output` is set (implicit method only).
+    pub dense: Vec<StepPolynomial<D>>,
+}
+
+impl<D: Dim> Solution<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The state at any time in the integrated span, from the dense output (None outside it or
+    /// when `dense_output` was off).
+    pub fn eval(&self, t: f64) -> Option<OVector<f64, D>> {
+        let first = self.dense.first()?;
+        let forward = first.h > 0.0;
+        let idx = self.dense.partition_point(|s| {
+            if forward {
+                s.t0 + s.h < t
+            } else {
+                s.t0 + s.h > t
+            }
+        });
+        let seg = self.dense.get(idx)?;
+        let inside = if forward {
+            t >= first.t0 && t <= seg.t0 + seg.h
+        } else {
+            t <= first.t0 && t >= seg.t0 + seg.h
+        };
+        inside.then(|| seg.eval(t))
+    }
+}

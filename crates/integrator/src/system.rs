@@ -1,0 +1,37 @@
+//! The `OdeSystem` trait: y' = f(t, y) with an optional analytic Jacobian.
+
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
+
+/// A system of first-order ODEs y' = f(t, y) of dimension `D` (a nalgebra dimension: `Const<N>`
+/// for fixed-size systems, which run without heap allocation in the step loop, or `Dyn`).
+pub trait OdeSystem<D: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// Writes f(t, y) into `dy`.
+    fn rhs(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>);
+
+    /// Whether [`OdeSystem::jacobian`] is implemented. When false (the default) the solver uses
+    /// forward differences.
+    fn has_jacobian(&self) -> bool {
+        false
+    }
+
+    /// Writes ∂f/∂y at (t, y) into `jac`. Only called when [`OdeSystem::has_jacobian`] is true.
+    fn jacobian(&self, _t: f64, _y: &OVector<f64, D>, _jac: &mut OMatrix<f64, D, D>) {}
+}
+
+impl<D: Dim, S: OdeSystem<D> + ?Sized> OdeSystem<D> for &S
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn rhs(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
+        (**self).rhs(t, y, dy)
+    }
+    fn has_jacobian(&self) -> bool {
+        (**self).has_jacobian()
+    }
+    fn jacobian(&self, t: f64, y: &OVector<f64, D>, jac: &mut OMatrix<f64, D, D>) {
+        (**self).jacobian(t, y, jac)
+    }
+}
