@@ -5,6 +5,7 @@
 
 mod closure_cmd;
 mod error;
+mod ivp_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +25,9 @@ enum Command {
     /// List or evaluate kinetic-theory closures.
     #[command(subcommand)]
     Closure(closure_cmd::ClosureCommand),
+    /// Solve a reference stiff initial-value problem and score it against its reference
+    /// solution (Bari's mescd), with the work counts.
+    Ivp(ivp_cmd::IvpArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +40,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Closure(cmd) => closure_cmd::run(cmd),
+        Command::Ivp(args) => ivp_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

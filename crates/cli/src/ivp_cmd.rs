@@ -1,0 +1,101 @@
+//! `granhydro ivp PROBLEM`: one reference stiff problem, solved and scored against its
+//! published reference solution, with the work counts.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use clap::Args;
+use granhydro_integrator::problems::Problem;
+use granhydro_integrator::run::{Method, run_problem};
+use granhydro_integrator::{IntegrationError, Options};
+
+#[derive(Args, Debug)]
+pub struct IvpArgs {
+    /// Problem: rober, vdpol, hires, orego, e5, pollu.
+    pub problem: String,
+    /// Method: radau5 (implicit, default) or dopri5 (explicit).
+    #[arg(long, default_value = "radau5")]
+    pub method: String,
+    /// Relative tolerance.
+    #[arg(long, allow_negative_numbers = true)]
+    pub rtol: f64,
+    /// Absolute tolerance (default: the test set's customary value for the problem).
+    #[arg(long, allow_negative_numbers = true)]
+    pub atol: Option<f64>,
+    /// Initial step size.
+    #[arg(long, allow_negative_numbers = true)]
+    pub initial_step: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+pub fn run(args: IvpArgs) -> Result<(), CliError> {
+    let problem = Problem::from_name(&args.problem).map_err(CliError::Input)?;
+    let method = Method::from_name(&args.method).map_err(CliError::Input)?;
+    let atol = args
+        .atol
+        .unwrap_or_else(|| problem.customary_atol(args.rtol));
+    let mut options = Options::with_tolerances(args.rtol, atol);
+    options.initial_step = args.initial_step;
+    options
+        .validate(problem.y0().len())
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    let started = std::time::Instant::now();
+    let r = run_problem(problem, method, &options, None, None).map_err(|e| match e {
+        IntegrationError::InvalidInput(m) => CliError::Input(m),
+        other => CliError::Numerical(format!(
+            "{} with {}: {other}",
+            problem.name(),
+            method.name()
+        )),
+    })?;
+    let seconds = started.elapsed().as_secs_f64();
+    match args.format {
+        Format::Json => {
+            let obj = serde_json::json!({
+                "problem": problem.name(),
+                "method": method.name(),
+                "t_end": r.t_end,
+                "y": r.y,
+                "scd": r.mescd,
+                "stats": {
+                    "rhs_evals": r.stats.rhs_evals,
+                    "jacobian_evals": r.stats.jacobian_evals,
+                    "lu_decompositions": r.stats.lu_decompositions,
+                    "steps_accepted": r.stats.steps_accepted,
+                    "steps_rejected": r.stats.steps_rejected,
+                },
+            });
+            println!("{obj}");
+        }
+        Format::Text => {
+            println!(
+                "{} with {} at rtol {:e}, atol {:e}: t_end = {:e}",
+                problem.name(),
+                method.name(),
+                args.rtol,
+                atol,
+                r.t_end
+            );
+            for (i, (y, yr)) in r.y.iter().zip(problem.reference()).enumerate() {
+                println!("  y{:<2} = {:>24.16e}   reference {:>24.16e}", i + 1, y, yr);
+            }
+            println!(
+                "  mescd {:.2} (correct digits, mixed abs/rel), scd {:.2}",
+                r.mescd, r.scd
+            );
+            let s = r.stats;
+            println!(
+                "  f-evals {}, Jacobians {}, LU {}, steps {} accepted / {} rejected, Newton failures {}, {:.3} ms",
+                s.rhs_evals,
+                s.jacobian_evals,
+                s.lu_decompositions,
+                s.steps_accepted,
+                s.steps_rejected,
+                s.newton_failures,
+                seconds * 1e3
+            );
+        }
+    }
+    Ok(())
+}
