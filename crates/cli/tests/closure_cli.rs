@@ -1,18 +1,7 @@
 //! `granhydro closure ...` end to end: output contract and error behaviour.
 
-use std::process::Command;
-
-fn granhydro(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_granhydro"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod common;
+use common::granhydro;
 
 #[test]
 fn list_names_every_builtin_with_its_paper() {

@@ -1,18 +1,7 @@
 //! `granhydro ivp` end to end.
 
-use std::process::Command;
-
-fn granhydro(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_granhydro"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod common;
+use common::granhydro;
 
 #[test]
 fn json_has_the_documented_keys_and_a_sound_score() {

@@ -44,18 +44,13 @@ impl Dopri5 {
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
         let o = &self.options;
-        o.validate(y0.len())?;
+        o.validate_problem(t0, t_end, y0.as_slice())?;
         let (crate::Tolerance::Scalar(rtol), crate::Tolerance::Scalar(atol)) = (&o.rtol, &o.atol)
         else {
             return Err(IntegrationError::InvalidInput(
                 "dopri5 (ode_solvers) takes scalar rtol and atol only".into(),
             ));
         };
-        if !(t0.is_finite() && t_end.is_finite()) || t0 == t_end {
-            return Err(IntegrationError::InvalidInput(format!(
-                "bad time span [{t0}, {t_end}]"
-            )));
-        }
         let span = t_end - t0;
         let max_steps = u32::try_from(o.max_steps).unwrap_or(u32::MAX);
         let mut solver = ode_solvers::Dopri5::from_param(

@@ -109,6 +109,27 @@ impl Options {
         }
     }
 
+    /// Checks the options and the problem: the span [t0, t_end] finite and non-empty, y0 finite.
+    pub fn validate_problem(
+        &self,
+        t0: f64,
+        t_end: f64,
+        y0: &[f64],
+    ) -> Result<(), IntegrationError> {
+        self.validate(y0.len())?;
+        if !(t0.is_finite() && t_end.is_finite()) || t0 == t_end {
+            return Err(IntegrationError::InvalidInput(format!(
+                "the time span must be finite and non-empty, got [{t0}, {t_end}]"
+            )));
+        }
+        if y0.iter().any(|v| !v.is_finite()) {
+            return Err(IntegrationError::InvalidInput(format!(
+                "y0 is not finite: {y0:?}"
+            )));
+        }
+        Ok(())
+    }
+
     /// Checks every option against a system of dimension `n`.
     pub fn validate(&self, n: usize) -> Result<(), IntegrationError> {
         self.rtol.check("rtol", n, true)?;

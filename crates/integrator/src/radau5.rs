@@ -164,18 +164,7 @@ impl Radau5 {
     {
         let opts = &self.options;
         let n = y0.len();
-        opts.validate(n)?;
-        if !(t0.is_finite() && t_end.is_finite()) || t0 == t_end {
-            return Err(IntegrationError::InvalidInput(format!(
-                "the time span must be finite and non-empty, got [{t0}, {t_end}]"
-            )));
-        }
-        if y0.iter().any(|v| !v.is_finite()) {
-            return Err(IntegrationError::InvalidInput(format!(
-                "y0 is not finite: {:?}",
-                y0.as_slice()
-            )));
-        }
+        opts.validate_problem(t0, t_end, y0.as_slice())?;
         let k = &*RADAU5;
         let c = k.tableau.c;
         let (c1, c2) = (c[0], c[1]);

@@ -61,16 +61,12 @@ pub enum Configured<'a> {
 fn run_system<D: DimMin<D, Output = D>, S: OdeSystem<D>>(
     system: &S,
     method: Configured<'_>,
-    problem: Problem,
+    (t0, t_end): (f64, f64),
     y0: OVector<f64, D>,
-    t_end: f64,
-    options: &Options,
 ) -> Result<(Vec<f64>, Stats), IntegrationError>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    let (t0, _) = problem.span();
-    let _ = options;
     let sol = match method {
         Configured::Radau5(s) => s.solve(system, t0, y0, t_end)?,
         Configured::Dopri5(s) => s.solve(system, t0, y0, t_end)?,
@@ -133,51 +129,25 @@ pub fn run_configured(
             y0.len()
         )));
     }
+    let span = (problem.span().0, t_end);
+    // each problem has its own fixed dimension N
+    macro_rules! solve {
+        ($system:expr, $n:literal) => {
+            run_system(
+                &$system,
+                method,
+                span,
+                SVector::<f64, $n>::from_column_slice(y0),
+            )?
+        };
+    }
     let (y, stats) = match problem {
-        Problem::Rober => run_system(
-            &Rober,
-            method,
-            problem,
-            SVector::<f64, 3>::from_column_slice(y0),
-            t_end,
-            options,
-        )?,
-        Problem::Vdpol => {
-            let y0 = SVector::<f64, 2>::from_column_slice(y0);
-            run_system(&Vdpol::default(), method, problem, y0, t_end, options)?
-        }
-        Problem::Hires => run_system(
-            &Hires,
-            method,
-            problem,
-            SVector::<f64, 8>::from_column_slice(y0),
-            t_end,
-            options,
-        )?,
-        Problem::Orego => run_system(
-            &Orego,
-            method,
-            problem,
-            SVector::<f64, 3>::from_column_slice(y0),
-            t_end,
-            options,
-        )?,
-        Problem::E5 => run_system(
-            &E5,
-            method,
-            problem,
-            SVector::<f64, 4>::from_column_slice(y0),
-            t_end,
-            options,
-        )?,
-        Problem::Pollu => run_system(
-            &Pollu,
-            method,
-            problem,
-            SVector::<f64, 20>::from_column_slice(y0),
-            t_end,
-            options,
-        )?,
+        Problem::Rober => solve!(Rober, 3),
+        Problem::Vdpol => solve!(Vdpol::default(), 2),
+        Problem::Hires => solve!(Hires, 8),
+        Problem::Orego => solve!(Orego, 3),
+        Problem::E5 => solve!(E5, 4),
+        Problem::Pollu => solve!(Pollu, 20),
     };
     let reference = problem.reference();
     let rtol = options.rtol.get(0);
