@@ -242,7 +242,16 @@ impl Radau5 {
         let mut w = [zeros(), zeros(), zeros()];
         let mut fz = [zeros(), zeros(), zeros()];
         let mut dz = [zeros(), zeros(), zeros()];
-        let mut prev: Option<StepPolynomial<D>> = None;
+        // The last accepted step's collocation polynomial (valid once `first` is false): source
+        // of the Newton starting values and of dense output. Allocated once, copied into.
+        let mut step = StepPolynomial {
+            t0,
+            h,
+            y0: zeros(),
+            z: [zeros(), zeros(), zeros()],
+        };
+        let mut f2 = zeros();
+        let mut cont = zeros();
         let mut cplx = OVector::<Complex<f64>, D>::zeros_generic(dim, nalgebra::Const::<1>);
         let mut yst = zeros();
         let mut consecutive_failures = 0usize;
@@ -263,7 +272,7 @@ impl Radau5 {
         }
         let mut g_prev: Vec<f64> = events.iter().map(|e| (e.g)(x, &y)).collect();
 
-        let fail_state = |_: f64, y: &OVector<f64, D>| y.as_slice().to_vec();
+        let fail_state = |y: &OVector<f64, D>| y.as_slice().to_vec();
 
         loop {
             let attempts = counted.stats.steps_accepted
@@ -273,7 +282,7 @@ impl Radau5 {
                 return Err(IntegrationError::TooManySteps {
                     max_steps: opts.max_steps,
                     t: x,
-                    y: fail_state(x, &y),
+                    y: fail_state(&y),
                 });
             }
             if h.abs() <= opts.min_step.max(10.0 * uround * x.abs()) || h.abs() < f64::MIN_POSITIVE
@@ -281,14 +290,14 @@ impl Radau5 {
                 return Err(IntegrationError::StepSizeUnderflow {
                     t: x,
                     h,
-                    y: fail_state(x, &y),
+                    y: fail_state(&y),
                 });
             }
             if need_jac {
                 if !counted.jacobian(x, &mut y, &f0, &mut scratch, &mut jac) {
                     return Err(IntegrationError::NonFiniteState {
                         t: x,
-                        y: fail_state(x, &y),
+                        y: fail_state(&y),
                     });
                 }
                 caljac = true;
@@ -312,7 +321,7 @@ impl Radau5 {
                     if consecutive_failures > 5 {
                         return Err(IntegrationError::SingularMatrix {
                             t: x,
-                            y: fail_state(x, &y),
+                            y: fail_state(&y),
                         });
                     }
                     h *= 0.5;
@@ -330,22 +339,20 @@ impl Radau5 {
             let (alphn, betan) = (k.alpha / h, k.beta / h);
 
             // Starting values: extrapolate the previous step's collocation polynomial.
-            match (&prev, first) {
-                (Some(p), false) => {
-                    for i in 0..3 {
-                        let theta_i = 1.0 + c[i] * h / p.h;
-                        let wgt = collocation_weights([c1, c2, 1.0], theta_i);
-                        z[i].copy_from(&p.z[0]);
-                        z[i].scale_mut(wgt[0]);
-                        z[i].axpy(wgt[1], &p.z[1], 1.0);
-                        z[i].axpy(wgt[2], &p.z[2], 1.0);
-                        z[i].axpy(-1.0, &p.z[2], 1.0);
-                    }
+            if first {
+                for zi in z.iter_mut() {
+                    zi.fill(0.0);
                 }
-                _ => {
-                    for zi in z.iter_mut() {
-                        zi.fill(0.0);
-                    }
+            } else {
+                let p = &step;
+                for i in 0..3 {
+                    let theta_i = 1.0 + c[i] * h / p.h;
+                    let wgt = collocation_weights([c1, c2, 1.0], theta_i);
+                    z[i].copy_from(&p.z[0]);
+                    z[i].scale_mut(wgt[0]);
+                    z[i].axpy(wgt[1], &p.z[1], 1.0);
+                    z[i].axpy(wgt[2], &p.z[2], 1.0);
+                    z[i].axpy(-1.0, &p.z[2], 1.0);
                 }
             }
             transform(&k.t_inv, &z, &mut w);
@@ -432,7 +439,7 @@ impl Radau5 {
                 return Err(IntegrationError::NewtonFailure {
                     t: x,
                     failures: 1,
-                    y: fail_state(x, &y),
+                    y: fail_state(&y),
                 });
             }
             if newton_failed {
@@ -441,7 +448,7 @@ impl Radau5 {
                     return Err(IntegrationError::NewtonFailure {
                         t: x,
                         failures: consecutive_failures,
-                        y: fail_state(x, &y),
+                        y: fail_state(&y),
                     });
                 }
                 h *= hhfac;
@@ -454,20 +461,21 @@ impl Radau5 {
             }
 
             // Error estimate, filtered by (γ̂/h I - J)⁻¹.
-            let mut f2 = zeros();
+            f2.fill(0.0);
             for (ddj, zj) in k.dd.iter().zip(&z) {
                 f2.axpy(ddj / h, zj, 1.0);
             }
-            let mut cont = &f2 + &f0;
+            cont.copy_from(&f2);
+            cont += &f0;
             l1.solve_mut(&mut cont);
             counted.stats.linear_solves += 1;
             let mut err = rms_norm(&cont, &scal).max(1e-10);
             if err >= 1.0 && (first || reject) {
                 yst.copy_from(&y);
                 yst += &cont;
-                let mut f1 = zeros();
-                if counted.rhs(x, &yst, &mut f1) {
-                    cont = f1 + &f2;
+                if counted.rhs(x, &yst, &mut scratch) {
+                    cont.copy_from(&scratch);
+                    cont += &f2;
                     l1.solve_mut(&mut cont);
                     counted.stats.linear_solves += 1;
                     err = rms_norm(&cont, &scal).max(1e-10);
@@ -495,12 +503,12 @@ impl Radau5 {
                 hacc = h;
                 erracc = err.max(1e-2);
                 let x_old = x;
-                let step = StepPolynomial {
-                    t0: x_old,
-                    h,
-                    y0: y.clone(),
-                    z: z.clone(),
-                };
+                step.t0 = x_old;
+                step.h = h;
+                step.y0.copy_from(&y);
+                for (sz, zi) in step.z.iter_mut().zip(&z) {
+                    sz.copy_from(zi);
+                }
                 x += h;
                 y += &z[2];
                 if y.iter().any(|v| !v.is_finite()) {
@@ -511,6 +519,7 @@ impl Radau5 {
                 }
                 // events on [x_old, x]
                 let mut stop_at: Option<(f64, usize)> = None;
+                let hits_before = sol.events.len();
                 for (idx, ev) in events.iter().enumerate() {
                     let g1 = (ev.g)(x, &y);
                     let g0 = g_prev[idx];
@@ -547,13 +556,12 @@ impl Radau5 {
                         }
                     }
                 }
+                sol.events[hits_before..].sort_by(|a, b| ((a.t - b.t) * posneg).total_cmp(&0.0));
                 if opts.dense_output {
                     sol.dense.push(step.clone());
                 }
                 if let Some((te, _)) = stop_at {
                     sol.events.retain(|e| (e.t - te) * posneg <= 0.0);
-                    sol.events
-                        .sort_by(|a, b| ((a.t - b.t) * posneg).total_cmp(&0.0));
                     let ye = step.eval(te);
                     if opts.save_steps {
                         sol.t.push(te);
@@ -569,7 +577,6 @@ impl Radau5 {
                     sol.t.push(x);
                     sol.y.push(y.clone());
                 }
-                prev = Some(step);
                 update_scal(&mut scal, &y);
                 if last {
                     sol.t_end = x;
@@ -580,7 +587,7 @@ impl Radau5 {
                 if !counted.rhs(x, &y, &mut f0) {
                     return Err(IntegrationError::NonFiniteState {
                         t: x,
-                        y: fail_state(x, &y),
+                        y: fail_state(&y),
                     });
                 }
                 hnew = posneg * hnew.abs().min(hmax);

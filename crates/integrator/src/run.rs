@@ -50,7 +50,7 @@ pub struct RunResult {
 }
 
 /// A configured solver to run a problem with.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub enum Configured<'a> {
     /// Radau IIA with its controls.
     Radau5(&'a Radau5),
@@ -87,34 +87,22 @@ pub fn run_problem(
         Method::Radau5 => run_configured(
             problem,
             Configured::Radau5(&Radau5::new(options.clone())),
-            options,
             y0,
             t_end,
         ),
         Method::Dopri5 => run_configured(
             problem,
             Configured::Dopri5(&Dopri5::new(options.clone())),
-            options,
             y0,
             t_end,
         ),
     }
 }
 
-/// Like [`run_problem`] with the problem's own y0 and span and a configured Radau5 solver.
-pub fn run_problem_with(
-    problem: Problem,
-    solver: &Radau5,
-    options: &Options,
-) -> Result<RunResult, IntegrationError> {
-    run_configured(problem, Configured::Radau5(solver), options, None, None)
-}
-
-/// Runs a problem with a configured solver; `options` supplies the tolerances for the scores.
+/// Runs a problem with a configured solver; the scores use the solver's own tolerances.
 pub fn run_configured(
     problem: Problem,
     method: Configured<'_>,
-    options: &Options,
     y0: Option<&[f64]>,
     t_end: Option<f64>,
 ) -> Result<RunResult, IntegrationError> {
@@ -150,6 +138,10 @@ pub fn run_configured(
         Problem::Pollu => solve!(Pollu, 20),
     };
     let reference = problem.reference();
+    let options = match method {
+        Configured::Radau5(s) => &s.options,
+        Configured::Dopri5(s) => &s.options,
+    };
     let rtol = options.rtol.get(0);
     let atol = options.atol.get(0);
     Ok(RunResult {

@@ -321,6 +321,23 @@ fn event_located_at_ln2() {
 }
 
 #[test]
+fn events_within_one_step_come_back_in_time_order() {
+    // a loose tolerance makes one step span both crossings; event 0 (y = 0.4) comes after
+    // event 1 (y = 0.6)
+    let o = Options::with_tolerances(1e-2, 1e-2);
+    let events = [
+        Event::new(|_t, y: &Vector1<f64>| y[0] - 0.4),
+        Event::new(|_t, y: &Vector1<f64>| y[0] - 0.6),
+    ];
+    let sol = Radau5::new(o)
+        .solve_with_events(&Decay, 0.0, Vector1::new(1.0), 3.0, &events)
+        .unwrap();
+    let got: Vec<usize> = sol.events.iter().map(|e| e.index).collect();
+    assert_eq!(got, [1, 0]);
+    assert!(sol.events[0].t < sol.events[1].t);
+}
+
+#[test]
 fn errors_are_typed_and_carry_the_state() {
     // invalid options
     let bad = [
