@@ -61,6 +61,11 @@ impl Closure for BreyDuftyKimSantos {
         self.restitution.get()
     }
 
+    fn dilute_limit(&self) -> crate::DiluteLimit {
+        let (k, m, z) = Self::dilute_constants(self.restitution.get());
+        crate::DiluteLimit { k, m, z }
+    }
+
     fn evaluate(&self, state: State) -> Coefficients {
         let e = self.restitution.get();
         let (n, t) = (state.density, state.temperature);

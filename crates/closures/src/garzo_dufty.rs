@@ -103,6 +103,13 @@ impl Closure for GarzoDufty {
         Some(self.pair_correlation)
     }
 
+    /// The dilute limit of Garzó–Dufty is Brey–Dufty–Kim–Santos (closures.md; checked in the
+    /// harness to 1e-8 at n* = 1e-9).
+    fn dilute_limit(&self) -> crate::DiluteLimit {
+        let (k, m, z) = crate::BreyDuftyKimSantos::dilute_constants(self.restitution.get());
+        crate::DiluteLimit { k, m, z }
+    }
+
     fn evaluate(&self, state: State) -> Coefficients {
         let e = self.restitution.get();
         let n = state.density;

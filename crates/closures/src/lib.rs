@@ -176,6 +176,27 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         central_difference_derivatives(self, state)
     }
 
+    /// The equation of state f(n*) and df/dn* alone (hard-sphere f does not depend on T*).
+    /// Default: [`Closure::evaluate`] at T* = 1.
+    fn equation_of_state(&self, density: f64) -> (f64, f64) {
+        let c = self.evaluate(State::new(density, 1.0));
+        (c.f, c.dfdn)
+    }
+
+    /// The closure's dilute limit n* → 0 (see [`DiluteLimit`]). Default: κ and n μ evaluated at
+    /// n* = 0, T* = 1, and Z from P_c at n* = 1e-8 (relative error O(1e-8)); closures with
+    /// closed forms override it.
+    fn dilute_limit(&self) -> DiluteLimit {
+        let c0 = self.evaluate(State::new(0.0, 1.0));
+        let n = 1e-8;
+        let c1 = self.evaluate(State::new(n, 1.0));
+        DiluteLimit {
+            k: c0.kappa,
+            m: c0.n_mu,
+            z: c1.pc / (n * n),
+        }
+    }
+
     /// Checked evaluation: validates the state and that every returned value is finite
     /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
     fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
@@ -193,6 +214,33 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
             }
         }
         Ok(c)
+    }
+}
+
+/// The dilute (n* → 0) limit of a closure: κ = k √T*, n*μ = m T*^{3/2}, P_c = Z n*² T*^{3/2},
+/// f = 1 (model.md §4.4; for Garzó–Dufty these are the Brey–Dufty–Kim–Santos 1998 coefficients).
+/// Units: k in g^{1/2} d^{-3/2}, m and Z in m g^{3/2} d^{-5/2}-based reduced units (all
+/// dimensionless with m = d = g = 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DiluteLimit {
+    /// κ/√T* at n* → 0.
+    pub k: f64,
+    /// n*μ/T*^{3/2} at n* → 0.
+    pub m: f64,
+    /// P_c/(n*² T*^{3/2}) at n* → 0.
+    pub z: f64,
+}
+
+impl DiluteLimit {
+    /// The exponent ν = -m/(4(k - m)) of the exact dilute solution √T = C s^ν I_ν(b s)
+    /// (model.md §4.4).
+    pub fn nu(&self) -> f64 {
+        -self.m / (4.0 * (self.k - self.m))
+    }
+
+    /// b = (Z/(2(k - m)))^{1/2} of the exact dilute solution (model.md §4.4).
+    pub fn b(&self) -> f64 {
+        (self.z / (2.0 * (self.k - self.m))).sqrt()
     }
 }
 

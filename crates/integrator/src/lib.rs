@@ -8,6 +8,7 @@ mod error;
 mod explicit;
 mod options;
 pub mod problems;
+pub mod profile;
 pub mod radau5;
 pub mod roots;
 pub mod run;

@@ -17,12 +17,28 @@ pub struct Root {
 /// them zero), to |Δx| ≤ xtol + 4 ε_mach |x|. Returns None if the bracket is invalid or f
 /// returns NaN.
 pub fn brent(
+    f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
+    xtol: f64,
+    max_iter: usize,
+) -> Option<Root> {
+    brent_with_ftol(f, a, b, fa, fb, xtol, 0.0, max_iter)
+}
+
+/// [`brent`] that also stops as soon as |f(x)| ≤ `ftol` (for functions known only to a
+/// tolerance, such as a shooting miss computed by an adaptive integrator).
+#[allow(clippy::too_many_arguments)]
+pub fn brent_with_ftol(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
     b: f64,
     fa: f64,
     fb: f64,
     xtol: f64,
+    ftol: f64,
     max_iter: usize,
 ) -> Option<Root> {
     if fa.is_nan() || fb.is_nan() || fa.signum() == fb.signum() && fa != 0.0 && fb != 0.0 {
@@ -63,7 +79,7 @@ pub fn brent(
         }
         let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
         let m = 0.5 * (c - b);
-        if m.abs() <= tol || fb == 0.0 {
+        if m.abs() <= tol || fb.abs() <= ftol {
             return Some(Root {
                 x: b,
                 fx: fb,

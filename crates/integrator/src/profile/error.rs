@@ -1,0 +1,139 @@
+//! Typed errors of the profile solver.
+
+use crate::IntegrationError;
+use granhydro_closures::ClosureError;
+use thiserror::Error;
+
+/// Why no profile was returned. Every variant says what is wrong and, where it applies, what is
+/// valid or where in the bed it happened (column mass s = grains per d² above the point).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ProfileError {
+    /// A number outside its valid range.
+    #[error("invalid {name} = {value}: must be {expected}")]
+    InvalidInput {
+        /// What the number is.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The valid range.
+        expected: &'static str,
+    },
+    /// The closure rejected a state or its parameters.
+    #[error(transparent)]
+    Closure(#[from] ClosureError),
+    /// ε = 1 with q0 > 0: no dissipation, so no steady state (model.md §4.3).
+    #[error(
+        "no steady state without dissipation: `{closure}` has ε = 1 (P_c = 0), so the heat input \
+         q0* = {heat_input} can never be dissipated and the bed heats up forever; use ε < 1, or \
+         for ε = 1 and q0* = 0 the isothermal atmosphere at a chosen temperature"
+    )]
+    NoDissipation {
+        /// Closure name.
+        closure: &'static str,
+        /// The heat input given.
+        heat_input: f64,
+    },
+    /// The closure's dilute limit does not let the heat flux vanish at the free surface.
+    #[error(
+        "no steady free surface: in the dilute limit of `{closure}` at ε = {restitution}, \
+         nμ/(κT) = m/k = {ratio:.4} (ν = {nu:.4}); a heat flux that vanishes at the top needs \
+         ν > -1, i.e. m/k < 4/5 (model.md §4.4), so the theory has no steady bed here"
+    )]
+    NoFreeSurface {
+        /// Closure name.
+        closure: &'static str,
+        /// ε.
+        restitution: f64,
+        /// m/k of the dilute limit.
+        ratio: f64,
+        /// ν = -m/(4(k-m)).
+        nu: f64,
+    },
+    /// The bed reaches the packing pole of the pair correlation before the bottom: no fluid
+    /// steady state carries this heat input.
+    #[error(
+        "the bed reaches close packing: n* = {density:.6} (the {model} pole is n* = {pole:.6}, \
+         φ = {pole_phi}) at column mass s = {column_mass:.4e} grains per d² below the free surface \
+         (n_A* = {area_density}); no fluidized steady state: raise the heat input or lower the \
+         area density"
+    )]
+    ReachesPacking {
+        /// Pair-correlation model.
+        model: &'static str,
+        /// Pole density n*.
+        pole: f64,
+        /// Pole volume fraction.
+        pole_phi: f64,
+        /// The density reached.
+        density: f64,
+        /// Where (column mass above the point).
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
+    },
+    /// A dilute theory's temperature falls to zero (its density diverges) before the bottom.
+    #[error(
+        "the temperature of `{closure}` falls to zero (n* > {density:.3e}) at column mass \
+         s = {column_mass:.4e} (n_A* = {area_density}): no steady state carries this heat input"
+    )]
+    Collapse {
+        /// Closure name.
+        closure: &'static str,
+        /// The density reached.
+        density: f64,
+        /// Where.
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
+    },
+    /// The integrator failed on the way down from the free surface.
+    #[error(
+        "integration failed at column mass s = {column_mass:e} (n_A* = {area_density}): {source}"
+    )]
+    Integration {
+        /// Where (column mass above the point).
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
+        /// The integrator's error.
+        #[source]
+        source: IntegrationError,
+    },
+    /// The shooting on the top amplitude found no root.
+    #[error(
+        "shooting did not converge after {iterations} integrations: ln(q(n_A)/q0) = {miss:e}; \
+         {reason}"
+    )]
+    NoConvergence {
+        /// Integrations done.
+        iterations: usize,
+        /// Last miss.
+        miss: f64,
+        /// What went wrong.
+        reason: &'static str,
+    },
+    /// The computed profile fails its own identity checks: it varies too violently to be
+    /// represented in double precision (for example a dilute theory far outside its range,
+    /// with densities of 1e20 in a layer thinner than the rounding of its height).
+    #[error(
+        "the profile cannot be resolved in double precision: mass residual {mass_residual:.2e},          energy residual {energy_residual:.2e} (limit {limit:.1e}); peak density n* =          {peak_density:.3e} — the closure is far outside its range here"
+    )]
+    Unresolved {
+        /// Relative residual of ∫n dz = n_A.
+        mass_residual: f64,
+        /// Relative residual of ∫P_c dz = q0.
+        energy_residual: f64,
+        /// The limit applied, max(100 tolerance, 1e-6).
+        limit: f64,
+        /// The largest density of the profile.
+        peak_density: f64,
+    },
+    /// A non-finite number appeared in the profile.
+    #[error("non-finite {quantity} at column mass s = {column_mass:e}")]
+    NonFinite {
+        /// Which quantity.
+        quantity: &'static str,
+        /// Where.
+        column_mass: f64,
+    },
+}

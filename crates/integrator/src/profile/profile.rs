@@ -1,0 +1,398 @@
+//! A computed steady profile: mesh, dense evaluation at any height or column mass, derived
+//! quantities and the residuals of the exact identities.
+
+use crate::Stats;
+use crate::roots::brent;
+use serde::{Deserialize, Serialize};
+
+/// 5-point Gauss–Legendre nodes and weights on [-1, 1] (Abramowitz & Stegun table 25.4).
+const GAUSS_X: [f64; 5] = [
+    -0.906_179_845_938_664,
+    -0.538_469_310_105_683_1,
+    0.0,
+    0.538_469_310_105_683_1,
+    0.906_179_845_938_664,
+];
+const GAUSS_W: [f64; 5] = [
+    0.236_926_885_056_189_1,
+    0.478_628_670_499_366_5,
+    0.568_888_888_888_888_9,
+    0.478_628_670_499_366_5,
+    0.236_926_885_056_189_1,
+];
+
+/// One mesh point in σ = ln s: values, first and second σ-derivatives of (ln n*, ln q*, ln T*).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Node {
+    pub sigma: f64,
+    pub y: [f64; 3],
+    pub d: [f64; 3],
+    pub dd: [f64; 3],
+}
+
+/// The state of the bed at one height. Units: z* = z/d, n* = n d³, T* = T/(m g d),
+/// p* = p d²/(m g) (= the column mass s above the point, grains per d²), q* = q (d/g)^{3/2}/m.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// Height above the floor, z*.
+    pub height: f64,
+    /// Column mass above the point, s = p* (grains per d²).
+    pub column_mass: f64,
+    /// n*.
+    pub density: f64,
+    /// T*.
+    pub temperature: f64,
+    /// p* (equal to the column mass).
+    pub pressure: f64,
+    /// q* (upward heat flux).
+    pub heat_flux: f64,
+}
+
+/// Derived quantities of a profile (dimensionless; heights in grain diameters).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// n*(0).
+    pub bottom_density: f64,
+    /// T*(0).
+    pub bottom_temperature: f64,
+    /// The largest density.
+    pub peak_density: f64,
+    /// Its height (0 when the density is largest at the floor).
+    pub peak_height: f64,
+    /// The interior temperature minimum (the temperature inversion above it), if any.
+    pub temperature_min: Option<f64>,
+    /// Its height.
+    pub temperature_min_height: Option<f64>,
+    /// ⟨z*⟩ = (1/n_A) ∫ p dz (model.md §4.1), including the asymptotic top beyond the mesh;
+    /// None when it diverges (dilute top with ν ≤ -1/4: n falls as slowly as z^{-2} or slower).
+    pub center_of_mass: Option<f64>,
+    /// The height of the top mesh point: the profile is resolved up to here.
+    pub resolved_top_height: f64,
+    /// The column mass above that height (grains per d²).
+    pub mass_above_top: f64,
+    /// |∫₀^{z_top} n dz + s_top − n_A| / n_A, the integral by Gauss–Legendre quadrature in z of
+    /// the profile's own dense output n*(z*).
+    pub mass_residual: f64,
+    /// |∫₀^{z_top} P_c dz + q_top − q0| / q0, with P_c from the closure at the dense output
+    /// (0 for the isothermal atmosphere, which has q ≡ 0).
+    pub energy_residual: f64,
+}
+
+/// Work done for one profile.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProfileStats {
+    /// Initial-value integrations (shooting evaluations plus the final pass).
+    pub ivp_solves: usize,
+    /// Shooting iterations (evaluations of the miss function).
+    pub shooting_iterations: usize,
+    /// Closure-backed right-hand-side evaluations outside the integrator (mesh derivatives,
+    /// quadratures).
+    pub extra_rhs_evals: usize,
+    /// The integrator's counters summed over all integrations.
+    pub integrator: Stats,
+}
+
+/// A steady profile of a vibrofluidized bed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Profile {
+    /// Closure name.
+    pub closure: String,
+    /// ε.
+    pub restitution: f64,
+    /// n_A*.
+    pub area_density: f64,
+    /// q0* (0 for the isothermal atmosphere).
+    pub heat_input: f64,
+    /// Derived quantities and residuals.
+    pub summary: Summary,
+    /// Work counters.
+    pub stats: ProfileStats,
+    /// Mesh in increasing σ (from the top down).
+    pub(crate) nodes: Vec<Node>,
+    /// Heights of the nodes.
+    pub(crate) z: Vec<f64>,
+    pub(crate) isothermal: bool,
+}
+
+/// Quintic Hermite basis on [0, 1] (values, h·derivatives, h²·second derivatives).
+#[inline]
+fn hermite5(t: f64) -> [f64; 6] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let t4 = t3 * t;
+    let t5 = t4 * t;
+    [
+        1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
+        t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
+        0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
+        0.5 * t3 - t4 + 0.5 * t5,
+        -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
+        10.0 * t3 - 15.0 * t4 + 6.0 * t5,
+    ]
+}
+
+impl Profile {
+    pub(crate) fn interp(&self, j: usize, sigma: f64) -> [f64; 3] {
+        let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+        let h = b.sigma - a.sigma;
+        let w = hermite5((sigma - a.sigma) / h);
+        let mut out = [0.0; 3];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = w[0] * a.y[k]
+                + w[1] * h * a.d[k]
+                + w[2] * h * h * a.dd[k]
+                + w[3] * h * h * b.dd[k]
+                + w[4] * h * b.d[k]
+                + w[5] * b.y[k];
+        }
+        out
+    }
+
+    /// Subdivisions for quadrature over [a, b] within step j: e^{σ-ℓ} (dz/dσ), n and T change
+    /// by at most a factor e^{1/2} over each piece.
+    fn pieces(&self, j: usize, a: f64, b: f64) -> usize {
+        let rate = |nd: &Node| (1.0 - nd.d[0]).abs().max(nd.d[0].abs()).max(nd.d[2].abs());
+        let r = rate(&self.nodes[j]).max(rate(&self.nodes[j + 1]));
+        ((r * (b - a).abs() / 0.5).ceil() as usize).clamp(1, 1024)
+    }
+
+    /// ∫_a^b g(σ, y(σ)) dσ inside step j by composite 5-point Gauss–Legendre.
+    pub(crate) fn integrate_sigma(
+        &self,
+        j: usize,
+        a: f64,
+        b: f64,
+        mut g: impl FnMut(f64, [f64; 3]) -> f64,
+    ) -> f64 {
+        let m = self.pieces(j, a, b);
+        let h = (b - a) / m as f64;
+        let mut sum = 0.0;
+        for p in 0..m {
+            let mid = a + (p as f64 + 0.5) * h;
+            for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
+                let s = mid + 0.5 * h * x;
+                sum += w * g(s, self.interp(j, s));
+            }
+        }
+        0.5 * h * sum
+    }
+
+    /// z(σ) inside step j: z_j − ∫_{σ_j}^{σ} e^{σ'−ℓ} dσ'.
+    pub(crate) fn z_in_step(&self, j: usize, sigma: f64) -> f64 {
+        let a = self.nodes[j].sigma;
+        self.z[j] - self.integrate_sigma(j, a, sigma, |s, y| (s - y[0]).exp())
+    }
+
+    /// σ in step j at height z (z_{j+1} ≤ z ≤ z_j), by safeguarded Newton.
+    pub(crate) fn invert_in_step(&self, j: usize, z: f64) -> f64 {
+        let (mut lo, mut hi) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
+        let (za, zb) = (self.z[j], self.z[j + 1]);
+        if za == zb {
+            return lo;
+        }
+        let mut sigma = lo + (hi - lo) * (za - z) / (za - zb);
+        for _ in 0..60 {
+            let f = self.z_in_step(j, sigma) - z;
+            if f.abs() <= 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE) {
+                break;
+            }
+            if f > 0.0 {
+                lo = sigma;
+            } else {
+                hi = sigma;
+            }
+            let y = self.interp(j, sigma);
+            let dz = -(sigma - y[0]).exp();
+            let mut next = sigma - f / dz;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            let done = (next - sigma).abs() <= 4.0 * f64::EPSILON * (1.0 + sigma.abs());
+            sigma = next;
+            if done {
+                break;
+            }
+        }
+        sigma
+    }
+
+    fn point(&self, sigma: f64, y: [f64; 3], z: f64) -> Point {
+        let s = sigma.exp();
+        Point {
+            height: z,
+            column_mass: s,
+            density: y[0].exp(),
+            temperature: y[2].exp(),
+            pressure: s,
+            heat_flux: if self.isothermal { 0.0 } else { y[1].exp() },
+        }
+    }
+
+    /// The mesh of the solver, from the floor up (z* ascending).
+    pub fn mesh(&self) -> Vec<Point> {
+        self.nodes
+            .iter()
+            .zip(&self.z)
+            .rev()
+            .map(|(nd, &z)| self.point(nd.sigma, nd.y, z))
+            .collect()
+    }
+
+    /// The profile at height z* (0 ≤ z* ≤ resolved top), by the dense output.
+    pub fn at_height(&self, z: f64) -> Option<Point> {
+        let top = *self.z.first()?;
+        if !(z >= 0.0 && z <= top) {
+            return None;
+        }
+        // z is descending along the nodes.
+        let k = self.z.partition_point(|&zn| zn > z);
+        let j = k.saturating_sub(1).min(self.nodes.len() - 2);
+        let sigma = self.invert_in_step(j, z);
+        Some(self.point(sigma, self.interp(j, sigma), z))
+    }
+
+    /// The profile at column mass s (mass above the point, s_top ≤ s ≤ n_A*).
+    pub fn at_column_mass(&self, s: f64) -> Option<Point> {
+        let sigma = s.ln();
+        let (first, last) = (self.nodes.first()?.sigma, self.nodes.last()?.sigma);
+        if !(sigma >= first && sigma <= last) {
+            return None;
+        }
+        let k = self.nodes.partition_point(|nd| nd.sigma < sigma);
+        let j = k.saturating_sub(1).min(self.nodes.len() - 2);
+        let z = self.z_in_step(j, sigma);
+        Some(self.point(sigma, self.interp(j, sigma), z))
+    }
+
+    /// `count` points evenly spaced in height from the floor to `z_max` (clipped to the
+    /// resolved top).
+    pub fn sample(&self, count: usize, z_max: f64) -> Vec<Point> {
+        let top = self.summary.resolved_top_height.min(z_max);
+        (0..count)
+            .filter_map(|i| self.at_height(top * i as f64 / (count.max(2) - 1) as f64))
+            .collect()
+    }
+
+    /// The height below which `fraction` of the grains lie (for plot ranges).
+    pub fn height_of_mass_fraction(&self, fraction: f64) -> Option<f64> {
+        self.at_column_mass((1.0 - fraction) * self.area_density)
+            .map(|p| p.height)
+    }
+
+    /// Number of mesh points.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether the mesh is empty (never for a returned profile).
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Heights at the nodes and Δz per step from the bottom; fills `self.z`.
+    pub(crate) fn compute_heights(&mut self) {
+        let n = self.nodes.len();
+        self.z = vec![0.0; n];
+        for j in (0..n - 1).rev() {
+            let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
+            let dz = self.integrate_sigma(j, a, b, |s, y| (s - y[0]).exp());
+            self.z[j] = self.z[j + 1] + dz;
+        }
+    }
+
+    /// ∫ g(point) dz over the resolved profile by Gauss–Legendre in z on each mesh interval,
+    /// with the dense output at the nodes (σ found by inverting z(σ)).
+    pub(crate) fn integrate_height(&self, mut g: impl FnMut(&Point) -> f64) -> f64 {
+        let mut total = 0.0;
+        for j in 0..self.nodes.len() - 1 {
+            let (z_hi, z_lo) = (self.z[j], self.z[j + 1]);
+            let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
+            let m = self.pieces(j, a, b);
+            let h = (z_hi - z_lo) / m as f64;
+            for p in 0..m {
+                let mid = z_lo + (p as f64 + 0.5) * h;
+                let mut sum = 0.0;
+                for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
+                    let z = mid + 0.5 * h * x;
+                    let sigma = self.invert_in_step(j, z);
+                    sum += w * g(&self.point(sigma, self.interp(j, sigma), z));
+                }
+                total += 0.5 * h * sum;
+            }
+        }
+        total
+    }
+
+    /// The refined root of `deriv` (a σ-derivative from the equations) where it changes sign
+    /// from + (upper σ side) ... inside step j.
+    pub(crate) fn refine_root(
+        &self,
+        j: usize,
+        mut deriv: impl FnMut(f64, [f64; 3]) -> f64,
+        da: f64,
+        db: f64,
+    ) -> f64 {
+        let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
+        brent(
+            |s| deriv(s, self.interp(j, s)),
+            a,
+            b,
+            da,
+            db,
+            1e-13 * (1.0 + a.abs()),
+            100,
+        )
+        .map_or(0.5 * (a + b), |r| r.x)
+    }
+
+    /// Peak density, its height; the interior temperature minimum and its height.
+    pub(crate) fn extrema(
+        &self,
+        mut dl: impl FnMut(f64, [f64; 3]) -> f64,
+        mut dtheta: impl FnMut(f64, [f64; 3]) -> f64,
+        tol: f64,
+    ) -> (f64, f64, Option<(f64, f64)>) {
+        let n = self.nodes.len();
+        let last = &self.nodes[n - 1];
+        // Density: increases with σ (downwards) until the peak.
+        let mut best = (last.y[0], self.nodes.len() - 1, None::<usize>);
+        for j in 0..n - 1 {
+            let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+            if a.d[0] > 0.0 && b.d[0] <= 0.0 {
+                let peak = a.y[0].max(b.y[0]);
+                if peak > best.0 {
+                    best = (peak, j, Some(j));
+                }
+            }
+        }
+        let (peak_n, peak_z) = match best.2 {
+            Some(j) => {
+                let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+                let s = self.refine_root(j, &mut dl, a.d[0], b.d[0]);
+                (self.interp(j, s)[0].exp(), self.z_in_step(j, s))
+            }
+            None => (last.y[0].exp(), 0.0),
+        };
+        // Temperature: a minimum is where d ln T/dσ goes from − (above) to + (below), and is
+        // genuine only if T rises above it by more than the tolerance.
+        let mut tmin = None;
+        for j in 0..n - 1 {
+            let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+            if a.d[2] < 0.0 && b.d[2] >= 0.0 {
+                let s = self.refine_root(j, &mut dtheta, a.d[2], b.d[2]);
+                let theta = self.interp(j, s)[2];
+                let rise = self.nodes[..=j]
+                    .iter()
+                    .map(|nd| nd.y[2])
+                    .fold(f64::MIN, f64::max);
+                if rise - theta > 100.0 * tol {
+                    let cand = (theta.exp(), self.z_in_step(j, s));
+                    if tmin.is_none_or(|(t, _): (f64, f64)| cand.0 < t) {
+                        tmin = Some(cand);
+                    }
+                }
+            }
+        }
+        (peak_n, peak_z, tmin)
+    }
+}
