@@ -4,8 +4,13 @@
 //! names, out-of-range numbers, malformed files), 1 for a numerical failure.
 
 mod closure_cmd;
+mod compare_cmd;
 mod error;
 mod ivp_cmd;
+mod output;
+mod plot;
+mod scene_args;
+mod solve_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -28,6 +33,11 @@ enum Command {
     /// Solve a reference stiff initial-value problem and score it against its reference
     /// solution (Bari's mescd), with the work counts.
     Ivp(ivp_cmd::IvpArgs),
+    /// Solve the steady density and temperature profile of one bed (scene file, built-in
+    /// example or flags): summary, CSV, SVG plot.
+    Solve(solve_cmd::SolveArgs),
+    /// Solve one bed with several closures side by side: a table and one plot.
+    Compare(compare_cmd::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +51,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Closure(cmd) => closure_cmd::run(cmd),
         Command::Ivp(args) => ivp_cmd::run(args),
+        Command::Solve(args) => solve_cmd::run(args),
+        Command::Compare(args) => compare_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,158 @@
+//! `granhydro compare`: every listed closure on one bed, side by side.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::write_atomic;
+use crate::plot::profiles_svg;
+use crate::scene_args::SceneArgs;
+use crate::solve_cmd::{curve, plot_height, summary_json};
+use clap::Args;
+use granhydro_closures::{BUILTIN, Closure, closure_by_name};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `granhydro compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub bed: SceneArgs,
+    /// Comma-separated closure names (default: all built-in closures). Each gets the scene's
+    /// restitution and, for dense theories, its pair correlation.
+    #[arg(long, value_delimiter = ',')]
+    pub closures: Option<Vec<String>>,
+    /// Draw all n*(z*) and T*(z*) curves to one SVG file.
+    #[arg(long, value_name = "compare.svg")]
+    pub plot: Option<PathBuf>,
+    /// Top of the plot (default: the largest height below which 99.9 % of the grains lie).
+    #[arg(long, allow_negative_numbers = true)]
+    pub z_max: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+fn build(name: &str, base: &dyn Closure) -> Result<Box<dyn Closure>, CliError> {
+    let e = base.restitution();
+    let info = BUILTIN.iter().find(|i| i.name == name);
+    let model = base
+        .pair_correlation()
+        .filter(|_| info.is_none_or(|i| i.dense));
+    Ok(closure_by_name(name, Some(e), model)?)
+}
+
+/// Runs `granhydro compare`.
+pub fn run(args: CompareArgs) -> Result<(), CliError> {
+    let bed = args.bed.resolve()?;
+    let names: Vec<String> = match &args.closures {
+        Some(list) => list.iter().map(|s| s.trim().to_owned()).collect(),
+        None => BUILTIN.iter().map(|i| i.name.to_owned()).collect(),
+    };
+    if names.is_empty() {
+        return Err(CliError::Input("--closures is empty".into()));
+    }
+    let closures = names
+        .iter()
+        .map(|n| build(n, bed.closure.as_ref()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut results = Vec::new();
+    for c in &closures {
+        let start = Instant::now();
+        let r = bed.solve_with(c.as_ref());
+        results.push((c.name(), r, start.elapsed().as_secs_f64()));
+    }
+    if results.iter().all(|r| r.1.is_err()) {
+        let msgs: Vec<String> = results
+            .iter()
+            .map(|(n, r, _)| {
+                format!(
+                    "{n}: {}",
+                    r.as_ref().err().map_or(String::new(), |e| e.to_string())
+                )
+            })
+            .collect();
+        return Err(CliError::Numerical(format!(
+            "no closure gave a profile:\n  {}",
+            msgs.join("\n  ")
+        )));
+    }
+    if let Some(path) = &args.plot {
+        let mut z_max: f64 = 0.0;
+        for (_, r, _) in &results {
+            if let Ok(p) = r {
+                z_max = z_max.max(plot_height(p, args.z_max)?);
+            }
+        }
+        let curves: Vec<_> = results
+            .iter()
+            .filter_map(|(n, r, _)| r.as_ref().ok().map(|p| curve(n.to_string(), p, z_max)))
+            .collect();
+        let title = format!(
+            "{}: n_A* = {}, {}, ε = {}",
+            bed.name,
+            bed.area_density,
+            bed.drive_text(),
+            bed.closure.restitution()
+        );
+        write_atomic(path, profiles_svg(&title, &curves)?.as_bytes())?;
+    }
+    match args.format {
+        Format::Json => {
+            let items: Vec<_> = results
+                .iter()
+                .map(|(n, r, t)| match r {
+                    Ok(p) => summary_json(p, *t),
+                    Err(e) => json!({"closure": n, "error": e.to_string()}),
+                })
+                .collect();
+            println!("{}", serde_json::Value::Array(items));
+        }
+        Format::Text => {
+            println!(
+                "{}: n_A* = {}, {}, ε = {}",
+                bed.name,
+                bed.area_density,
+                bed.drive_text(),
+                bed.closure.restitution()
+            );
+            println!(
+                "{:<24} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
+                "closure",
+                "n*(0)",
+                "T*(0)",
+                "n* peak",
+                "z* peak",
+                "T* min",
+                "z* Tmin",
+                "<z*>",
+                "residual",
+                "ms"
+            );
+            for (n, r, t) in &results {
+                match r {
+                    Ok(p) => {
+                        let s = &p.summary;
+                        let opt = |v: Option<f64>, w: usize| {
+                            v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
+                        };
+                        println!(
+                            "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
+                            n,
+                            s.bottom_density,
+                            s.bottom_temperature,
+                            s.peak_density,
+                            s.peak_height,
+                            opt(s.temperature_min, 9),
+                            opt(s.temperature_min_height, 8),
+                            opt(s.center_of_mass, 8),
+                            s.mass_residual.max(s.energy_residual),
+                            t * 1e3
+                        );
+                    }
+                    Err(e) => println!("{n:<24} error: {e}"),
+                }
+            }
+        }
+    }
+    Ok(())
+}

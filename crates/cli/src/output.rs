@@ -1,0 +1,58 @@
+//! Files the CLI writes: written whole to a temporary file next to the target and renamed, so
+//! no half-written file is ever left behind; profile CSV with units in the header.
+
+use crate::CliError;
+use granhydro_integrator::profile::Point;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(CliError::Input(format!(
+            "cannot write {}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError::Input(format!("{} is not a file path", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = std::fs::write(&tmp, contents).and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CliError::Input(format!(
+            "cannot write {}: {e}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The CSV header of a profile: each column with its unit (model.md §2).
+pub const PROFILE_HEADER: &str =
+    "z [d],n [d^-3],T [m g d],p [m g d^-2],q [m (g/d)^(3/2)],column_mass [d^-2]";
+
+/// A profile as CSV, one row per point, floor first.
+pub fn profile_csv(points: &[Point]) -> String {
+    let mut out = String::with_capacity(64 * (points.len() + 1));
+    out.push_str(PROFILE_HEADER);
+    out.push('\n');
+    for p in points {
+        let _ = writeln!(
+            out,
+            "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
+            p.height, p.density, p.temperature, p.pressure, p.heat_flux, p.column_mass
+        );
+    }
+    out
+}

@@ -1,0 +1,196 @@
+//! `granhydro solve`: the steady profile of one bed.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::{profile_csv, write_atomic};
+use crate::plot::{Curve, profiles_svg};
+use crate::scene_args::SceneArgs;
+use clap::Args;
+use granhydro_integrator::profile::Profile;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `granhydro solve`.
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub bed: SceneArgs,
+    /// Write the profile as CSV (header with units).
+    #[arg(long, value_name = "profile.csv")]
+    pub output: Option<PathBuf>,
+    /// CSV rows: 0 (default) for the solver's mesh, N for N heights evenly spaced up to
+    /// --z-max.
+    #[arg(long, default_value_t = 0)]
+    pub points: usize,
+    /// Top of the evenly spaced CSV rows and of the plot (default: the height below which
+    /// 99.9 % of the grains lie).
+    #[arg(long, allow_negative_numbers = true)]
+    pub z_max: Option<f64>,
+    /// Draw n*(z*) and T*(z*) to an SVG file.
+    #[arg(long, value_name = "profile.svg")]
+    pub plot: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// The height plots and resampled CSVs go up to.
+pub fn plot_height(p: &Profile, z_max: Option<f64>) -> Result<f64, CliError> {
+    match z_max {
+        Some(z) if z.is_finite() && z > 0.0 => Ok(z),
+        Some(z) => Err(CliError::Input(format!(
+            "--z-max must be finite and > 0, got {z}"
+        ))),
+        None => Ok(p
+            .height_of_mass_fraction(0.999)
+            .unwrap_or(p.summary.resolved_top_height)),
+    }
+}
+
+/// A profile's curve for plots: 400 heights up to `z_max`.
+pub fn curve(label: String, p: &Profile, z_max: f64) -> Curve {
+    Curve {
+        label,
+        points: p
+            .sample(400, z_max)
+            .iter()
+            .map(|pt| (pt.height, pt.density, pt.temperature))
+            .collect(),
+    }
+}
+
+/// The summary JSON object of a profile (the keys of issue 4).
+pub fn summary_json(p: &Profile, seconds: f64) -> serde_json::Value {
+    let s = &p.summary;
+    let st = &p.stats;
+    json!({
+        "closure": p.closure,
+        "restitution": p.restitution,
+        "area_density": p.area_density,
+        "heat_input": p.heat_input,
+        "bottom_density": s.bottom_density,
+        "bottom_temperature": s.bottom_temperature,
+        "peak_density": s.peak_density,
+        "peak_height": s.peak_height,
+        "temperature_min": s.temperature_min,
+        "temperature_min_height": s.temperature_min_height,
+        "center_of_mass": s.center_of_mass,
+        "resolved_top_height": s.resolved_top_height,
+        "mass_above_top": s.mass_above_top,
+        "mass_residual": s.mass_residual,
+        "energy_residual": s.energy_residual,
+        "stats": {
+            "ivp_solves": st.ivp_solves,
+            "shooting_iterations": st.shooting_iterations,
+            "rhs_evals": st.integrator.rhs_evals,
+            "rhs_evals_jacobian": st.integrator.rhs_evals_jacobian,
+            "jacobian_evals": st.integrator.jacobian_evals,
+            "lu_decompositions": st.integrator.lu_decompositions,
+            "steps_accepted": st.integrator.steps_accepted,
+            "steps_rejected": st.integrator.steps_rejected,
+            "extra_rhs_evals": st.extra_rhs_evals,
+            "mesh_points": p.len(),
+            "seconds": seconds,
+        },
+    })
+}
+
+fn text_summary(name: &str, drive: &str, p: &Profile, seconds: f64) -> String {
+    let s = &p.summary;
+    let st = &p.stats;
+    let mut out = format!(
+        "{name}: {} (ε = {}), n_A* = {}, {drive}\n",
+        p.closure, p.restitution, p.area_density
+    );
+    let line = |label: &str, value: String| format!("  {label:<28} {value}\n");
+    out += &line("bottom density n*(0)", format!("{:.6}", s.bottom_density));
+    out += &line(
+        "bottom temperature T*(0)",
+        format!("{:.6}", s.bottom_temperature),
+    );
+    out += &line(
+        "peak density",
+        format!("{:.6} at z* = {:.4}", s.peak_density, s.peak_height),
+    );
+    out += &line(
+        "temperature minimum",
+        match (s.temperature_min, s.temperature_min_height) {
+            (Some(t), Some(z)) => format!("{t:.6} at z* = {z:.4} (inversion above)"),
+            _ => "none (T falls monotonically with height)".into(),
+        },
+    );
+    out += &line(
+        "centre of mass <z*>",
+        s.center_of_mass
+            .map_or("infinite (slowly decaying top)".into(), |c| {
+                format!("{c:.4}")
+            }),
+    );
+    out += &line(
+        "resolved up to z*",
+        format!(
+            "{:.4} ({:.2e} grains per d² above)",
+            s.resolved_top_height, s.mass_above_top
+        ),
+    );
+    out += &line(
+        "identity residuals",
+        format!(
+            "mass {:.1e}, energy {:.1e}",
+            s.mass_residual, s.energy_residual
+        ),
+    );
+    out += &line(
+        "work",
+        format!(
+            "{} shots, {} f-evaluations, {} Jacobians, {} LU, {} mesh points, {:.2} ms",
+            st.shooting_iterations,
+            st.integrator.rhs_evals,
+            st.integrator.jacobian_evals,
+            st.integrator.lu_decompositions,
+            p.len(),
+            seconds * 1e3
+        ),
+    );
+    out
+}
+
+/// Runs `granhydro solve`.
+pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    let bed = args.bed.resolve()?;
+    let start = Instant::now();
+    let profile = bed.solve()?;
+    let seconds = start.elapsed().as_secs_f64();
+    if args.output.is_some() || args.plot.is_some() {
+        let z_max = plot_height(&profile, args.z_max)?;
+        if let Some(path) = &args.output {
+            let points = if args.points == 0 {
+                profile.mesh()
+            } else {
+                profile.sample(args.points, z_max)
+            };
+            write_atomic(path, profile_csv(&points).as_bytes())?;
+        }
+        if let Some(path) = &args.plot {
+            let title = format!(
+                "{}: {} (ε = {}), n_A* = {}, {}",
+                bed.name,
+                profile.closure,
+                profile.restitution,
+                profile.area_density,
+                bed.drive_text()
+            );
+            let svg = profiles_svg(&title, &[curve(profile.closure.clone(), &profile, z_max)])?;
+            write_atomic(path, svg.as_bytes())?;
+        }
+    }
+    match args.format {
+        Format::Json => println!("{}", summary_json(&profile, seconds)),
+        Format::Text => print!(
+            "{}",
+            text_summary(&bed.name, &bed.drive_text(), &profile, seconds)
+        ),
+    }
+    Ok(())
+}

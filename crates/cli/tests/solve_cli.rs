@@ -1,0 +1,310 @@
+//! `granhydro solve` and `granhydro compare` end to end.
+
+mod common;
+use common::granhydro;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granhydro-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn examples(name: &str) -> String {
+    format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn solve_json_has_the_documented_keys() {
+    let scene = examples("n60g15.toml");
+    let (code, out, err) = granhydro(&["solve", &scene, "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for key in [
+        "bottom_density",
+        "bottom_temperature",
+        "peak_density",
+        "peak_height",
+        "temperature_min",
+        "temperature_min_height",
+        "center_of_mass",
+        "resolved_top_height",
+        "mass_residual",
+        "energy_residual",
+        "stats",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {out}");
+    }
+    assert!(
+        v["temperature_min"].as_f64().is_some(),
+        "GD shows the inversion"
+    );
+    assert!(v["mass_residual"].as_f64().unwrap() < 1e-6);
+    assert!(v["energy_residual"].as_f64().unwrap() < 1e-6);
+    assert!(v["stats"]["rhs_evals"].as_u64().unwrap() > 0);
+    // Lun: no interior minimum -> null.
+    let (code, out, _) = granhydro(&[
+        "solve",
+        "--closure",
+        "lun",
+        "--restitution",
+        "0.87",
+        "--area-density",
+        "3.42",
+        "--heat-input",
+        "3.4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(v["temperature_min"].is_null() && v["temperature_min_height"].is_null());
+}
+
+#[test]
+fn scene_file_and_flags_give_the_same_profile() {
+    let (_, a, _) = granhydro(&["solve", "--example", "n45g15", "--format", "json"]);
+    let (_, b, _) = granhydro(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.87",
+        "--area-density",
+        "2.56",
+        "--heat-input",
+        "3.3",
+        "--tolerance",
+        "1e-8",
+        "--format",
+        "json",
+    ]);
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&a).unwrap(),
+        serde_json::from_str(&b).unwrap(),
+    );
+    assert_eq!(a["bottom_density"], b["bottom_density"]);
+    assert_eq!(a["peak_density"], b["peak_density"]);
+}
+
+#[test]
+fn csv_and_plot_are_written_with_units() {
+    let csv = tmp("profile.csv");
+    let svg = tmp("profile.svg");
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--example",
+        "n80g15",
+        "--output",
+        csv.to_str().unwrap(),
+        "--points",
+        "50",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "z [d],n [d^-3],T [m g d],p [m g d^-2],q [m (g/d)^(3/2)],column_mass [d^-2]"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 50);
+    assert!(
+        rows.iter()
+            .all(|r| r.len() == 6 && r.iter().all(|v| v.is_finite()))
+    );
+    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "heights ascend");
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") && svg_text.contains("polyline"));
+}
+
+#[test]
+fn compare_runs_every_closure() {
+    let svg = tmp("compare.svg");
+    let (code, out, err) = granhydro(&[
+        "compare",
+        "--example",
+        "n60g15",
+        "--plot",
+        svg.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let items = v.as_array().unwrap();
+    assert_eq!(items.len(), 5);
+    for it in items {
+        assert!(it["mass_residual"].as_f64().unwrap() < 1e-6, "{it}");
+    }
+    let (code, out, _) = granhydro(&[
+        "compare",
+        "--example",
+        "n60g15",
+        "--closures",
+        "lun,garzo-dufty",
+    ]);
+    assert_eq!(code, 0);
+    assert!(out.contains("lun") && out.contains("garzo-dufty") && !out.contains("sela"));
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("brey-dufty-kim-santos")
+    );
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message_and_writes_nothing() {
+    let csv = tmp("never.csv");
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            "solve",
+            "--closure",
+            "nope",
+            "--restitution",
+            "0.9",
+            "--area-density",
+            "1",
+            "--heat-input",
+            "1",
+        ],
+        vec![
+            "solve",
+            "--closure",
+            "lun",
+            "--restitution",
+            "1.5",
+            "--area-density",
+            "1",
+            "--heat-input",
+            "1",
+        ],
+        vec![
+            "solve",
+            "--closure",
+            "lun",
+            "--restitution",
+            "0.9",
+            "--area-density",
+            "-1",
+            "--heat-input",
+            "1",
+        ],
+        vec![
+            "solve",
+            "--closure",
+            "lun",
+            "--restitution",
+            "0.9",
+            "--area-density",
+            "NaN",
+            "--heat-input",
+            "1",
+        ],
+        vec![
+            "solve",
+            "--closure",
+            "lun",
+            "--restitution",
+            "0.9",
+            "--area-density",
+            "1",
+        ],
+        vec!["solve", "--example", "nope"],
+        vec!["solve", "--example", "n60g15", "--tolerance", "0"],
+        vec![
+            "solve",
+            "--closure",
+            "elastic-enskog",
+            "--area-density",
+            "3",
+            "--heat-input",
+            "3",
+        ],
+        vec!["solve", "/nonexistent/scene.toml"],
+    ];
+    for args in cases {
+        let mut args = args.clone();
+        args.extend(["--output", csv.to_str().unwrap()]);
+        let (code, out, err) = granhydro(&args);
+        assert_eq!(code, 2, "{args:?}: {out} {err}");
+        assert!(
+            err.starts_with("error: ") && err.len() > 20,
+            "{args:?}: {err}"
+        );
+        assert!(!csv.exists(), "{args:?} left a file");
+    }
+    let (_, _, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "elastic-enskog",
+        "--area-density",
+        "3",
+        "--heat-input",
+        "3",
+    ]);
+    assert!(err.contains("no steady state without dissipation"), "{err}");
+    // A malformed scene names the problem.
+    let bad = tmp("bad.toml");
+    std::fs::write(
+        &bad,
+        "closure = { type = \"garzo-dufty\", restitution = 0.87 }\narea_densty = 3\n",
+    )
+    .unwrap();
+    let (code, _, err) = granhydro(&["solve", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("area_densty"), "{err}");
+}
+
+#[test]
+fn numerical_failures_exit_1_and_name_the_cause() {
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.7",
+        "--area-density",
+        "20",
+        "--heat-input",
+        "0.05",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("close packing"), "{err}");
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.3",
+        "--area-density",
+        "1",
+        "--heat-input",
+        "1",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("free surface"), "{err}");
+}
+
+#[test]
+fn isothermal_atmosphere_by_flag() {
+    let (code, out, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "elastic-enskog",
+        "--area-density",
+        "3.42",
+        "--temperature",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!((v["bottom_temperature"].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert!(v["temperature_min"].is_null());
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates the model curves of the study's figures fign45g15, fign60g15, fign80g15 and
+# fign60g18 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, and the closure
+# comparison on the N60 G15 bed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q -p granhydro-cli
+bin=target/release/granhydro
+mkdir -p examples/output
+for bed in n45g15 n60g15 n80g15 n60g18; do
+  "$bin" solve "examples/$bed.toml" --points 241 --z-max 12 \
+    --output "examples/output/$bed.csv" --plot "examples/output/$bed.svg"
+done
+"$bin" compare examples/n60g15.toml --closures garzo-dufty,lun,elastic-enskog \
+  --z-max 12 --plot examples/output/n60g15-compare.svg
