@@ -67,6 +67,14 @@ impl Closure for ElasticEnskog {
         Some(self.pair_correlation)
     }
 
+    /// f = 1 + 4φχ and its n*-derivative alone (the same formulas as `evaluate`).
+    fn equation_of_state(&self, density: f64) -> (f64, f64) {
+        let phi = PI / 6.0 * density;
+        let chi = self.pair_correlation.chi(phi);
+        let dchi = self.pair_correlation.dchi(phi);
+        (1.0 + 4.0 * phi * chi, 2.0 * PI / 3.0 * (chi + phi * dchi))
+    }
+
     fn evaluate(&self, state: State) -> Coefficients {
         let (n, t) = (state.density, state.temperature);
         let phi = state.solid_fraction();

@@ -110,6 +110,18 @@ impl Closure for GarzoDufty {
         crate::DiluteLimit { k, m, z }
     }
 
+    /// f = 1 + 2(1+ε)φχ and its n*-derivative alone (the same formulas as `evaluate`).
+    fn equation_of_state(&self, density: f64) -> (f64, f64) {
+        let e = self.restitution.get();
+        let phi = PI / 6.0 * density;
+        let chi = self.pair_correlation.chi(phi);
+        let dchi = self.pair_correlation.dchi(phi);
+        (
+            1.0 + 2.0 * (1.0 + e) * phi * chi,
+            PI / 6.0 * 2.0 * (1.0 + e) * (chi + phi * dchi),
+        )
+    }
+
     fn evaluate(&self, state: State) -> Coefficients {
         let e = self.restitution.get();
         let n = state.density;

@@ -58,6 +58,18 @@ impl Closure for Lun {
         Some(self.pair_correlation)
     }
 
+    /// f = 1 + 4ηφχ, η = (1+ε)/2, and its n*-derivative alone (as in `evaluate`).
+    fn equation_of_state(&self, density: f64) -> (f64, f64) {
+        let eta = 0.5 * (1.0 + self.restitution.get());
+        let phi = PI / 6.0 * density;
+        let chi = self.pair_correlation.chi(phi);
+        let dchi = self.pair_correlation.dchi(phi);
+        (
+            1.0 + 4.0 * eta * phi * chi,
+            PI / 6.0 * 4.0 * eta * (chi + phi * dchi),
+        )
+    }
+
     fn evaluate(&self, state: State) -> Coefficients {
         let e = self.restitution.get();
         let (n, t) = (state.density, state.temperature);

@@ -412,3 +412,36 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn equation_of_state_and_dilute_limit_agree_with_evaluate() {
+    use granhydro_closures::{BUILTIN, State, closure_by_name};
+    for info in BUILTIN {
+        for e in [0.3, 0.87, 1.0] {
+            let c = closure_by_name(info.name, Some(e), None).unwrap();
+            for n in [0.0, 1e-6, 0.3, 0.9, 1.5] {
+                let full = c.evaluate(State::new(n, 1.7));
+                let (f, dfdn) = c.equation_of_state(n);
+                assert!(
+                    (f - full.f).abs() <= 1e-15 * full.f,
+                    "{} f at n = {n}",
+                    info.name
+                );
+                assert!((dfdn - full.dfdn).abs() <= 1e-14 * full.dfdn.abs().max(1.0));
+            }
+            // The dilute limit: closed forms (GD, BDKS) against the trait's numerical default.
+            let d = c.dilute_limit();
+            let c0 = c.evaluate(State::new(0.0, 1.0));
+            assert!((d.k - c0.kappa).abs() <= 1e-12 * d.k, "{} k", info.name);
+            assert!((d.m - c0.n_mu).abs() <= 1e-12 * d.k, "{} m", info.name);
+            let n = 1e-8;
+            let z_fd = c.evaluate(State::new(n, 1.0)).pc / (n * n);
+            assert!(
+                (d.z - z_fd).abs() <= 1e-7 * d.z.max(1e-300),
+                "{} Z: {} vs {z_fd}",
+                info.name,
+                d.z
+            );
+        }
+    }
+}

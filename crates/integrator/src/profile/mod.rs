@@ -647,15 +647,21 @@ fn finish(
         let tail = top.y[2].exp() * s_top / (1.0 + 4.0 * nu);
         (mesh + tail) / p.area_density
     });
-    let mass = p.integrate_height(|pt| pt.density) + s_top;
-    let mass_residual = ((mass - p.area_density) / p.area_density).abs();
-    let energy_residual = if p.isothermal {
-        0.0
-    } else {
-        let dissipated = p.integrate_height(|pt| {
+    let isothermal = p.isothermal;
+    let [mass_mesh, dissipated] = p.integrate_height(|pt| {
+        let pc = if isothermal {
+            0.0
+        } else {
             count.set(count.get() + 1);
             loss(pt)
-        });
+        };
+        [pt.density, pc]
+    });
+    let mass = mass_mesh + s_top;
+    let mass_residual = ((mass - p.area_density) / p.area_density).abs();
+    let energy_residual = if isothermal {
+        0.0
+    } else {
         let q_top = top.y[1].exp();
         ((dissipated + q_top - p.heat_input) / p.heat_input).abs()
     };

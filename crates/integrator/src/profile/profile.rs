@@ -148,6 +148,33 @@ impl Profile {
         out
     }
 
+    /// ln n* alone at σ in step j (the height integrals need nothing else).
+    #[inline]
+    fn interp_l(&self, j: usize, sigma: f64) -> f64 {
+        let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+        let h = b.sigma - a.sigma;
+        let w = hermite5((sigma - a.sigma) / h);
+        w[0] * a.y[0]
+            + h * (w[1] * a.d[0] + w[4] * b.d[0])
+            + h * h * (w[2] * a.dd[0] + w[3] * b.dd[0])
+            + w[5] * b.y[0]
+    }
+
+    /// ∫_a^b e^{σ-ℓ(σ)} dσ inside step j: the height gained from column mass e^b to e^a.
+    fn height_integral(&self, j: usize, a: f64, b: f64) -> f64 {
+        let m = self.pieces(j, a, b);
+        let h = (b - a) / m as f64;
+        let mut sum = 0.0;
+        for p in 0..m {
+            let mid = a + (p as f64 + 0.5) * h;
+            for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
+                let s = mid + 0.5 * h * x;
+                sum += w * (s - self.interp_l(j, s)).exp();
+            }
+        }
+        0.5 * h * sum
+    }
+
     /// Subdivisions for quadrature over [a, b] within step j: e^{σ-ℓ} (dz/dσ), n and T change
     /// by at most a factor e^{1/2} over each piece.
     fn pieces(&self, j: usize, a: f64, b: f64) -> usize {
@@ -180,7 +207,7 @@ impl Profile {
     /// z(σ) inside step j: z_j − ∫_{σ_j}^{σ} e^{σ'−ℓ} dσ'.
     pub(crate) fn z_in_step(&self, j: usize, sigma: f64) -> f64 {
         let a = self.nodes[j].sigma;
-        self.z[j] - self.integrate_sigma(j, a, sigma, |s, y| (s - y[0]).exp())
+        self.z[j] - self.height_integral(j, a, sigma)
     }
 
     /// σ in step j at height z (z_{j+1} ≤ z ≤ z_j), by safeguarded Newton.
@@ -201,8 +228,7 @@ impl Profile {
             } else {
                 hi = sigma;
             }
-            let y = self.interp(j, sigma);
-            let dz = -(sigma - y[0]).exp();
+            let dz = -(sigma - self.interp_l(j, sigma)).exp();
             let mut next = sigma - f / dz;
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
@@ -295,29 +321,61 @@ impl Profile {
         self.z = vec![0.0; n];
         for j in (0..n - 1).rev() {
             let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
-            let dz = self.integrate_sigma(j, a, b, |s, y| (s - y[0]).exp());
+            let dz = self.height_integral(j, a, b);
             self.z[j] = self.z[j + 1] + dz;
         }
     }
 
+    /// σ in step j with z(σ) = z, by Newton from a nearby point (σ0, z0) of the same step,
+    /// integrating dz/dσ = -e^{σ-ℓ} from there (cheap when the points are close).
+    fn invert_from(&self, j: usize, z: f64, sigma0: f64, z0: f64) -> f64 {
+        let (lo0, hi0) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
+        let mut sigma = sigma0;
+        for _ in 0..30 {
+            let zs = z0 - self.height_integral(j, sigma0, sigma);
+            let f = zs - z;
+            if f.abs() <= 8.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE) {
+                return sigma;
+            }
+            let next = sigma + f / (sigma - self.interp_l(j, sigma)).exp();
+            if !(next >= lo0 && next <= hi0 && next.is_finite()) {
+                return self.invert_in_step(j, z);
+            }
+            // Newton converges quadratically with constant |1 - ℓ'|/2 = O(1): after a step
+            // below 1e-8 the error is below 1e-16.
+            let done = (next - sigma).abs() <= 1e-8;
+            sigma = next;
+            if done {
+                return sigma;
+            }
+        }
+        self.invert_in_step(j, z)
+    }
+
     /// ∫ g(point) dz over the resolved profile by Gauss–Legendre in z on each mesh interval,
     /// with the dense output at the nodes (σ found by inverting z(σ)).
-    pub(crate) fn integrate_height(&self, mut g: impl FnMut(&Point) -> f64) -> f64 {
-        let mut total = 0.0;
+    pub(crate) fn integrate_height(&self, mut g: impl FnMut(&Point) -> [f64; 2]) -> [f64; 2] {
+        let mut total = [0.0; 2];
         for j in 0..self.nodes.len() - 1 {
             let (z_hi, z_lo) = (self.z[j], self.z[j + 1]);
             let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
             let m = self.pieces(j, a, b);
             let h = (z_hi - z_lo) / m as f64;
+            // Walk up from the step's lower end: each node is found from the previous one.
+            let (mut sigma_prev, mut z_prev) = (b, z_lo);
             for p in 0..m {
                 let mid = z_lo + (p as f64 + 0.5) * h;
-                let mut sum = 0.0;
+                let mut sum = [0.0; 2];
                 for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
                     let z = mid + 0.5 * h * x;
-                    let sigma = self.invert_in_step(j, z);
-                    sum += w * g(&self.point(sigma, self.interp(j, sigma), z));
+                    let sigma = self.invert_from(j, z, sigma_prev, z_prev);
+                    let v = g(&self.point(sigma, self.interp(j, sigma), z));
+                    sum[0] += w * v[0];
+                    sum[1] += w * v[1];
+                    (sigma_prev, z_prev) = (sigma, z);
                 }
-                total += 0.5 * h * sum;
+                total[0] += 0.5 * h * sum[0];
+                total[1] += 0.5 * h * sum[1];
             }
         }
         total
