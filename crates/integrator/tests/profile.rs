@@ -350,3 +350,35 @@ fn sweep_returns_a_verified_profile_or_a_typed_error_everywhere() {
         assert!(max_rhs < 100_000);
     }
 }
+
+#[test]
+fn extreme_beds_still_satisfy_the_identities() {
+    let opts = ProfileOptions::default();
+    // (closure, ε, n_A, q0): ν → -1 (slowest top), nearly elastic and very hot, dense and cold.
+    let cases = [
+        ("garzo-dufty", 0.36, 1.0, 1.0),
+        ("garzo-dufty", 0.9999, 1.0, 10.0),
+        ("garzo-dufty", 0.5, 0.05, 100.0),
+        ("garzo-dufty", 0.87, 20.0, 3.0),
+        ("lun", 0.9999, 3.42, 3.4),
+        ("elastic-enskog", 0.95, 10.0, 0.5),
+    ];
+    for (name, e, n_a, q0) in cases {
+        let p = solve(closure(name, e).as_ref(), n_a, q0, &opts).unwrap();
+        let s = p.summary;
+        println!(
+            "{name} ε = {e}, n_A = {n_a}, q0 = {q0}: n(0) {:.4}, T(0) {:.4e}, peak {:.4}, \
+             top z {:.3e}, residuals {:.1e} {:.1e}",
+            s.bottom_density,
+            s.bottom_temperature,
+            s.peak_density,
+            s.resolved_top_height,
+            s.mass_residual,
+            s.energy_residual
+        );
+        assert!(
+            s.mass_residual < 1e-6 && s.energy_residual < 1e-6,
+            "{name} {e}"
+        );
+    }
+}

@@ -360,11 +360,21 @@ impl Profile {
             let (z_hi, z_lo) = (self.z[j], self.z[j + 1]);
             let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
             let m = self.pieces(j, a, b);
-            let h = (z_hi - z_lo) / m as f64;
-            // Walk up from the step's lower end: each node is found from the previous one.
-            let (mut sigma_prev, mut z_prev) = (b, z_lo);
-            for p in 0..m {
-                let mid = z_lo + (p as f64 + 0.5) * h;
+            // Pieces equal in σ (n, T and dz/dσ change by at most e^{1/2} over each), then
+            // Gauss–Legendre in z on each piece's height interval.
+            let hs = (b - a) / m as f64;
+            let mut sigma_lo = b;
+            let mut z_lo_piece = z_lo;
+            for p in (0..m).rev() {
+                let sigma_hi = a + p as f64 * hs;
+                let z_hi_piece = if p == 0 {
+                    z_hi
+                } else {
+                    z_lo_piece + self.height_integral(j, sigma_hi, sigma_lo)
+                };
+                let h = z_hi_piece - z_lo_piece;
+                let mid = 0.5 * (z_hi_piece + z_lo_piece);
+                let (mut sigma_prev, mut z_prev) = (sigma_lo, z_lo_piece);
                 let mut sum = [0.0; 2];
                 for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
                     let z = mid + 0.5 * h * x;
@@ -376,6 +386,8 @@ impl Profile {
                 }
                 total[0] += 0.5 * h * sum[0];
                 total[1] += 0.5 * h * sum[1];
+                sigma_lo = sigma_hi;
+                z_lo_piece = z_hi_piece;
             }
         }
         total
