@@ -15,9 +15,9 @@ pub struct IvpArgs {
     /// Method: radau5 (implicit, default) or dopri5 (explicit).
     #[arg(long, default_value = "radau5")]
     pub method: String,
-    /// Relative tolerance.
-    #[arg(long, allow_negative_numbers = true)]
-    pub rtol: f64,
+    /// Relative tolerance (not with --sweep).
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "sweep")]
+    pub rtol: Option<f64>,
     /// Absolute tolerance (default: the test set's customary value for the problem).
     #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
@@ -27,15 +27,27 @@ pub struct IvpArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+    /// Run the Hairer–Wanner sweep rtol = 10^(-2-m/4), m = 0..32 (customary atol), for every
+    /// method and the external peer (`differential-equations` Radau5): scd, counts and median
+    /// wall time per method and tolerance.
+    #[arg(long, conflicts_with_all = ["rtol", "atol", "initial_step", "method"])]
+    pub sweep: bool,
+    /// With --sweep: draw error (10^-scd) against median time, log-log, to an SVG file.
+    #[arg(long, value_name = "wp.svg", requires = "sweep")]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 pub fn run(args: IvpArgs) -> Result<(), CliError> {
     let problem = Problem::from_name(&args.problem).map_err(CliError::Input)?;
+    if args.sweep {
+        return crate::sweep::run(problem, args.plot.as_deref(), args.format);
+    }
     let method = Method::from_name(&args.method).map_err(CliError::Input)?;
-    let atol = args
-        .atol
-        .unwrap_or_else(|| problem.customary_atol(args.rtol));
-    let mut options = Options::with_tolerances(args.rtol, atol);
+    let rtol = args
+        .rtol
+        .ok_or_else(|| CliError::Input("--rtol is required without --sweep".into()))?;
+    let atol = args.atol.unwrap_or_else(|| problem.customary_atol(rtol));
+    let mut options = Options::with_tolerances(rtol, atol);
     options.initial_step = args.initial_step;
     options
         .validate(problem.y0().len())
@@ -73,7 +85,7 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                 "{} with {} at rtol {:e}, atol {:e}: t_end = {:e}",
                 problem.name(),
                 method.name(),
-                args.rtol,
+                rtol,
                 atol,
                 r.t_end
             );

@@ -8,9 +8,11 @@ mod compare_cmd;
 mod error;
 mod ivp_cmd;
 mod output;
+mod peer;
 mod plot;
 mod scene_args;
 mod solve_cmd;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

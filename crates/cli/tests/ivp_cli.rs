@@ -77,3 +77,39 @@ fn errors_exit_nonzero_with_a_message() {
     assert!(out.is_empty());
     assert!(err.contains("stiff"), "{err}");
 }
+
+#[test]
+fn sweep_covers_every_method_and_tolerance_with_the_peer() {
+    let svg = std::env::temp_dir().join(format!("granhydro-wp-{}.svg", std::process::id()));
+    let (code, out, err) = granhydro(&[
+        "ivp",
+        "vdpol",
+        "--sweep",
+        "--format",
+        "json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 33 * 3);
+    for method in ["radau5", "dopri5", "peer-radau5"] {
+        assert_eq!(rows.iter().filter(|r| r["method"] == method).count(), 33);
+    }
+    // Our Radau IIA succeeds at every tolerance, with an error that falls with rtol.
+    let ours: Vec<f64> = rows
+        .iter()
+        .filter(|r| r["method"] == "radau5")
+        .map(|r| r["scd"].as_f64().unwrap())
+        .collect();
+    assert_eq!(ours.len(), 33);
+    assert!(ours[32] > ours[0] + 6.0, "{ours:?}");
+    assert!(
+        rows.iter()
+            .any(|r| r["method"] == "peer-radau5" && r["scd"].is_f64())
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("peer-radau5"));
+    let _ = std::fs::remove_file(&svg);
+}

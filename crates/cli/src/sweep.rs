@@ -1,0 +1,230 @@
+//! `granhydro ivp PROBLEM --sweep`: error against work and time over the Hairer–Wanner
+//! tolerance sweep rtol = 10^(-2-m/4), m = 0..32, for our Radau IIA, Dormand–Prince
+//! (ode_solvers) and the external peer (Radau5 of `differential-equations`), in one run.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::write_atomic;
+use crate::peer::run_peer;
+use granhydro_integrator::Options;
+use granhydro_integrator::problems::{Problem, mescd};
+use granhydro_integrator::run::{Method, run_problem};
+use plotters::prelude::*;
+use std::path::Path;
+use std::time::Instant;
+
+/// One method at one tolerance.
+struct Row {
+    method: &'static str,
+    rtol: f64,
+    atol: f64,
+    result: Result<Work, String>,
+}
+
+struct Work {
+    scd: f64,
+    rhs_evals: usize,
+    jacobian_evals: usize,
+    lu_decompositions: usize,
+    steps_accepted: usize,
+    steps_rejected: usize,
+    median_seconds: f64,
+}
+
+const METHODS: [&str; 3] = ["radau5", "dopri5", "peer-radau5"];
+
+/// Median wall time of `f`: repeated until 20 ms have passed (at least 3, at most 25 runs).
+fn median_time(mut f: impl FnMut()) -> f64 {
+    let mut times = Vec::new();
+    let start = Instant::now();
+    while times.len() < 3 || (times.len() < 25 && start.elapsed().as_secs_f64() < 0.02) {
+        let t = Instant::now();
+        f();
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn one(problem: Problem, method: &'static str, rtol: f64, atol: f64) -> Result<Work, String> {
+    let reference = problem.reference();
+    if method == "peer-radau5" {
+        let r = run_peer(problem, rtol, atol)?;
+        let t = median_time(|| {
+            let _ = std::hint::black_box(run_peer(problem, rtol, atol));
+        });
+        return Ok(Work {
+            scd: mescd(&r.y, &reference, rtol, atol),
+            rhs_evals: r.rhs_evals,
+            jacobian_evals: r.jacobian_evals,
+            lu_decompositions: r.lu_decompositions,
+            steps_accepted: r.steps_accepted,
+            steps_rejected: r.steps_rejected,
+            median_seconds: t,
+        });
+    }
+    let m = Method::from_name(method)?;
+    let o = Options {
+        max_steps: 1_000_000,
+        ..Options::with_tolerances(rtol, atol)
+    };
+    let r = run_problem(problem, m, &o, None, None).map_err(|e| e.to_string())?;
+    let t = median_time(|| {
+        let _ = std::hint::black_box(run_problem(problem, m, &o, None, None));
+    });
+    Ok(Work {
+        scd: r.mescd,
+        rhs_evals: r.stats.rhs_evals + r.stats.rhs_evals_jacobian,
+        jacobian_evals: r.stats.jacobian_evals,
+        lu_decompositions: r.stats.lu_decompositions,
+        steps_accepted: r.stats.steps_accepted,
+        steps_rejected: r.stats.steps_rejected,
+        median_seconds: t,
+    })
+}
+
+fn plot(problem: Problem, rows: &[Row]) -> Result<String, CliError> {
+    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
+    let points = |m: &str| -> Vec<(f64, f64)> {
+        rows.iter()
+            .filter(|r| r.method == m)
+            .filter_map(|r| r.result.as_ref().ok())
+            .filter(|w| w.scd.is_finite())
+            .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
+            .collect()
+    };
+    let all: Vec<(f64, f64)> = METHODS.iter().flat_map(|m| points(m)).collect();
+    let (tmin, tmax) = all
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (emin, emax) = all
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    if all.is_empty() {
+        return Err(CliError::Numerical("no successful run to plot".into()));
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{}: error against median wall time", problem.name()),
+                ("sans-serif", 20),
+            )
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (tmin / 1.5..tmax * 1.5).log_scale(),
+                (emin / 3.0..emax * 3.0).log_scale(),
+            )
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("median wall time [s]")
+            .y_desc("error 10^-mescd")
+            .x_label_formatter(&|x| format!("{x:.0e}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let colors = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 160, 44),
+        ];
+        for (m, color) in METHODS.iter().zip(colors) {
+            let pts = points(m);
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label(*m)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                .map_err(|e| err(&e))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}
+
+/// Runs the sweep and prints one row per method and tolerance.
+pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result<(), CliError> {
+    let mut rows = Vec::new();
+    for m in 0..=32 {
+        let rtol = 10f64.powf(-2.0 - m as f64 / 4.0);
+        let atol = problem.customary_atol(rtol);
+        for method in METHODS {
+            rows.push(Row {
+                method,
+                rtol,
+                atol,
+                result: one(problem, method, rtol, atol),
+            });
+        }
+    }
+    if let Some(path) = plot_path {
+        write_atomic(path, plot(problem, &rows)?.as_bytes())?;
+    }
+    match format {
+        Format::Json => {
+            let items: Vec<_> = rows
+                .iter()
+                .map(|r| match &r.result {
+                    Ok(w) => serde_json::json!({
+                        "method": r.method, "rtol": r.rtol, "atol": r.atol, "scd": w.scd,
+                        "rhs_evals": w.rhs_evals, "jacobian_evals": w.jacobian_evals,
+                        "lu_decompositions": w.lu_decompositions,
+                        "steps_accepted": w.steps_accepted, "steps_rejected": w.steps_rejected,
+                        "median_seconds": w.median_seconds,
+                    }),
+                    Err(e) => serde_json::json!({
+                        "method": r.method, "rtol": r.rtol, "atol": r.atol, "error": e,
+                    }),
+                })
+                .collect();
+            println!("{}", serde_json::Value::Array(items));
+        }
+        Format::Text => {
+            println!(
+                "{}: rtol = 10^(-2-m/4), m = 0..32, customary atol; f-evals include those for \
+                 Jacobians",
+                problem.name()
+            );
+            println!(
+                "{:<12} {:>9} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
+                "method", "rtol", "mescd", "f-evals", "jac", "LU", "steps", "rej", "median ms"
+            );
+            for r in &rows {
+                match &r.result {
+                    Ok(w) => println!(
+                        "{:<12} {:>9.2e} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
+                        r.method,
+                        r.rtol,
+                        w.scd,
+                        w.rhs_evals,
+                        w.jacobian_evals,
+                        w.lu_decompositions,
+                        w.steps_accepted,
+                        w.steps_rejected,
+                        w.median_seconds * 1e3
+                    ),
+                    Err(e) => {
+                        let short: String = e.chars().take(70).collect();
+                        println!("{:<12} {:>9.2e} failed: {short}", r.method, r.rtol)
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
