@@ -1,1 +1,16 @@
-//! placeholder
+//! # granhydro-fit
+//!
+//! A generic nonlinear least-squares fitter — Levenberg–Marquardt in the MINPACK `lmder`
+//! tradition, written as an [argmin](https://argmin-rs.org) `Solver` ([`lm`]) — with bounds,
+//! fixed parameters, analytic or finite-difference Jacobians and the usual statistics
+//! ([`fit()`]); proven on the NIST StRD nonlinear regression problems (`tests/nist.rs`).
+
+pub mod fit;
+pub mod lm;
+pub mod model;
+pub mod params;
+
+pub use fit::{FitError, FitOptions, FitResult, FitStats, FittedParameter, fit};
+pub use lm::{LevenbergMarquardt, Termination};
+pub use model::{Difference, Model, ModelError};
+pub use params::Parameter;

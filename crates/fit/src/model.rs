@@ -1,0 +1,61 @@
+//! What a fit needs from a model: residuals, optionally their Jacobian.
+
+use nalgebra::DMatrix;
+use thiserror::Error;
+
+/// A model evaluation that failed (for example a profile the solver could not compute). The
+/// fitter stops with this error; it never substitutes a sentinel cost.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{0}")]
+pub struct ModelError(pub String);
+
+/// How a finite-difference Jacobian is formed: step h_i = rel · max(|x_i|, floor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Difference {
+    /// (r(x + h) - r(x))/h: one evaluation per parameter, error O(h) + O(noise/h).
+    Forward {
+        /// Relative step.
+        rel: f64,
+        /// Smallest |x| the step is scaled with.
+        floor: f64,
+    },
+    /// (r(x + h) - r(x - h))/(2h): two evaluations per parameter, error O(h²) + O(noise/h).
+    Central {
+        /// Relative step.
+        rel: f64,
+        /// Smallest |x| the step is scaled with.
+        floor: f64,
+    },
+}
+
+impl Default for Difference {
+    /// Central differences with h = ε^{1/3} |x|: truncation and rounding errors balance for a
+    /// model computed to machine precision.
+    fn default() -> Self {
+        Difference::Central {
+            rel: f64::EPSILON.cbrt(),
+            floor: 1e-8,
+        }
+    }
+}
+
+/// A least-squares model: parameters x (all of them, fixed ones included) to residuals
+/// r(x) = (model - data)/σ. The fit minimizes χ² = Σ r².
+pub trait Model {
+    /// Number of residuals.
+    fn residual_count(&self) -> usize;
+
+    /// Writes r(x) into `out` (length [`Model::residual_count`]).
+    fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Writes ∂r/∂x (residual_count × x.len()) into `out`, if the model has an analytic
+    /// Jacobian; `None` (the default) means finite differences by [`Model::difference`].
+    fn jacobian(&self, _x: &[f64], _out: &mut DMatrix<f64>) -> Option<Result<(), ModelError>> {
+        None
+    }
+
+    /// The finite-difference scheme (default: central, h = ε^{1/3} |x|).
+    fn difference(&self) -> Difference {
+        Difference::default()
+    }
+}
