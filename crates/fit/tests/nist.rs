@@ -212,7 +212,6 @@ fn load(name: &str) -> Dataset {
         x.push(f[1..].to_vec());
     }
     Dataset {
-        name: name.into(),
         starts: [s1, s2],
         certified: cert,
         sd,
