@@ -74,12 +74,6 @@ impl D {
             d: self.d * e,
         }
     }
-    fn ln(self) -> D {
-        D {
-            v: self.v.ln(),
-            d: self.d / self.v,
-        }
-    }
     fn sin(self) -> D {
         D {
             v: self.v.sin(),
