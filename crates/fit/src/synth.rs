@@ -1,0 +1,90 @@
+//! Synthetic profile data from the model, for twin experiments: the model profile at given
+//! heights (data origin = floor height z0), with Gaussian relative noise of a given size and
+//! matching one-sigma columns.
+
+use crate::data::ProfileData;
+use granhydro_integrator::profile::Profile;
+
+/// SplitMix64 (Steele, Lea & Flood, OOPSLA 2014): a small, fast, seedable generator, so that
+/// synthetic data sets are reproducible from their seed alone.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Model n*, T* at data height z for floor z0: the profile at z - z0, clamped to the floor
+/// below it and to the resolved top above it.
+pub fn model_at(profile: &Profile, z: f64, floor: f64) -> Option<(f64, f64)> {
+    let top = profile.summary.resolved_top_height;
+    let zz = (z - floor).clamp(0.0, top);
+    profile.at_height(zz).map(|p| (p.density, p.temperature))
+}
+
+/// Noisy data at `heights` (data origin) from a profile with floor `floor`: n and T each
+/// multiplied by 1 + noise·N(0, 1), with n_err = noise·n, T_err = noise·T of the model.
+/// Non-finite heights are skipped.
+pub fn synthesize(
+    profile: &Profile,
+    heights: &[f64],
+    floor: f64,
+    noise: f64,
+    rng: &mut SplitMix64,
+) -> ProfileData {
+    let mut d = ProfileData {
+        z: Vec::new(),
+        n: Vec::new(),
+        t: Vec::new(),
+        n_err: Some(Vec::new()),
+        t_err: Some(Vec::new()),
+    };
+    for &z in heights {
+        let Some((n, t)) = model_at(profile, z, floor) else {
+            continue;
+        };
+        d.z.push(z);
+        d.n.push(n * (1.0 + noise * rng.normal()));
+        d.t.push(t * (1.0 + noise * rng.normal()));
+        d.n_err.as_mut().expect("set").push(noise * n);
+        d.t_err.as_mut().expect("set").push(noise * t);
+    }
+    d
+}
+
+/// The data as CSV with the header `z,n,T,n_err,T_err`.
+pub fn to_csv(d: &ProfileData) -> String {
+    let mut out = String::from("z,n,T,n_err,T_err\n");
+    for i in 0..d.z.len() {
+        let ne = d.n_err.as_ref().map_or(f64::NAN, |e| e[i]);
+        let te = d.t_err.as_ref().map_or(f64::NAN, |e| e[i]);
+        out.push_str(&format!(
+            "{:.10e},{:.10e},{:.10e},{:.6e},{:.6e}\n",
+            d.z[i], d.n[i], d.t[i], ne, te
+        ));
+    }
+    out
+}
