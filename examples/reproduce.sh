@@ -13,3 +13,6 @@ for bed in n45g15 n60g15 n80g15 n60g18; do
 done
 "$bin" compare examples/n60g15.toml --closures garzo-dufty,lun,elastic-enskog \
   --z-max 12 --plot examples/output/n60g15-compare.svg
+# The joint fit of examples/study (synthetic data from Garzó–Dufty at ε = 0.87), three theories.
+"$bin" fit examples/study/study.toml --closures garzo-dufty,lun,elastic-enskog \
+  --plot examples/output/study-fit.svg

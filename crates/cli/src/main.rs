@@ -6,6 +6,7 @@
 mod closure_cmd;
 mod compare_cmd;
 mod error;
+mod fit_cmd;
 mod ivp_cmd;
 mod output;
 mod peer;
@@ -13,6 +14,7 @@ mod plot;
 mod scene_args;
 mod solve_cmd;
 mod sweep;
+mod synth_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -40,6 +42,11 @@ enum Command {
     Solve(solve_cmd::SolveArgs),
     /// Solve one bed with several closures side by side: a table and one plot.
     Compare(compare_cmd::CompareArgs),
+    /// Fit measured profiles (study file): per data set a floor z0 and a heat input q0*, one
+    /// restitution for all; several closures side by side.
+    Fit(fit_cmd::FitArgs),
+    /// Synthetic profile data from the model, with noise, for twin experiments.
+    Synth(synth_cmd::SynthArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +62,8 @@ fn main() -> ExitCode {
         Command::Ivp(args) => ivp_cmd::run(args),
         Command::Solve(args) => solve_cmd::run(args),
         Command::Compare(args) => compare_cmd::run(args),
+        Command::Fit(args) => fit_cmd::run(args),
+        Command::Synth(args) => synth_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

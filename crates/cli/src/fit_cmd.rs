@@ -1,0 +1,240 @@
+//! `granhydro fit STUDY.toml`: the joint profile fit, for one closure or several side by side.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::write_atomic;
+use clap::Args;
+use granhydro_closures::BUILTIN;
+use granhydro_fit::study::{Study, StudyFit, fit_study};
+use granhydro_fit::synth::model_at;
+use plotters::prelude::*;
+use serde_json::json;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `granhydro fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Study file (TOML): closure, shared parameters to fit, [[dataset]] entries.
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+    /// Comma-separated closures to fit (default: the study's). Several give the theory
+    /// comparison: a table of χ², AIC, BIC, ε and q0 per closure.
+    #[arg(long, value_delimiter = ',')]
+    pub closures: Option<Vec<String>>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+    /// Draw the data with each fitted model to an SVG file.
+    #[arg(long, value_name = "fit.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
+    let r = &f.result;
+    json!({
+        "closure": f.closure,
+        "weighted": f.weighted,
+        "parameters": r.parameters.iter().map(|p| json!({
+            "name": p.name, "value": p.value, "stderr": p.stderr, "fixed": p.fixed,
+        })).collect::<Vec<_>>(),
+        "chi2": r.chi2,
+        "reduced_chi2": r.reduced_chi2,
+        "dof": r.dof,
+        "aic": r.aic,
+        "bic": r.bic,
+        "converged": r.converged,
+        "termination": r.termination,
+        "stats": {
+            "residual_evals": r.stats.residual_evals,
+            "jacobian_evals": r.stats.jacobian_evals,
+            "iterations": r.stats.iterations,
+            "profiles_solved": f.profiles_solved,
+            "seconds": seconds,
+        },
+    })
+}
+
+fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
+    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
+    let rows = study.datasets.len();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 300 * rows as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let panels = root.split_evenly((rows, 2));
+        let colors = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 160, 44),
+            RGBColor(148, 103, 189),
+            RGBColor(255, 127, 14),
+        ];
+        for (i, d) in study.datasets.iter().enumerate() {
+            let z_max = d.data.z.iter().cloned().fold(f64::MIN, f64::max);
+            let z_min = d.data.z.iter().cloned().fold(f64::MAX, f64::min);
+            for k in 0..2 {
+                let values = if k == 0 { &d.data.n } else { &d.data.t };
+                let y_max = values.iter().cloned().fold(0.0, f64::max) * 1.25;
+                let mut chart = ChartBuilder::on(&panels[2 * i + k])
+                    .caption(
+                        format!("{}: {}", d.name, if k == 0 { "n*" } else { "T*" }),
+                        ("sans-serif", 16),
+                    )
+                    .margin(10)
+                    .x_label_area_size(35)
+                    .y_label_area_size(50)
+                    .build_cartesian_2d(z_min.min(0.0)..z_max, 0.0..y_max.max(1e-12))
+                    .map_err(|e| err(&e))?;
+                chart
+                    .configure_mesh()
+                    .x_desc("z (data origin) / d")
+                    .draw()
+                    .map_err(|e| err(&e))?;
+                chart
+                    .draw_series(
+                        d.data
+                            .z
+                            .iter()
+                            .zip(values)
+                            .map(|(&z, &v)| Circle::new((z, v), 3, BLACK.filled())),
+                    )
+                    .map_err(|e| err(&e))?
+                    .label("data")
+                    .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
+                for (c, f) in fits.iter().enumerate() {
+                    let z0 = f.result.parameters[2 + 2 * i].value;
+                    let color = colors[c % colors.len()];
+                    let p = &f.profiles[i];
+                    let pts: Vec<(f64, f64)> = (0..=300)
+                        .filter_map(|s| {
+                            let z = z0 + (z_max - z0) * s as f64 / 300.0;
+                            model_at(p, z, z0).map(|(n, t)| (z, if k == 0 { n } else { t }))
+                        })
+                        .collect();
+                    chart
+                        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                        .map_err(|e| err(&e))?
+                        .label(f.closure.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| err(&e))?;
+            }
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}
+
+/// Runs `granhydro fit`.
+pub fn run(args: FitArgs) -> Result<(), CliError> {
+    let study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
+    let names: Vec<Option<String>> = match &args.closures {
+        None => vec![None],
+        Some(list) => {
+            let mut v = Vec::new();
+            for n in list {
+                let n = n.trim();
+                if !BUILTIN.iter().any(|i| i.name == n)
+                    && granhydro_closures::closure_by_name(n, Some(0.9), None).is_err()
+                {
+                    let valid: Vec<_> = BUILTIN.iter().map(|i| i.name).collect();
+                    return Err(CliError::Input(format!(
+                        "unknown closure `{n}`, expected one of: {}",
+                        valid.join(", ")
+                    )));
+                }
+                v.push(Some(n.to_owned()));
+            }
+            v
+        }
+    };
+    let progress = std::io::stderr().is_terminal();
+    let mut fits = Vec::new();
+    let mut outputs = Vec::new();
+    for name in &names {
+        let t = Instant::now();
+        let f = fit_study(&study, name.as_deref(), progress).map_err(|e| {
+            CliError::Numerical(format!(
+                "fit with {}: {e}",
+                name.as_deref().unwrap_or(study.closure.name())
+            ))
+        })?;
+        outputs.push(fit_json(&f, t.elapsed().as_secs_f64()));
+        fits.push(f);
+    }
+    if let Some(path) = &args.plot {
+        write_atomic(path, plot(&study, &fits)?.as_bytes())?;
+    }
+    match args.format {
+        Format::Json => {
+            if outputs.len() == 1 {
+                println!("{}", outputs[0]);
+            } else {
+                println!("{}", serde_json::Value::Array(outputs));
+            }
+        }
+        Format::Text => {
+            for f in &fits {
+                let r = &f.result;
+                println!(
+                    "{}: χ² = {:.4} ({}), dof {}, reduced χ² {:.4}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
+                    f.closure,
+                    r.chi2,
+                    if f.weighted {
+                        "weighted by the data's error bars"
+                    } else {
+                        "unweighted: no error columns"
+                    },
+                    r.dof,
+                    r.reduced_chi2,
+                    r.aic,
+                    r.bic,
+                    r.termination,
+                    r.stats.iterations,
+                    r.stats.residual_evals,
+                    f.profiles_solved
+                );
+                for p in &r.parameters {
+                    let se = p
+                        .stderr
+                        .map_or(if p.fixed { "fixed".into() } else { "-".into() }, |s| {
+                            format!("± {s:.6}")
+                        });
+                    println!("  {:<26} {:>12.6} {se}", p.name, p.value);
+                }
+            }
+            if fits.len() > 1 {
+                println!("\ntheory comparison");
+                let mut header = format!(
+                    "{:<24} {:>10} {:>10} {:>10} {:>8}",
+                    "closure", "chi2", "AIC", "BIC", "ε"
+                );
+                for d in &study.datasets {
+                    header += &format!(" {:>12}", format!("q0 {}", d.name));
+                }
+                println!("{header}");
+                for f in &fits {
+                    let r = &f.result;
+                    let mut line = format!(
+                        "{:<24} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
+                        f.closure, r.chi2, r.aic, r.bic, r.parameters[0].value
+                    );
+                    for i in 0..study.datasets.len() {
+                        line += &format!(" {:>12.4}", r.parameters[1 + 2 * i].value);
+                    }
+                    println!("{line}");
+                }
+            }
+        }
+    }
+    Ok(())
+}

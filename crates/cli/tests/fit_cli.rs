@@ -1,0 +1,179 @@
+//! `granhydro fit` and `granhydro synth` end to end.
+
+mod common;
+use common::granhydro;
+use std::path::PathBuf;
+
+fn tmp_dir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granhydro-fit-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn study() -> String {
+    format!(
+        "{}/../../examples/study/study.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn fit_json_has_the_documented_keys_and_recovers_the_truth() {
+    let (code, out, err) = granhydro(&["fit", &study(), "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for key in [
+        "closure",
+        "parameters",
+        "chi2",
+        "reduced_chi2",
+        "dof",
+        "aic",
+        "bic",
+        "converged",
+        "stats",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["converged"], true);
+    let params = v["parameters"].as_array().unwrap();
+    let names: Vec<&str> = params.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names[0], "restitution");
+    assert!(names.contains(&"N60 G15/heat_input") && names.contains(&"N60 G15/floor"));
+    // The synthetic data came from ε = 0.87: within 3 standard errors.
+    let (e, se) = (
+        params[0]["value"].as_f64().unwrap(),
+        params[0]["stderr"].as_f64().unwrap(),
+    );
+    assert!((e - 0.87).abs() < 3.0 * se, "{e} ± {se}");
+    assert!(v["reduced_chi2"].as_f64().unwrap() < 1.5);
+}
+
+#[test]
+fn several_closures_give_an_array_and_a_plot() {
+    let svg = tmp_dir().join("fit.svg");
+    let (code, out, err) = granhydro(&[
+        "fit",
+        &study(),
+        "--closures",
+        "garzo-dufty,elastic-enskog",
+        "--format",
+        "json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let items = v.as_array().unwrap();
+    assert_eq!(items.len(), 2);
+    // The data were made with Garzó–Dufty: it wins on χ², AIC and BIC.
+    assert!(items[0]["chi2"].as_f64() < items[1]["chi2"].as_f64());
+    assert!(items[0]["aic"].as_f64() < items[1]["aic"].as_f64());
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("elastic-enskog")
+    );
+    let (code, _, err) = granhydro(&["fit", &study(), "--closures", "nope"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown closure `nope`"), "{err}");
+}
+
+#[test]
+fn synth_is_reproducible_from_its_seed() {
+    let dir = tmp_dir();
+    let (a, b, c) = (dir.join("a.csv"), dir.join("b.csv"), dir.join("c.csv"));
+    for (path, seed) in [(&a, "7"), (&b, "7"), (&c, "8")] {
+        let (code, _, err) = granhydro(&[
+            "synth",
+            "--example",
+            "n60g15",
+            "--heights",
+            "0.5:0.27:8",
+            "--noise",
+            "0.03",
+            "--seed",
+            seed,
+            "--floor",
+            "0.3",
+            "--output",
+            path.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (ta, tb, tc) = (
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap(),
+        std::fs::read_to_string(&c).unwrap(),
+    );
+    assert_eq!(ta, tb);
+    assert_ne!(ta, tc);
+    assert!(ta.starts_with("z,n,T,n_err,T_err\n"));
+    assert_eq!(ta.lines().count(), 1 + 28);
+    for bad in ["1:0:5", "a,b", "5:1:1", ""] {
+        let (code, _, err) = granhydro(&[
+            "synth",
+            "--example",
+            "n60g15",
+            "--heights",
+            bad,
+            "--noise",
+            "0.03",
+            "--output",
+            dir.join("never.csv").to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+    }
+    assert!(!dir.join("never.csv").exists());
+}
+
+#[test]
+fn bad_study_and_data_files_name_file_line_and_column() {
+    let dir = tmp_dir();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let study_for = |data: &str| {
+        write(
+            "s.toml",
+            &format!(
+                "closure = {{ type = \"garzo-dufty\", restitution = 0.9 }}\nfit = [\"restitution\"]\n\
+                 [[dataset]]\nname = \"A\"\nfile = \"{data}\"\narea_density = 3.42\nheat_input = 3.0\n"
+            ),
+        )
+    };
+    write("missing.csv", "z,n\n1,0.5\n");
+    write("nonnum.csv", "z,n,T\n1,0.5,1.0\n2,abc,1.0\n");
+    write("empty.csv", "z,n,T\n");
+    let cases = [
+        ("missing.csv", vec!["missing.csv", "line 1", "column `T`"]),
+        (
+            "nonnum.csv",
+            vec![
+                "nonnum.csv",
+                "line 3",
+                "column `n`",
+                "`abc` is not a number",
+            ],
+        ),
+        ("empty.csv", vec!["empty.csv", "no data rows"]),
+        ("absent.csv", vec!["absent.csv", "cannot read"]),
+    ];
+    for (file, expect) in cases {
+        let s = study_for(file);
+        let (code, _, err) = granhydro(&["fit", s.to_str().unwrap()]);
+        assert_eq!(code, 2, "{file}: {err}");
+        for e in expect {
+            assert!(err.contains(e), "{file}: expected `{e}` in {err}");
+        }
+    }
+    let s = write(
+        "u.toml",
+        "closure = { type = \"nope\", restitution = 0.9 }\n[[dataset]]\nname = \"A\"\nfile = \"x.csv\"\narea_density = 1\nheat_input = 1\n",
+    );
+    let (code, _, err) = granhydro(&["fit", s.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("nope"), "{err}");
+}

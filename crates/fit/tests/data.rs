@@ -1,0 +1,31 @@
+//! Reading measured profiles.
+
+use granhydro_fit::data::ProfileData;
+
+#[test]
+fn anisotropic_temperatures_combine_and_density_normalizes() {
+    let text = "# comment\nz [d],n,T_z,T_x,n_err,T_z_err,T_x_err,extra\n\
+                0,1.0,3.0,1.5,0.1,0.3,0.15,x\n1,3.0,6.0,3.0,0.2,0.6,0.3,y\n2,1.0,3.0,1.5,0.1,0.3,0.15,z\n";
+    let mut d = ProfileData::parse(text, "mem.csv").unwrap();
+    assert_eq!(d.z, [0.0, 1.0, 2.0]);
+    // T = T_z/3 + 2 T_x/3
+    assert_eq!(d.t, [2.0, 4.0, 2.0]);
+    let te = d.t_err.as_ref().unwrap()[0];
+    assert!((te - (0.09f64 / 9.0 + 4.0 * 0.0225 / 9.0).sqrt()).abs() < 1e-15);
+    assert!((d.integral_n() - 4.0).abs() < 1e-15);
+    d.normalize(3.42);
+    assert!((d.integral_n() - 3.42).abs() < 1e-12);
+    assert!((d.n_err.as_ref().unwrap()[1] - 0.2 * 3.42 / 4.0).abs() < 1e-15);
+}
+
+#[test]
+fn malformed_rows_are_located() {
+    let e = ProfileData::parse("z,n,T\n1,2\n", "f.csv").unwrap_err();
+    assert_eq!((e.line, e.column.as_deref()), (2, Some("T")));
+    let e = ProfileData::parse("z,n,T,n_err\n1,2,3,-1\n", "f.csv").unwrap_err();
+    assert!(e.to_string().contains("error bar must be > 0"), "{e}");
+    let e = ProfileData::parse("z,n,T\n1,inf,3\n", "f.csv").unwrap_err();
+    assert!(e.to_string().contains("f.csv, line 2, column `n`"), "{e}");
+    let e = ProfileData::parse("", "f.csv").unwrap_err();
+    assert!(e.to_string().contains("empty file"), "{e}");
+}
