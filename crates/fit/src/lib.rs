@@ -7,6 +7,7 @@
 //! study's joint fit of measured density and temperature profiles ([`study`]), with synthetic
 //! data for twin experiments ([`synth`]).
 
+pub mod analysis;
 pub mod data;
 pub mod fit;
 pub mod lm;
