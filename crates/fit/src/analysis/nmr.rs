@@ -157,7 +157,7 @@ pub fn reduce_slice(
         .min_by(|&a, &b| slice.q[a].abs().total_cmp(&slice.q[b].abs()))
         .ok_or("empty slice")?;
     let h0 = slice.re[i0];
-    if !(h0 > 0.0) {
+    if h0.is_nan() || h0 <= 0.0 {
         return Err(format!(
             "slice v = {}: Re h at the smallest |q| is {h0}, not > 0",
             slice.v
