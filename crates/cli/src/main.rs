@@ -3,6 +3,7 @@
 //! Every failure prints one message on stderr and exits non-zero: 2 for bad input (unknown
 //! names, out-of-range numbers, malformed files), 1 for a numerical failure.
 
+mod analysis_cmd;
 mod closure_cmd;
 mod compare_cmd;
 mod error;
@@ -47,6 +48,15 @@ enum Command {
     Fit(fit_cmd::FitArgs),
     /// Synthetic profile data from the model, with noise, for twin experiments.
     Synth(synth_cmd::SynthArgs),
+    /// Derived quantities of an experiment: n_A*, layers, fluidization number, ω*, v0, and
+    /// with a heat input the power and mean impact velocity.
+    Derive(analysis_cmd::DeriveArgs),
+    /// Mean free path λ*(n*) (paper eq. lamstar) and the ballistic/diffusive crossover time.
+    MeanFreePath(analysis_cmd::MfpArgs),
+    /// NMR data reduction: q-space to density and RMS displacement, propagator, velocity
+    /// distribution and horizontal-profile fits.
+    #[command(subcommand)]
+    Nmr(analysis_cmd::NmrCommand),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +74,9 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare_cmd::run(args),
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
+        Command::Derive(args) => analysis_cmd::derive(args),
+        Command::MeanFreePath(args) => analysis_cmd::mfp(args),
+        Command::Nmr(cmd) => analysis_cmd::nmr(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

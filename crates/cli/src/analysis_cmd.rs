@@ -1,0 +1,492 @@
+//! `granhydro derive`, `granhydro mean-free-path` and `granhydro nmr ...`: the study's
+//! analysis toolkit (paper §§II–IV, appendices; model.md §3).
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::write_atomic;
+use clap::{Args, Subcommand};
+use granhydro_fit::analysis::derived::Experiment;
+use granhydro_fit::analysis::mfp::{crossover_time_ms, mean_free_path};
+use granhydro_fit::analysis::nmr::{displacement_grid, propagator, read_qspace, reduce_slice};
+use granhydro_fit::analysis::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
+use granhydro_fit::data::Table;
+use plotters::prelude::*;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `granhydro derive`.
+#[derive(Args, Debug)]
+pub struct DeriveArgs {
+    /// Number of grains N.
+    #[arg(long, allow_negative_numbers = true)]
+    pub particles: f64,
+    /// Grain diameter d in mm.
+    #[arg(long, allow_negative_numbers = true)]
+    pub grain_diameter_mm: f64,
+    /// Grain mass m in mg.
+    #[arg(long, allow_negative_numbers = true)]
+    pub grain_mass_mg: f64,
+    /// Effective tube diameter D in mm.
+    #[arg(long, allow_negative_numbers = true)]
+    pub tube_diameter_mm: f64,
+    /// Vibration frequency ω/2π in Hz.
+    #[arg(long, allow_negative_numbers = true)]
+    pub frequency_hz: f64,
+    /// Dimensionless acceleration Γ = ω² z_amp/g.
+    #[arg(long, allow_negative_numbers = true)]
+    pub gamma: f64,
+    /// Restitution ε.
+    #[arg(long, allow_negative_numbers = true)]
+    pub restitution: f64,
+    /// Dimensionless heat input q0* (adds power, impact velocity and its ratio to v0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub heat_input: Option<f64>,
+    /// Packing fraction of the bed at rest φ0.
+    #[arg(long, default_value_t = 0.60, allow_negative_numbers = true)]
+    pub packing_fraction: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Runs `granhydro derive`.
+pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
+    let e = Experiment {
+        particles: a.particles,
+        grain_diameter_mm: a.grain_diameter_mm,
+        grain_mass_mg: a.grain_mass_mg,
+        tube_diameter_mm: a.tube_diameter_mm,
+        frequency_hz: a.frequency_hz,
+        gamma: a.gamma,
+        restitution: a.restitution,
+        packing_fraction: a.packing_fraction,
+    };
+    let d = e
+        .derive(a.heat_input)
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    match a.format {
+        Format::Json => {
+            let mut v = json!({
+                "area_density": d.area_density,
+                "layers": d.layers,
+                "fluidization_number": d.fluidization_number,
+                "omega_star": d.omega_star,
+                "peak_base_velocity_cm_s": d.peak_base_velocity_cm_s,
+            });
+            if let (Some(p), Some(vi), Some(r)) =
+                (d.power_w, d.impact_velocity_cm_s, d.impact_velocity_ratio)
+            {
+                v["power_w"] = json!(p);
+                v["impact_velocity_cm_s"] = json!(vi);
+                v["impact_velocity_ratio"] = json!(r);
+            }
+            println!("{v}");
+        }
+        Format::Text => {
+            println!(
+                "area density n_A* = N d²/(π D²/4)      {:.4}",
+                d.area_density
+            );
+            println!("layers N_ℓ = (π/6φ0) n_A*             {:.3}", d.layers);
+            println!(
+                "fluidization number X = N_ℓ (1-ε)     {:.3}",
+                d.fluidization_number
+            );
+            println!("ω* = ω (d/g)^1/2                      {:.3}", d.omega_star);
+            println!(
+                "peak base velocity v0 = Γ g/ω         {:.2} cm/s",
+                d.peak_base_velocity_cm_s
+            );
+            if let (Some(p), Some(vi), Some(r)) =
+                (d.power_w, d.impact_velocity_cm_s, d.impact_velocity_ratio)
+            {
+                println!("power P = (π D²/4) q_z                {:.4e} W", p);
+                println!("impact velocity <v_i> = P/(2 N m g)   {:.3} cm/s", vi);
+                println!("<v_i>/v0                              {:.4}", r);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Arguments of `granhydro mean-free-path`.
+#[derive(Args, Debug)]
+pub struct MfpArgs {
+    /// Reduced density n* (0 < n* < (6/π) φ0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub density: f64,
+    /// T* (with the grain diameter: the ballistic/diffusive crossover time).
+    #[arg(long, allow_negative_numbers = true, requires = "grain_diameter_mm")]
+    pub temperature: Option<f64>,
+    /// Grain diameter d in mm.
+    #[arg(long, allow_negative_numbers = true, requires = "temperature")]
+    pub grain_diameter_mm: Option<f64>,
+    /// Contact packing fraction φ0.
+    #[arg(long, default_value_t = 0.60, allow_negative_numbers = true)]
+    pub packing_fraction: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Runs `granhydro mean-free-path`.
+pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
+    let input = |e: granhydro_fit::analysis::InvalidInput| CliError::Input(e.to_string());
+    let l = mean_free_path(a.density, a.packing_fraction).map_err(input)?;
+    let t = match (a.temperature, a.grain_diameter_mm) {
+        (Some(t), Some(d)) => Some(crossover_time_ms(l, t, d).map_err(input)?),
+        _ => None,
+    };
+    match a.format {
+        Format::Json => {
+            let mut v = json!({ "lambda": l });
+            if let Some(t) = t {
+                v["crossover_time_ms"] = json!(t);
+            }
+            println!("{v}");
+        }
+        Format::Text => {
+            println!("λ* = λ/d = {l:.5} at n* = {}", a.density);
+            if let Some(t) = t {
+                println!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `granhydro nmr ...`.
+#[derive(Subcommand, Debug)]
+pub enum NmrCommand {
+    /// n(v) and Δu_rms(v) (and T_u*) from q-space data h(q, v) by fitting its central part.
+    Reduce(ReduceArgs),
+    /// The propagator p(Δu, v) by Fourier transform of h(q, v).
+    Propagator(PropagatorArgs),
+    /// Fit p(v) ∝ exp(-|v/σ_α|^α) per height slice of a propagator: α, σ_α with errors.
+    Alpha(AlphaArgs),
+    /// Fit the horizontal profile p(x) = f [1-(2x/D)²]^1/2 (optionally convolved with a
+    /// sphere of diameter δ) for the effective tube diameter D.
+    Cylinder(CylinderArgs),
+}
+
+/// Arguments of `granhydro nmr reduce`.
+#[derive(Args, Debug)]
+pub struct ReduceArgs {
+    /// q-space CSV: `v [mm], q [rad/mm], h_re` and optional `h_im`, `h_err`.
+    pub data: PathBuf,
+    /// Central region |q| ≤ q_max (default: where Re h ≥ 0.7 h(0)).
+    #[arg(long, allow_negative_numbers = true)]
+    pub q_max: Option<f64>,
+    /// Even terms beyond the constant (q², …, q^{2 order}).
+    #[arg(long, default_value_t = 3)]
+    pub order: usize,
+    /// Displacement time Δt in ms (for T_u*).
+    #[arg(long, allow_negative_numbers = true, requires = "grain_diameter_mm")]
+    pub dt_ms: Option<f64>,
+    /// Grain diameter d in mm (for T_u*).
+    #[arg(long, allow_negative_numbers = true, requires = "dt_ms")]
+    pub grain_diameter_mm: Option<f64>,
+    /// Write the table as CSV.
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Arguments of `granhydro nmr propagator`.
+#[derive(Args, Debug)]
+pub struct PropagatorArgs {
+    /// q-space CSV (as for `reduce`).
+    pub data: PathBuf,
+    /// Δu points per slice over the range ±π/Δq the q grid resolves.
+    #[arg(long, default_value_t = 129)]
+    pub points: usize,
+    /// Output CSV: `v [mm], du [mm], p`.
+    #[arg(long)]
+    pub output: PathBuf,
+}
+
+/// Arguments of `granhydro nmr alpha`.
+#[derive(Args, Debug)]
+pub struct AlphaArgs {
+    /// Propagator CSV: `v, du, p` and optional `p_err` (as written by `nmr propagator`).
+    pub data: PathBuf,
+    /// Δt in ms: report σ_α as a velocity (cm/s) instead of a displacement.
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt_ms: Option<f64>,
+    /// Plot α against height to an SVG file.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Arguments of `granhydro nmr cylinder`.
+#[derive(Args, Debug)]
+pub struct CylinderArgs {
+    /// Horizontal profile CSV: `x [mm], p` and optional `p_err`.
+    pub data: PathBuf,
+    /// Diameter δ of the signal sphere in mm (0: point sources).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub sphere_diameter_mm: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+fn data_error(e: impl std::fmt::Display) -> CliError {
+    CliError::Input(e.to_string())
+}
+
+fn read_table(path: &PathBuf, required: &[&str], optional: &[&str]) -> Result<Table, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
+    Table::parse(&text, &path.display().to_string(), required, optional).map_err(data_error)
+}
+
+/// Runs `granhydro nmr ...`.
+pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
+    match cmd {
+        NmrCommand::Reduce(a) => {
+            let slices = read_qspace(&a.data).map_err(data_error)?;
+            let mut rows = Vec::new();
+            for s in &slices {
+                let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm)
+                    .map_err(CliError::Numerical)?;
+                rows.push(r);
+            }
+            if let Some(path) = &a.output {
+                let mut out =
+                    String::from("v [mm],n,n_err,du_rms [mm],du_rms_err [mm],T,T_err,points\n");
+                for r in &rows {
+                    let _ = writeln!(
+                        out,
+                        "{},{:.8e},{:.3e},{:.8e},{:.3e},{},{},{}",
+                        r.v,
+                        r.density,
+                        r.density_err,
+                        r.du_rms_mm,
+                        r.du_rms_err_mm,
+                        r.temperature.map_or(String::new(), |t| format!("{t:.6e}")),
+                        r.temperature_err
+                            .map_or(String::new(), |t| format!("{t:.3e}")),
+                        r.points
+                    );
+                }
+                write_atomic(path, out.as_bytes())?;
+            }
+            match a.format {
+                Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
+                Format::Text => {
+                    println!(
+                        "{:>9} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
+                        "v [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
+                    );
+                    for r in &rows {
+                        println!(
+                            "{:>9.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
+                            r.v,
+                            r.density,
+                            r.density_err,
+                            r.du_rms_mm,
+                            r.du_rms_err_mm,
+                            r.temperature.map_or("-".into(), |t| format!("{t:.4}")),
+                            r.temperature_err.map_or("-".into(), |t| format!("{t:.4}")),
+                            r.points
+                        );
+                    }
+                }
+            }
+            Ok(())
+        }
+        NmrCommand::Propagator(a) => {
+            if a.points < 3 {
+                return Err(CliError::Input(format!(
+                    "--points must be ≥ 3, got {}",
+                    a.points
+                )));
+            }
+            let slices = read_qspace(&a.data).map_err(data_error)?;
+            let mut out = String::from("v [mm],du [mm],p\n");
+            for s in &slices {
+                let du = displacement_grid(s, a.points);
+                for (u, p) in du.iter().zip(propagator(s, &du)) {
+                    let _ = writeln!(out, "{},{:.8e},{:.8e}", s.v, u, p);
+                }
+            }
+            write_atomic(&a.output, out.as_bytes())?;
+            eprintln!(
+                "wrote {} slices × {} displacements to {}",
+                slices.len(),
+                a.points,
+                a.output.display()
+            );
+            Ok(())
+        }
+        NmrCommand::Alpha(a) => {
+            let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
+            let mut vs: Vec<f64> = Vec::new();
+            for r in 0..t.rows() {
+                let v = t.get(r, "v");
+                if !vs.contains(&v) {
+                    vs.push(v);
+                }
+            }
+            let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
+            let mut rows = Vec::new();
+            for &v in &vs {
+                let idx: Vec<usize> = (0..t.rows()).filter(|&r| t.get(r, "v") == v).collect();
+                let curve = Curve {
+                    x: idx.iter().map(|&r| t.get(r, "du") * scale).collect(),
+                    y: idx.iter().map(|&r| t.get(r, "p")).collect(),
+                    err: t
+                        .has("p_err")
+                        .then(|| idx.iter().map(|&r| t.get(r, "p_err")).collect()),
+                };
+                let f = fit_stretched_exponential(&curve)
+                    .map_err(|e| CliError::Numerical(format!("slice v = {v}: {e}")))?;
+                rows.push(json!({
+                    "v": v,
+                    "alpha": f.value("alpha"), "alpha_err": f.stderr("alpha"),
+                    "sigma": f.value("sigma"), "sigma_err": f.stderr("sigma"),
+                    "center": f.value("center"),
+                    "reduced_chi2": f.reduced_chi2,
+                }));
+            }
+            if let Some(path) = &a.plot {
+                write_atomic(path, alpha_svg(&rows)?.as_bytes())?;
+            }
+            match a.format {
+                Format::Json => println!("{}", serde_json::Value::Array(rows)),
+                Format::Text => {
+                    let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
+                    println!(
+                        "{:>9} {:>8} {:>8} {:>12} {:>10}",
+                        "v [mm]",
+                        "α",
+                        "± α",
+                        format!("σ_α [{unit}]"),
+                        "±"
+                    );
+                    for r in &rows {
+                        println!(
+                            "{:>9.3} {:>8.4} {:>8.4} {:>12.5} {:>10.5}",
+                            r["v"].as_f64().unwrap_or(f64::NAN),
+                            r["alpha"].as_f64().unwrap_or(f64::NAN),
+                            r["alpha_err"].as_f64().unwrap_or(f64::NAN),
+                            r["sigma"].as_f64().unwrap_or(f64::NAN),
+                            r["sigma_err"].as_f64().unwrap_or(f64::NAN)
+                        );
+                    }
+                }
+            }
+            Ok(())
+        }
+        NmrCommand::Cylinder(a) => {
+            let t = read_table(&a.data, &["x", "p"], &["p_err"])?;
+            let rows = 0..t.rows();
+            let curve = Curve {
+                x: rows.clone().map(|r| t.get(r, "x")).collect(),
+                y: rows.clone().map(|r| t.get(r, "p")).collect(),
+                err: t
+                    .has("p_err")
+                    .then(|| rows.clone().map(|r| t.get(r, "p_err")).collect()),
+            };
+            let f = fit_cylinder(&curve, a.sphere_diameter_mm)
+                .map_err(|e| CliError::Numerical(e.to_string()))?;
+            let v = json!({
+                "diameter_mm": f.value("diameter"), "diameter_err_mm": f.stderr("diameter"),
+                "amplitude": f.value("amplitude"), "center_mm": f.value("center"),
+                "sphere_diameter_mm": a.sphere_diameter_mm,
+                "reduced_chi2": f.reduced_chi2, "weighted": curve.err.is_some(),
+            });
+            match a.format {
+                Format::Json => println!("{v}"),
+                Format::Text => println!(
+                    "effective tube diameter D = {:.4} ± {:.4} mm (δ = {} mm, centre {:.4} mm, reduced χ² {:.3}{})",
+                    f.value("diameter").unwrap_or(f64::NAN),
+                    f.stderr("diameter").unwrap_or(f64::NAN),
+                    a.sphere_diameter_mm,
+                    f.value("center").unwrap_or(f64::NAN),
+                    f.reduced_chi2,
+                    if curve.err.is_some() {
+                        ""
+                    } else {
+                        ", unweighted"
+                    }
+                ),
+            }
+            Ok(())
+        }
+    }
+}
+
+fn alpha_svg(rows: &[serde_json::Value]) -> Result<String, CliError> {
+    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
+    let pts: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter_map(|r| {
+            Some((
+                r["v"].as_f64()?,
+                r["alpha"].as_f64()?,
+                r["alpha_err"].as_f64().unwrap_or(0.0),
+            ))
+        })
+        .collect();
+    let (vmin, vmax) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (700, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let pad = 0.05 * (vmax - vmin).max(1e-9);
+        let mut chart = ChartBuilder::on(&root)
+            .caption("stretching exponent α against height", ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d((vmin - pad)..(vmax + pad), 1.0..2.5)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("height [mm]")
+            .y_desc("α")
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (level, label) in [(2.0, "Gaussian α = 2"), (1.5, "α = 3/2")] {
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(vmin - pad, level), (vmax + pad, level)],
+                    BLACK.mix(0.5).stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?
+                .label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
+        }
+        chart
+            .draw_series(pts.iter().map(|&(v, a, e)| {
+                PathElement::new(vec![(v, a - e), (v, a + e)], RGBColor(31, 119, 180))
+            }))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|&(v, a, _)| Circle::new((v, a), 4, RGBColor(31, 119, 180).filled())),
+            )
+            .map_err(|e| err(&e))?
+            .label("fitted α ± 1σ")
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(31, 119, 180).filled()));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}

@@ -1,0 +1,162 @@
+//! `granhydro derive`, `mean-free-path` and `nmr` end to end, on the shipped examples.
+
+mod common;
+use common::granhydro;
+
+fn example(path: &str) -> String {
+    format!("{}/../../examples/{path}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn derive_json_keys_and_the_study_values() {
+    let base = [
+        "derive",
+        "--particles",
+        "80",
+        "--grain-diameter-mm",
+        "1.84",
+        "--grain-mass-mg",
+        "4.98",
+        "--tube-diameter-mm",
+        "8.7",
+        "--frequency-hz",
+        "50",
+        "--gamma",
+        "15",
+        "--restitution",
+        "0.87",
+        "--format",
+        "json",
+    ];
+    let (code, out, err) = granhydro(&base);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let mut keys: Vec<_> = v.as_object().unwrap().keys().cloned().collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "area_density",
+            "fluidization_number",
+            "layers",
+            "omega_star",
+            "peak_base_velocity_cm_s"
+        ]
+    );
+    assert!((v["area_density"].as_f64().unwrap() - 4.56).abs() < 0.005);
+    let mut with_q = base.to_vec();
+    with_q.extend(["--heat-input", "3.5"]);
+    let (_, out, _) = granhydro(&with_q);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for k in ["power_w", "impact_velocity_cm_s", "impact_velocity_ratio"] {
+        assert!(v[k].as_f64().is_some(), "{k}");
+    }
+    assert!((v["impact_velocity_ratio"].as_f64().unwrap() - 0.110).abs() < 0.0005);
+    let mut bad = base.to_vec();
+    bad[14] = "1.5";
+    let (code, _, err) = granhydro(&bad);
+    assert_eq!(code, 2);
+    assert!(err.contains("restitution"), "{err}");
+}
+
+#[test]
+fn mean_free_path_json() {
+    let (code, out, _) = granhydro(&["mean-free-path", "--density", "0.85", "--format", "json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!((v["lambda"].as_f64().unwrap() - 0.0983).abs() < 5e-5);
+    assert!(v.get("crossover_time_ms").is_none());
+    let (_, out, _) = granhydro(&[
+        "mean-free-path",
+        "--density",
+        "0.41",
+        "--temperature",
+        "0.5",
+        "--grain-diameter-mm",
+        "1.84",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!((v["crossover_time_ms"].as_f64().unwrap() - 8.5).abs() < 0.05);
+    let (code, _, err) = granhydro(&["mean-free-path", "--density", "1.2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("contact density"), "{err}");
+}
+
+#[test]
+fn nmr_pipeline_on_the_examples() {
+    let dir = std::env::temp_dir().join(format!("granhydro-nmr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let prop = dir.join("prop.csv");
+    let (code, out, err) = granhydro(&[
+        "nmr",
+        "reduce",
+        &example("nmr/qspace.csv"),
+        "--dt-ms",
+        "1.38",
+        "--grain-diameter-mm",
+        "1.84",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(rows.as_array().unwrap().len(), 15);
+    let (code, _, err) = granhydro(&[
+        "nmr",
+        "propagator",
+        &example("nmr/qspace.csv"),
+        "--output",
+        prop.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let svg = dir.join("alpha.svg");
+    let (code, out, err) = granhydro(&[
+        "nmr",
+        "alpha",
+        prop.to_str().unwrap(),
+        "--format",
+        "json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let rows = rows.as_array().unwrap();
+    // The examples were made with α rising linearly from 1.6 (1 mm) to 1.95 (15 mm).
+    for r in rows {
+        let z = r["v"].as_f64().unwrap();
+        let truth = 1.6 + 0.35 * (z - 1.0) / 14.0;
+        let (a, e) = (
+            r["alpha"].as_f64().unwrap(),
+            r["alpha_err"].as_f64().unwrap(),
+        );
+        assert!(
+            (a - truth).abs() < 4.0 * e + 0.01,
+            "z = {z}: {a} ± {e} vs {truth}"
+        );
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("Gaussian"));
+    let (code, out, _) = granhydro(&[
+        "nmr",
+        "cylinder",
+        &example("nmr/horizontal.csv"),
+        "--sphere-diameter-mm",
+        "1.84",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (d, e) = (
+        v["diameter_mm"].as_f64().unwrap(),
+        v["diameter_err_mm"].as_f64().unwrap(),
+    );
+    assert!((d - 8.7).abs() < 2.0 * e, "{d} ± {e}");
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "v,q\n1,2\n").unwrap();
+    let (code, _, err) = granhydro(&["nmr", "reduce", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("line 1") && err.contains("h_re"), "{err}");
+}
