@@ -241,10 +241,13 @@ fn data_error(e: impl std::fmt::Display) -> CliError {
     CliError::Input(e.to_string())
 }
 
-fn read_table(path: &PathBuf, required: &[&str], optional: &[&str]) -> Result<Table, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
-    Table::parse(&text, &path.display().to_string(), required, optional).map_err(data_error)
+fn read_table(
+    path: &std::path::Path,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<Table, CliError> {
+    let (text, file) = granhydro_fit::data::read_text(path).map_err(data_error)?;
+    Table::parse(&text, &file, required, optional).map_err(data_error)
 }
 
 /// Runs `granhydro nmr ...`.
@@ -480,12 +483,7 @@ fn alpha_svg(rows: &[serde_json::Value]) -> Result<String, CliError> {
             .map_err(|e| err(&e))?
             .label("fitted α ± 1σ")
             .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(31, 119, 180).filled()));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        crate::plot::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)

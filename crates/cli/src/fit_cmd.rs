@@ -3,6 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
+use crate::plot::{COLORS, labelled_line, legend};
 use clap::Args;
 use granhydro_closures::BUILTIN;
 use granhydro_fit::study::{Study, StudyFit, fit_study};
@@ -64,13 +65,6 @@ fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
         let root = SVGBackend::with_string(&mut svg, (1000, 300 * rows as u32)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let panels = root.split_evenly((rows, 2));
-        let colors = [
-            RGBColor(31, 119, 180),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-            RGBColor(148, 103, 189),
-            RGBColor(255, 127, 14),
-        ];
         for (i, d) in study.datasets.iter().enumerate() {
             let z_max = d.data.z.iter().cloned().fold(f64::MIN, f64::max);
             let z_min = d.data.z.iter().cloned().fold(f64::MAX, f64::min);
@@ -105,7 +99,7 @@ fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
                     .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
                 for (c, f) in fits.iter().enumerate() {
                     let z0 = f.result.parameters[2 + 2 * i].value;
-                    let color = colors[c % colors.len()];
+                    let color = COLORS[c % COLORS.len()];
                     let p = &f.profiles[i];
                     let pts: Vec<(f64, f64)> = (0..=300)
                         .filter_map(|s| {
@@ -113,20 +107,9 @@ fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
                             model_at(p, z, z0).map(|(n, t)| (z, if k == 0 { n } else { t }))
                         })
                         .collect();
-                    chart
-                        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                        .map_err(|e| err(&e))?
-                        .label(f.closure.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
+                    labelled_line(&mut chart, pts, color, f.closure.clone())?;
                 }
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(&e))?;
+                legend(&mut chart, SeriesLabelPosition::UpperRight)?;
             }
         }
         root.present().map_err(|e| err(&e))?;

@@ -11,7 +11,8 @@ pub struct Curve {
     pub points: Vec<(f64, f64, f64)>,
 }
 
-const COLORS: [RGBColor; 6] = [
+/// The palette of all plots, one colour per curve.
+pub const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -20,8 +21,48 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn err(e: impl std::fmt::Display) -> CliError {
+/// A plotting failure as a CLI error.
+pub fn err(e: impl std::fmt::Display) -> CliError {
     CliError::Numerical(format!("plotting failed: {e}"))
+}
+
+/// Draws a labelled line (width 2) into a chart with f64 axes.
+pub fn labelled_line<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+    label: String,
+) -> Result<(), CliError>
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    chart
+        .draw_series(LineSeries::new(points, color.stroke_width(2)))
+        .map_err(err)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    Ok(())
+}
+
+/// Draws the legend box of a chart.
+pub fn legend<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> Result<(), CliError>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(err)
 }
 
 /// Renders the curves to an SVG document.
@@ -63,25 +104,10 @@ pub fn profiles_svg(title: &str, curves: &[Curve]) -> Result<String, CliError> {
                 .draw()
                 .map_err(err)?;
             for (i, c) in curves.iter().enumerate() {
-                let color = COLORS[i % COLORS.len()];
-                chart
-                    .draw_series(LineSeries::new(
-                        c.points.iter().map(|p| (p.0, value(p))),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(err)?
-                    .label(c.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
+                let pts = c.points.iter().map(|p| (p.0, value(p))).collect();
+                labelled_line(&mut chart, pts, COLORS[i % COLORS.len()], c.label.clone())?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         root.present().map_err(err)?;
     }

@@ -6,6 +6,7 @@ use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
 use crate::peer::run_peer;
+use crate::plot::{COLORS, labelled_line, legend};
 use granhydro_integrator::Options;
 use granhydro_integrator::problems::{Problem, mescd};
 use granhydro_integrator::run::{Method, run_problem};
@@ -128,30 +129,14 @@ fn plot(problem: Problem, rows: &[Row]) -> Result<String, CliError> {
             .y_label_formatter(&|y| format!("{y:.0e}"))
             .draw()
             .map_err(|e| err(&e))?;
-        let colors = [
-            RGBColor(31, 119, 180),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-        ];
-        for (m, color) in METHODS.iter().zip(colors) {
+        for (m, color) in METHODS.iter().zip(COLORS) {
             let pts = points(m);
-            chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                .map_err(|e| err(&e))?
-                .label(*m)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+            labelled_line(&mut chart, pts.clone(), color, m.to_string())?;
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
                 .map_err(|e| err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)

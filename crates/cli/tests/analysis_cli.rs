@@ -1,7 +1,7 @@
 //! `granhydro derive`, `mean-free-path` and `nmr` end to end, on the shipped examples.
 
 mod common;
-use common::granhydro;
+use common::{granhydro, granhydro_json};
 
 fn example(path: &str) -> String {
     format!("{}/../../examples/{path}", env!("CARGO_MANIFEST_DIR"))
@@ -89,7 +89,7 @@ fn nmr_pipeline_on_the_examples() {
     let dir = std::env::temp_dir().join(format!("granhydro-nmr-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let prop = dir.join("prop.csv");
-    let (code, out, err) = granhydro(&[
+    let rows = granhydro_json(&[
         "nmr",
         "reduce",
         &example("nmr/qspace.csv"),
@@ -100,8 +100,6 @@ fn nmr_pipeline_on_the_examples() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let rows: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!(rows.as_array().unwrap().len(), 15);
     let (code, _, err) = granhydro(&[
         "nmr",
@@ -112,7 +110,7 @@ fn nmr_pipeline_on_the_examples() {
     ]);
     assert_eq!(code, 0, "{err}");
     let svg = dir.join("alpha.svg");
-    let (code, out, err) = granhydro(&[
+    let rows = granhydro_json(&[
         "nmr",
         "alpha",
         prop.to_str().unwrap(),
@@ -121,8 +119,6 @@ fn nmr_pipeline_on_the_examples() {
         "--plot",
         svg.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
-    let rows: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let rows = rows.as_array().unwrap();
     // The examples were made with α rising linearly from 1.6 (1 mm) to 1.95 (15 mm).
     for r in rows {

@@ -1,7 +1,7 @@
 //! `granhydro closure ...` end to end: output contract and error behaviour.
 
 mod common;
-use common::granhydro;
+use common::{granhydro, granhydro_json};
 
 #[test]
 fn list_names_every_builtin_with_its_paper() {
@@ -25,7 +25,7 @@ fn list_names_every_builtin_with_its_paper() {
 
 #[test]
 fn eval_json_has_exactly_the_five_keys_and_matches_the_library() {
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "closure",
         "eval",
         "--closure",
@@ -39,8 +39,6 @@ fn eval_json_has_exactly_the_five_keys_and_matches_the_library() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let obj = v.as_object().unwrap();
     let mut keys: Vec<_> = obj.keys().map(String::as_str).collect();
     keys.sort();

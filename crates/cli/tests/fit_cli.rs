@@ -1,7 +1,7 @@
 //! `granhydro fit` and `granhydro synth` end to end.
 
 mod common;
-use common::granhydro;
+use common::{granhydro, granhydro_json};
 use std::path::PathBuf;
 
 fn tmp_dir() -> PathBuf {
@@ -19,9 +19,7 @@ fn study() -> String {
 
 #[test]
 fn fit_json_has_the_documented_keys_and_recovers_the_truth() {
-    let (code, out, err) = granhydro(&["fit", &study(), "--format", "json"]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let v = granhydro_json(&["fit", &study(), "--format", "json"]);
     for key in [
         "closure",
         "parameters",
@@ -52,7 +50,7 @@ fn fit_json_has_the_documented_keys_and_recovers_the_truth() {
 #[test]
 fn several_closures_give_an_array_and_a_plot() {
     let svg = tmp_dir().join("fit.svg");
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "fit",
         &study(),
         "--closures",
@@ -62,8 +60,6 @@ fn several_closures_give_an_array_and_a_plot() {
         "--plot",
         svg.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let items = v.as_array().unwrap();
     assert_eq!(items.len(), 2);
     // The data were made with Garzó–Dufty: it wins on χ², AIC and BIC.

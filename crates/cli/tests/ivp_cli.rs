@@ -1,7 +1,7 @@
 //! `granhydro ivp` end to end.
 
 mod common;
-use common::granhydro;
+use common::{granhydro, granhydro_json};
 
 #[test]
 fn json_has_the_documented_keys_and_a_sound_score() {
@@ -38,7 +38,7 @@ fn json_has_the_documented_keys_and_a_sound_score() {
 #[test]
 fn initial_step_and_atol_are_honoured() {
     // the RADAU5 comparison run: rtol = atol = 1e-4, h0 = 1e-6 on ROBER's default y0
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "ivp",
         "rober",
         "--rtol",
@@ -50,8 +50,6 @@ fn initial_step_and_atol_are_honoured() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert!(v["stats"]["rhs_evals"].as_u64().unwrap() > 0);
 }
 
@@ -81,7 +79,7 @@ fn errors_exit_nonzero_with_a_message() {
 #[test]
 fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     let svg = std::env::temp_dir().join(format!("granhydro-wp-{}.svg", std::process::id()));
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "ivp",
         "vdpol",
         "--sweep",
@@ -90,8 +88,6 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
         "--plot",
         svg.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let rows = v.as_array().unwrap();
     assert_eq!(rows.len(), 33 * 3);
     for method in ["radau5", "dopri5", "peer-radau5"] {

@@ -1,7 +1,7 @@
 //! `granhydro solve` and `granhydro compare` end to end.
 
 mod common;
-use common::granhydro;
+use common::{granhydro, granhydro_json};
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
@@ -125,7 +125,7 @@ fn csv_and_plot_are_written_with_units() {
 #[test]
 fn compare_runs_every_closure() {
     let svg = tmp("compare.svg");
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "compare",
         "--example",
         "n60g15",
@@ -134,8 +134,6 @@ fn compare_runs_every_closure() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let items = v.as_array().unwrap();
     assert_eq!(items.len(), 5);
     for it in items {
@@ -292,7 +290,7 @@ fn numerical_failures_exit_1_and_name_the_cause() {
 
 #[test]
 fn isothermal_atmosphere_by_flag() {
-    let (code, out, err) = granhydro(&[
+    let v = granhydro_json(&[
         "solve",
         "--closure",
         "elastic-enskog",
@@ -303,8 +301,6 @@ fn isothermal_atmosphere_by_flag() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert!((v["bottom_temperature"].as_f64().unwrap() - 2.0).abs() < 1e-12);
     assert!(v["temperature_min"].is_null());
 }

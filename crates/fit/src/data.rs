@@ -37,6 +37,20 @@ impl fmt::Display for DataError {
 
 impl std::error::Error for DataError {}
 
+/// A file's text and its display name, or an error naming it.
+pub fn read_text(path: &Path) -> Result<(String, String), DataError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((text, file)),
+        Err(e) => Err(DataError {
+            file,
+            line: 0,
+            column: None,
+            message: format!("cannot read: {e}"),
+        }),
+    }
+}
+
 /// A measured profile.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProfileData {
@@ -55,13 +69,7 @@ pub struct ProfileData {
 impl ProfileData {
     /// Reads a CSV file.
     pub fn read(path: &Path) -> Result<ProfileData, DataError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DataError {
-            file: file.clone(),
-            line: 0,
-            column: None,
-            message: format!("cannot read: {e}"),
-        })?;
+        let (text, file) = read_text(path)?;
         ProfileData::parse(&text, &file)
     }
 

@@ -37,13 +37,7 @@ pub struct Slice {
 
 /// q-space data: CSV with header `v,q,h_re` and optional `h_im`, `h_err`, one row per (v, q).
 pub fn read_qspace(path: &Path) -> Result<Vec<Slice>, DataError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| DataError {
-        file: file.clone(),
-        line: 0,
-        column: None,
-        message: format!("cannot read: {e}"),
-    })?;
+    let (text, file) = crate::data::read_text(path)?;
     parse_qspace(&text, &file)
 }
 

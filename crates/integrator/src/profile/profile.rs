@@ -162,14 +162,18 @@ impl Profile {
 
     /// ∫_a^b e^{σ-ℓ(σ)} dσ inside step j: the height gained from column mass e^b to e^a.
     fn height_integral(&self, j: usize, a: f64, b: f64) -> f64 {
+        self.composite_gauss(j, a, b, |s| (s - self.interp_l(j, s)).exp())
+    }
+
+    /// ∫_a^b g(σ) dσ inside step j by 5-point Gauss–Legendre on [`Profile::pieces`] pieces.
+    fn composite_gauss(&self, j: usize, a: f64, b: f64, mut g: impl FnMut(f64) -> f64) -> f64 {
         let m = self.pieces(j, a, b);
         let h = (b - a) / m as f64;
         let mut sum = 0.0;
         for p in 0..m {
             let mid = a + (p as f64 + 0.5) * h;
             for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
-                let s = mid + 0.5 * h * x;
-                sum += w * (s - self.interp_l(j, s)).exp();
+                sum += w * g(mid + 0.5 * h * x);
             }
         }
         0.5 * h * sum
@@ -191,17 +195,7 @@ impl Profile {
         b: f64,
         mut g: impl FnMut(f64, [f64; 3]) -> f64,
     ) -> f64 {
-        let m = self.pieces(j, a, b);
-        let h = (b - a) / m as f64;
-        let mut sum = 0.0;
-        for p in 0..m {
-            let mid = a + (p as f64 + 0.5) * h;
-            for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
-                let s = mid + 0.5 * h * x;
-                sum += w * g(s, self.interp(j, s));
-            }
-        }
-        0.5 * h * sum
+        self.composite_gauss(j, a, b, |s| g(s, self.interp(j, s)))
     }
 
     /// z(σ) inside step j: z_j − ∫_{σ_j}^{σ} e^{σ'−ℓ} dσ'.
