@@ -21,6 +21,6 @@ pub use error::IntegrationError;
 pub use explicit::Dopri5;
 pub use options::{Options, Tolerance};
 pub use radau5::Radau5;
-pub use solution::{Direction, Event, EventHit, Solution, StepPolynomial};
+pub use solution::{DenseStep, Direction, Event, EventHit, Solution, StepPolynomial};
 pub use stats::Stats;
 pub use system::OdeSystem;

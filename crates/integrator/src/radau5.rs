@@ -6,7 +6,9 @@
 //!
 //! Written from the book's description; the control constants are the book's defaults.
 
-use crate::solution::{Direction, Event, EventHit, Solution, StepPolynomial, collocation_weights};
+use crate::solution::{
+    DenseStep, Direction, Event, EventHit, Solution, StepPolynomial, collocation_weights,
+};
 use crate::tableau::RADAU5;
 use crate::{IntegrationError, OdeSystem, Options, Stats};
 use nalgebra::{Complex, DefaultAllocator, Dim, DimMin, OMatrix, OVector, allocator::Allocator};
@@ -63,6 +65,32 @@ impl<S> Counted<'_, S> {
         self.stats.rhs_evals += 1;
         self.system.rhs(t, y, dy);
         dy.iter().all(|v| v.is_finite())
+    }
+
+    /// y'' = (∂f/∂y) f + ∂f/∂t along the solution, by a central difference in the direction
+    /// (1, f): (f(t + δ, y + δ f) - f(t - δ, y - δ f))/(2δ), δ = ε^{1/3} (1 + ‖y‖∞)/(1 + ‖f‖∞)
+    /// (two evaluations, counted in `rhs_evals`). Used for the quintic dense output.
+    fn second_derivative<D: Dim>(
+        &mut self,
+        t: f64,
+        y: &OVector<f64, D>,
+        f: &OVector<f64, D>,
+    ) -> Option<OVector<f64, D>>
+    where
+        S: OdeSystem<D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
+        let ny = y.amax();
+        let nf = f.amax();
+        let delta = f64::EPSILON.cbrt() * (1.0 + ny) / (1.0 + nf);
+        let mut yp = y.clone();
+        yp.axpy(delta, f, 1.0);
+        let mut ym = y.clone();
+        ym.axpy(-delta, f, 1.0);
+        let mut fp = y.clone();
+        let mut fm = y.clone();
+        let ok = self.rhs(t + delta, &yp, &mut fp) && self.rhs(t - delta, &ym, &mut fm);
+        ok.then(|| (fp - fm) / (2.0 * delta))
     }
 
     fn jacobian<D: Dim>(
@@ -207,6 +235,17 @@ impl Radau5 {
                 t: x,
                 y: y.as_slice().to_vec(),
             });
+        }
+        // Dense output: y'' at the start of the current step, and f at its end once known.
+        let mut a0 = zeros();
+        let mut f_next: Option<OVector<f64, D>> = None;
+        if opts.dense_output {
+            a0 = counted
+                .second_derivative(x, &y, &f0)
+                .ok_or_else(|| IntegrationError::NonFiniteState {
+                    t: x,
+                    y: y.as_slice().to_vec(),
+                })?;
         }
         let mut scal = zeros();
         let update_scal = |scal: &mut OVector<f64, D>, y: &OVector<f64, D>| {
@@ -558,7 +597,33 @@ impl Radau5 {
                 }
                 sol.events[hits_before..].sort_by(|a, b| ((a.t - b.t) * posneg).total_cmp(&0.0));
                 if opts.dense_output {
-                    sol.dense.push(step.clone());
+                    let (te, ye) = match stop_at {
+                        Some((te, _)) => (te, step.eval(te)),
+                        None => (x, y.clone()),
+                    };
+                    let mut f1 = zeros();
+                    let a1 = if counted.rhs(te, &ye, &mut f1) {
+                        counted.second_derivative(te, &ye, &f1)
+                    } else {
+                        None
+                    };
+                    let Some(a1) = a1 else {
+                        return Err(IntegrationError::NonFiniteState {
+                            t: te,
+                            y: ye.as_slice().to_vec(),
+                        });
+                    };
+                    sol.dense.push(DenseStep {
+                        t0: step.t0,
+                        h: te - step.t0,
+                        y0: step.y0.clone(),
+                        f0: f0.clone(),
+                        a0: std::mem::replace(&mut a0, a1.clone()),
+                        y1: ye,
+                        f1: f1.clone(),
+                        a1,
+                    });
+                    f_next = Some(f1);
                 }
                 if let Some((te, _)) = stop_at {
                     sol.events.retain(|e| (e.t - te) * posneg <= 0.0);
@@ -584,7 +649,9 @@ impl Radau5 {
                     sol.stats = counted.stats;
                     return Ok(sol);
                 }
-                if !counted.rhs(x, &y, &mut f0) {
+                if let Some(f1) = f_next.take() {
+                    f0 = f1; // already evaluated for the dense output
+                } else if !counted.rhs(x, &y, &mut f0) {
                     return Err(IntegrationError::NonFiniteState {
                         t: x,
                         y: fail_state(&y),

@@ -60,6 +60,68 @@ where
     }
 }
 
+/// Quintic Hermite basis on θ ∈ [0, 1]: weights of y0, h y0', h² y0'', h² y1'', h y1', y1.
+#[inline]
+pub(crate) fn hermite5(t: f64) -> [f64; 6] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let t4 = t3 * t;
+    let t5 = t4 * t;
+    [
+        1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
+        t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
+        0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
+        0.5 * t3 - t4 + 0.5 * t5,
+        -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
+        10.0 * t3 - 15.0 * t4 + 6.0 * t5,
+    ]
+}
+
+/// One step's dense output: the quintic Hermite interpolant of y, y' = f and y'' at both ends
+/// (y'' by a central directional difference of f). With exact end data its error is O(h⁶) per
+/// step, so the dense output carries the method's order 5 (the collocation polynomial of Radau
+/// IIA, used for event location, is only O(h⁴): stage order 3).
+#[derive(Clone, Debug)]
+pub struct DenseStep<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Step start.
+    pub t0: f64,
+    /// Step size.
+    pub h: f64,
+    /// y, y', y'' at the start.
+    pub y0: OVector<f64, D>,
+    /// f(t0, y0).
+    pub f0: OVector<f64, D>,
+    /// y''(t0).
+    pub a0: OVector<f64, D>,
+    /// y at the end.
+    pub y1: OVector<f64, D>,
+    /// f at the end.
+    pub f1: OVector<f64, D>,
+    /// y'' at the end.
+    pub a1: OVector<f64, D>,
+}
+
+impl<D: Dim> DenseStep<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The state at time t (meant for t in the step).
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
+        let h = self.h;
+        let w = hermite5((t - self.t0) / h);
+        let mut y = self.y0.scale(w[0]);
+        y.axpy(w[1] * h, &self.f0, 1.0);
+        y.axpy(w[2] * h * h, &self.a0, 1.0);
+        y.axpy(w[3] * h * h, &self.a1, 1.0);
+        y.axpy(w[4] * h, &self.f1, 1.0);
+        y.axpy(w[5], &self.y1, 1.0);
+        y
+    }
+}
+
 /// Event search direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Direction {
@@ -148,7 +210,7 @@ where
     /// Work counters.
     pub stats: Stats,
     /// Dense output of every step, when `dense_output` is set (implicit method only).
-    pub dense: Vec<StepPolynomial<D>>,
+    pub dense: Vec<DenseStep<D>>,
 }
 
 impl<D: Dim> Solution<D>

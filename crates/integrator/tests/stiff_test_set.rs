@@ -230,8 +230,9 @@ fn observed_order_at_fixed_step_is_5() {
 
 #[test]
 fn dense_output_is_accurate_between_steps() {
-    // Local error of the collocation polynomial is O(h^4) (stage order 3): measured at the
-    // midpoints of fixed steps, it falls by 2^4 per halving of h.
+    // The dense output (quintic Hermite of y, y', y'' at the step ends) has local error O(h^6);
+    // measured at the midpoints of fixed steps the error is then the global error of the
+    // method, O(h^5): it falls by 2^5 per halving of h — the method's order.
     let mut errs = Vec::new();
     for m in [8, 16, 32] {
         let mut s = Radau5::new(Options {
@@ -258,7 +259,34 @@ fn dense_output_is_accurate_between_steps() {
             "dense output midpoint error {:.3e}, order {order:.2}",
             errs[k]
         );
-        assert!((order - 4.0).abs() <= 0.3, "{order}");
+        assert!((order - 5.0).abs() <= 0.3, "{order}");
+    }
+    // Local error: against the exact solution through each step's own start point
+    // (y(t) = rotation(t - t0) y0), the midpoint error is O(h^6): order 6 per halving.
+    let mut local = Vec::new();
+    for m in [8, 16, 32] {
+        let mut s = Radau5::new(Options {
+            dense_output: true,
+            ..Options::with_tolerances(1e-14, 1e-16)
+        });
+        s.fixed_step = Some(1.0 / m as f64);
+        let sol = s
+            .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
+            .unwrap();
+        let mut worst = 0f64;
+        for d in &sol.dense {
+            let tau = 0.5 * d.h;
+            let (c, sn) = (tau.cos(), tau.sin());
+            let exact = [c * d.y0[0] + sn * d.y0[1], -sn * d.y0[0] + c * d.y0[1]];
+            let y = d.eval(d.t0 + tau);
+            worst = worst.max((y[0] - exact[0]).abs()).max((y[1] - exact[1]).abs());
+        }
+        local.push(worst);
+    }
+    for k in 1..local.len() {
+        let order = (local[k - 1] / local[k]).log2();
+        println!("dense output local midpoint error {:.3e}, order {order:.2}", local[k]);
+        assert!((order - 6.0).abs() <= 0.4, "{order}");
     }
     // adaptive run: between-step error stays at the tolerance scale
     let o = Options {
@@ -445,3 +473,4 @@ fn dynamic_dimension_gives_the_same_answer() {
     assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
     assert_eq!(a.stats, b.stats);
 }
+

@@ -3,6 +3,7 @@
 
 use crate::Stats;
 use crate::roots::brent;
+use crate::solution::hermite5;
 use serde::{Deserialize, Serialize};
 
 /// 5-point Gauss–Legendre nodes and weights on [-1, 1] (Abramowitz & Stegun table 25.4).
@@ -112,23 +113,6 @@ pub struct Profile {
     /// Heights of the nodes.
     pub(crate) z: Vec<f64>,
     pub(crate) isothermal: bool,
-}
-
-/// Quintic Hermite basis on [0, 1] (values, h·derivatives, h²·second derivatives).
-#[inline]
-fn hermite5(t: f64) -> [f64; 6] {
-    let t2 = t * t;
-    let t3 = t2 * t;
-    let t4 = t3 * t;
-    let t5 = t4 * t;
-    [
-        1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
-        t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
-        0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
-        0.5 * t3 - t4 + 0.5 * t5,
-        -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
-        10.0 * t3 - 15.0 * t4 + 6.0 * t5,
-    ]
 }
 
 impl Profile {
