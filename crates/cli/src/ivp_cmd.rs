@@ -5,8 +5,8 @@ use crate::CliError;
 use crate::closure_cmd::Format;
 use clap::Args;
 use granhydro_integrator::problems::Problem;
-use granhydro_integrator::run::{Method, run_problem};
-use granhydro_integrator::{IntegrationError, Options};
+use granhydro_integrator::run::{Configured, Method, run_configured};
+use granhydro_integrator::{Dopri5, IntegrationError, Options, Radau5, ToleranceMapping};
 
 #[derive(Args, Debug)]
 pub struct IvpArgs {
@@ -21,6 +21,10 @@ pub struct IvpArgs {
     /// Absolute tolerance (default: the test set's customary value for the problem).
     #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
+    /// How rtol maps to the local error tolerance of radau5: `radau5` (RADAU5's
+    /// 0.1 rtol^{2/3}, the default) or `direct` (rtol itself).
+    #[arg(long, default_value = "radau5")]
+    pub tolerance_mapping: String,
     /// Initial step size.
     #[arg(long, allow_negative_numbers = true)]
     pub initial_step: Option<f64>,
@@ -30,7 +34,7 @@ pub struct IvpArgs {
     /// Run the Hairer–Wanner sweep rtol = 10^(-2-m/4), m = 0..32 (customary atol), for every
     /// method and the external peer (`differential-equations` Radau5): scd, counts and median
     /// wall time per method and tolerance.
-    #[arg(long, conflicts_with_all = ["rtol", "atol", "initial_step", "method"])]
+    #[arg(long, conflicts_with_all = ["rtol", "atol", "initial_step", "method", "tolerance_mapping"])]
     pub sweep: bool,
     /// With --sweep: draw error (10^-scd) against median time, log-log, to an SVG file.
     #[arg(long, value_name = "wp.svg", requires = "sweep")]
@@ -53,7 +57,25 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
         .validate(problem.y0().len())
         .map_err(|e| CliError::Input(e.to_string()))?;
     let started = std::time::Instant::now();
-    let r = run_problem(problem, method, &options, None, None).map_err(|e| match e {
+    let mapping = match args.tolerance_mapping.as_str() {
+        "radau5" => ToleranceMapping::Radau5,
+        "direct" => ToleranceMapping::Direct,
+        other => {
+            return Err(CliError::Input(format!(
+                "unknown tolerance mapping `{other}`; valid: radau5, direct"
+            )));
+        }
+    };
+    let radau = Radau5 {
+        tolerance_mapping: mapping,
+        ..Radau5::new(options.clone())
+    };
+    let dopri = Dopri5::new(options.clone());
+    let configured = match method {
+        Method::Radau5 => Configured::Radau5(&radau),
+        Method::Dopri5 => Configured::Dopri5(&dopri),
+    };
+    let r = run_configured(problem, configured, None, None).map_err(|e| match e {
         IntegrationError::InvalidInput(m) => CliError::Input(m),
         other => CliError::Numerical(format!(
             "{} with {}: {other}",

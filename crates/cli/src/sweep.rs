@@ -1,5 +1,6 @@
 //! `granhydro ivp PROBLEM --sweep`: error against work and time over the Hairer–Wanner
-//! tolerance sweep rtol = 10^(-2-m/4), m = 0..32, for our Radau IIA, Dormand–Prince
+//! tolerance sweep rtol = 10^(-2-m/4), m = 0..32, for our Radau IIA (RADAU5's tolerance mapping
+//! and the direct one), Dormand–Prince
 //! (ode_solvers) and the external peer (Radau5 of `differential-equations`), in one run.
 
 use crate::CliError;
@@ -7,9 +8,9 @@ use crate::closure_cmd::Format;
 use crate::output::write_atomic;
 use crate::peer::run_peer;
 use crate::plot::{COLORS, labelled_line, legend};
-use granhydro_integrator::Options;
 use granhydro_integrator::problems::{Problem, mescd};
-use granhydro_integrator::run::{Method, run_problem};
+use granhydro_integrator::run::{Configured, run_configured};
+use granhydro_integrator::{Dopri5, Options, Radau5, ToleranceMapping};
 use plotters::prelude::*;
 use std::path::Path;
 use std::time::Instant;
@@ -32,7 +33,7 @@ struct Work {
     median_seconds: f64,
 }
 
-const METHODS: [&str; 3] = ["radau5", "dopri5", "peer-radau5"];
+const METHODS: [&str; 4] = ["radau5", "radau5-direct", "dopri5", "peer-radau5"];
 
 /// Median wall time of `f`: repeated until 20 ms have passed (at least 3, at most 25 runs).
 fn median_time(mut f: impl FnMut()) -> f64 {
@@ -64,14 +65,27 @@ fn one(problem: Problem, method: &'static str, rtol: f64, atol: f64) -> Result<W
             median_seconds: t,
         });
     }
-    let m = Method::from_name(method)?;
     let o = Options {
         max_steps: 1_000_000,
         ..Options::with_tolerances(rtol, atol)
     };
-    let r = run_problem(problem, m, &o, None, None).map_err(|e| e.to_string())?;
+    let radau = Radau5 {
+        tolerance_mapping: if method == "radau5-direct" {
+            ToleranceMapping::Direct
+        } else {
+            ToleranceMapping::Radau5
+        },
+        ..Radau5::new(o.clone())
+    };
+    let dopri = Dopri5::new(o.clone());
+    let configured = if method == "dopri5" {
+        Configured::Dopri5(&dopri)
+    } else {
+        Configured::Radau5(&radau)
+    };
+    let r = run_configured(problem, configured, None, None).map_err(|e| e.to_string())?;
     let t = median_time(|| {
-        let _ = std::hint::black_box(run_problem(problem, m, &o, None, None));
+        let _ = std::hint::black_box(run_configured(problem, configured, None, None));
     });
     Ok(Work {
         scd: r.mescd,

@@ -89,8 +89,8 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
         svg.to_str().unwrap(),
     ]);
     let rows = v.as_array().unwrap();
-    assert_eq!(rows.len(), 33 * 3);
-    for method in ["radau5", "dopri5", "peer-radau5"] {
+    assert_eq!(rows.len(), 33 * 4);
+    for method in ["radau5", "radau5-direct", "dopri5", "peer-radau5"] {
         assert_eq!(rows.iter().filter(|r| r["method"] == method).count(), 33);
     }
     // Our Radau IIA succeeds at every tolerance, with an error that falls with rtol.

@@ -20,7 +20,7 @@ pub mod tableau;
 pub use error::IntegrationError;
 pub use explicit::Dopri5;
 pub use options::{Options, Tolerance};
-pub use radau5::Radau5;
+pub use radau5::{Radau5, ToleranceMapping};
 pub use solution::{DenseStep, Direction, Event, EventHit, Solution, StepPolynomial};
 pub use stats::Stats;
 pub use system::OdeSystem;

@@ -33,6 +33,23 @@ pub struct Radau5 {
     /// Constant step size with no error control (for convergence studies); the Newton
     /// iteration then runs to the tolerance implied by `rtol`, and its failure is an error.
     pub fixed_step: Option<f64>,
+    /// How the requested tolerances become the local error tolerances (default RADAU5's).
+    pub tolerance_mapping: ToleranceMapping,
+}
+
+/// How requested tolerances map to the tolerances of the embedded error estimate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ToleranceMapping {
+    /// RADAU5's rtol' = 0.1 rtol^{2/3}, atol' = rtol' atol/rtol (Hairer & Wanner, *Solving
+    /// ODEs II*, §IV.8): the embedded estimate is of order 3, and this mapping makes the global
+    /// error roughly proportional to rtol; it is looser than rtol below rtol ≈ 1e-3 (at
+    /// rtol = 1e-10 the local tolerance is 2e-8). Work counts compare with RADAU5's.
+    #[default]
+    Radau5,
+    /// rtol' = rtol, atol' = atol: the requested tolerance bounds the local error estimate
+    /// itself. More steps, and the global error stays within about one digit of rtol on every
+    /// problem of the test set.
+    Direct,
 }
 
 impl Default for Radau5 {
@@ -46,6 +63,7 @@ impl Default for Radau5 {
             step_ratio: (0.2, 8.0),
             predictive: true,
             fixed_step: None,
+            tolerance_mapping: ToleranceMapping::Radau5,
         }
     }
 }
@@ -209,7 +227,10 @@ impl Radau5 {
         let mut atol_t = zeros();
         for i in 0..n {
             let r = opts.rtol.get(i);
-            let rt = 0.1 * r.powf(2.0 / 3.0);
+            let rt = match self.tolerance_mapping {
+                ToleranceMapping::Radau5 => 0.1 * r.powf(2.0 / 3.0),
+                ToleranceMapping::Direct => r,
+            };
             rtol_t[i] = rt;
             atol_t[i] = rt * opts.atol.get(i) / r;
         }
@@ -240,12 +261,12 @@ impl Radau5 {
         let mut a0 = zeros();
         let mut f_next: Option<OVector<f64, D>> = None;
         if opts.dense_output {
-            a0 = counted
-                .second_derivative(x, &y, &f0)
-                .ok_or_else(|| IntegrationError::NonFiniteState {
+            a0 = counted.second_derivative(x, &y, &f0).ok_or_else(|| {
+                IntegrationError::NonFiniteState {
                     t: x,
                     y: y.as_slice().to_vec(),
-                })?;
+                }
+            })?;
         }
         let mut scal = zeros();
         let update_scal = |scal: &mut OVector<f64, D>, y: &OVector<f64, D>| {

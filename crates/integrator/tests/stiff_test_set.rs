@@ -4,8 +4,10 @@
 #![allow(clippy::excessive_precision)]
 
 use granhydro_integrator::problems::{Problem, Rober, Vdpol, mescd};
-use granhydro_integrator::run::{Method, run_problem};
-use granhydro_integrator::{Direction, Event, IntegrationError, OdeSystem, Options, Radau5, Stats};
+use granhydro_integrator::run::{Configured, Method, run_configured, run_problem};
+use granhydro_integrator::{
+    Direction, Event, IntegrationError, OdeSystem, Options, Radau5, Stats, ToleranceMapping,
+};
 use nalgebra::{Const, SVector, Vector1, Vector2};
 
 fn run(problem: Problem, rtol: f64) -> granhydro_integrator::run::RunResult {
@@ -14,13 +16,28 @@ fn run(problem: Problem, rtol: f64) -> granhydro_integrator::run::RunResult {
         .unwrap_or_else(|e| panic!("{} at rtol {rtol}: {e}", problem.name()))
 }
 
+/// A run with a tolerance mapping (RADAU5's default or direct).
+fn run_mapped(
+    problem: Problem,
+    rtol: f64,
+    mapping: ToleranceMapping,
+) -> granhydro_integrator::run::RunResult {
+    let options = Options::with_tolerances(rtol, problem.customary_atol(rtol));
+    let solver = Radau5 {
+        tolerance_mapping: mapping,
+        ..Radau5::new(options)
+    };
+    run_configured(problem, Configured::Radau5(&solver), None, None)
+        .unwrap_or_else(|e| panic!("{} at rtol {rtol}: {e}", problem.name()))
+}
+
 /// mescd ≥ -log10(rtol) - 1 at rtol = 1e-6, 1e-8, 1e-10, and the error falls as rtol falls.
-fn accuracy_and_proportionality(problem: Problem) {
+fn accuracy_and_proportionality(problem: Problem, mapping: ToleranceMapping) {
     let mut previous = f64::NEG_INFINITY;
     for rtol in [1e-6, 1e-8, 1e-10] {
-        let r = run(problem, rtol);
+        let r = run_mapped(problem, rtol, mapping);
         println!(
-            "{:>6} rtol {rtol:.0e}: mescd {:.2}, scd {:.2}, {:?}",
+            "{:>6} {mapping:?} rtol {rtol:.0e}: mescd {:.2}, scd {:.2}, {:?}",
             problem.name(),
             r.mescd,
             r.scd,
@@ -42,35 +59,39 @@ fn accuracy_and_proportionality(problem: Problem) {
     }
 }
 
+// With RADAU5's own tolerance mapping (the default, which the work comparisons below need).
 #[test]
 fn rober_accuracy() {
-    accuracy_and_proportionality(Problem::Rober);
+    accuracy_and_proportionality(Problem::Rober, ToleranceMapping::Radau5);
 }
 
 #[test]
 fn vdpol_accuracy() {
-    accuracy_and_proportionality(Problem::Vdpol);
+    accuracy_and_proportionality(Problem::Vdpol, ToleranceMapping::Radau5);
 }
 
 #[test]
 fn orego_accuracy() {
-    accuracy_and_proportionality(Problem::Orego);
+    accuracy_and_proportionality(Problem::Orego, ToleranceMapping::Radau5);
 }
 
+// With the direct mapping (rtol bounds the local error estimate itself): all five meet the bar.
 #[test]
-#[ignore = "known shortfall (issue 3): HIRES reaches mescd 8.78 at rtol 1e-10, below the bound 9"]
-fn hires_accuracy() {
-    accuracy_and_proportionality(Problem::Hires);
+fn accuracy_with_direct_tolerances_all_five() {
+    for p in [
+        Problem::Rober,
+        Problem::Vdpol,
+        Problem::Hires,
+        Problem::Orego,
+        Problem::Pollu,
+    ] {
+        accuracy_and_proportionality(p, ToleranceMapping::Direct);
+    }
 }
 
-#[test]
-#[ignore = "known shortfall (issue 3): POLLU reaches mescd 4.67, 6.20, 8.54 at rtol 1e-6, 1e-8, 1e-10 (bounds 5, 7, 9)"]
-fn pollu_accuracy() {
-    accuracy_and_proportionality(Problem::Pollu);
-}
-
-/// The parts of HIRES and POLLU that do meet the bar (HIRES at 1e-6 and 1e-8; proportionality
-/// for both), asserted so that a regression shows.
+/// With RADAU5's mapping HIRES (8.78 at 1e-10) and POLLU (4.67, 6.20, 8.54) fall short of the
+/// bar; the parts that do meet it (HIRES at 1e-6 and 1e-8; proportionality for both) are
+/// asserted so that a regression shows.
 #[test]
 fn hires_and_pollu_where_they_meet_the_bound() {
     for (p, rtol) in [(Problem::Hires, 1e-6), (Problem::Hires, 1e-8)] {
@@ -279,13 +300,18 @@ fn dense_output_is_accurate_between_steps() {
             let (c, sn) = (tau.cos(), tau.sin());
             let exact = [c * d.y0[0] + sn * d.y0[1], -sn * d.y0[0] + c * d.y0[1]];
             let y = d.eval(d.t0 + tau);
-            worst = worst.max((y[0] - exact[0]).abs()).max((y[1] - exact[1]).abs());
+            worst = worst
+                .max((y[0] - exact[0]).abs())
+                .max((y[1] - exact[1]).abs());
         }
         local.push(worst);
     }
     for k in 1..local.len() {
         let order = (local[k - 1] / local[k]).log2();
-        println!("dense output local midpoint error {:.3e}, order {order:.2}", local[k]);
+        println!(
+            "dense output local midpoint error {:.3e}, order {order:.2}",
+            local[k]
+        );
         assert!((order - 6.0).abs() <= 0.4, "{order}");
     }
     // adaptive run: between-step error stays at the tolerance scale
@@ -473,4 +499,3 @@ fn dynamic_dimension_gives_the_same_answer() {
     assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
     assert_eq!(a.stats, b.stats);
 }
-
