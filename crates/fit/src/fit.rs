@@ -117,6 +117,8 @@ pub struct FitResult {
     pub termination: Termination,
     /// Whether that counts as converged.
     pub converged: bool,
+    /// Whether the solution was refined in double-double arithmetic ([`Model::residuals_dd`]).
+    pub polished: bool,
     /// Rank of the Jacobian at the solution (below the free-parameter count: some
     /// combination is not determined by the data).
     pub rank: usize,
@@ -283,6 +285,62 @@ impl<M: Model + ?Sized> Jacobian for &Internal<'_, M> {
     }
 }
 
+/// Gauss–Newton refinement on double-double parameters with double-double residuals, for
+/// models that provide them; free parameters must be unbounded. Returns the refined parameters
+/// (rounded to f64) and χ² (accurate to the double-double residuals), or None when the model
+/// has no double-double residuals, a bound applies, or the refinement does not lower χ².
+fn polish<M: Model + ?Sized>(internal: &Internal<'_, M>, x: &[f64]) -> Option<(Vec<f64>, f64)> {
+    use crate::dd::Dd;
+    let model = internal.model;
+    if internal
+        .free
+        .iter()
+        .any(|&i| internal.params[i].lower.is_some() || internal.params[i].upper.is_some())
+    {
+        return None;
+    }
+    let m = model.residual_count();
+    let mut xd: Vec<Dd> = x.iter().map(|&v| Dd::from_f64(v)).collect();
+    let mut r = vec![Dd::default(); m];
+    let eval = |xd: &[Dd], r: &mut [Dd]| -> Option<Dd> {
+        internal
+            .residual_evals
+            .set(internal.residual_evals.get() + 1);
+        model.residuals_dd(xd, r)?.ok()?;
+        Some(r.iter().fold(Dd::default(), |acc, v| acc + *v * *v))
+    };
+    let chi2_start = eval(&xd, &mut r)?;
+    let mut chi2 = chi2_start;
+    for _ in 0..8 {
+        let xf: Vec<f64> = xd.iter().map(|v| v.to_f64()).collect();
+        let j = internal.jacobian_external(&xf).ok()?;
+        let rf = DVector::from_iterator(m, r.iter().map(|v| v.to_f64()));
+        let (step, _) = crate::lm::gauss_newton(&j, &rf);
+        let mut trial = xd.clone();
+        for (k, &i) in internal.free.iter().enumerate() {
+            trial[i] = trial[i] + Dd::from_f64(step[k]);
+        }
+        let mut rt = vec![Dd::default(); m];
+        let c = eval(&trial, &mut rt)?;
+        if c.to_f64() > chi2.to_f64() {
+            break;
+        }
+        let small = internal
+            .free
+            .iter()
+            .enumerate()
+            .all(|(k, &i)| step[k].abs() <= 1e-28 * xd[i].to_f64().abs().max(1e-300));
+        xd = trial;
+        r = rt;
+        chi2 = c;
+        if small {
+            break;
+        }
+    }
+    (chi2.to_f64() <= chi2_start.to_f64())
+        .then(|| (xd.iter().map(|v| v.to_f64()).collect(), chi2.to_f64()))
+}
+
 /// Fits `model` over `params` (start values, bounds, fixed flags).
 pub fn fit<M: Model + ?Sized>(
     model: &M,
@@ -343,11 +401,19 @@ pub fn fit<M: Model + ?Sized>(
         .state
         .take_param()
         .ok_or_else(|| FitError::Solver("no parameters returned".into()))?;
-    let (x, _) = internal.external(&u);
+    let (mut x, _) = internal.external(&u);
     let r = internal
         .eval(&x)
         .map_err(|e| FitError::Solver(e.to_string()))?;
-    let chi2 = r.norm_squared();
+    let mut chi2 = r.norm_squared();
+    let mut polished = false;
+    if termination.converged()
+        && let Some((xd, chi2_dd)) = polish(&internal, &x)
+    {
+        x = xd;
+        chi2 = chi2_dd;
+        polished = true;
+    }
     // Covariance from the Jacobian in external coordinates, by SVD: C = s² V Σ⁻² Vᵀ.
     let j = internal.jacobian_external(&x).map_err(|e| {
         internal
@@ -413,6 +479,7 @@ pub fn fit<M: Model + ?Sized>(
         bic,
         termination,
         converged: termination.converged(),
+        polished,
         rank,
         stats: FitStats {
             residual_evals: internal.residual_evals.get(),

@@ -9,6 +9,7 @@
 
 pub mod analysis;
 pub mod data;
+pub mod dd;
 pub mod fit;
 pub mod lm;
 pub mod model;

@@ -120,7 +120,7 @@ impl LevenbergMarquardt {
 type LmState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
 
 /// The Gauss–Newton step p = -J⁺ r by SVD (rank-revealing), with its rank.
-fn gauss_newton(j: &DMatrix<f64>, r: &DVector<f64>) -> (DVector<f64>, usize) {
+pub(crate) fn gauss_newton(j: &DMatrix<f64>, r: &DVector<f64>) -> (DVector<f64>, usize) {
     let svd = j.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let eps = f64::EPSILON * j.nrows().max(j.ncols()) as f64 * smax;

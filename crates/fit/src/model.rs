@@ -54,6 +54,18 @@ pub trait Model {
         None
     }
 
+    /// r(x) in double-double arithmetic ([`crate::dd::Dd`], about 30 digits), for problems whose
+    /// residuals lie far below the rounding of the data (NIST's Lanczos1). When given, a fit that
+    /// converged ends with Gauss–Newton steps on double-double parameters, so that χ² and the
+    /// standard errors are not limited by f64 rounding. Default: not available.
+    fn residuals_dd(
+        &self,
+        _x: &[crate::dd::Dd],
+        _out: &mut [crate::dd::Dd],
+    ) -> Option<Result<(), ModelError>> {
+        None
+    }
+
     /// The finite-difference scheme (default: central, h = ε^{1/3} |x|).
     fn difference(&self) -> Difference {
         Difference::default()

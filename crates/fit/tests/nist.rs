@@ -4,6 +4,7 @@
 //!
 //! Run with the table: `cargo test --release -p granhydro-fit --test nist -- --nocapture`.
 
+use granhydro_fit::dd::Dd;
 use granhydro_fit::{FitOptions, Model, ModelError, Parameter, fit};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
@@ -101,6 +102,19 @@ impl D {
 }
 
 type ModelFn = fn(&[D], &[f64]) -> D;
+type ModelDd = fn(&[Dd], &[Dd]) -> Dd;
+
+/// Double-double forms of the models whose residuals lie far below the rounding of their data.
+fn model_dd_of(name: &str) -> Option<ModelDd> {
+    match name {
+        "Lanczos1" | "Lanczos3" => Some(|b, x| {
+            b[0] * (-(b[1] * x[0])).exp()
+                + b[2] * (-(b[3] * x[0])).exp()
+                + b[4] * (-(b[5] * x[0])).exp()
+        }),
+        _ => None,
+    }
+}
 
 /// The model of each dataset, as printed in its file.
 fn model_of(name: &str) -> ModelFn {
@@ -153,6 +167,8 @@ fn model_of(name: &str) -> ModelFn {
 }
 
 struct Dataset {
+    y_dd: Vec<Dd>,
+    x_dd: Vec<Vec<Dd>>,
     starts: [Vec<f64>; 2],
     certified: Vec<f64>,
     sd: Vec<f64>,
@@ -197,15 +213,24 @@ fn load(name: &str) -> Dataset {
         }
     }
     let (mut y, mut x) = (vec![], vec![]);
+    let (mut y_dd, mut x_dd) = (vec![], vec![]);
     for l in &lines[data_start.unwrap()..] {
         let f: Vec<f64> = l.split_whitespace().map(num).collect();
         if f.is_empty() {
             continue;
         }
+        let fd: Vec<Dd> = l
+            .split_whitespace()
+            .map(|c| Dd::parse(c).unwrap())
+            .collect();
+        y_dd.push(fd[0]);
+        x_dd.push(fd[1..].to_vec());
         y.push(if name == "Nelson" { f[0].ln() } else { f[0] });
         x.push(f[1..].to_vec());
     }
     Dataset {
+        y_dd,
+        x_dd,
         starts: [s1, s2],
         certified: cert,
         sd,
@@ -217,6 +242,7 @@ fn load(name: &str) -> Dataset {
 
 struct Nist<'a> {
     f: ModelFn,
+    f_dd: Option<ModelDd>,
     data: &'a Dataset,
 }
 
@@ -230,6 +256,13 @@ impl Model for Nist<'_> {
             out[i] = (self.f)(&bd, x).v - y;
         }
         Ok(())
+    }
+    fn residuals_dd(&self, b: &[Dd], out: &mut [Dd]) -> Option<Result<(), ModelError>> {
+        let f = self.f_dd?;
+        for (i, (y, x)) in self.data.y_dd.iter().zip(&self.data.x_dd).enumerate() {
+            out[i] = f(b, x) - *y;
+        }
+        Some(Ok(()))
     }
     fn jacobian(&self, b: &[f64], out: &mut DMatrix<f64>) -> Option<Result<(), ModelError>> {
         for k in 0..b.len() {
@@ -320,6 +353,7 @@ fn nist_strd_certified_values() {
         for (s, start) in data.starts.iter().enumerate() {
             let model = Nist {
                 f: model_of(name),
+                f_dd: model_dd_of(name),
                 data: &data,
             };
             let params: Vec<Parameter> = start
@@ -328,6 +362,13 @@ fn nist_strd_certified_values() {
                 .map(|(i, &v)| Parameter::new(format!("b{}", i + 1), v))
                 .collect();
             let ours = fit(&model, &params, &options);
+            if let Ok(r) = &ours {
+                assert_eq!(
+                    r.polished,
+                    model_dd_of(name).is_some() && r.converged,
+                    "{name}"
+                );
+            }
             let (digits_b, digits_sd, digits_rss, f, j, term) = match &ours {
                 Ok(r) => {
                     let db = r
@@ -357,6 +398,7 @@ fn nist_strd_certified_values() {
             let peer = Peer {
                 model: Nist {
                     f: model_of(name),
+                    f_dd: None,
                     data: &data,
                 },
                 b: DVector::from_vec(start.clone()),
@@ -388,21 +430,11 @@ fn nist_strd_certified_values() {
                 peer_rss,
                 report.number_of_evaluations
             );
-            // Digits of RSS that double precision can resolve: each residual r = f - y carries
-            // a rounding error δr ≈ ε (|f| + |y|); independent errors give
-            // δRSS ≈ 2 (Σ r² δr²)^{1/2}, about 2 √RSS · δr. Only Lanczos1 (RSS 1.4e-25, residuals ~1e-13 on data
-            // of order 1) falls below the 8-digit bar this way, and its sd (∝ √RSS) with it:
-            // a limit of f64 arithmetic, reported as a shortfall, not a solver failure.
-            // With δr ≈ 2 ε |y|: δRSS ≈ 2 √RSS · 2 ε rms(y).
-            let rms_y = (data.y.iter().map(|y| y * y).sum::<f64>() / data.y.len() as f64).sqrt();
-            let spread = 2.0 * data.rss.sqrt() * 2.0 * f64::EPSILON * rms_y;
-            let resolvable = -(spread / data.rss).log10();
-            let (need_rss, need_sd) = if resolvable < 8.0 {
-                println!("  {name}: f64 resolves about {resolvable:.1} digits of RSS");
-                (resolvable - 0.5, resolvable - 0.5)
-            } else {
-                (8.0, 6.0)
-            };
+            // Lanczos1 (RSS 1.4e-25, residuals ~1e-13 on data of order 1) is beyond f64: its
+            // residual evaluation alone would leave ~2.7 digits of RSS (the peer's column). Its
+            // model supplies double-double residuals on the exact decimal data, and the fit ends
+            // with Gauss–Newton steps on double-double parameters (`FitResult::polished`).
+            let (need_rss, need_sd) = (8.0, 6.0);
             let reached = digits_rss >= 4.0 || digits_b >= 4.0;
             let ok = digits_b >= 6.0 && digits_sd >= need_sd && digits_rss >= need_rss;
             if s == 1 && !ok {
