@@ -17,7 +17,7 @@ use std::time::Instant;
 /// Arguments of `granhydro fit`.
 #[derive(Args, Debug)]
 pub struct FitArgs {
-    /// Study file (TOML): closure, shared parameters to fit, [[dataset]] entries.
+    /// Study file (TOML): closure, shared parameters to fit, `[[dataset]]` entries.
     #[arg(value_name = "STUDY.toml")]
     pub study: PathBuf,
     /// Comma-separated closures to fit (default: the study's). Several give the theory

@@ -20,7 +20,7 @@ pub const EXAMPLES: [(&str, &str); 4] = [
 /// scene's bed and solver settings).
 #[derive(Args, Debug)]
 pub struct SceneArgs {
-    /// Scene file (TOML: closure, area_density, heat_input, optional [solver]).
+    /// Scene file (TOML: closure, area_density, heat_input, optional `[solver]` table).
     #[arg(value_name = "SCENE.toml")]
     pub scene: Option<PathBuf>,
     /// A built-in example scene: n45g15, n60g15, n80g15, n60g18 (the study's beds).

@@ -43,7 +43,7 @@ pub fn mean_free_path(density: f64, packing_fraction: f64) -> Result<f64, Invali
     Ok(a * (n0 - n) / (n * (b - n)))
 }
 
-/// t_cr in ms for λ* at temperature T* and grain diameter d [mm].
+/// t_cr in ms for λ* at temperature T* and grain diameter d in mm.
 pub fn crossover_time_ms(
     lambda_star: f64,
     temperature: f64,
