@@ -425,6 +425,14 @@ pub fn solve(
         *shots += 1;
         let (sigma0, y0) = match top_state(x) {
             Ok(top) => top,
+            Err(_) if !dense_closure => {
+                // The exact dilute solution itself left the f64 range (T(top)/T(0) ~ e^{-2 b n_A}).
+                return Err(ProfileError::NonFinite {
+                    quantity: "dilute top state (the free surface is colder than the floor by more \
+                               than the range of f64: e^{-2 b n_A} underflows)",
+                    column_mass: s_top,
+                });
+            }
             Err(n) => return Ok(Shot::Packed { s: s_top, n }),
         };
         Ok(match integrate.run(&ode, sigma0, y0, sigma_a, keep)? {
@@ -498,9 +506,13 @@ pub fn solve(
         Some(r) => r,
         None => {
             let (Some((xl, Some(gl))), Some((xh, gh))) = (lo, hi) else {
+                // Every shot, however hot its top, packed before the floor: no fluid state.
+                if last_good.is_none() && last_packed.0.is_finite() {
+                    return Err(packing_error(closure, last_packed, area_density));
+                }
                 return Err(ProfileError::NoConvergence {
                     iterations: shots,
-                    miss: last_good.map_or(f64::NAN, |g| g.1),
+                    miss: last_good.map_or(f64::INFINITY, |g| g.1),
                     reason: "no bracket of the heat-input miss found",
                 });
             };
