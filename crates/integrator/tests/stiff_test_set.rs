@@ -249,21 +249,37 @@ fn observed_order_at_fixed_step_is_5() {
     }
 }
 
+/// The oscillator on [0, 1] with m fixed steps and dense output.
+fn fixed_step_dense(m: usize) -> granhydro_integrator::Solution<Const<2>> {
+    let mut s = Radau5::new(Options {
+        dense_output: true,
+        ..Options::with_tolerances(1e-14, 1e-16)
+    });
+    s.fixed_step = Some(1.0 / m as f64);
+    s.solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
+        .unwrap()
+}
+
+/// log2 of successive error ratios, asserted within ±tol of `expected`.
+fn assert_orders(label: &str, errs: &[f64], expected: f64, tol: f64) {
+    for k in 1..errs.len() {
+        let order = (errs[k - 1] / errs[k]).log2();
+        println!("{label} {:.3e}, order {order:.2}", errs[k]);
+        assert!((order - expected).abs() <= tol, "{label}: {order}");
+    }
+}
+
 #[test]
 fn dense_output_is_accurate_between_steps() {
     // The dense output (quintic Hermite of y, y', y'' at the step ends) has local error O(h^6);
     // measured at the midpoints of fixed steps the error is then the global error of the
     // method, O(h^5): it falls by 2^5 per halving of h — the method's order.
-    let mut errs = Vec::new();
+    let mut global = Vec::new();
+    // Local error: against the exact solution through each step's own start point
+    // (y(t) = rotation(t - t0) y0), the midpoint error is O(h^6): order 6 per halving.
+    let mut local = Vec::new();
     for m in [8, 16, 32] {
-        let mut s = Radau5::new(Options {
-            dense_output: true,
-            ..Options::with_tolerances(1e-14, 1e-16)
-        });
-        s.fixed_step = Some(1.0 / m as f64);
-        let sol = s
-            .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
-            .unwrap();
+        let sol = fixed_step_dense(m);
         let mut worst = 0f64;
         for k in 0..m {
             let t = (k as f64 + 0.5) / m as f64;
@@ -272,28 +288,7 @@ fn dense_output_is_accurate_between_steps() {
                 .max((y[0] - t.cos()).abs())
                 .max((y[1] + t.sin()).abs());
         }
-        errs.push(worst);
-    }
-    for k in 1..errs.len() {
-        let order = (errs[k - 1] / errs[k]).log2();
-        println!(
-            "dense output midpoint error {:.3e}, order {order:.2}",
-            errs[k]
-        );
-        assert!((order - 5.0).abs() <= 0.3, "{order}");
-    }
-    // Local error: against the exact solution through each step's own start point
-    // (y(t) = rotation(t - t0) y0), the midpoint error is O(h^6): order 6 per halving.
-    let mut local = Vec::new();
-    for m in [8, 16, 32] {
-        let mut s = Radau5::new(Options {
-            dense_output: true,
-            ..Options::with_tolerances(1e-14, 1e-16)
-        });
-        s.fixed_step = Some(1.0 / m as f64);
-        let sol = s
-            .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
-            .unwrap();
+        global.push(worst);
         let mut worst = 0f64;
         for d in &sol.dense {
             let tau = 0.5 * d.h;
@@ -306,14 +301,8 @@ fn dense_output_is_accurate_between_steps() {
         }
         local.push(worst);
     }
-    for k in 1..local.len() {
-        let order = (local[k - 1] / local[k]).log2();
-        println!(
-            "dense output local midpoint error {:.3e}, order {order:.2}",
-            local[k]
-        );
-        assert!((order - 6.0).abs() <= 0.4, "{order}");
-    }
+    assert_orders("dense output midpoint error", &global, 5.0, 0.3);
+    assert_orders("dense output local midpoint error", &local, 6.0, 0.4);
     // adaptive run: between-step error stays at the tolerance scale
     let o = Options {
         dense_output: true,
