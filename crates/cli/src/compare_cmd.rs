@@ -7,7 +7,7 @@ use crate::plot::profiles_svg;
 use crate::scene_args::SceneArgs;
 use crate::solve_cmd::{curve, plot_height, summary_json};
 use clap::Args;
-use granhydro_closures::{BUILTIN, Closure, closure_by_name};
+use granhydro_closures::{BUILTIN, Closure, closure_like};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -33,12 +33,11 @@ pub struct CompareArgs {
 }
 
 fn build(name: &str, base: &dyn Closure) -> Result<Box<dyn Closure>, CliError> {
-    let e = base.restitution();
-    let info = BUILTIN.iter().find(|i| i.name == name);
-    let model = base
-        .pair_correlation()
-        .filter(|_| info.is_none_or(|i| i.dense));
-    Ok(closure_by_name(name, Some(e), model)?)
+    Ok(closure_like(
+        name,
+        base.restitution(),
+        base.pair_correlation(),
+    )?)
 }
 
 /// Runs `granhydro compare`.

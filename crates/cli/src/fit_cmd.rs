@@ -5,7 +5,7 @@ use crate::closure_cmd::Format;
 use crate::output::write_atomic;
 use crate::plot::{COLORS, labelled_line, legend};
 use clap::Args;
-use granhydro_closures::BUILTIN;
+use granhydro_closures::closure_like;
 use granhydro_fit::study::{Study, StudyFit, fit_study};
 use granhydro_fit::synth::model_at;
 use plotters::prelude::*;
@@ -126,15 +126,12 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             let mut v = Vec::new();
             for n in list {
                 let n = n.trim();
-                if !BUILTIN.iter().any(|i| i.name == n)
-                    && granhydro_closures::closure_by_name(n, Some(0.9), None).is_err()
-                {
-                    let valid: Vec<_> = BUILTIN.iter().map(|i| i.name).collect();
-                    return Err(CliError::Input(format!(
-                        "unknown closure `{n}`, expected one of: {}",
-                        valid.join(", ")
-                    )));
-                }
+                // Built exactly as the fit will build it; the registry's error names the valid ones.
+                closure_like(
+                    n,
+                    study.closure.restitution(),
+                    study.closure.pair_correlation(),
+                )?;
                 v.push(Some(n.to_owned()));
             }
             v

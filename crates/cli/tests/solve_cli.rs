@@ -155,75 +155,25 @@ fn compare_runs_every_closure() {
     );
 }
 
+/// Command-line words of a flags string (no word here contains a space).
+fn split(args: &str) -> Vec<&str> {
+    args.split_whitespace().collect()
+}
+
 #[test]
 fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     let csv = tmp("never.csv");
+    // `solve` with the given flags; each case has exactly one bad input.
     let cases: Vec<Vec<&str>> = vec![
-        vec![
-            "solve",
-            "--closure",
-            "nope",
-            "--restitution",
-            "0.9",
-            "--area-density",
-            "1",
-            "--heat-input",
-            "1",
-        ],
-        vec![
-            "solve",
-            "--closure",
-            "lun",
-            "--restitution",
-            "1.5",
-            "--area-density",
-            "1",
-            "--heat-input",
-            "1",
-        ],
-        vec![
-            "solve",
-            "--closure",
-            "lun",
-            "--restitution",
-            "0.9",
-            "--area-density",
-            "-1",
-            "--heat-input",
-            "1",
-        ],
-        vec![
-            "solve",
-            "--closure",
-            "lun",
-            "--restitution",
-            "0.9",
-            "--area-density",
-            "NaN",
-            "--heat-input",
-            "1",
-        ],
-        vec![
-            "solve",
-            "--closure",
-            "lun",
-            "--restitution",
-            "0.9",
-            "--area-density",
-            "1",
-        ],
-        vec!["solve", "--example", "nope"],
-        vec!["solve", "--example", "n60g15", "--tolerance", "0"],
-        vec![
-            "solve",
-            "--closure",
-            "elastic-enskog",
-            "--area-density",
-            "3",
-            "--heat-input",
-            "3",
-        ],
-        vec!["solve", "/nonexistent/scene.toml"],
+        split("solve --closure nope --restitution 0.9 --area-density 1 --heat-input 1"),
+        split("solve --closure lun --restitution 1.5 --area-density 1 --heat-input 1"),
+        split("solve --closure lun --restitution 0.9 --area-density -1 --heat-input 1"),
+        split("solve --closure lun --restitution 0.9 --area-density NaN --heat-input 1"),
+        split("solve --closure lun --restitution 0.9 --area-density 1"),
+        split("solve --example nope"),
+        split("solve --example n60g15 --tolerance 0"),
+        split("solve --closure elastic-enskog --area-density 3 --heat-input 3"),
+        split("solve /nonexistent/scene.toml"),
     ];
     for args in cases {
         let mut args = args.clone();

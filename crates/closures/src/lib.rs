@@ -56,7 +56,9 @@ pub use error::ClosureError;
 pub use garzo_dufty::GarzoDufty;
 pub use lun::Lun;
 pub use pair_correlation::PairCorrelation;
-pub use registry::{BUILTIN, ClosureInfo, closure_by_name, closure_from_json, closure_from_toml};
+pub use registry::{
+    BUILTIN, ClosureInfo, closure_by_name, closure_from_json, closure_from_toml, closure_like,
+};
 pub use sela_goldhirsch::SelaGoldhirsch;
 
 use serde::{Deserialize, Serialize};

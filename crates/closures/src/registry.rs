@@ -96,3 +96,18 @@ pub fn closure_by_name(
         }
     })
 }
+
+/// The closure `name` with restitution ε and the pair correlation of another closure: the pair
+/// correlation is passed on only to dense built-in theories (and to closures from other crates,
+/// which decide themselves), so "the same bed with another theory" works for every name.
+pub fn closure_like(
+    name: &str,
+    restitution: f64,
+    pair_correlation: Option<PairCorrelation>,
+) -> Result<Box<dyn Closure>, ClosureError> {
+    let dense = BUILTIN
+        .iter()
+        .find(|i| i.name == name)
+        .is_none_or(|i| i.dense);
+    closure_by_name(name, Some(restitution), pair_correlation.filter(|_| dense))
+}

@@ -33,7 +33,7 @@ use crate::fit::{FitError, FitOptions, FitResult, fit};
 use crate::model::{Difference, Model, ModelError};
 use crate::params::Parameter;
 use crate::synth::model_at;
-use granhydro_closures::{Closure, PairCorrelation, closure_by_name};
+use granhydro_closures::{Closure, PairCorrelation, closure_like};
 use granhydro_integrator::profile::{Profile, ProfileOptions, solve};
 use serde::Deserialize;
 use std::cell::{Cell, RefCell};
@@ -243,12 +243,8 @@ impl<'a> StudyModel<'a> {
 
     /// The closure at restitution ε.
     pub fn closure(&self, e: f64) -> Result<Box<dyn Closure>, ModelError> {
-        let dense = granhydro_closures::BUILTIN
-            .iter()
-            .find(|i| i.name == self.closure_name)
-            .is_none_or(|i| i.dense);
-        let model = self.pair_correlation.filter(|_| dense);
-        closure_by_name(&self.closure_name, Some(e), model).map_err(|e| ModelError(e.to_string()))
+        closure_like(&self.closure_name, e, self.pair_correlation)
+            .map_err(|e| ModelError(e.to_string()))
     }
 
     /// Profiles solved so far (cache misses).
