@@ -4,7 +4,9 @@
 //! contraction is fast, LU reuse while the step size barely changes, the (I - hγ0 J)⁻¹-filtered
 //! embedded error estimate, and Gustafsson's predictive step-size controller.
 //!
-//! Written from the book's description; the control constants are the book's defaults.
+//! Written from the book's description; the control constants are the book's defaults, and the
+//! transformation T of the stage system has RADAU5's normalization (the Newton test is taken in
+//! the transformed coordinates; see `tableau`).
 
 use crate::solution::{
     DenseStep, Direction, Event, EventHit, Solution, StepPolynomial, collocation_weights,

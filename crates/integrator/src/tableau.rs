@@ -119,7 +119,14 @@ impl RadauConstants {
         let alpha = 3.0 + 0.5 * (c1 - c2);
         let beta = 0.5 * 3f64.sqrt() * (c1 + c2);
         let v1 = eigenvector(&a_inv, Complex::new(gamma, 0.0));
+        // RADAU5's normalization of T (HW II §IV.8): the real eigenvector has unit length and the
+        // complex one has third component 1. The simplified Newton iteration measures its
+        // increments in these transformed coordinates, so the scaling of T is part of the
+        // method: its convergence test (FNEWT) and the Jacobian-reuse rule (THET) were tuned with
+        // this T. A unit-length complex eigenvector instead makes the increment norm up to
+        // |v₂| = 1.0996 times larger.
         let v2 = eigenvector(&a_inv, Complex::new(alpha, beta));
+        let v2 = v2.map(|z| z / v2[2]);
         // Make the real eigenvector real (it is, up to a complex phase).
         let phase = v1
             .iter()
@@ -212,6 +219,40 @@ mod tests {
         let det = k.gamma * (k.alpha * k.alpha + k.beta * k.beta);
         assert!((det - a_inv.determinant()).abs() < 1e-11 * det);
         assert!((k.gamma + 2.0 * k.alpha - a_inv.trace()).abs() < 1e-12);
+    }
+
+    #[test]
+    #[allow(clippy::excessive_precision)] // the constants as published, to 20 digits
+    fn transformation_has_radau5_normalization() {
+        // Hairer's RADAU5 (radau5.f, constants T11..T31; T32 = 1, T33 = 0): the Newton
+        // convergence test is taken in these coordinates, so the scaling must match.
+        let t = RADAU5.t;
+        let want_real = [
+            9.1232394870892942792e-02,
+            0.24171793270710701896,
+            0.96604818261509293619,
+        ];
+        let want_re = [-0.14125529502095420843, 0.20412935229379993199, 1.0];
+        let want_im: [f64; 3] = [-3.0029194105147424492e-02, 0.38294211275726193779, 0.0];
+        // the sign of the imaginary column follows the sign convention of Λ
+        let sign = t[(1, 2)].signum() * want_im[1].signum();
+        for i in 0..3 {
+            assert!(
+                (t[(i, 0)] - want_real[i]).abs() < 1e-15,
+                "T[{i}, 0] = {}",
+                t[(i, 0)]
+            );
+            assert!(
+                (t[(i, 1)] - want_re[i]).abs() < 1e-15,
+                "T[{i}, 1] = {}",
+                t[(i, 1)]
+            );
+            assert!(
+                (t[(i, 2)] - sign * want_im[i]).abs() < 1e-15,
+                "T[{i}, 2] = {}",
+                t[(i, 2)]
+            );
+        }
     }
 
     #[test]

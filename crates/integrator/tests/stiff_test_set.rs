@@ -184,7 +184,7 @@ fn vdpol_work_within_1_2_of_radau5() {
 /// 8 Jacobians, 15 LU decompositions and ends at (9.886740138499884e-01, 3.447720471782070e-05,
 /// 1.129150894529390e-02).
 #[test]
-fn rober_work_f_evals_and_lu_within_1_2_of_radau5() {
+fn rober_work_within_1_2_of_radau5() {
     let mut o = Options::with_tolerances(1e-2, 1e-8);
     o.initial_step = Some(1e-6);
     let sol = Radau5::new(o)
@@ -192,29 +192,18 @@ fn rober_work_f_evals_and_lu_within_1_2_of_radau5() {
         .unwrap();
     let s = sol.stats;
     print_counts("rober", &s, [88, 8, 15, 15, 1]);
-    assert!(within(s.rhs_evals, 88) && within(s.lu_decompositions, 15));
+    assert!(
+        within(s.rhs_evals, 88) && within(s.jacobian_evals, 8) && within(s.lu_decompositions, 15),
+        "{s:?}"
+    );
     let radau5 = [
         9.886740138499884e-01,
         3.447720471782070e-05,
         1.129150894529390e-02,
     ];
     let m = mescd(sol.y_end.as_slice(), &radau5, 1e-2, 1e-8);
+    println!("rober: agreement with RADAU5's end value, mescd {m:.1}");
     assert!(m >= 2.0, "agreement with RADAU5's end value: mescd {m}");
-}
-
-#[test]
-#[ignore = "known shortfall (issue 3): 10 Jacobians against RADAU5's 8 (1.25x) on this run"]
-fn rober_jacobians_within_1_2_of_radau5() {
-    let mut o = Options::with_tolerances(1e-2, 1e-8);
-    o.initial_step = Some(1e-6);
-    let sol = Radau5::new(o)
-        .solve(&Rober, 0.0, SVector::<f64, 3>::new(1.0, 0.0, 0.0), 0.3)
-        .unwrap();
-    assert!(
-        within(sol.stats.jacobian_evals, 8),
-        "{}",
-        sol.stats.jacobian_evals
-    );
 }
 
 /// Harmonic oscillator y'' = -y: exact solution (cos t, -sin t).
