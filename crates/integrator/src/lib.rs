@@ -6,6 +6,7 @@
 
 mod error;
 mod explicit;
+mod linalg;
 mod options;
 pub mod problems;
 pub mod profile;

@@ -8,12 +8,13 @@
 //! transformation T of the stage system has RADAU5's normalization (the Newton test is taken in
 //! the transformed coordinates; see `tableau`).
 
+use crate::linalg::Lu;
 use crate::solution::{
     DenseStep, Direction, Event, EventHit, Solution, StepPolynomial, collocation_weights,
 };
 use crate::tableau::RADAU5;
 use crate::{IntegrationError, OdeSystem, Options, Stats};
-use nalgebra::{Complex, DefaultAllocator, Dim, DimMin, OMatrix, OVector, allocator::Allocator};
+use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
 
 /// Radau IIA (order 5) solver and its control parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -154,11 +155,12 @@ fn transform<D: Dim>(
 ) where
     DefaultAllocator: Allocator<D>,
 {
-    for (i, d) in dst.iter_mut().enumerate() {
-        d.fill(0.0);
-        for (j, sj) in src.iter().enumerate() {
-            d.axpy(m[(i, j)], sj, 1.0);
-        }
+    let [d0, d1, d2] = dst;
+    for r in 0..src[0].len() {
+        let (a, b, c) = (src[0][r], src[1][r], src[2][r]);
+        d0[r] = m[(0, 0)] * a + m[(0, 1)] * b + m[(0, 2)] * c;
+        d1[r] = m[(1, 0)] * a + m[(1, 1)] * b + m[(1, 2)] * c;
+        d2[r] = m[(2, 0)] * a + m[(2, 1)] * b + m[(2, 2)] * c;
     }
 }
 
@@ -185,7 +187,7 @@ impl Radau5 {
     }
 
     /// Integrates y' = f(t, y) from (t0, y0) to t_end (either direction).
-    pub fn solve<D: DimMin<D, Output = D>, S: OdeSystem<D>>(
+    pub fn solve<D: Dim, S: OdeSystem<D>>(
         &self,
         system: &S,
         t0: f64,
@@ -199,7 +201,7 @@ impl Radau5 {
     }
 
     /// Integrates with event location (see [`Event`]).
-    pub fn solve_with_events<D: DimMin<D, Output = D>, S: OdeSystem<D>>(
+    pub fn solve_with_events<D: Dim, S: OdeSystem<D>>(
         &self,
         system: &S,
         t0: f64,
@@ -291,8 +293,9 @@ impl Radau5 {
             last = true;
         }
         let mut jac: OMatrix<f64, D, D> = OMatrix::zeros_generic(dim, dim);
-        let mut lu_real = None;
-        let mut lu_complex = None;
+        // γ̂/h I - J and (α + iβ)/h I - J, factored in place
+        let mut lu_real = Lu::<f64, D>::new(dim);
+        let mut lu_complex = Lu::<Complex<f64>, D>::new(dim);
         let (mut need_jac, mut need_lu) = (true, true);
         let mut caljac = false;
         let mut first = true;
@@ -369,16 +372,14 @@ impl Radau5 {
             if need_lu {
                 let fac1 = k.gamma / h;
                 let (alphn, betan) = (k.alpha / h, k.beta / h);
-                let mut e1 = -jac.clone();
-                let mut e2: OMatrix<Complex<f64>, D, D> = jac.map(|v| Complex::new(-v, 0.0));
-                for i in 0..n {
-                    e1[(i, i)] += fac1;
-                    e2[(i, i)] += Complex::new(alphn, betan);
-                }
                 counted.stats.lu_decompositions += 1;
-                let l1 = e1.lu();
-                let l2 = e2.lu();
-                if !l1.is_invertible() || !l2.is_invertible() {
+                let diag = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+                let ok_real = lu_real.factor(|i, j| fac1 * diag(i, j) - jac[(i, j)]);
+                let ok_complex = ok_real
+                    && lu_complex.factor(|i, j| {
+                        Complex::new(alphn * diag(i, j) - jac[(i, j)], betan * diag(i, j))
+                    });
+                if !ok_complex {
                     consecutive_failures += 1;
                     if consecutive_failures > 5 {
                         return Err(IntegrationError::SingularMatrix {
@@ -390,13 +391,9 @@ impl Radau5 {
                     last = false;
                     continue;
                 }
-                lu_real = Some(l1);
-                lu_complex = Some(l2);
                 need_lu = false;
             }
-            let (Some(l1), Some(l2)) = (lu_real.as_ref(), lu_complex.as_ref()) else {
-                unreachable!("factorizations exist after the block above");
-            };
+            let (l1, l2) = (&lu_real, &lu_complex);
             let fac1 = k.gamma / h;
             let (alphn, betan) = (k.alpha / h, k.beta / h);
 
@@ -551,14 +548,14 @@ impl Radau5 {
             }
 
             let fac = safe.min(cfac / (newt + 2 * nit) as f64);
-            let mut quot = facr.max(facl.min(err.powf(0.25) / fac));
+            let mut quot = facr.max(facl.min(err.sqrt().sqrt() / fac));
             let mut hnew = h / quot;
             if err < 1.0 {
                 consecutive_failures = 0;
                 first = false;
                 counted.stats.steps_accepted += 1;
                 if self.predictive && counted.stats.steps_accepted > 1 {
-                    let facgus = (hacc / h) * (err * err / erracc).powf(0.25) / safe;
+                    let facgus = (hacc / h) * (err * err / erracc).sqrt().sqrt() / safe;
                     quot = quot.max(facgus.clamp(facr, facl));
                     hnew = h / quot;
                 }

@@ -3,7 +3,7 @@
 
 use crate::problems::{self, E5, Hires, Orego, Pollu, Problem, Rober, Vdpol};
 use crate::{Dopri5, IntegrationError, OdeSystem, Options, Radau5, Stats};
-use nalgebra::{DefaultAllocator, DimMin, OVector, SVector, allocator::Allocator};
+use nalgebra::{DefaultAllocator, Dim, OVector, SVector, allocator::Allocator};
 use serde::Serialize;
 
 /// Integration methods behind one interface.
@@ -58,7 +58,7 @@ pub enum Configured<'a> {
     Dopri5(&'a Dopri5),
 }
 
-fn run_system<D: DimMin<D, Output = D>, S: OdeSystem<D>>(
+fn run_system<D: Dim, S: OdeSystem<D>>(
     system: &S,
     method: Configured<'_>,
     (t0, t_end): (f64, f64),
