@@ -1,12 +1,23 @@
 //! One Radau IIA solve per reference problem at rtol 1e-6 and 1e-10 (customary atol), plus the
-//! two RADAU5 comparison runs. Work counts are printed beside the criterion timings.
+//! two RADAU5 comparison runs. Work counts are printed beside the criterion timings; the
+//! throughput criterion reports is accepted steps per second, so 1/throughput is the time per
+//! step.
 //!
 //! Run: `cargo bench --bench ivp -- --noplot`.
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use granhydro_integrator::Options;
-use granhydro_integrator::problems::Problem;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use granhydro_integrator::problems::{Problem, Rober, Vdpol};
 use granhydro_integrator::run::{Method, run_problem};
+use granhydro_integrator::{Options, Radau5, Stats};
+use nalgebra::{SVector, Vector2};
+
+fn report(label: &str, mescd: Option<f64>, s: &Stats) {
+    let m = mescd.map_or(String::new(), |m| format!("mescd {m:.2}, "));
+    eprintln!(
+        "{label:>22}: {m}f {}, jac {}, lu {}, steps {}/{}",
+        s.rhs_evals, s.jacobian_evals, s.lu_decompositions, s.steps_accepted, s.steps_rejected
+    );
+}
 
 fn problems(c: &mut Criterion) {
     let mut group = c.benchmark_group("radau5");
@@ -15,18 +26,10 @@ fn problems(c: &mut Criterion) {
         for rtol in [1e-6, 1e-10] {
             let o = Options::with_tolerances(rtol, problem.customary_atol(rtol));
             let r = run_problem(problem, Method::Radau5, &o, None, None).unwrap();
-            let s = r.stats;
-            eprintln!(
-                "{:>6} rtol {rtol:.0e}: mescd {:.2}, f {}, jac {}, lu {}, steps {}/{}",
-                problem.name(),
-                r.mescd,
-                s.rhs_evals,
-                s.jacobian_evals,
-                s.lu_decompositions,
-                s.steps_accepted,
-                s.steps_rejected
-            );
-            group.bench_function(format!("{}/{rtol:.0e}", problem.name()), |b| {
+            let label = format!("{}/{rtol:.0e}", problem.name());
+            report(&label, Some(r.mescd), &r.stats);
+            group.throughput(Throughput::Elements(r.stats.steps_accepted as u64));
+            group.bench_function(label, |b| {
                 b.iter(|| run_problem(problem, Method::Radau5, &o, None, None).unwrap())
             });
         }
@@ -34,5 +37,34 @@ fn problems(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, problems);
+/// The two runs of the reference README with RADAU5's work counts.
+fn radau5_runs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("radau5-runs");
+    group.sample_size(50);
+    let mut vdpol = Options::with_tolerances(1e-4, 1e-4);
+    vdpol.initial_step = Some(1e-6);
+    let solve_vdpol = || {
+        Radau5::new(vdpol.clone())
+            .solve(&Vdpol::default(), 0.0, Vector2::new(2.0, -0.6), 2.0)
+            .unwrap()
+    };
+    let mut rober = Options::with_tolerances(1e-2, 1e-8);
+    rober.initial_step = Some(1e-6);
+    let solve_rober = || {
+        Radau5::new(rober.clone())
+            .solve(&Rober, 0.0, SVector::<f64, 3>::new(1.0, 0.0, 0.0), 0.3)
+            .unwrap()
+    };
+    let s = solve_vdpol().stats;
+    report("vdpol RADAU5 run", None, &s);
+    group.throughput(Throughput::Elements(s.steps_accepted as u64));
+    group.bench_function("vdpol", |b| b.iter(solve_vdpol));
+    let s = solve_rober().stats;
+    report("rober RADAU5 run", None, &s);
+    group.throughput(Throughput::Elements(s.steps_accepted as u64));
+    group.bench_function("rober", |b| b.iter(solve_rober));
+    group.finish();
+}
+
+criterion_group!(benches, problems, radau5_runs);
 criterion_main!(benches);
