@@ -1,18 +1,23 @@
 //! The step loop does not allocate: the number of heap allocations of a solve does not grow with
-//! its number of steps (counted by a global allocator wrapper; this file is its own test binary).
+//! its number of steps (counted by a global allocator wrapper, per thread, so that the test
+//! harness's own allocations on other threads are not counted).
 
 use granhydro_integrator::problems::Rober;
 use granhydro_integrator::{OdeSystem, Options, Radau5};
 use nalgebra::{DVector, Dyn, SVector};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // `try_with`: the thread-local may already be gone while a thread shuts down
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -33,11 +38,11 @@ impl OdeSystem<Dyn> for RoberDyn {
     }
 }
 
-/// (allocations, steps) of one solve; the test runs single-threaded within its own body.
+/// (allocations on this thread, steps) of one solve.
 fn count(solve: impl FnOnce() -> usize) -> (usize, usize) {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = ALLOCATIONS.with(Cell::get);
     let steps = solve();
-    (ALLOCATIONS.load(Ordering::Relaxed) - before, steps)
+    (ALLOCATIONS.with(Cell::get) - before, steps)
 }
 
 #[test]
