@@ -89,7 +89,7 @@ fn accuracy_with_direct_tolerances_all_five() {
     }
 }
 
-/// With RADAU5's mapping HIRES (8.78 at 1e-10) and POLLU (4.67, 6.20, 8.54) fall short of the
+/// With RADAU5's mapping HIRES (8.74 at 1e-10) and POLLU (4.67, 6.20, 8.54) fall short of the
 /// bar; the parts that do meet it (HIRES at 1e-6 and 1e-8; proportionality for both) are
 /// asserted so that a regression shows.
 #[test]
