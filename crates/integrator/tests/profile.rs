@@ -384,34 +384,43 @@ fn extreme_beds_still_satisfy_the_identities() {
 }
 
 /// Far beyond the ranges (ε down to 0.01, n_A up to 1000, q0 from 1e-6 to 1e6): every
-/// outcome is still a verified profile or a typed error whose message carries no NaN.
+/// outcome is still a verified profile or a typed error of the physics (no free surface,
+/// packing, collapse, flux underflow, unresolved, a dilute top outside the f64 range), never an
+/// integrator failure, and no message carries a NaN.
 #[test]
 fn far_outside_the_sweep_only_verified_profiles_or_typed_errors() {
     let opts = ProfileOptions::default();
-    let mut profiles = 0;
+    let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
     for info in BUILTIN {
         for e in [0.01, 0.2, 0.99999, 1.0 - 1e-9] {
             for n_a in [1e-6, 1e-3, 200.0, 1000.0] {
                 for q0 in [1e-6, 1e3, 1e6] {
-                    match solve(closure(info.name, e).as_ref(), n_a, q0, &opts) {
+                    let key = match solve(closure(info.name, e).as_ref(), n_a, q0, &opts) {
                         Ok(p) => {
-                            profiles += 1;
                             let s = p.summary;
                             assert!(s.mass_residual <= 1e-6 && s.energy_residual <= 1e-6);
+                            "profile"
                         }
                         Err(err) => {
                             let text = err.to_string();
-                            assert!(
-                                !text.contains("NaN"),
-                                "{} ε = {e}, n_A = {n_a}, q0 = {q0}: {text}",
-                                info.name
-                            );
+                            let at = format!("{} ε = {e}, n_A = {n_a}, q0 = {q0}", info.name);
+                            assert!(!text.contains("NaN"), "{at}: {text}");
+                            match err {
+                                ProfileError::NoFreeSurface { .. } => "no free surface",
+                                ProfileError::ReachesPacking { .. } => "reaches packing",
+                                ProfileError::Collapse { .. } => "collapse",
+                                ProfileError::FluxUnderflow { .. } => "flux underflow",
+                                ProfileError::Unresolved { .. } => "unresolved",
+                                ProfileError::NonFinite { .. } => "non-finite dilute top",
+                                other => panic!("{at}: {other}"),
+                            }
                         }
-                    }
+                    };
+                    *outcomes.entry(key).or_default() += 1;
                 }
             }
         }
     }
-    println!("{profiles} of 240 far-out beds gave verified profiles");
-    assert!(profiles > 60);
+    println!("far-out beds (240): {outcomes:?}");
+    assert!(outcomes.get("profile").copied().unwrap_or(0) > 60);
 }

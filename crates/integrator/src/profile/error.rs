@@ -86,6 +86,23 @@ pub enum ProfileError {
         /// n_A*.
         area_density: f64,
     },
+    /// On the way down from the free surface the heat flux fell below the range of f64 for
+    /// every top that does not pack: the bed is far too dissipative or too heavy to carry its
+    /// heat input to a free surface.
+    #[error(
+        "the heat flux falls below the range of double precision (q* < 2.2e-308) at column mass \
+         s = {column_mass:.4e} on the way down from the free surface (n_A* = {area_density}, \
+         q0* = {heat_input}): the bed is far too dissipative or too heavy for a fluidized steady \
+         state; raise the heat input or ε, or lower the area density"
+    )]
+    FluxUnderflow {
+        /// Where (column mass above the point).
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
+        /// q0*.
+        heat_input: f64,
+    },
     /// The integrator failed on the way down from the free surface.
     #[error(
         "integration failed at column mass s = {column_mass:e} (n_A* = {area_density}): {source}"
@@ -116,7 +133,9 @@ pub enum ProfileError {
     /// represented in double precision (for example a dilute theory far outside its range,
     /// with densities of 1e20 in a layer thinner than the rounding of its height).
     #[error(
-        "the profile cannot be resolved in double precision: mass residual {mass_residual:.2e},          energy residual {energy_residual:.2e} (limit {limit:.1e}); peak density n* =          {peak_density:.3e} — the closure is far outside its range here"
+        "the profile cannot be resolved in double precision: mass residual {mass_residual:.2e}, \
+         energy residual {energy_residual:.2e} (limit {limit:.1e}); peak density n* = \
+         {peak_density:.3e} — the closure is far outside its range here"
     )]
     Unresolved {
         /// Relative residual of ∫n dz = n_A.

@@ -21,7 +21,11 @@
 //!   shooting or collocation is needed. The one unknown, ln C, is fixed by q(n_A*) = q0* with
 //!   Brent's method on the smooth miss ln(q(n_A*)/q0*); the dilute solution supplies the first
 //!   guess (exact for dilute closures) and the bracket is grown by secant steps. A shot that runs
-//!   into the packing pole means C is too small (the bed too cold).
+//!   into the packing pole means C is too small (the bed too cold), and so does one whose heat
+//!   flux falls below the f64 range (a cold top moved far up to be dilute). A shot that fails
+//!   where q already exceeds q0 is too hot: q only grows downwards (dq/dz = -P_c ≤ 0), so its
+//!   miss at the floor is positive. These classifications only steer the bracket; a profile is
+//!   returned only from a shot that reaches the floor and passes the identity checks.
 //! * **Integrator.** Radau IIA(5) (default) or Dormand–Prince 5(4), rtol = atol = `tolerance` on
 //!   (ln n*, ln q*), so the error control is relative in n* and q* everywhere from the floor to
 //!   the top. The mesh stores values and first and second σ-derivatives; dense output is quintic
@@ -161,8 +165,9 @@ fn packing_cap(closure: &dyn Closure, margin: f64) -> f64 {
     if pole.is_finite() {
         pole * (1.0 - margin)
     } else {
-        // Dilute theories have no pole; only overflow stops them.
-        1e300
+        // Dilute theories have no pole. A density of 1e100 grains per d³ is a collapse (T → 0),
+        // and stopping there keeps n², n³ of their transport coefficients inside the f64 range.
+        1e100
     }
 }
 
@@ -188,13 +193,36 @@ enum Shot {
     },
     /// Reached the packing cap at column mass s with density n.
     Packed { s: f64, n: f64 },
+    /// The heat flux fell below the f64 range at column mass s on the way down (a top far too
+    /// cold for this bed): a shot on the cold side, like a packed one.
+    Frozen { s: f64 },
+    /// The integration failed where the flux already exceeded q0: since q only grows downwards
+    /// (dq/dz = -P_c ≤ 0), the miss at the floor is at least `miss` > 0, a shot on the hot side.
+    Hot { miss: f64 },
 }
+
+/// Why an integration stopped before its end.
+#[derive(Clone, Copy)]
+enum Stop {
+    /// At the packing cap: column mass s, density n.
+    Packed { s: f64, n: f64 },
+    /// ln q* fell below the log of the smallest normal f64 at column mass s.
+    Frozen { s: f64 },
+    /// The integrator failed with ln q* above `Integrate::hot_ln_q`, by `excess`.
+    Hot { excess: f64 },
+}
+
+/// ln of the smallest positive normal f64: below it q* = e^{ln q*} no longer carries 16 digits
+/// and soon underflows to 0, so the right-hand side ∝ 1/q* of the flux equation is lost.
+const LN_MIN_NORMAL: f64 = -708.396_418_532_264_1;
 
 /// A configured integration of one ODE in σ with an optional terminal upper bound on ln n.
 struct Integrate<'a> {
     method: Method,
     options: Options,
     cap_ln_n: f64,
+    /// ln q0 when shooting (a failure above it is a hot shot); +∞ for the isothermal ODE.
+    hot_ln_q: f64,
     area_density: f64,
     stats: &'a mut Stats,
     solves: &'a mut usize,
@@ -208,7 +236,7 @@ impl Integrate<'_> {
         y0: SVector<f64, 2>,
         t1: f64,
         keep: bool,
-    ) -> Result<Result<crate::Solution<Const<2>>, (f64, f64)>, ProfileError> {
+    ) -> Result<Result<crate::Solution<Const<2>>, Stop>, ProfileError> {
         let mut options = self.options.clone();
         options.save_steps = keep;
         *self.solves += 1;
@@ -226,14 +254,24 @@ impl Integrate<'_> {
             Ok(sol) => {
                 *self.stats += sol.stats;
                 if sol.stopped_by_event {
-                    Ok(Err((sol.t_end.exp(), sol.y_end[0].exp())))
+                    Ok(Err(Stop::Packed {
+                        s: sol.t_end.exp(),
+                        n: sol.y_end[0].exp(),
+                    }))
                 } else {
                     Ok(Ok(sol))
                 }
             }
             Err(e) => match error_state(&e) {
                 // Failing right at the cap (explicit method, no events) is packing too.
-                Some((t, y)) if y[0] > cap - 0.1 => Ok(Err((t.exp(), y[0].exp()))),
+                Some((t, y)) if y[0] > cap - 0.1 => Ok(Err(Stop::Packed {
+                    s: t.exp(),
+                    n: y[0].exp(),
+                })),
+                Some((t, y)) if y[1] < LN_MIN_NORMAL => Ok(Err(Stop::Frozen { s: t.exp() })),
+                Some((_, y)) if y[1] > self.hot_ln_q => Ok(Err(Stop::Hot {
+                    excess: y[1] - self.hot_ln_q,
+                })),
                 Some((t, _)) => Err(ProfileError::Integration {
                     column_mass: t.exp(),
                     area_density: self.area_density,
@@ -374,6 +412,7 @@ pub fn solve(
         method: options.method,
         options: integrator_options(options, sigma_a - sigma_top),
         cap_ln_n: cap.ln(),
+        hot_ln_q: heat_input.ln(),
         area_density,
         stats: &mut stats,
         solves: &mut solves,
@@ -384,7 +423,7 @@ pub fn solve(
     // the top must be dilute for this to hold: where the nominal top is denser than 1e-6, the
     // top is moved up (n ∝ s^{1-4ν} there) until it is, so a cold bed still starts in its
     // dilute limit; the mass above the mesh is then smaller than the nominal fraction.
-    let dense_closure = cap < 1e299;
+    let dense_closure = closure.max_density().is_finite();
     let n_dilute = 1e-6;
     let top_state = |x: f64| -> Result<(f64, SVector<f64, 2>), f64> {
         let mut sigma = sigma_top;
@@ -440,7 +479,9 @@ pub fn solve(
                 miss: sol.y_end[1] - ln_q0,
                 steps: keep.then_some((sol.t, sol.y)),
             },
-            Err((s, n)) => Shot::Packed { s, n },
+            Err(Stop::Packed { s, n }) => Shot::Packed { s, n },
+            Err(Stop::Frozen { s }) => Shot::Frozen { s },
+            Err(Stop::Hot { excess }) => Shot::Hot { miss: excess },
         })
     };
 
@@ -452,7 +493,16 @@ pub fn solve(
     let mut last_good: Option<(f64, f64)> = None;
     let mut slope = 1.0;
     let mut up_step = 1.0;
-    let mut last_packed = (f64::NAN, f64::NAN);
+    // The last shot that packed (Some(n)) or froze (None), at column mass s.
+    let mut last_cold: Option<(f64, Option<f64>)> = None;
+    let cold_error = |(s, packed): (f64, Option<f64>)| match packed {
+        Some(n) => packing_error(closure, (s, n), area_density),
+        None => ProfileError::FluxUnderflow {
+            column_mass: s,
+            area_density,
+            heat_input,
+        },
+    };
     let mut root: Option<f64> = None;
     while shots < options.max_shots {
         match shoot(x, false, &mut shots)? {
@@ -479,17 +529,31 @@ pub fn solve(
                 }
             }
             Shot::Packed { s, n } => {
-                last_packed = (s, n);
+                last_cold = Some((s, Some(n)));
                 if lo.is_none_or(|(xl, _)| x > xl) {
                     lo = Some((x, None));
+                }
+            }
+            Shot::Frozen { s } => {
+                last_cold = Some((s, None));
+                if lo.is_none_or(|(xl, _)| x > xl) {
+                    lo = Some((x, None));
+                }
+            }
+            // A bound, not the miss: it sets the hot side but not the slope.
+            Shot::Hot { miss } => {
+                if hi.is_none_or(|(xh, _)| x < xh) {
+                    hi = Some((x, miss));
                 }
             }
         }
         x = match (lo, hi) {
             (Some((_, Some(_))), Some(_)) => break,
             (Some((xl, None)), Some((xh, _))) => {
-                if xh - xl < 1e-13 * (1.0 + xh.abs()) {
-                    return Err(packing_error(closure, last_packed, area_density));
+                if xh - xl < 1e-13 * (1.0 + xh.abs())
+                    && let Some(stop) = last_cold
+                {
+                    return Err(cold_error(stop));
                 }
                 0.5 * (xl + xh)
             }
@@ -506,9 +570,12 @@ pub fn solve(
         Some(r) => r,
         None => {
             let (Some((xl, Some(gl))), Some((xh, gh))) = (lo, hi) else {
-                // Every shot, however hot its top, packed before the floor: no fluid state.
-                if last_good.is_none() && last_packed.0.is_finite() {
-                    return Err(packing_error(closure, last_packed, area_density));
+                // Every shot, however hot its top, packed or froze before the floor: no fluid
+                // state.
+                if last_good.is_none()
+                    && let Some(stop) = last_cold
+                {
+                    return Err(cold_error(stop));
                 }
                 return Err(ProfileError::NoConvergence {
                     iterations: shots,
@@ -520,8 +587,10 @@ pub fn solve(
             let r = roots::brent_with_ftol(
                 |x| match shoot(x, false, &mut shots) {
                     Ok(Shot::Reached { miss, .. }) => miss,
-                    // Packed means too cold: a negative miss of fixed size keeps the sign.
-                    Ok(Shot::Packed { .. }) => -1e3,
+                    // Packed or frozen means too cold: a negative miss of fixed size keeps the
+                    // sign.
+                    Ok(Shot::Packed { .. } | Shot::Frozen { .. }) => -1e3,
+                    Ok(Shot::Hot { miss }) => miss,
                     Err(e) => {
                         failure = Some(e);
                         f64::NAN
@@ -558,6 +627,14 @@ pub fn solve(
             });
         }
         Shot::Packed { s, n } => return Err(packing_error(closure, (s, n), area_density)),
+        Shot::Frozen { s } => return Err(cold_error((s, None))),
+        Shot::Hot { miss } => {
+            return Err(ProfileError::NoConvergence {
+                iterations: shots,
+                miss,
+                reason: "the integration of the final pass failed",
+            });
+        }
     };
 
     let mut extra = 0;
@@ -778,6 +855,7 @@ pub fn isothermal_atmosphere(
         method: options.method,
         options: integrator_options(options, sigma_a - sigma_top),
         cap_ln_n: f64::INFINITY,
+        hot_ln_q: f64::INFINITY,
         area_density,
         stats: &mut stats,
         solves: &mut solves,
@@ -790,7 +868,15 @@ pub fn isothermal_atmosphere(
             sigma_top,
             true,
         )?
-        .map_err(|(s, n)| packing_error(closure, (s, n), area_density))?;
+        .map_err(|stop| match stop {
+            Stop::Packed { s, n } => packing_error(closure, (s, n), area_density),
+            // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
+            // overheat; should it ever, the floor is where its integration started.
+            Stop::Frozen { .. } | Stop::Hot { .. } => ProfileError::NonFinite {
+                quantity: "isothermal state",
+                column_mass: area_density,
+            },
+        })?;
     let (mut ts, mut ys) = (sol.t, sol.y);
     ts.reverse();
     ys.reverse();
