@@ -4,6 +4,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
+use crate::plot::err;
 use clap::{Args, Subcommand};
 use granhydro_fit::analysis::derived::Experiment;
 use granhydro_fit::analysis::mfp::{crossover_time_ms, mean_free_path};
@@ -428,7 +429,6 @@ pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
 }
 
 fn alpha_svg(rows: &[serde_json::Value]) -> Result<String, CliError> {
-    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
     let pts: Vec<(f64, f64, f64)> = rows
         .iter()
         .filter_map(|r| {

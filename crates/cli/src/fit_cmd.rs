@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
-use crate::plot::{COLORS, labelled_line, legend};
+use crate::plot::{COLORS, err, labelled_line, legend};
 use clap::Args;
 use granhydro_closures::closure_like;
 use granhydro_fit::study::{Study, StudyFit, fit_study};
@@ -58,7 +58,6 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
 }
 
 fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
-    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
     let rows = study.datasets.len();
     let mut svg = String::new();
     {

@@ -59,7 +59,22 @@ enum Command {
     Nmr(analysis_cmd::NmrCommand),
 }
 
+/// A closed output pipe (`granhydro ivp rober --sweep | head`) ends the program quietly, as it
+/// does other Unix tools, instead of a panic in `println!`: SIGPIPE gets its default action back
+/// (the Rust runtime ignores it).
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn default_sigpipe() {}
+
 fn main() -> ExitCode {
+    default_sigpipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

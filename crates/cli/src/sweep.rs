@@ -7,7 +7,7 @@ use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
 use crate::peer::run_peer;
-use crate::plot::{COLORS, labelled_line, legend};
+use crate::plot::{COLORS, err, labelled_line, legend};
 use granhydro_integrator::problems::{Problem, mescd};
 use granhydro_integrator::run::{Configured, run_configured};
 use granhydro_integrator::{Dopri5, Options, Radau5, ToleranceMapping};
@@ -99,7 +99,6 @@ fn one(problem: Problem, method: &'static str, rtol: f64, atol: f64) -> Result<W
 }
 
 fn plot(problem: Problem, rows: &[Row]) -> Result<String, CliError> {
-    let err = |e: &dyn std::fmt::Display| CliError::Numerical(format!("plotting failed: {e}"));
     let points = |m: &str| -> Vec<(f64, f64)> {
         rows.iter()
             .filter(|r| r.method == m)
@@ -200,13 +199,13 @@ pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result
                 problem.name()
             );
             println!(
-                "{:<12} {:>9} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
+                "{:<13} {:>9} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
                 "method", "rtol", "mescd", "f-evals", "jac", "LU", "steps", "rej", "median ms"
             );
             for r in &rows {
                 match &r.result {
                     Ok(w) => println!(
-                        "{:<12} {:>9.2e} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
+                        "{:<13} {:>9.2e} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
                         r.method,
                         r.rtol,
                         w.scd,
@@ -218,8 +217,9 @@ pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result
                         w.median_seconds * 1e3
                     ),
                     Err(e) => {
-                        let short: String = e.chars().take(70).collect();
-                        println!("{:<12} {:>9.2e} failed: {short}", r.method, r.rtol)
+                        // the message without the state vector it ends with
+                        let short = e.split("; y = ").next().unwrap_or(e);
+                        println!("{:<13} {:>9.2e} failed: {short}", r.method, r.rtol)
                     }
                 }
             }

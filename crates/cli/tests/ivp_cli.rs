@@ -109,3 +109,20 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     assert!(text.contains("peer-radau5"));
     let _ = std::fs::remove_file(&svg);
 }
+
+/// `granhydro ... | head`: a reader that closes the pipe early ends the program without a panic.
+#[cfg(unix)]
+#[test]
+fn closed_stdout_pipe_is_not_a_panic() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(["closure", "list"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader is gone before the first line is written
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
