@@ -407,7 +407,10 @@ fn far_outside_the_sweep_only_verified_profiles_or_typed_errors() {
                             assert!(!text.contains("NaN"), "{at}: {text}");
                             match err {
                                 ProfileError::NoFreeSurface { .. } => "no free surface",
-                                ProfileError::ReachesPacking { .. } => "reaches packing",
+                                ProfileError::ReachesPacking { density, pole, .. } => {
+                                    assert!(density.is_finite() && density <= pole, "{at}: {text}");
+                                    "reaches packing"
+                                }
                                 ProfileError::Collapse { .. } => "collapse",
                                 ProfileError::FluxUnderflow { .. } => "flux underflow",
                                 ProfileError::Unresolved { .. } => "unresolved",

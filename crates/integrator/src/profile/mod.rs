@@ -668,12 +668,15 @@ fn ode_derivs<'a>(ode: &'a ProfileOde<'a>) -> impl Fn(f64, [f64; 3]) -> Option<[
 }
 
 fn packing_error(closure: &dyn Closure, (s, n): (f64, f64), area_density: f64) -> ProfileError {
+    let pole = closure.max_density();
     match closure.pair_correlation() {
-        Some(model) if closure.max_density().is_finite() => ProfileError::ReachesPacking {
+        Some(model) if pole.is_finite() => ProfileError::ReachesPacking {
             model: model.name(),
-            pole: closure.max_density(),
+            pole,
             pole_phi: model.pole(),
-            density: n,
+            // No density below the pole solves the equation of state at the top (the fixed
+            // point diverged): the top is at the pole already.
+            density: if n.is_finite() && n > 0.0 { n } else { pole },
             column_mass: s,
             area_density,
         },
