@@ -191,23 +191,27 @@ enum Shot {
         miss: f64,
         steps: Option<(Vec<f64>, Vec<SVector<f64, 2>>)>,
     },
-    /// Reached the packing cap at column mass s with density n.
-    Packed { s: f64, n: f64 },
-    /// The heat flux fell below the f64 range at column mass s on the way down (a top far too
-    /// cold for this bed): a shot on the cold side, like a packed one.
-    Frozen { s: f64 },
+    /// Stopped on the cold side (the top too cold for this bed).
+    Cold(Cold),
     /// The integration failed where the flux already exceeded q0: since q only grows downwards
     /// (dq/dz = -P_c ≤ 0), the miss at the floor is at least `miss` > 0, a shot on the hot side.
     Hot { miss: f64 },
 }
 
-/// Why an integration stopped before its end.
+/// How a shot that was too cold ended.
 #[derive(Clone, Copy)]
-enum Stop {
+enum Cold {
     /// At the packing cap: column mass s, density n.
     Packed { s: f64, n: f64 },
-    /// ln q* fell below the log of the smallest normal f64 at column mass s.
+    /// The heat flux fell below the f64 range at column mass s (a top far too cold, moved far
+    /// up to be dilute).
     Frozen { s: f64 },
+}
+
+/// Why an integration stopped before its end.
+enum Stop {
+    /// On the cold side.
+    Cold(Cold),
     /// The integrator failed with ln q* above `Integrate::hot_ln_q`, by `excess`.
     Hot { excess: f64 },
 }
@@ -254,21 +258,23 @@ impl Integrate<'_> {
             Ok(sol) => {
                 *self.stats += sol.stats;
                 if sol.stopped_by_event {
-                    Ok(Err(Stop::Packed {
+                    Ok(Err(Stop::Cold(Cold::Packed {
                         s: sol.t_end.exp(),
                         n: sol.y_end[0].exp(),
-                    }))
+                    })))
                 } else {
                     Ok(Ok(sol))
                 }
             }
             Err(e) => match error_state(&e) {
                 // Failing right at the cap (explicit method, no events) is packing too.
-                Some((t, y)) if y[0] > cap - 0.1 => Ok(Err(Stop::Packed {
+                Some((t, y)) if y[0] > cap - 0.1 => Ok(Err(Stop::Cold(Cold::Packed {
                     s: t.exp(),
                     n: y[0].exp(),
-                })),
-                Some((t, y)) if y[1] < LN_MIN_NORMAL => Ok(Err(Stop::Frozen { s: t.exp() })),
+                }))),
+                Some((t, y)) if y[1] < LN_MIN_NORMAL => {
+                    Ok(Err(Stop::Cold(Cold::Frozen { s: t.exp() })))
+                }
                 Some((_, y)) if y[1] > self.hot_ln_q => Ok(Err(Stop::Hot {
                     excess: y[1] - self.hot_ln_q,
                 })),
@@ -472,15 +478,14 @@ pub fn solve(
                     column_mass: s_top,
                 });
             }
-            Err(n) => return Ok(Shot::Packed { s: s_top, n }),
+            Err(n) => return Ok(Shot::Cold(Cold::Packed { s: s_top, n })),
         };
         Ok(match integrate.run(&ode, sigma0, y0, sigma_a, keep)? {
             Ok(sol) => Shot::Reached {
                 miss: sol.y_end[1] - ln_q0,
                 steps: keep.then_some((sol.t, sol.y)),
             },
-            Err(Stop::Packed { s, n }) => Shot::Packed { s, n },
-            Err(Stop::Frozen { s }) => Shot::Frozen { s },
+            Err(Stop::Cold(cold)) => Shot::Cold(cold),
             Err(Stop::Hot { excess }) => Shot::Hot { miss: excess },
         })
     };
@@ -493,11 +498,10 @@ pub fn solve(
     let mut last_good: Option<(f64, f64)> = None;
     let mut slope = 1.0;
     let mut up_step = 1.0;
-    // The last shot that packed (Some(n)) or froze (None), at column mass s.
-    let mut last_cold: Option<(f64, Option<f64>)> = None;
-    let cold_error = |(s, packed): (f64, Option<f64>)| match packed {
-        Some(n) => packing_error(closure, (s, n), area_density),
-        None => ProfileError::FluxUnderflow {
+    let mut last_cold: Option<Cold> = None;
+    let cold_error = |cold: Cold| match cold {
+        Cold::Packed { s, n } => packing_error(closure, (s, n), area_density),
+        Cold::Frozen { s } => ProfileError::FluxUnderflow {
             column_mass: s,
             area_density,
             heat_input,
@@ -528,14 +532,8 @@ pub fn solve(
                     hi = Some((x, miss));
                 }
             }
-            Shot::Packed { s, n } => {
-                last_cold = Some((s, Some(n)));
-                if lo.is_none_or(|(xl, _)| x > xl) {
-                    lo = Some((x, None));
-                }
-            }
-            Shot::Frozen { s } => {
-                last_cold = Some((s, None));
+            Shot::Cold(cold) => {
+                last_cold = Some(cold);
                 if lo.is_none_or(|(xl, _)| x > xl) {
                     lo = Some((x, None));
                 }
@@ -551,9 +549,9 @@ pub fn solve(
             (Some((_, Some(_))), Some(_)) => break,
             (Some((xl, None)), Some((xh, _))) => {
                 if xh - xl < 1e-13 * (1.0 + xh.abs())
-                    && let Some(stop) = last_cold
+                    && let Some(cold) = last_cold
                 {
-                    return Err(cold_error(stop));
+                    return Err(cold_error(cold));
                 }
                 0.5 * (xl + xh)
             }
@@ -573,9 +571,9 @@ pub fn solve(
                 // Every shot, however hot its top, packed or froze before the floor: no fluid
                 // state.
                 if last_good.is_none()
-                    && let Some(stop) = last_cold
+                    && let Some(cold) = last_cold
                 {
-                    return Err(cold_error(stop));
+                    return Err(cold_error(cold));
                 }
                 return Err(ProfileError::NoConvergence {
                     iterations: shots,
@@ -589,7 +587,7 @@ pub fn solve(
                     Ok(Shot::Reached { miss, .. }) => miss,
                     // Packed or frozen means too cold: a negative miss of fixed size keeps the
                     // sign.
-                    Ok(Shot::Packed { .. } | Shot::Frozen { .. }) => -1e3,
+                    Ok(Shot::Cold(_)) => -1e3,
                     Ok(Shot::Hot { miss }) => miss,
                     Err(e) => {
                         failure = Some(e);
@@ -626,8 +624,7 @@ pub fn solve(
                 reason: "final pass lost its mesh",
             });
         }
-        Shot::Packed { s, n } => return Err(packing_error(closure, (s, n), area_density)),
-        Shot::Frozen { s } => return Err(cold_error((s, None))),
+        Shot::Cold(cold) => return Err(cold_error(cold)),
         Shot::Hot { miss } => {
             return Err(ProfileError::NoConvergence {
                 iterations: shots,
@@ -872,10 +869,10 @@ pub fn isothermal_atmosphere(
             true,
         )?
         .map_err(|stop| match stop {
-            Stop::Packed { s, n } => packing_error(closure, (s, n), area_density),
+            Stop::Cold(Cold::Packed { s, n }) => packing_error(closure, (s, n), area_density),
             // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
             // overheat; should it ever, the floor is where its integration started.
-            Stop::Frozen { .. } | Stop::Hot { .. } => ProfileError::NonFinite {
+            Stop::Cold(Cold::Frozen { .. }) | Stop::Hot { .. } => ProfileError::NonFinite {
                 quantity: "isothermal state",
                 column_mass: area_density,
             },
