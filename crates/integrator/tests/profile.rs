@@ -427,3 +427,32 @@ fn far_outside_the_sweep_only_verified_profiles_or_typed_errors() {
     println!("far-out beds (240): {outcomes:?}");
     assert!(outcomes.get("profile").copied().unwrap_or(0) > 60);
 }
+
+/// Error messages name the place and the parameters they know, and never print a NaN: a dilute
+/// limit given without a closure (no ε), one with k = 0 (m/k undefined).
+#[test]
+fn error_messages_without_a_known_place_or_restitution_carry_no_nan() {
+    use granhydro_closures::DiluteLimit;
+    for limit in [
+        DiluteLimit {
+            k: 1.0,
+            m: 0.9,
+            z: 1.0,
+        },
+        DiluteLimit {
+            k: 0.0,
+            m: 0.0,
+            z: 1.0,
+        },
+    ] {
+        let err = DiluteSolution::new(limit, 1.0, 1.0).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, ProfileError::NoFreeSurface { .. }), "{text}");
+        assert!(!text.contains("NaN") && !text.contains("ε ="), "{text}");
+    }
+    let err = ProfileError::NonFinite {
+        quantity: "peak height",
+        column_mass: None,
+    };
+    assert_eq!(err.to_string(), "non-finite peak height");
+}

@@ -35,14 +35,15 @@ pub enum ProfileError {
     },
     /// The closure's dilute limit does not let the heat flux vanish at the free surface.
     #[error(
-        "no steady free surface: in the dilute limit of `{closure}` at ε = {restitution}, \
-         nμ/(κT) = m/k = {ratio:.4} (ν = {nu:.4}); a heat flux that vanishes at the top needs \
-         ν > -1, i.e. m/k < 4/5 (model.md §4.4), so the theory has no steady bed here"
+        "no steady free surface: in the dilute limit of `{closure}`{}, nμ/(κT) = m/k = {} \
+         (ν = {}); a heat flux that vanishes at the top needs ν > -1, i.e. m/k < 4/5 \
+         (model.md §4.4), so the theory has no steady bed here",
+        at_restitution(*restitution), number(*ratio), number(*nu)
     )]
     NoFreeSurface {
         /// Closure name.
         closure: &'static str,
-        /// ε.
+        /// ε (NaN where the limit was given without a closure).
         restitution: f64,
         /// m/k of the dilute limit.
         ratio: f64,
@@ -105,11 +106,12 @@ pub enum ProfileError {
     },
     /// The integrator failed on the way down from the free surface.
     #[error(
-        "integration failed at column mass s = {column_mass:e} (n_A* = {area_density}): {source}"
+        "integration failed{} (n_A* = {area_density}): {source}",
+        at(column_mass)
     )]
     Integration {
-        /// Where (column mass above the point).
-        column_mass: f64,
+        /// Where (column mass above the point), where known.
+        column_mass: Option<f64>,
         /// n_A*.
         area_density: f64,
         /// The integrator's error.
@@ -148,11 +150,37 @@ pub enum ProfileError {
         peak_density: f64,
     },
     /// A non-finite number appeared in the profile.
-    #[error("non-finite {quantity} at column mass s = {column_mass:e}")]
+    #[error("non-finite {quantity}{}", at(column_mass))]
     NonFinite {
         /// Which quantity.
         quantity: &'static str,
-        /// Where.
-        column_mass: f64,
+        /// Where (column mass above the point), where known.
+        column_mass: Option<f64>,
     },
+}
+
+/// " at ε = …" where ε is known.
+fn at_restitution(e: f64) -> String {
+    if e.is_finite() {
+        format!(" at ε = {e}")
+    } else {
+        String::new()
+    }
+}
+
+/// A coefficient to 4 decimals, or "undefined" (k = 0 or a non-finite limit).
+fn number(x: f64) -> String {
+    if x.is_nan() {
+        "undefined".to_owned()
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// " at column mass s = …" where the place is known (a message never shows a NaN).
+fn at(column_mass: &Option<f64>) -> String {
+    match column_mass {
+        Some(s) if s.is_finite() => format!(" at column mass s = {s:e}"),
+        _ => String::new(),
+    }
 }

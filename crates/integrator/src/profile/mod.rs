@@ -279,12 +279,12 @@ impl Integrate<'_> {
                     excess: y[1] - self.hot_ln_q,
                 })),
                 Some((t, _)) => Err(ProfileError::Integration {
-                    column_mass: t.exp(),
+                    column_mass: Some(t.exp()),
                     area_density: self.area_density,
                     source: e,
                 }),
                 None => Err(ProfileError::Integration {
-                    column_mass: f64::NAN,
+                    column_mass: None,
                     area_density: self.area_density,
                     source: e,
                 }),
@@ -319,7 +319,7 @@ fn build_nodes(
         }
         let (d, theta) = deriv(sigma, y[0], y[1]).ok_or(ProfileError::NonFinite {
             quantity: "right-hand side on the mesh",
-            column_mass: sigma.exp(),
+            column_mass: Some(sigma.exp()),
         })?;
         *extra += 1;
         nodes.push(Node {
@@ -358,7 +358,7 @@ fn build_nodes(
     if nodes.len() < 2 {
         return Err(ProfileError::NonFinite {
             quantity: "mesh (fewer than two points)",
-            column_mass: ts.first().map_or(f64::NAN, |t| t.exp()),
+            column_mass: ts.first().map(|t| t.exp()),
         });
     }
     Ok(nodes)
@@ -475,7 +475,7 @@ pub fn solve(
                 return Err(ProfileError::NonFinite {
                     quantity: "dilute top state (the free surface is colder than the floor by more \
                                than the range of f64: e^{-2 b n_A} underflows)",
-                    column_mass: s_top,
+                    column_mass: Some(s_top),
                 });
             }
             Err(n) => return Ok(Shot::Cold(Cold::Packed { s: s_top, n })),
@@ -768,27 +768,29 @@ fn finish(
         mass_residual,
         energy_residual,
     };
+    // (quantity, value, column mass where it lives if it is one place)
+    let floor = Some(p.area_density);
     let finite = [
-        ("bottom density", p.summary.bottom_density),
-        ("bottom temperature", p.summary.bottom_temperature),
-        ("peak density", peak_density),
-        ("peak height", peak_height),
-        ("top height", p.summary.resolved_top_height),
-        ("mass residual", mass_residual),
-        ("energy residual", energy_residual),
+        ("bottom density", p.summary.bottom_density, floor),
+        ("bottom temperature", p.summary.bottom_temperature, floor),
+        ("peak density", peak_density, None),
+        ("peak height", peak_height, None),
+        ("top height", p.summary.resolved_top_height, Some(s_top)),
+        ("mass residual", mass_residual, None),
+        ("energy residual", energy_residual, None),
     ];
-    for (quantity, v) in finite {
+    for (quantity, v, column_mass) in finite {
         if !v.is_finite() {
             return Err(ProfileError::NonFinite {
                 quantity,
-                column_mass: f64::NAN,
+                column_mass,
             });
         }
     }
-    if p.z.iter().any(|z| !z.is_finite()) {
+    if let Some(j) = p.z.iter().position(|z| !z.is_finite()) {
         return Err(ProfileError::NonFinite {
             quantity: "height",
-            column_mass: f64::NAN,
+            column_mass: Some(p.nodes[j].sigma.exp()),
         });
     }
     let limit = (100.0 * tol).max(1e-6);
@@ -844,7 +846,7 @@ pub fn isothermal_atmosphere(
     let l0 = roots::brent(g, a, b, ga, gb, 1e-15, 300)
         .ok_or(ProfileError::NonFinite {
             quantity: "bottom density",
-            column_mass: area_density,
+            column_mass: Some(area_density),
         })?
         .x;
     let sigma_a = area_density.ln();
@@ -874,7 +876,7 @@ pub fn isothermal_atmosphere(
             // overheat; should it ever, the floor is where its integration started.
             Stop::Cold(Cold::Frozen { .. }) | Stop::Hot { .. } => ProfileError::NonFinite {
                 quantity: "isothermal state",
-                column_mass: area_density,
+                column_mass: Some(area_density),
             },
         })?;
     let (mut ts, mut ys) = (sol.t, sol.y);
