@@ -165,7 +165,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             for f in &fits {
                 let r = &f.result;
                 println!(
-                    "{}: χ² = {:.4} ({}), dof {}, reduced χ² {:.4}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
+                    "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
                     f.closure,
                     r.chi2,
                     if f.weighted {
@@ -174,7 +174,11 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
                         "unweighted: no error columns"
                     },
                     r.dof,
-                    r.reduced_chi2,
+                    if r.dof > 0 {
+                        format!("{:.4}", r.reduced_chi2)
+                    } else {
+                        "undefined (no degrees of freedom)".to_owned()
+                    },
                     r.aic,
                     r.bic,
                     r.termination,

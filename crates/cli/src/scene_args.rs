@@ -201,7 +201,14 @@ impl SceneArgs {
         let drive = match (q0, temp) {
             (Some(q), None) => Drive::HeatInput(q),
             (None, Some(t)) => Drive::Temperature(t),
-            _ => {
+            (Some(_), Some(_)) => {
+                return Err(CliError::Input(
+                    "the scene gives both `heat_input` and `temperature`: give exactly one \
+                     (heat_input q0* > 0, or temperature T* for an elastic isothermal atmosphere)"
+                        .into(),
+                ));
+            }
+            (None, None) => {
                 return Err(CliError::Input(
                     "missing --heat-input (q0* > 0), or --temperature T* for an elastic \
                      isothermal atmosphere"

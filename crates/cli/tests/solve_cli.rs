@@ -206,6 +206,26 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     let (code, _, err) = granhydro(&["solve", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("area_densty"), "{err}");
+    // Scenes with a bad choice: the message says what was found and what is valid, no NaN.
+    let gd = "closure = { type = \"garzo-dufty\", restitution = 0.87 }\narea_density = 3.42\n";
+    for (text, found, valid) in [
+        (
+            "heat_input = 3.4\ntemperature = 2\n",
+            "both",
+            "give exactly one",
+        ),
+        (
+            "heat_input = 3.4\n[solver]\nmethod = \"euler\"\n",
+            "\"euler\"",
+            "\"radau5\" or \"dopri5\"",
+        ),
+    ] {
+        std::fs::write(&bad, format!("{gd}{text}")).unwrap();
+        let (code, _, err) = granhydro(&["solve", bad.to_str().unwrap()]);
+        assert_eq!(code, 2, "{text}: {err}");
+        assert!(err.contains(found) && err.contains(valid), "{text}: {err}");
+        assert!(!err.contains("NaN"), "{text}: {err}");
+    }
 }
 
 #[test]

@@ -75,16 +75,54 @@ pub fn synthesize(
     d
 }
 
-/// The data as CSV with the header `z,n,T,n_err,T_err`.
+/// The data as CSV with the header `z,n,T` and the error columns `n_err`, `T_err` the data has
+/// (absent errors are left out, never written as NaN).
 pub fn to_csv(d: &ProfileData) -> String {
-    let mut out = String::from("z,n,T,n_err,T_err\n");
+    let mut out = String::from("z,n,T");
+    for (name, e) in [("n_err", &d.n_err), ("T_err", &d.t_err)] {
+        if e.is_some() {
+            out.push(',');
+            out.push_str(name);
+        }
+    }
+    out.push('\n');
     for i in 0..d.z.len() {
-        let ne = d.n_err.as_ref().map_or(f64::NAN, |e| e[i]);
-        let te = d.t_err.as_ref().map_or(f64::NAN, |e| e[i]);
-        out.push_str(&format!(
-            "{:.10e},{:.10e},{:.10e},{:.6e},{:.6e}\n",
-            d.z[i], d.n[i], d.t[i], ne, te
-        ));
+        out.push_str(&format!("{:.10e},{:.10e},{:.10e}", d.z[i], d.n[i], d.t[i]));
+        for e in [&d.n_err, &d.t_err].into_iter().flatten() {
+            out.push_str(&format!(",{:.6e}", e[i]));
+        }
+        out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(errors: bool) -> ProfileData {
+        let e = errors.then(|| vec![0.01, 0.02]);
+        ProfileData {
+            z: vec![0.5, 1.5],
+            n: vec![0.3, 0.2],
+            t: vec![2.0, 1.5],
+            n_err: e.clone(),
+            t_err: e,
+        }
+    }
+
+    #[test]
+    fn csv_round_trips_with_and_without_errors_and_never_writes_nan() {
+        for errors in [true, false] {
+            let text = to_csv(&data(errors));
+            assert!(!text.contains("NaN"), "{text}");
+            let header = text.lines().next().unwrap();
+            assert_eq!(header, if errors { "z,n,T,n_err,T_err" } else { "z,n,T" });
+            let back = ProfileData::parse(&text, "synth.csv").unwrap();
+            assert_eq!(back.z, vec![0.5, 1.5]);
+            assert_eq!(back.t, vec![2.0, 1.5]);
+            assert_eq!(back.n_err.is_some(), errors);
+            assert_eq!(back.t_err.is_some(), errors);
+        }
+    }
 }

@@ -18,6 +18,16 @@ pub enum ProfileError {
         /// The valid range.
         expected: &'static str,
     },
+    /// A setting that is not a number (a method name, a choice between keys) is not valid.
+    #[error("invalid {name} = {found}: must be {expected}")]
+    InvalidSetting {
+        /// What the setting is.
+        name: &'static str,
+        /// What was given.
+        found: String,
+        /// What is valid.
+        expected: &'static str,
+    },
     /// The closure rejected a state or its parameters.
     #[error(transparent)]
     Closure(#[from] ClosureError),

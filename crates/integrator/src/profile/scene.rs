@@ -68,9 +68,9 @@ impl Scene {
             o.top_mass_fraction = f;
         }
         if let Some(m) = &self.solver.method {
-            o.method = Method::from_name(m).map_err(|_| ProfileError::InvalidInput {
+            o.method = Method::from_name(m).map_err(|_| ProfileError::InvalidSetting {
                 name: "solver.method",
-                value: f64::NAN,
+                found: format!("{m:?}"),
                 expected: "\"radau5\" or \"dopri5\"",
             })?;
         }
@@ -86,9 +86,13 @@ impl Scene {
             (None, Some(t)) => {
                 super::isothermal_atmosphere(self.closure.as_ref(), self.area_density, t, options)
             }
-            _ => Err(ProfileError::InvalidInput {
+            (q0, t) => Err(ProfileError::InvalidSetting {
                 name: "scene heat_input/temperature",
-                value: f64::NAN,
+                found: if q0.is_some() && t.is_some() {
+                    "both".to_owned()
+                } else {
+                    "neither".to_owned()
+                },
                 expected: "exactly one of `heat_input` (q0* > 0) or `temperature` (ε = 1)",
             }),
         }
