@@ -122,9 +122,9 @@ impl RadauConstants {
         // RADAU5's normalization of T (HW II §IV.8): the real eigenvector has unit length and the
         // complex one has third component 1. The simplified Newton iteration measures its
         // increments in these transformed coordinates, so the scaling of T is part of the
-        // method: its convergence test (FNEWT) and the Jacobian-reuse rule (THET) were tuned with
-        // this T. A unit-length complex eigenvector instead makes the increment norm up to
-        // |v₂| = 1.0996 times larger.
+        // method: RADAU5's convergence test (FNEWT) and Jacobian-reuse rule (THET) compare norms
+        // taken with this T. A unit-length complex eigenvector instead makes the increment norm
+        // up to |v₂| = 1.0996 times larger (on ROBER at rtol 1e-2 that cost two Jacobians).
         let v2 = eigenvector(&a_inv, Complex::new(alpha, beta));
         let v2 = v2.map(|z| z / v2[2]);
         // Make the real eigenvector real (it is, up to a complex phase).
