@@ -142,12 +142,15 @@ pub enum ProfileError {
         reason: &'static str,
     },
     /// The computed profile fails its own identity checks: it varies too violently to be
-    /// represented in double precision (for example a dilute theory far outside its range,
-    /// with densities of 1e20 in a layer thinner than the rounding of its height).
+    /// represented in double precision. Either a theory is far outside its range (a dilute
+    /// theory with densities of 1e20 in a layer thinner than the rounding of its height), or
+    /// the bed is so tall (z* ~ 1e12 for q0* ~ 1e9) that heights counted from the floor cannot
+    /// resolve its thinnest layers.
     #[error(
         "the profile cannot be resolved in double precision: mass residual {mass_residual:.2e}, \
          energy residual {energy_residual:.2e} (limit {limit:.1e}); peak density n* = \
-         {peak_density:.3e} — the closure is far outside its range here"
+         {peak_density:.3e}, resolved top at z* = {top_height:.3e}: {}",
+        unresolved_cause(*top_height)
     )]
     Unresolved {
         /// Relative residual of ∫n dz = n_A.
@@ -158,6 +161,8 @@ pub enum ProfileError {
         limit: f64,
         /// The largest density of the profile.
         peak_density: f64,
+        /// Height of the resolved top, z*.
+        top_height: f64,
     },
     /// A non-finite number appeared in the profile.
     #[error("non-finite {quantity}{}", at(column_mass))]
@@ -167,6 +172,16 @@ pub enum ProfileError {
         /// Where (column mass above the point), where known.
         column_mass: Option<f64>,
     },
+}
+
+/// Why a profile is unresolved: heights of 1e8 diameters and more keep fewer than 8 digits for
+/// a layer of one diameter.
+fn unresolved_cause(top_height: f64) -> &'static str {
+    if top_height > 1e8 {
+        "the bed is too tall for its thinnest layers to be resolved by heights from the floor"
+    } else {
+        "the closure is far outside its range here"
+    }
 }
 
 /// " at ε = …" where ε is known.

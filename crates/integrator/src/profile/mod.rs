@@ -800,6 +800,7 @@ fn finish(
             energy_residual,
             limit,
             peak_density,
+            top_height: p.summary.resolved_top_height,
         });
     }
     Ok(())
