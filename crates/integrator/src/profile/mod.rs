@@ -480,6 +480,14 @@ pub fn solve(
             }
             Err(n) => return Ok(Shot::Cold(Cold::Packed { s: s_top, n })),
         };
+        if y0[0] >= cap.ln() {
+            // A top already at the cap (a dilute theory's cold top denser than 1e100): the
+            // cap event, which fires on crossing it, would never see it.
+            return Ok(Shot::Cold(Cold::Packed {
+                s: sigma0.exp(),
+                n: y0[0].exp(),
+            }));
+        }
         Ok(match integrate.run(&ode, sigma0, y0, sigma_a, keep)? {
             Ok(sol) => Shot::Reached {
                 miss: sol.y_end[1] - ln_q0,
