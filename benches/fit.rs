@@ -6,9 +6,10 @@
 //! Run: `cargo bench --bench fit`.
 
 use granhydro_closures::closure_by_name;
+use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::study::{Dataset, Study, fit_study};
-use granhydro_fit::synth::{SplitMix64, synthesize};
-use granhydro_integrator::profile::{ProfileOptions, solve};
+use granhydro_fit::synth::synthesize;
+use granhydro_integrator::{Bed, Drive, ProfileOptions, solve};
 use std::time::Instant;
 
 fn main() {
@@ -34,8 +35,7 @@ fn main() {
                 let heights: Vec<f64> = (0..34).map(|k| z0 + 0.1 + 0.27 * k as f64).collect();
                 Dataset {
                     name: name.into(),
-                    area_density: n_a,
-                    heat_input: q0 * 1.2,
+                    bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.2)).unwrap(),
                     floor: z0 * 1.2,
                     data: synthesize(&p, &heights, z0, 0.03, &mut rng),
                 }
@@ -51,7 +51,7 @@ fn main() {
         let mut last = None;
         for _ in 0..7 {
             let t = Instant::now();
-            let f = fit_study(&study, None, false).unwrap();
+            let f = fit_study(&study, None, None).unwrap();
             times.push(t.elapsed().as_secs_f64());
             last = Some(f);
         }

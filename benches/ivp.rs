@@ -6,10 +6,10 @@
 //! Run: `cargo bench --bench ivp -- --noplot`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use granhydro_integrator::problems::{Problem, Rober, Vdpol};
-use granhydro_integrator::run::{Method, run_problem};
-use granhydro_integrator::{Options, Radau5, Stats};
-use nalgebra::{SVector, Vector2};
+use granhydro_ode::nalgebra::{SVector, Vector2};
+use granhydro_ode::problems::{Problem, Rober, Vdpol};
+use granhydro_ode::{Method, run_problem};
+use granhydro_ode::{Options, Radau5, Solver, Stats};
 
 fn report(label: &str, mescd: Option<f64>, s: &Stats) {
     let m = mescd.map_or(String::new(), |m| format!("mescd {m:.2}, "));

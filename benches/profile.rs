@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use granhydro_closures::closure_by_name;
-use granhydro_integrator::profile::{ProfileOptions, solve};
+use granhydro_integrator::{ProfileOptions, solve};
 
 const BEDS: [(&str, f64, f64); 4] = [
     ("n45g15", 2.56, 3.3),

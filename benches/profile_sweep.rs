@@ -5,8 +5,8 @@
 //!
 //! Run: `cargo bench --bench profile_sweep`.
 
-use granhydro_closures::{BUILTIN, closure_by_name};
-use granhydro_integrator::profile::{ProfileError, ProfileOptions, solve};
+use granhydro_closures::{closure_by_name, registered};
+use granhydro_integrator::{ProfileError, ProfileOptions, solve};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -22,7 +22,7 @@ fn main() {
         "{:<24} {:>8} {:>9} {:>9} {:>11} {:>9} {:>9}",
         "closure", "profile", "packing", "no surface", "unresolved", "median ms", "max ms"
     );
-    for info in BUILTIN {
+    for info in registered() {
         let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
         let mut times = Vec::new();
         for omega in logspace(1e-3, 0.7, 8) {

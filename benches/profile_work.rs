@@ -7,8 +7,8 @@
 //! Run: `cargo bench --bench profile_work` (prints a table; no criterion).
 
 use granhydro_closures::closure_by_name;
-use granhydro_integrator::profile::{Profile, ProfileOptions, solve};
-use granhydro_integrator::run::Method;
+use granhydro_integrator::Method;
+use granhydro_integrator::{Profile, ProfileOptions, solve};
 use std::time::Instant;
 
 fn error(p: &Profile, reference: &Profile, z_max: f64) -> f64 {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates the model curves of the study's figures fign45g15, fign60g15, fign80g15 and
-# fign60g18 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, and the closure
+# Regenerates the model curves of the study's Figs. 10, 9, 11 and
+# 12 of Huan et al. 2004 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, and the closure
 # comparison on the N60 G15 bed.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -3,8 +3,8 @@
 //! JSON, is found by `closure_by_name`, and is checked by the same `coefficients` entry point.
 
 use granhydro_closures::{
-    Closure, Coefficients, Restitution, State, closure_by_name, closure_from_toml, haff_loss,
-    kappa0,
+    Closure, Coefficients, PairCorrelation, Restitution, State, closure_by_name, closure_from_toml,
+    haff_loss, kappa0,
 };
 use serde::{Deserialize, Serialize};
 
@@ -13,13 +13,28 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 struct ToyDilute {
     restitution: Restitution,
+    /// Prefactor of the Haff loss (default 1).
+    #[serde(default = "unit_loss")]
     loss_factor: f64,
+}
+
+fn unit_loss() -> f64 {
+    1.0
+}
+
+impl Default for ToyDilute {
+    fn default() -> Self {
+        ToyDilute {
+            restitution: Restitution::default(),
+            loss_factor: unit_loss(),
+        }
+    }
 }
 
 #[typetag::serde(name = "toy-dilute")]
 impl Closure for ToyDilute {
-    fn name(&self) -> &'static str {
-        "toy-dilute"
+    fn paper(&self) -> &'static str {
+        "a toy theory of this test"
     }
     fn restitution(&self) -> f64 {
         self.restitution.get()
@@ -37,6 +52,8 @@ impl Closure for ToyDilute {
         }
     }
 }
+
+granhydro_closures::register_closure!(ToyDilute);
 
 #[test]
 fn external_closure_plugs_in_by_name() {
@@ -69,4 +86,140 @@ fn external_closure_plugs_in_by_name() {
         .unwrap_err()
         .to_string();
     assert!(msg.contains("(0, 1]"), "{msg}");
+}
+
+/// The external closure with its extra parameter survives being rebuilt at a new ε by the fit
+/// and by a comparison: the fit of data made with loss_factor = 1.5 recovers ε with a reduced χ²
+/// near 1 and returns the closure with loss_factor = 1.5; `closure_like` (what `compare` and
+/// `fit --closures` use) keeps it too. Before, both rebuilt the closure by name and reset the
+/// field to its default.
+#[test]
+fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
+    use granhydro_closures::closure_like;
+    use granhydro_experiment::rng::SplitMix64;
+    use granhydro_fit::study::{Dataset, Study, fit_study};
+    use granhydro_fit::synth::synthesize;
+    use granhydro_integrator::{Bed, Drive, ProfileOptions, Scene, SceneSpec};
+
+    let truth =
+        closure_from_toml("type = \"toy-dilute\"\nrestitution = 0.8\nloss_factor = 1.5").unwrap();
+    let bed = Bed::new(0.5, Drive::HeatInput(1.0)).unwrap();
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let profile = bed.solve(truth.as_ref(), &options).unwrap();
+    let top = profile.height_of_mass_fraction(0.99).unwrap();
+    let heights: Vec<f64> = (0..30)
+        .map(|k| 0.3 + (top - 0.3) * k as f64 / 29.0)
+        .collect();
+    let data = synthesize(&profile, &heights, 0.2, 0.02, &mut SplitMix64::new(7));
+    let start = truth.with_restitution(0.7).unwrap();
+    assert_eq!(start.parameters()["loss_factor"], 1.5);
+    let study = Study {
+        closure: start,
+        fit_restitution: true,
+        tolerance: 1e-10,
+        datasets: vec![Dataset {
+            name: "toy".into(),
+            bed: Bed::new(0.5, Drive::HeatInput(0.8)).unwrap(),
+            floor: 0.3,
+            data,
+        }],
+    };
+    let fit = fit_study(&study, None, None).unwrap();
+    let e = &fit.result.parameters[0];
+    let reduced = fit.result.reduced_chi2;
+    println!(
+        "toy fit: ε = {} ± {:?}, reduced χ² {reduced:.3}",
+        e.value, e.stderr
+    );
+    assert!((e.value - 0.8).abs() < 3.0 * e.stderr.unwrap(), "{e:?}");
+    assert!(reduced > 0.5 && reduced < 1.6, "reduced χ² {reduced}");
+    assert_eq!(fit.fitted_closure.parameters()["loss_factor"], 1.5);
+    assert_eq!(fit.fitted_closure.restitution(), e.value);
+    // what the fit did before: the closure rebuilt by name, loss_factor back at its default 1
+    let reset_study = Study {
+        closure: closure_by_name("toy-dilute", Some(0.7), None).unwrap(),
+        fit_restitution: true,
+        tolerance: 1e-10,
+        datasets: study.datasets.clone(),
+    };
+    // (here the loss factor trades against 1 - ε², so the fit stays good but ε is wrong: it
+    // should go to ε ≈ 0.68, from (1 - ε²)·1 = (1 - 0.8²)·1.5)
+    let wrong = fit_study(&reset_study, None, None).unwrap();
+    let we = &wrong.result.parameters[0];
+    println!(
+        "with loss_factor reset: ε = {} ± {:?}, reduced χ² {:.3}",
+        we.value, we.stderr, wrong.result.reduced_chi2
+    );
+    assert!(we.value < 0.75 && (we.value - 0.8).abs() > 4.0 * we.stderr.unwrap());
+    // the same fit by name (`fit --closures toy-dilute`) starts from the study's closure too
+    let by_name = fit_study(&study, Some("toy-dilute"), None).unwrap();
+    assert_eq!(by_name.result.parameters[0].value, e.value);
+
+    // compare: the scene's own closure keeps its field; another theory gets its ε
+    let mut spec = SceneSpec::new(truth.try_clone().unwrap(), 0.5);
+    spec.heat_input = Some(1.0);
+    spec.solver = options;
+    let scene = Scene::try_from(spec).unwrap();
+    let same = closure_like("toy-dilute", scene.closure.as_ref()).unwrap();
+    assert_eq!(same.parameters(), truth.parameters());
+    let compared = scene.solve_with(same.as_ref()).unwrap();
+    assert_eq!(compared.summary, profile.summary);
+    let reset = closure_by_name("toy-dilute", Some(0.8), None).unwrap();
+    assert_ne!(
+        scene.solve_with(reset.as_ref()).unwrap().summary,
+        profile.summary
+    );
+    let gd = closure_like("garzo-dufty", scene.closure.as_ref()).unwrap();
+    assert_eq!(gd.restitution(), 0.8);
+}
+
+/// A pair correlation written outside the crate plugs in by name like the built-ins.
+#[derive(Debug)]
+struct HalfCarnahanStarling;
+
+impl granhydro_closures::pair_correlation::ContactValue for HalfCarnahanStarling {
+    fn name(&self) -> &'static str {
+        "half-carnahan-starling"
+    }
+    fn citation(&self) -> &'static str {
+        "a test model: 1 + (χ_CS - 1)/2"
+    }
+    fn chi(&self, phi: f64) -> f64 {
+        1.0 + 0.5 * (PairCorrelation::CARNAHAN_STARLING.chi(phi) - 1.0)
+    }
+    fn dchi(&self, phi: f64) -> f64 {
+        0.5 * PairCorrelation::CARNAHAN_STARLING.dchi(phi)
+    }
+    fn pole(&self) -> f64 {
+        1.0
+    }
+}
+
+granhydro_closures::register_pair_correlation!(HalfCarnahanStarling);
+
+#[test]
+fn an_external_pair_correlation_plugs_in_by_name() {
+    let names: Vec<&str> = PairCorrelation::registered()
+        .iter()
+        .map(|m| m.name())
+        .collect();
+    assert!(names.contains(&"half-carnahan-starling"), "{names:?}");
+    let gd = closure_from_toml(
+        "type = \"garzo-dufty\"\nrestitution = 0.9\npair_correlation = \"half-carnahan-starling\"",
+    )
+    .unwrap();
+    let m = gd.pair_correlation().unwrap();
+    assert_eq!(m.name(), "half-carnahan-starling");
+    let phi = 0.3;
+    assert_eq!(
+        m.chi(phi),
+        1.0 + 0.5 * (PairCorrelation::CARNAHAN_STARLING.chi(phi) - 1.0)
+    );
+    // f = 1 + 2(1+ε)φχ uses the plugged-in χ
+    let n = 6.0 * phi / std::f64::consts::PI;
+    let c = gd.coefficients(State::new(n, 1.0)).unwrap();
+    assert!((c.f - (1.0 + 2.0 * 1.9 * phi * m.chi(phi))).abs() < 1e-14);
+    // and it survives a JSON round trip and a rebuild at another ε
+    let back = gd.with_restitution(0.8).unwrap();
+    assert_eq!(back.pair_correlation(), Some(m));
 }

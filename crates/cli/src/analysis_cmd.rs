@@ -1,17 +1,18 @@
 //! `granhydro derive`, `granhydro mean-free-path` and `granhydro nmr ...`: the study's
-//! analysis toolkit (paper §§II–IV, appendices; model.md §3).
+//! analysis toolkit (Huan et al. 2004 §§II–IV and appendices; docs/physics/model.md §3).
 
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
-use crate::plot::err;
+use crate::plot::alpha_svg;
 use clap::{Args, Subcommand};
-use granhydro_fit::analysis::derived::Experiment;
-use granhydro_fit::analysis::mfp::{crossover_time_ms, mean_free_path};
-use granhydro_fit::analysis::nmr::{displacement_grid, propagator, read_qspace, reduce_slice};
-use granhydro_fit::analysis::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
-use granhydro_fit::data::Table;
-use plotters::prelude::*;
+use granhydro_experiment::derived::Experiment;
+use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
+use granhydro_experiment::nmr::{
+    ReduceError, displacement_grid, propagator, read_qspace, reduce_slice,
+};
+use granhydro_experiment::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
+use granhydro_experiment::table::Table;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -133,7 +134,7 @@ pub struct MfpArgs {
 
 /// Runs `granhydro mean-free-path`.
 pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
-    let input = |e: granhydro_fit::analysis::InvalidInput| CliError::Input(e.to_string());
+    let input = |e: granhydro_experiment::InvalidInput| CliError::Input(e.to_string());
     let l = mean_free_path(a.density, a.packing_fraction).map_err(input)?;
     let t = match (a.temperature, a.grain_diameter_mm) {
         (Some(t), Some(d)) => Some(crossover_time_ms(l, t, d).map_err(input)?),
@@ -247,7 +248,7 @@ fn read_table(
     required: &[&str],
     optional: &[&str],
 ) -> Result<Table, CliError> {
-    let (text, file) = granhydro_fit::data::read_text(path).map_err(data_error)?;
+    let (text, file) = granhydro_experiment::table::read_text(path).map_err(data_error)?;
     Table::parse(&text, &file, required, optional).map_err(data_error)
 }
 
@@ -258,8 +259,12 @@ pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
             let slices = read_qspace(&a.data).map_err(data_error)?;
             let mut rows = Vec::new();
             for s in &slices {
-                let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm)
-                    .map_err(CliError::Numerical)?;
+                let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(
+                    |e| match e {
+                        ReduceError::Input(_) => CliError::Input(e.to_string()),
+                        _ => CliError::Numerical(e.to_string()),
+                    },
+                )?;
                 rows.push(r);
             }
             if let Some(path) = &a.output {
@@ -426,65 +431,4 @@ pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
             Ok(())
         }
     }
-}
-
-fn alpha_svg(rows: &[serde_json::Value]) -> Result<String, CliError> {
-    let pts: Vec<(f64, f64, f64)> = rows
-        .iter()
-        .filter_map(|r| {
-            Some((
-                r["v"].as_f64()?,
-                r["alpha"].as_f64()?,
-                r["alpha_err"].as_f64().unwrap_or(0.0),
-            ))
-        })
-        .collect();
-    let (vmin, vmax) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (700, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let pad = 0.05 * (vmax - vmin).max(1e-9);
-        let mut chart = ChartBuilder::on(&root)
-            .caption("stretching exponent α against height", ("sans-serif", 18))
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((vmin - pad)..(vmax + pad), 1.0..2.5)
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("height [mm]")
-            .y_desc("α")
-            .draw()
-            .map_err(|e| err(&e))?;
-        for (level, label) in [(2.0, "Gaussian α = 2"), (1.5, "α = 3/2")] {
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(vmin - pad, level), (vmax + pad, level)],
-                    BLACK.mix(0.5).stroke_width(1),
-                ))
-                .map_err(|e| err(&e))?
-                .label(label)
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
-        }
-        chart
-            .draw_series(pts.iter().map(|&(v, a, e)| {
-                PathElement::new(vec![(v, a - e), (v, a + e)], RGBColor(31, 119, 180))
-            }))
-            .map_err(|e| err(&e))?;
-        chart
-            .draw_series(
-                pts.iter()
-                    .map(|&(v, a, _)| Circle::new((v, a), 4, RGBColor(31, 119, 180).filled())),
-            )
-            .map_err(|e| err(&e))?
-            .label("fitted α ± 1σ")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(31, 119, 180).filled()));
-        crate::plot::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(|e| err(&e))?;
-    }
-    Ok(svg)
 }

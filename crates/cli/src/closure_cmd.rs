@@ -3,7 +3,7 @@
 use crate::CliError;
 use clap::{Args, Subcommand, ValueEnum};
 use granhydro_closures::{
-    BUILTIN, Closure, PairCorrelation, State, closure_by_name, closure_from_toml,
+    Closure, PairCorrelation, State, closure_by_name, closure_from_toml, registered,
 };
 use std::path::PathBuf;
 
@@ -92,7 +92,7 @@ pub struct EvalArgs {
 pub fn run(cmd: ClosureCommand) -> Result<(), CliError> {
     match cmd {
         ClosureCommand::List => {
-            for info in BUILTIN {
+            for info in registered() {
                 let pc = if info.dense {
                     "  [--pair-correlation]"
                 } else {

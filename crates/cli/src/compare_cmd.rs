@@ -4,10 +4,10 @@ use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
 use crate::plot::profiles_svg;
-use crate::scene_args::SceneArgs;
+use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use crate::solve_cmd::{curve, plot_height, summary_json};
 use clap::Args;
-use granhydro_closures::{BUILTIN, Closure, closure_like};
+use granhydro_closures::{closure_like, registered};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,8 +17,9 @@ use std::time::Instant;
 pub struct CompareArgs {
     #[command(flatten)]
     pub bed: SceneArgs,
-    /// Comma-separated closure names (default: all built-in closures). Each gets the scene's
-    /// restitution and, for dense theories, its pair correlation.
+    /// Comma-separated closure names (default: every registered closure). The scene's own
+    /// closure is used as given; the others get its restitution and, for dense theories, its
+    /// pair correlation.
     #[arg(long, value_delimiter = ',')]
     pub closures: Option<Vec<String>>,
     /// Draw all n*(z*) and T*(z*) curves to one SVG file.
@@ -32,32 +33,24 @@ pub struct CompareArgs {
     pub format: Format,
 }
 
-fn build(name: &str, base: &dyn Closure) -> Result<Box<dyn Closure>, CliError> {
-    Ok(closure_like(
-        name,
-        base.restitution(),
-        base.pair_correlation(),
-    )?)
-}
-
 /// Runs `granhydro compare`.
 pub fn run(args: CompareArgs) -> Result<(), CliError> {
-    let bed = args.bed.resolve()?;
+    let scene = args.bed.resolve()?;
     let names: Vec<String> = match &args.closures {
         Some(list) => list.iter().map(|s| s.trim().to_owned()).collect(),
-        None => BUILTIN.iter().map(|i| i.name.to_owned()).collect(),
+        None => registered().iter().map(|i| i.name.to_owned()).collect(),
     };
     if names.is_empty() {
         return Err(CliError::Input("--closures is empty".into()));
     }
     let closures = names
         .iter()
-        .map(|n| build(n, bed.closure.as_ref()))
+        .map(|n| closure_like(n, scene.closure.as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
     let mut results = Vec::new();
     for c in &closures {
         let start = Instant::now();
-        let r = bed.solve_with(c.as_ref());
+        let r = solve(&scene, Some(c.as_ref()));
         results.push((c.name(), r, start.elapsed().as_secs_f64()));
     }
     if results.iter().all(|r| r.1.is_err()) {
@@ -88,10 +81,10 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             .collect();
         let title = format!(
             "{}: n_A* = {}, {}, ε = {}",
-            bed.name,
-            bed.area_density,
-            bed.drive_text(),
-            bed.closure.restitution()
+            label(&scene),
+            scene.bed.area_density(),
+            drive_text(&scene),
+            scene.closure.restitution()
         );
         write_atomic(path, profiles_svg(&title, &curves)?.as_bytes())?;
     }
@@ -109,10 +102,10 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         Format::Text => {
             println!(
                 "{}: n_A* = {}, {}, ε = {}",
-                bed.name,
-                bed.area_density,
-                bed.drive_text(),
-                bed.closure.restitution()
+                label(&scene),
+                scene.bed.area_density(),
+                drive_text(&scene),
+                scene.closure.restitution()
             );
             println!(
                 "{:<24} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",

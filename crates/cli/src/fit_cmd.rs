@@ -3,12 +3,10 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
-use crate::plot::{COLORS, err, labelled_line, legend};
+use crate::plot::fit_svg;
 use clap::Args;
 use granhydro_closures::closure_like;
-use granhydro_fit::study::{Study, StudyFit, fit_study};
-use granhydro_fit::synth::model_at;
-use plotters::prelude::*;
+use granhydro_fit::study::{FitProgress, Study, StudyFit, StudyFitError, fit_study};
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -57,65 +55,6 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
     })
 }
 
-fn plot(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
-    let rows = study.datasets.len();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1000, 300 * rows as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let panels = root.split_evenly((rows, 2));
-        for (i, d) in study.datasets.iter().enumerate() {
-            let z_max = d.data.z.iter().cloned().fold(f64::MIN, f64::max);
-            let z_min = d.data.z.iter().cloned().fold(f64::MAX, f64::min);
-            for k in 0..2 {
-                let values = if k == 0 { &d.data.n } else { &d.data.t };
-                let y_max = values.iter().cloned().fold(0.0, f64::max) * 1.25;
-                let mut chart = ChartBuilder::on(&panels[2 * i + k])
-                    .caption(
-                        format!("{}: {}", d.name, if k == 0 { "n*" } else { "T*" }),
-                        ("sans-serif", 16),
-                    )
-                    .margin(10)
-                    .x_label_area_size(35)
-                    .y_label_area_size(50)
-                    .build_cartesian_2d(z_min.min(0.0)..z_max, 0.0..y_max.max(1e-12))
-                    .map_err(|e| err(&e))?;
-                chart
-                    .configure_mesh()
-                    .x_desc("z (data origin) / d")
-                    .draw()
-                    .map_err(|e| err(&e))?;
-                chart
-                    .draw_series(
-                        d.data
-                            .z
-                            .iter()
-                            .zip(values)
-                            .map(|(&z, &v)| Circle::new((z, v), 3, BLACK.filled())),
-                    )
-                    .map_err(|e| err(&e))?
-                    .label("data")
-                    .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
-                for (c, f) in fits.iter().enumerate() {
-                    let z0 = f.result.parameters[2 + 2 * i].value;
-                    let color = COLORS[c % COLORS.len()];
-                    let p = &f.profiles[i];
-                    let pts: Vec<(f64, f64)> = (0..=300)
-                        .filter_map(|s| {
-                            let z = z0 + (z_max - z0) * s as f64 / 300.0;
-                            model_at(p, z, z0).map(|(n, t)| (z, if k == 0 { n } else { t }))
-                        })
-                        .collect();
-                    labelled_line(&mut chart, pts, color, f.closure.clone())?;
-                }
-                legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-            }
-        }
-        root.present().map_err(|e| err(&e))?;
-    }
-    Ok(svg)
-}
-
 /// Runs `granhydro fit`.
 pub fn run(args: FitArgs) -> Result<(), CliError> {
     let study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
@@ -126,32 +65,50 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             for n in list {
                 let n = n.trim();
                 // Built exactly as the fit will build it; the registry's error names the valid ones.
-                closure_like(
-                    n,
-                    study.closure.restitution(),
-                    study.closure.pair_correlation(),
-                )?;
+                closure_like(n, study.closure.as_ref())?;
                 v.push(Some(n.to_owned()));
             }
             v
         }
     };
-    let progress = std::io::stderr().is_terminal();
+    let terminal = std::io::stderr().is_terminal();
+    let shown = std::cell::Cell::new(false);
+    // On a terminal, a progress line once the fit has run for a second.
+    let progress = |p: &FitProgress<'_>| {
+        if terminal && p.elapsed.as_secs_f64() > 1.0 {
+            shown.set(true);
+            eprint!(
+                "\r  fitting {}: {} model evaluations, {} profiles, {:.1} s",
+                p.closure,
+                p.evaluations,
+                p.profiles,
+                p.elapsed.as_secs_f64()
+            );
+        }
+    };
     let mut fits = Vec::new();
     let mut outputs = Vec::new();
     for name in &names {
         let t = Instant::now();
-        let f = fit_study(&study, name.as_deref(), progress).map_err(|e| {
-            CliError::Numerical(format!(
+        let f = fit_study(&study, name.as_deref(), Some(&progress));
+        if shown.replace(false) {
+            eprintln!();
+        }
+        let f = f.map_err(|e| {
+            let message = format!(
                 "fit with {}: {e}",
                 name.as_deref().unwrap_or(study.closure.name())
-            ))
+            );
+            match e {
+                StudyFitError::Setup(_) => CliError::Input(message),
+                _ => CliError::Numerical(message),
+            }
         })?;
         outputs.push(fit_json(&f, t.elapsed().as_secs_f64()));
         fits.push(f);
     }
     if let Some(path) = &args.plot {
-        write_atomic(path, plot(&study, &fits)?.as_bytes())?;
+        write_atomic(path, fit_svg(&study, &fits)?.as_bytes())?;
     }
     match args.format {
         Format::Json => {

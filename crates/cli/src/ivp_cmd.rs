@@ -4,9 +4,11 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use clap::Args;
-use granhydro_integrator::problems::Problem;
-use granhydro_integrator::run::{Configured, Method, run_configured};
-use granhydro_integrator::{Dopri5, IntegrationError, Options, Radau5, ToleranceMapping};
+use granhydro_ode::problems::Problem;
+use granhydro_ode::{
+    AnySolver, Dopri5, IntegrationError, Method, Options, Radau5, RunResult, ToleranceMapping,
+    UnknownName, run_solver,
+};
 
 #[derive(Args, Debug)]
 pub struct IvpArgs {
@@ -42,11 +44,12 @@ pub struct IvpArgs {
 }
 
 pub fn run(args: IvpArgs) -> Result<(), CliError> {
-    let problem = Problem::from_name(&args.problem).map_err(CliError::Input)?;
+    let unknown = |e: UnknownName| CliError::Input(e.to_string());
+    let problem: Problem = args.problem.parse().map_err(unknown)?;
     if args.sweep {
         return crate::sweep::run(problem, args.plot.as_deref(), args.format);
     }
-    let method = Method::from_name(&args.method).map_err(CliError::Input)?;
+    let method: Method = args.method.parse().map_err(unknown)?;
     let rtol = args
         .rtol
         .ok_or_else(|| CliError::Input("--rtol is required without --sweep".into()))?;
@@ -66,16 +69,14 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
             )));
         }
     };
-    let radau = Radau5 {
-        tolerance_mapping: mapping,
-        ..Radau5::new(options.clone())
+    let solver = match method {
+        Method::Dopri5 => AnySolver::Dopri5(Dopri5::new(options)),
+        _ => AnySolver::Radau5(Radau5 {
+            tolerance_mapping: mapping,
+            ..Radau5::new(options)
+        }),
     };
-    let dopri = Dopri5::new(options.clone());
-    let configured = match method {
-        Method::Radau5 => Configured::Radau5(&radau),
-        Method::Dopri5 => Configured::Dopri5(&dopri),
-    };
-    let r = run_configured(problem, configured, None, None).map_err(|e| match e {
+    let r: RunResult = run_solver(problem, &solver, None, None).map_err(|e| match e {
         IntegrationError::InvalidInput(m) => CliError::Input(m),
         other => CliError::Numerical(format!(
             "{} with {}: {other}",

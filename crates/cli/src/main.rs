@@ -7,10 +7,16 @@ mod analysis_cmd;
 mod closure_cmd;
 mod compare_cmd;
 mod error;
+mod figure;
 mod fit_cmd;
 mod ivp_cmd;
 mod output;
+#[cfg(feature = "peer")]
 mod peer;
+#[cfg(feature = "plot")]
+mod plot;
+#[cfg(not(feature = "plot"))]
+#[path = "plot_off.rs"]
 mod plot;
 mod scene_args;
 mod solve_cmd;
@@ -51,7 +57,7 @@ enum Command {
     /// Derived quantities of an experiment: n_A*, layers, fluidization number, ω*, v0, and
     /// with a heat input the power and mean impact velocity.
     Derive(analysis_cmd::DeriveArgs),
-    /// Mean free path λ*(n*) (paper eq. lamstar) and the ballistic/diffusive crossover time.
+    /// Mean free path λ*(n*) (Huan et al. 2004, eq. (B1)) and the ballistic/diffusive crossover time.
     MeanFreePath(analysis_cmd::MfpArgs),
     /// NMR data reduction: q-space to density and RMS displacement, propagator, velocity
     /// distribution and horizontal-profile fits.

@@ -2,7 +2,7 @@
 //! no half-written file is ever left behind; profile CSV with units in the header.
 
 use crate::CliError;
-use granhydro_integrator::profile::Point;
+use granhydro_integrator::Point;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -38,7 +38,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The CSV header of a profile: each column with its unit (model.md §2).
+/// The CSV header of a profile: each column with its unit (docs/physics/model.md §2).
 pub const PROFILE_HEADER: &str =
     "z [d],n [d^-3],T [m g d],p [m g d^-2],q [m (g/d)^(3/2)],column_mass [d^-2]";
 

@@ -3,9 +3,9 @@
 //! reference problems through an adapter. Used by `granhydro ivp --sweep` only.
 
 use differential_equations::prelude::{IVP, ImplicitRungeKutta, Matrix, ODE};
-use granhydro_integrator::OdeSystem;
-use granhydro_integrator::problems::{E5, Hires, Orego, Pollu, Problem, Rober, Vdpol};
-use nalgebra::{Const, SMatrix, SVector};
+use granhydro_ode::OdeSystem;
+use granhydro_ode::nalgebra::{Const, SMatrix, SVector};
+use granhydro_ode::problems::{E5, Hires, Orego, Pollu, Problem, Rober, Vdpol};
 
 /// Our system seen as the peer's `ODE` on `[f64; N]` states, with our analytic Jacobian.
 struct Peer<S, const N: usize>(S);

@@ -4,8 +4,8 @@ use crate::CliError;
 use crate::closure_cmd::ClosureSpec;
 use clap::Args;
 use granhydro_closures::Closure;
-use granhydro_integrator::profile::{Profile, ProfileError, ProfileOptions, Scene};
-use granhydro_integrator::run::Method;
+use granhydro_integrator::{Profile, ProfileError, Scene, SceneSpec};
+use granhydro_ode::UnknownName;
 use std::path::PathBuf;
 
 /// The study's four beds (examples/*.toml), built in.
@@ -46,63 +46,35 @@ pub struct SceneArgs {
     pub method: Option<String>,
 }
 
-/// What the profile is solved for.
-#[derive(Clone, Copy, Debug)]
-pub enum Drive {
-    /// q0*.
-    HeatInput(f64),
-    /// T* of the isothermal atmosphere.
-    Temperature(f64),
-}
-
-/// A resolved bed.
-pub struct Bed {
-    /// Label.
-    pub name: String,
-    /// The closure.
-    pub closure: Box<dyn Closure>,
-    /// n_A*.
-    pub area_density: f64,
-    /// Heat input or temperature.
-    pub drive: Drive,
-    /// Solver options.
-    pub options: ProfileOptions,
-}
-
-fn profile_error(e: ProfileError) -> CliError {
+/// The CLI's exit code for a profile error: 2 for bad input, 1 for a numerical outcome.
+pub fn profile_error(e: ProfileError) -> CliError {
     match e {
         ProfileError::InvalidInput { .. }
+        | ProfileError::Drive { .. }
+        | ProfileError::Scene(_)
         | ProfileError::Closure(_)
         | ProfileError::NoDissipation { .. } => CliError::Input(e.to_string()),
         _ => CliError::Numerical(e.to_string()),
     }
 }
 
-impl Bed {
-    /// Solves the bed with its own closure.
-    pub fn solve(&self) -> Result<Profile, CliError> {
-        self.solve_with(self.closure.as_ref())
+/// Solves a scene (or the same bed with another closure), mapping the error to its exit code.
+pub fn solve(scene: &Scene, closure: Option<&dyn Closure>) -> Result<Profile, CliError> {
+    match closure {
+        Some(c) => scene.solve_with(c),
+        None => scene.solve(),
     }
+    .map_err(profile_error)
+}
 
-    /// Solves the bed with another closure.
-    pub fn solve_with(&self, closure: &dyn Closure) -> Result<Profile, CliError> {
-        use granhydro_integrator::profile::{isothermal_atmosphere, solve};
-        match self.drive {
-            Drive::HeatInput(q0) => solve(closure, self.area_density, q0, &self.options),
-            Drive::Temperature(t) => {
-                isothermal_atmosphere(closure, self.area_density, t, &self.options)
-            }
-        }
-        .map_err(profile_error)
-    }
+/// "q0* = 3.4" or "T* = 2 (isothermal atmosphere)".
+pub fn drive_text(scene: &Scene) -> String {
+    scene.bed.drive().describe()
+}
 
-    /// "q0* = 3.4" or "T* = 2 (isothermal)".
-    pub fn drive_text(&self) -> String {
-        match self.drive {
-            Drive::HeatInput(q) => format!("q0* = {q}"),
-            Drive::Temperature(t) => format!("T* = {t} (isothermal atmosphere)"),
-        }
-    }
+/// The scene's label (its name, or where it came from).
+pub fn label(scene: &Scene) -> &str {
+    scene.name.as_deref().unwrap_or("bed")
 }
 
 impl SceneArgs {
@@ -130,13 +102,14 @@ impl SceneArgs {
         Ok(None)
     }
 
-    /// Builds the bed.
-    pub fn resolve(&self) -> Result<Bed, CliError> {
+    /// Builds the scene: from the file or example with the flags' overrides, or from flags
+    /// alone; every rule of a scene is checked once, by `Scene::try_from`.
+    pub fn resolve(&self) -> Result<Scene, CliError> {
         let flags_name_closure = self.closure.closure.is_some()
             || self.closure.closure_file.is_some()
             || self.closure.restitution.is_some()
             || self.closure.pair_correlation.is_some();
-        let (name, closure, mut area, mut q0, mut temp, mut options) = match self.scene_text()? {
+        let mut spec = match self.scene_text()? {
             Some((origin, text)) => {
                 if flags_name_closure {
                     return Err(CliError::Input(format!(
@@ -144,20 +117,10 @@ impl SceneArgs {
                              --pair-correlation and --closure-file (or use flags only)"
                     )));
                 }
-                let scene = Scene::from_toml(&text)
+                let mut spec = SceneSpec::from_toml(&text)
                     .map_err(|e| CliError::Input(format!("{origin}: {e}")))?;
-                let options = scene
-                    .options()
-                    .map_err(|e| CliError::Input(format!("{origin}: {e}")))?;
-                let name = scene.name.clone().unwrap_or(origin);
-                (
-                    name,
-                    scene.closure,
-                    Some(scene.area_density),
-                    scene.heat_input,
-                    scene.temperature,
-                    options,
-                )
+                spec.name.get_or_insert(origin);
+                spec
             }
             None => {
                 if !flags_name_closure {
@@ -168,60 +131,33 @@ impl SceneArgs {
                     ));
                 }
                 let closure = self.closure.build()?;
-                (
-                    closure.name().to_owned(),
-                    closure,
-                    None,
-                    None,
-                    None,
-                    ProfileOptions::default(),
-                )
+                let area_density = self
+                    .area_density
+                    .ok_or_else(|| CliError::Input("missing --area-density (n_A* > 0)".into()))?;
+                let mut spec = SceneSpec::new(closure, area_density);
+                spec.name = Some(spec.closure.name().to_owned());
+                spec
             }
         };
-        if self.area_density.is_some() {
-            area = self.area_density;
+        if let Some(a) = self.area_density {
+            spec.area_density = a;
         }
         if self.heat_input.is_some() {
-            q0 = self.heat_input;
-            temp = None;
+            spec.heat_input = self.heat_input;
+            spec.temperature = None;
         }
         if self.temperature.is_some() {
-            temp = self.temperature;
-            q0 = None;
+            spec.temperature = self.temperature;
+            spec.heat_input = None;
         }
         if let Some(t) = self.tolerance {
-            options.tolerance = t;
+            spec.solver.tolerance = t;
         }
         if let Some(m) = &self.method {
-            options.method = Method::from_name(m).map_err(CliError::Input)?;
+            spec.solver.method = m
+                .parse()
+                .map_err(|e: UnknownName| CliError::Input(e.to_string()))?;
         }
-        options.validate().map_err(profile_error)?;
-        let area_density =
-            area.ok_or_else(|| CliError::Input("missing --area-density (n_A* > 0)".into()))?;
-        let drive = match (q0, temp) {
-            (Some(q), None) => Drive::HeatInput(q),
-            (None, Some(t)) => Drive::Temperature(t),
-            (Some(_), Some(_)) => {
-                return Err(CliError::Input(
-                    "the scene gives both `heat_input` and `temperature`: give exactly one \
-                     (heat_input q0* > 0, or temperature T* for an elastic isothermal atmosphere)"
-                        .into(),
-                ));
-            }
-            (None, None) => {
-                return Err(CliError::Input(
-                    "missing --heat-input (q0* > 0), or --temperature T* for an elastic \
-                     isothermal atmosphere"
-                        .into(),
-                ));
-            }
-        };
-        Ok(Bed {
-            name,
-            closure,
-            area_density,
-            drive,
-            options,
-        })
+        Scene::try_from(spec).map_err(profile_error)
     }
 }

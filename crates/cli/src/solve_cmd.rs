@@ -2,11 +2,12 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
+use crate::figure::Curve;
 use crate::output::{profile_csv, write_atomic};
-use crate::plot::{Curve, profiles_svg};
-use crate::scene_args::SceneArgs;
+use crate::plot::profiles_svg;
+use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use clap::Args;
-use granhydro_integrator::profile::Profile;
+use granhydro_integrator::Profile;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -158,9 +159,9 @@ fn text_summary(name: &str, drive: &str, p: &Profile, seconds: f64) -> String {
 
 /// Runs `granhydro solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
-    let bed = args.bed.resolve()?;
+    let scene = args.bed.resolve()?;
     let start = Instant::now();
-    let profile = bed.solve()?;
+    let profile = solve(&scene, None)?;
     let seconds = start.elapsed().as_secs_f64();
     if args.output.is_some() || args.plot.is_some() {
         let z_max = plot_height(&profile, args.z_max)?;
@@ -175,11 +176,11 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         if let Some(path) = &args.plot {
             let title = format!(
                 "{}: {} (ε = {}), n_A* = {}, {}",
-                bed.name,
+                label(&scene),
                 profile.closure,
                 profile.restitution,
                 profile.area_density,
-                bed.drive_text()
+                drive_text(&scene)
             );
             let svg = profiles_svg(&title, &[curve(profile.closure.clone(), &profile, z_max)])?;
             write_atomic(path, svg.as_bytes())?;
@@ -189,7 +190,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         Format::Json => println!("{}", summary_json(&profile, seconds)),
         Format::Text => print!(
             "{}",
-            text_summary(&bed.name, &bed.drive_text(), &profile, seconds)
+            text_summary(label(&scene), &drive_text(&scene), &profile, seconds)
         ),
     }
     Ok(())

@@ -1,17 +1,17 @@
 //! `granhydro ivp PROBLEM --sweep`: error against work and time over the Hairer–Wanner
 //! tolerance sweep rtol = 10^(-2-m/4), m = 0..32, for our Radau IIA (RADAU5's tolerance mapping
 //! and the direct one), Dormand–Prince
-//! (ode_solvers) and the external peer (Radau5 of `differential-equations`), in one run.
+//! (ode_solvers) and, in builds with the `peer` feature, the external peer (Radau5 of
+//! `differential-equations`), in one run.
 
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::write_atomic;
-use crate::peer::run_peer;
-use crate::plot::{COLORS, err, labelled_line, legend};
-use granhydro_integrator::problems::{Problem, mescd};
-use granhydro_integrator::run::{Configured, run_configured};
-use granhydro_integrator::{Dopri5, Options, Radau5, ToleranceMapping};
-use plotters::prelude::*;
+use crate::plot::work_precision_svg;
+use granhydro_ode::problems::Problem;
+#[cfg(feature = "peer")]
+use granhydro_ode::problems::mescd;
+use granhydro_ode::{Dopri5, Options, Radau5, Solver, ToleranceMapping, run_solver};
 use std::path::Path;
 use std::time::Instant;
 
@@ -33,7 +33,11 @@ struct Work {
     median_seconds: f64,
 }
 
+/// Every method of the sweep; the peer only in builds with the `peer` feature.
+#[cfg(feature = "peer")]
 const METHODS: [&str; 4] = ["radau5", "radau5-direct", "dopri5", "peer-radau5"];
+#[cfg(not(feature = "peer"))]
+const METHODS: [&str; 3] = ["radau5", "radau5-direct", "dopri5"];
 
 /// Median wall time of `f`: repeated until 20 ms have passed (at least 3, at most 25 runs).
 fn median_time(mut f: impl FnMut()) -> f64 {
@@ -49,43 +53,35 @@ fn median_time(mut f: impl FnMut()) -> f64 {
 }
 
 fn one(problem: Problem, method: &'static str, rtol: f64, atol: f64) -> Result<Work, String> {
-    let reference = problem.reference();
+    #[cfg(feature = "peer")]
     if method == "peer-radau5" {
-        let r = run_peer(problem, rtol, atol)?;
-        let t = median_time(|| {
-            let _ = std::hint::black_box(run_peer(problem, rtol, atol));
-        });
-        return Ok(Work {
-            scd: mescd(&r.y, &reference, rtol, atol),
-            rhs_evals: r.rhs_evals,
-            jacobian_evals: r.jacobian_evals,
-            lu_decompositions: r.lu_decompositions,
-            steps_accepted: r.steps_accepted,
-            steps_rejected: r.steps_rejected,
-            median_seconds: t,
-        });
+        return peer(problem, rtol, atol);
     }
     let o = Options {
         max_steps: 1_000_000,
         ..Options::with_tolerances(rtol, atol)
     };
-    let radau = Radau5 {
-        tolerance_mapping: if method == "radau5-direct" {
-            ToleranceMapping::Direct
-        } else {
-            ToleranceMapping::Radau5
-        },
-        ..Radau5::new(o.clone())
-    };
-    let dopri = Dopri5::new(o.clone());
-    let configured = if method == "dopri5" {
-        Configured::Dopri5(&dopri)
-    } else {
-        Configured::Radau5(&radau)
-    };
-    let r = run_configured(problem, configured, None, None).map_err(|e| e.to_string())?;
+    match method {
+        "dopri5" => ours(problem, &Dopri5::new(o)),
+        _ => {
+            let radau = Radau5 {
+                tolerance_mapping: if method == "radau5-direct" {
+                    ToleranceMapping::Direct
+                } else {
+                    ToleranceMapping::Radau5
+                },
+                ..Radau5::new(o)
+            };
+            ours(problem, &radau)
+        }
+    }
+}
+
+/// One of our methods: its work and median time.
+fn ours<M: Solver>(problem: Problem, solver: &M) -> Result<Work, String> {
+    let r = run_solver(problem, solver, None, None).map_err(|e| e.to_string())?;
     let t = median_time(|| {
-        let _ = std::hint::black_box(run_configured(problem, configured, None, None));
+        let _ = std::hint::black_box(run_solver(problem, solver, None, None));
     });
     Ok(Work {
         scd: r.mescd,
@@ -98,61 +94,24 @@ fn one(problem: Problem, method: &'static str, rtol: f64, atol: f64) -> Result<W
     })
 }
 
-fn plot(problem: Problem, rows: &[Row]) -> Result<String, CliError> {
-    let points = |m: &str| -> Vec<(f64, f64)> {
-        rows.iter()
-            .filter(|r| r.method == m)
-            .filter_map(|r| r.result.as_ref().ok())
-            .filter(|w| w.scd.is_finite())
-            .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
-            .collect()
-    };
-    let all: Vec<(f64, f64)> = METHODS.iter().flat_map(|m| points(m)).collect();
-    let (tmin, tmax) = all
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (emin, emax) = all
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    if all.is_empty() {
-        return Err(CliError::Numerical("no successful run to plot".into()));
-    }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("{}: error against median wall time", problem.name()),
-                ("sans-serif", 20),
-            )
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(
-                (tmin / 1.5..tmax * 1.5).log_scale(),
-                (emin / 3.0..emax * 3.0).log_scale(),
-            )
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("median wall time [s]")
-            .y_desc("error 10^-mescd")
-            .x_label_formatter(&|x| format!("{x:.0e}"))
-            .y_label_formatter(&|y| format!("{y:.0e}"))
-            .draw()
-            .map_err(|e| err(&e))?;
-        for (m, color) in METHODS.iter().zip(COLORS) {
-            let pts = points(m);
-            labelled_line(&mut chart, pts.clone(), color, m.to_string())?;
-            chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                .map_err(|e| err(&e))?;
-        }
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(|e| err(&e))?;
-    }
-    Ok(svg)
+/// The benchmark peer: its work and median time.
+#[cfg(feature = "peer")]
+fn peer(problem: Problem, rtol: f64, atol: f64) -> Result<Work, String> {
+    use crate::peer::run_peer;
+    let reference = problem.reference();
+    let r = run_peer(problem, rtol, atol)?;
+    let t = median_time(|| {
+        let _ = std::hint::black_box(run_peer(problem, rtol, atol));
+    });
+    Ok(Work {
+        scd: mescd(&r.y, &reference, rtol, atol),
+        rhs_evals: r.rhs_evals,
+        jacobian_evals: r.jacobian_evals,
+        lu_decompositions: r.lu_decompositions,
+        steps_accepted: r.steps_accepted,
+        steps_rejected: r.steps_rejected,
+        median_seconds: t,
+    })
 }
 
 /// Runs the sweep and prints one row per method and tolerance.
@@ -171,7 +130,23 @@ pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result
         }
     }
     if let Some(path) = plot_path {
-        write_atomic(path, plot(problem, &rows)?.as_bytes())?;
+        let series: Vec<(&str, Vec<(f64, f64)>)> = METHODS
+            .iter()
+            .map(|&m| {
+                let points = rows
+                    .iter()
+                    .filter(|r| r.method == m)
+                    .filter_map(|r| r.result.as_ref().ok())
+                    .filter(|w| w.scd.is_finite())
+                    .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
+                    .collect();
+                (m, points)
+            })
+            .collect();
+        write_atomic(
+            path,
+            work_precision_svg(problem.name(), &series)?.as_bytes(),
+        )?;
     }
     match format {
         Format::Json => {

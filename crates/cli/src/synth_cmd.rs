@@ -3,8 +3,10 @@
 use crate::CliError;
 use crate::output::write_atomic;
 use crate::scene_args::SceneArgs;
+use crate::scene_args::{drive_text, solve};
 use clap::Args;
-use granhydro_fit::synth::{SplitMix64, synthesize, to_csv};
+use granhydro_experiment::rng::SplitMix64;
+use granhydro_fit::synth::{synthesize, to_csv};
 use std::path::PathBuf;
 
 /// Arguments of `granhydro synth`.
@@ -79,8 +81,8 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
             args.floor
         )));
     }
-    let bed = args.bed.resolve()?;
-    let profile = bed.solve()?;
+    let scene = args.bed.resolve()?;
+    let profile = solve(&scene, None)?;
     let mut rng = SplitMix64::new(args.seed);
     let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng);
     write_atomic(&args.output, to_csv(&data).as_bytes())?;
@@ -89,7 +91,7 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
         data.z.len(),
         profile.closure,
         profile.area_density,
-        bed.drive_text(),
+        drive_text(&scene),
         args.noise * 100.0,
         args.seed,
         args.output.display()

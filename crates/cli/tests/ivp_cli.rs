@@ -76,6 +76,15 @@ fn errors_exit_nonzero_with_a_message() {
     assert!(err.contains("stiff"), "{err}");
 }
 
+/// Every method of the sweep: the benchmark peer only in builds with the `peer` feature.
+fn sweep_methods() -> Vec<&'static str> {
+    let mut m = vec!["radau5", "radau5-direct", "dopri5"];
+    if cfg!(feature = "peer") {
+        m.push("peer-radau5");
+    }
+    m
+}
+
 #[test]
 fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     let svg = std::env::temp_dir().join(format!("granhydro-wp-{}.svg", std::process::id()));
@@ -89,9 +98,10 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
         svg.to_str().unwrap(),
     ]);
     let rows = v.as_array().unwrap();
-    assert_eq!(rows.len(), 33 * 4);
-    for method in ["radau5", "radau5-direct", "dopri5", "peer-radau5"] {
-        assert_eq!(rows.iter().filter(|r| r["method"] == method).count(), 33);
+    let methods = sweep_methods();
+    assert_eq!(rows.len(), 33 * methods.len());
+    for method in &methods {
+        assert_eq!(rows.iter().filter(|r| r["method"] == *method).count(), 33);
     }
     // Our Radau IIA succeeds at every tolerance, with an error that falls with rtol.
     let ours: Vec<f64> = rows
@@ -101,12 +111,16 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
         .collect();
     assert_eq!(ours.len(), 33);
     assert!(ours[32] > ours[0] + 6.0, "{ours:?}");
-    assert!(
-        rows.iter()
-            .any(|r| r["method"] == "peer-radau5" && r["scd"].is_f64())
-    );
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert!(text.contains("peer-radau5"));
+    if cfg!(feature = "peer") {
+        assert!(
+            rows.iter()
+                .any(|r| r["method"] == "peer-radau5" && r["scd"].is_f64())
+        );
+        assert!(text.contains("peer-radau5"));
+    } else {
+        assert!(!text.contains("peer-radau5"));
+    }
     let _ = std::fs::remove_file(&svg);
 }
 

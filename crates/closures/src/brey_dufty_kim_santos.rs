@@ -11,17 +11,17 @@
 //! κ = κ0 κ*,  μ = T κ0 μ*/n
 //! ```
 //!
-//! These dilute coefficients admit the exact steady profile of `shared/physics/model.md` §4.4,
+//! These dilute coefficients admit the exact steady profile of docs/physics/model.md §4.4,
 //! which makes this closure the reference case of the profile solver.
 
 use crate::{
-    Closure, CoefficientDerivatives, Coefficients, GarzoDufty, Restitution, State,
+    Closure, CoefficientDerivatives, Coefficients, Restitution, State, garzo_dufty::GarzoDufty,
     hard_sphere_derivatives, kappa0,
 };
 use serde::{Deserialize, Serialize};
 
 /// Dilute Garzó–Dufty / Brey–Dufty–Kim–Santos closure (registry name `brey-dufty-kim-santos`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BreyDuftyKimSantos {
     restitution: Restitution,
@@ -35,13 +35,13 @@ impl BreyDuftyKimSantos {
         })
     }
 
-    /// The reduced dilute coefficients (κ*, μ*) = (k/κ0, m/κ0) of model.md §4.4.
+    /// The reduced dilute coefficients (κ*, μ*) = (k/κ0, m/κ0) of docs/physics/model.md §4.4.
     pub fn reduced_coefficients(restitution: f64) -> (f64, f64) {
         GarzoDufty::reduced_transport(restitution, 0.0, 1.0, 0.0)
     }
 
     /// The constants (k, m, Z) of the dilute forms κ = k √T, n μ = m T^{3/2},
-    /// P_c = Z n² T^{3/2} (model.md §4.4).
+    /// P_c = Z n² T^{3/2} (docs/physics/model.md §4.4).
     pub fn dilute_constants(restitution: f64) -> (f64, f64, f64) {
         let (ks, ms) = Self::reduced_coefficients(restitution);
         let k0 = kappa0(1.0);
@@ -53,8 +53,8 @@ impl BreyDuftyKimSantos {
 
 #[typetag::serde(name = "brey-dufty-kim-santos")]
 impl Closure for BreyDuftyKimSantos {
-    fn name(&self) -> &'static str {
-        "brey-dufty-kim-santos"
+    fn paper(&self) -> &'static str {
+        "Brey, Dufty, Kim & Santos, Phys. Rev. E 58, 4638 (1998): dilute Garzó–Dufty"
     }
 
     fn restitution(&self) -> f64 {
@@ -87,3 +87,5 @@ impl Closure for BreyDuftyKimSantos {
         hard_sphere_derivatives(self, state)
     }
 }
+
+crate::register_closure!(BreyDuftyKimSantos);

@@ -3,7 +3,7 @@
 //!
 //! Chapman & Cowling, *The Mathematical Theory of Non-uniform Gases*, 3rd ed. (1970), §16.5,
 //! eqs. (16.5.2)–(16.5.6) in the revised-Enskog form of van Beijeren & Ernst, Physica 68, 437
-//! (1973); collected in `shared/physics/closures.md` §2:
+//! (1973); collected in docs/physics/closures.md §2:
 //!
 //! ```text
 //! f   = 1 + 4φχ,   df/dn* = (2π/3)(χ + φχ')
@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Elastic Enskog closure (registry name `elastic-enskog`); restitution defaults to 1.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ElasticEnskog {
     #[serde(default)]
@@ -55,8 +55,8 @@ impl ElasticEnskog {
 
 #[typetag::serde(name = "elastic-enskog")]
 impl Closure for ElasticEnskog {
-    fn name(&self) -> &'static str {
-        "elastic-enskog"
+    fn paper(&self) -> &'static str {
+        "Chapman & Cowling (1970) §16.5, revised Enskog at ε = 1, + Haff loss"
     }
 
     fn restitution(&self) -> f64 {
@@ -95,3 +95,5 @@ impl Closure for ElasticEnskog {
         hard_sphere_derivatives(self, state)
     }
 }
+
+crate::register_closure!(ElasticEnskog);

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// What went wrong when building a closure or evaluating it at a state.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ClosureError {
     /// The normal restitution coefficient lies outside (0, 1] or is not a number.
     #[error("restitution must be a number in (0, 1], got {0}")]
@@ -42,6 +43,16 @@ pub enum ClosureError {
         density: f64,
         /// State at which it happened.
         temperature: f64,
+    },
+    /// A closure has no parameter of that name.
+    #[error("closure `{closure}` has no parameter `{parameter}`; its parameters: {valid}")]
+    UnknownParameter {
+        /// Registry name of the closure.
+        closure: &'static str,
+        /// The name given.
+        parameter: String,
+        /// Its parameters, comma-separated.
+        valid: String,
     },
     /// A closure specification (TOML/JSON) could not be read.
     #[error("invalid closure specification: {0}")]

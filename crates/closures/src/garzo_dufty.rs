@@ -1,7 +1,7 @@
 //! Garzó & Dufty 1999: revised Enskog theory of a moderately dense granular gas at first
 //! Sonine order, Phys. Rev. E 59, 5895 (1999).
 //!
-//! Formulas as collected in `shared/physics/closures.md` §1 (reduced forms of GD99 eqs. (7.5),
+//! Formulas as collected in docs/physics/closures.md §1.1 (reduced forms of GD99 eqs. (7.5),
 //! (7.8)–(7.13), (7.17)–(7.20) and Table I). In the dimensionless units of this crate:
 //!
 //! ```text
@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Garzó–Dufty 1999 closure (registry name `garzo-dufty`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GarzoDufty {
     restitution: Restitution,
@@ -91,8 +91,8 @@ impl GarzoDufty {
 
 #[typetag::serde(name = "garzo-dufty")]
 impl Closure for GarzoDufty {
-    fn name(&self) -> &'static str {
-        "garzo-dufty"
+    fn paper(&self) -> &'static str {
+        "Garzó & Dufty, Phys. Rev. E 59, 5895 (1999): revised Enskog, first Sonine"
     }
 
     fn restitution(&self) -> f64 {
@@ -103,10 +103,12 @@ impl Closure for GarzoDufty {
         Some(self.pair_correlation)
     }
 
-    /// The dilute limit of Garzó–Dufty is Brey–Dufty–Kim–Santos (closures.md; checked in the
+    /// The dilute limit of Garzó–Dufty is Brey–Dufty–Kim–Santos (docs/physics/closures.md §1.4; checked in the
     /// harness to 1e-8 at n* = 1e-9).
     fn dilute_limit(&self) -> crate::DiluteLimit {
-        let (k, m, z) = crate::BreyDuftyKimSantos::dilute_constants(self.restitution.get());
+        let (k, m, z) = crate::brey_dufty_kim_santos::BreyDuftyKimSantos::dilute_constants(
+            self.restitution.get(),
+        );
         crate::DiluteLimit { k, m, z }
     }
 
@@ -147,3 +149,5 @@ impl Closure for GarzoDufty {
         hard_sphere_derivatives(self, state)
     }
 }
+
+crate::register_closure!(GarzoDufty);

@@ -40,26 +40,77 @@
 //! let c = closure.coefficients(State::new(0.5, 1.0)).unwrap();
 //! assert!(c.f > 1.0 && c.kappa > 0.0 && c.mu > 0.0);
 //! ```
+//!
+//! # A closure in another crate
+//!
+//! Implement [`Closure`] under `#[typetag::serde(name = "...")]` (the one place its name is
+//! written) and register it for the catalogue with [`register_closure!`]; it is then found by
+//! name, listed, and rebuilt with new parameters like the built-ins:
+//!
+//! ```
+//! use granhydro_closures::{Closure, Coefficients, Restitution, State, haff_loss, kappa0};
+//! use serde::{Deserialize, Serialize};
+//!
+//! /// Elastic dilute transport with a Haff loss scaled by `loss_factor`.
+//! #[derive(Debug, Default, Serialize, Deserialize)]
+//! struct ScaledHaff {
+//!     restitution: Restitution,
+//!     #[serde(default)]
+//!     loss_factor: f64,
+//! }
+//!
+//! #[typetag::serde(name = "scaled-haff")]
+//! impl Closure for ScaledHaff {
+//!     fn paper(&self) -> &'static str {
+//!         "Haff, J. Fluid Mech. 134, 401 (1983), with a tunable prefactor"
+//!     }
+//!     fn restitution(&self) -> f64 {
+//!         self.restitution.get()
+//!     }
+//!     fn evaluate(&self, s: State) -> Coefficients {
+//!         let k0 = kappa0(s.temperature);
+//!         Coefficients {
+//!             f: 1.0,
+//!             dfdn: 0.0,
+//!             pc: self.loss_factor * haff_loss(self.restitution(), 1.0, s.density, s.temperature),
+//!             kappa: k0,
+//!             mu: 0.0,
+//!             n_mu: 0.0,
+//!         }
+//!     }
+//! }
+//! granhydro_closures::register_closure!(ScaledHaff);
+//!
+//! let c = granhydro_closures::closure_from_toml(
+//!     "type = \"scaled-haff\"\nrestitution = 0.9\nloss_factor = 2.0",
+//! ).unwrap();
+//! assert_eq!(c.name(), "scaled-haff");
+//! // rebuilt at another ε, it keeps its own parameter
+//! let c2 = c.with_restitution(0.8).unwrap();
+//! assert_eq!(c2.parameters()["loss_factor"], 2.0);
+//! assert!(granhydro_closures::registered().iter().any(|i| i.name == "scaled-haff"));
+//! ```
 
-mod brey_dufty_kim_santos;
-mod elastic_enskog;
+pub mod brey_dufty_kim_santos;
+pub mod elastic_enskog;
 mod error;
-mod garzo_dufty;
-mod lun;
+pub mod garzo_dufty;
+pub mod lun;
 pub mod pair_correlation;
 mod registry;
-mod sela_goldhirsch;
+pub mod sela_goldhirsch;
 
-pub use brey_dufty_kim_santos::BreyDuftyKimSantos;
-pub use elastic_enskog::ElasticEnskog;
 pub use error::ClosureError;
-pub use garzo_dufty::GarzoDufty;
-pub use lun::Lun;
 pub use pair_correlation::PairCorrelation;
+#[doc(hidden)]
+pub use registry::Registration;
 pub use registry::{
-    BUILTIN, ClosureInfo, closure_by_name, closure_from_json, closure_from_toml, closure_like,
+    ClosureInfo, closure_by_name, closure_from_json, closure_from_toml, closure_like, registered,
 };
-pub use sela_goldhirsch::SelaGoldhirsch;
+
+/// Re-exported for the registration macros.
+#[doc(hidden)]
+pub use inventory;
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -148,12 +199,19 @@ pub struct CoefficientDerivatives {
 /// everything else has defaults. [`Closure::coefficients`] is the checked entry point; solvers
 /// that have already validated their state may call `evaluate` in the hot loop.
 ///
-/// To add a closure in any crate, implement this trait with `#[typetag::serde(name = "...")]`;
-/// it then deserializes by name like the built-ins (see `tests/external_closure.rs`).
+/// To add a closure in any crate, implement this trait with `#[typetag::serde(name = "...")]`
+/// and register it with [`register_closure!`]; it then deserializes by name and is listed like
+/// the built-ins (see the crate docs and `tests/external_closure.rs`).
 #[typetag::serde(tag = "type")]
 pub trait Closure: std::fmt::Debug + Send + Sync {
-    /// Registry name, e.g. `"garzo-dufty"`.
-    fn name(&self) -> &'static str;
+    /// Registry name, e.g. `"garzo-dufty"`: the name of the `#[typetag::serde(name = ...)]`
+    /// attribute, written there only.
+    fn name(&self) -> &'static str {
+        self.typetag_name()
+    }
+
+    /// The paper the closure's formulas come from, with its journal reference.
+    fn paper(&self) -> &'static str;
 
     /// The normal restitution coefficient ε ∈ (0, 1].
     fn restitution(&self) -> f64;
@@ -220,7 +278,7 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
 }
 
 /// The dilute (n* → 0) limit of a closure: κ = k √T*, n*μ = m T*^{3/2}, P_c = Z n*² T*^{3/2},
-/// f = 1 (model.md §4.4; for Garzó–Dufty these are the Brey–Dufty–Kim–Santos 1998 coefficients).
+/// f = 1 (docs/physics/model.md §4.4; for Garzó–Dufty these are the Brey–Dufty–Kim–Santos 1998 coefficients).
 /// Units: k in g^{1/2} d^{-3/2}, m and Z in m g^{3/2} d^{-5/2}-based reduced units (all
 /// dimensionless with m = d = g = 1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -235,12 +293,12 @@ pub struct DiluteLimit {
 
 impl DiluteLimit {
     /// The exponent ν = -m/(4(k - m)) of the exact dilute solution √T = C s^ν I_ν(b s)
-    /// (model.md §4.4).
+    /// (docs/physics/model.md §4.4).
     pub fn nu(&self) -> f64 {
         -self.m / (4.0 * (self.k - self.m))
     }
 
-    /// b = (Z/(2(k - m)))^{1/2} of the exact dilute solution (model.md §4.4).
+    /// b = (Z/(2(k - m)))^{1/2} of the exact dilute solution (docs/physics/model.md §4.4).
     pub fn b(&self) -> f64 {
         (self.z / (2.0 * (self.k - self.m))).sqrt()
     }

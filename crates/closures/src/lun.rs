@@ -1,6 +1,6 @@
 //! Lun, Savage, Jeffrey & Chepurniy 1984: kinetic theory of inelastic, smooth, nearly elastic
 //! spheres, J. Fluid Mech. 140, 223 (1984), eqs. (4.14)–(4.18) and (4.23) (with η = (1+ε)/2,
-//! g0 = χ); collected in `shared/physics/closures.md` §3:
+//! g0 = χ); collected in docs/physics/closures.md §3:
 //!
 //! ```text
 //! f   = 1 + 4ηφχ,   df/dn* = (π/6) 4η (χ + φχ')
@@ -13,7 +13,7 @@
 //!
 //! Lun's μ is negative for 0 < ε < 1 and finite as n → 0 (a collisional-transfer term; the
 //! theory has no kinetic μ), so it predicts no temperature inversion — unlike Garzó–Dufty.
-//! Confidence (closures.md): structure and sign high; the ε-dependence of λ_φ medium.
+//! Confidence (docs/physics/closures.md §3): structure and sign high; the ε-dependence of λ_φ medium.
 
 use crate::{
     Closure, CoefficientDerivatives, Coefficients, PairCorrelation, Restitution, State,
@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Lun et al. 1984 closure (registry name `lun`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lun {
     restitution: Restitution,
@@ -46,8 +46,8 @@ impl Lun {
 
 #[typetag::serde(name = "lun")]
 impl Closure for Lun {
-    fn name(&self) -> &'static str {
-        "lun"
+    fn paper(&self) -> &'static str {
+        "Lun, Savage, Jeffrey & Chepurniy, J. Fluid Mech. 140, 223 (1984)"
     }
 
     fn restitution(&self) -> f64 {
@@ -109,3 +109,5 @@ impl Closure for Lun {
         hard_sphere_derivatives(self, state)
     }
 }
+
+crate::register_closure!(Lun);

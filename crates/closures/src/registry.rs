@@ -1,10 +1,41 @@
-//! The built-in closures by name, and construction of any registered closure (built-in or from
-//! another crate) from a name or a TOML/JSON specification.
+//! The registry of closures: every closure type registered by name (built-in or from any linked
+//! crate), its catalogue entry, construction from a name or a TOML/JSON specification, and
+//! rebuilding a closure with changed parameters without losing its other fields.
+//!
+//! A closure type is registered twice by the same one name: `#[typetag::serde(name = "...")]`
+//! on its `Closure` impl makes it (de)serializable by name (and is where
+//! [`Closure::name`] comes from), and [`register_closure!`](crate::register_closure) next to it
+//! puts it in the catalogue that `granhydro closure list` prints.
 
 use crate::{Closure, ClosureError, PairCorrelation};
+use serde_json::{Map, Value};
+
+/// One registered closure type: how to make its example instance (the defaults of its
+/// parameters), from which the catalogue reads its name, paper and parameters.
+#[doc(hidden)]
+pub struct Registration {
+    /// The example instance.
+    pub example: fn() -> Box<dyn Closure>,
+}
+
+inventory::collect!(Registration);
+
+/// Registers a closure type (which implements `Closure` and `Default`) in the catalogue:
+/// `register_closure!(MyClosure);` next to its `#[typetag::serde(name = "...")]` impl.
+#[macro_export]
+macro_rules! register_closure {
+    ($ty:ty) => {
+        $crate::inventory::submit! {
+            $crate::Registration {
+                example: || ::std::boxed::Box::new(<$ty as ::core::default::Default>::default()),
+            }
+        }
+    };
+}
 
 /// One line of the closure catalogue.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct ClosureInfo {
     /// Registry name.
     pub name: &'static str,
@@ -12,43 +43,28 @@ pub struct ClosureInfo {
     pub paper: &'static str,
     /// Whether the closure takes a `pair_correlation` (dense theories).
     pub dense: bool,
-    /// Whether `restitution` may be omitted (it defaults to 1).
-    pub restitution_optional: bool,
+    /// The parameters with their default values.
+    pub parameters: Map<String, Value>,
 }
 
-/// The built-in closures, in the order `granhydro closure list` prints them.
-pub const BUILTIN: [ClosureInfo; 5] = [
-    ClosureInfo {
-        name: "garzo-dufty",
-        paper: "Garzó & Dufty, Phys. Rev. E 59, 5895 (1999): revised Enskog, first Sonine",
-        dense: true,
-        restitution_optional: false,
-    },
-    ClosureInfo {
-        name: "lun",
-        paper: "Lun, Savage, Jeffrey & Chepurniy, J. Fluid Mech. 140, 223 (1984)",
-        dense: true,
-        restitution_optional: false,
-    },
-    ClosureInfo {
-        name: "sela-goldhirsch",
-        paper: "Sela & Goldhirsch, J. Fluid Mech. 361, 41 (1998): dilute, first order in 1-ε²",
-        dense: false,
-        restitution_optional: false,
-    },
-    ClosureInfo {
-        name: "elastic-enskog",
-        paper: "Chapman & Cowling (1970) §16.5, revised Enskog at ε = 1, + Haff loss",
-        dense: true,
-        restitution_optional: true,
-    },
-    ClosureInfo {
-        name: "brey-dufty-kim-santos",
-        paper: "Brey, Dufty, Kim & Santos, Phys. Rev. E 58, 4638 (1998): dilute Garzó–Dufty",
-        dense: false,
-        restitution_optional: false,
-    },
-];
+/// Every registered closure type from every linked crate, sorted by name.
+pub fn registered() -> Vec<ClosureInfo> {
+    let mut all: Vec<ClosureInfo> = inventory::iter::<Registration>
+        .into_iter()
+        .map(|r| {
+            let c = (r.example)();
+            ClosureInfo {
+                name: c.name(),
+                paper: c.paper(),
+                dense: c.pair_correlation().is_some(),
+                parameters: c.parameters(),
+            }
+        })
+        .collect();
+    all.sort_by_key(|i| i.name);
+    all.dedup_by_key(|i| i.name);
+    all
+}
 
 fn spec_error(e: impl std::fmt::Display) -> ClosureError {
     ClosureError::Spec(e.to_string().trim_end().to_owned())
@@ -66,6 +82,20 @@ pub fn closure_from_toml(spec: &str) -> Result<Box<dyn Closure>, ClosureError> {
     toml::from_str(spec).map_err(spec_error)
 }
 
+/// A closure from its JSON value (`{"type": name, ...parameters}`); an unknown name gives an
+/// error listing the registered names.
+fn from_value(name: &str, spec: Map<String, Value>) -> Result<Box<dyn Closure>, ClosureError> {
+    serde_json::from_value(Value::Object(spec)).map_err(|e| {
+        let msg = e.to_string();
+        let unknown = format!("unknown variant `{name}`");
+        if msg.starts_with(&unknown) {
+            ClosureError::Spec(msg.replacen(&unknown, &format!("unknown closure `{name}`"), 1))
+        } else {
+            spec_error(msg)
+        }
+    })
+}
+
 /// Any registered closure (built-in or from a linked crate) by name and parameters.
 ///
 /// An unknown name gives an error listing the registered names; a parameter the closure does not
@@ -78,7 +108,7 @@ pub fn closure_by_name(
     if let Some(e) = restitution {
         crate::Restitution::new(e)?;
     }
-    let mut spec = serde_json::Map::new();
+    let mut spec = Map::new();
     spec.insert("type".into(), name.into());
     if let Some(e) = restitution {
         spec.insert("restitution".into(), e.into());
@@ -86,28 +116,73 @@ pub fn closure_by_name(
     if let Some(m) = pair_correlation {
         spec.insert("pair_correlation".into(), m.name().into());
     }
-    serde_json::from_value(serde_json::Value::Object(spec)).map_err(|e| {
-        let msg = e.to_string();
-        let unknown = format!("unknown variant `{name}`");
-        if msg.starts_with(&unknown) {
-            ClosureError::Spec(msg.replacen(&unknown, &format!("unknown closure `{name}`"), 1))
-        } else {
-            spec_error(msg)
-        }
-    })
+    from_value(name, spec)
 }
 
-/// The closure `name` with restitution ε and the pair correlation of another closure: the pair
-/// correlation is passed on only to dense built-in theories (and to closures from other crates,
-/// which decide themselves), so "the same bed with another theory" works for every name.
-pub fn closure_like(
-    name: &str,
-    restitution: f64,
-    pair_correlation: Option<PairCorrelation>,
-) -> Result<Box<dyn Closure>, ClosureError> {
-    let dense = BUILTIN
+/// The closure `name` for the same bed as `base`: a copy of `base` with every field kept when
+/// the names agree; otherwise the theory `name` with the restitution of `base` and, if `name`
+/// takes one, its pair correlation (other parameters at their defaults).
+pub fn closure_like(name: &str, base: &dyn Closure) -> Result<Box<dyn Closure>, ClosureError> {
+    if name == base.name() {
+        return base.try_clone();
+    }
+    let dense = registered()
         .iter()
         .find(|i| i.name == name)
         .is_none_or(|i| i.dense);
-    closure_by_name(name, Some(restitution), pair_correlation.filter(|_| dense))
+    let pair_correlation = base.pair_correlation().filter(|_| dense);
+    closure_by_name(name, Some(base.restitution()), pair_correlation)
+}
+
+impl dyn Closure + '_ {
+    /// The closure's parameters (its fields as serialized, without `type`).
+    pub fn parameters(&self) -> Map<String, Value> {
+        match serde_json::to_value(self) {
+            Ok(Value::Object(mut map)) => {
+                map.remove("type");
+                map
+            }
+            _ => Map::new(),
+        }
+    }
+
+    /// A copy of the closure, through its serialized form (every field kept).
+    pub fn try_clone(&self) -> Result<Box<dyn Closure>, ClosureError> {
+        serde_json::to_value(self)
+            .and_then(serde_json::from_value)
+            .map_err(spec_error)
+    }
+
+    /// The same closure with parameter `parameter` set to `value` and every other field kept;
+    /// the value is checked as when the closure is read from a file.
+    pub fn with_parameter(
+        &self,
+        parameter: &str,
+        value: impl Into<Value>,
+    ) -> Result<Box<dyn Closure>, ClosureError> {
+        let mut spec = self.parameters();
+        let example = registered().into_iter().find(|i| i.name == self.name());
+        let known = spec.contains_key(parameter)
+            || example
+                .as_ref()
+                .is_some_and(|i| i.parameters.contains_key(parameter));
+        if !known {
+            let mut valid: Vec<String> = spec.keys().cloned().collect();
+            valid.sort();
+            return Err(ClosureError::UnknownParameter {
+                closure: self.name(),
+                parameter: parameter.to_owned(),
+                valid: valid.join(", "),
+            });
+        }
+        spec.insert(parameter.to_owned(), value.into());
+        spec.insert("type".into(), self.name().into());
+        from_value(self.name(), spec)
+    }
+
+    /// The same closure at restitution ε, every other field kept.
+    pub fn with_restitution(&self, restitution: f64) -> Result<Box<dyn Closure>, ClosureError> {
+        crate::Restitution::new(restitution)?;
+        self.with_parameter("restitution", restitution)
+    }
 }

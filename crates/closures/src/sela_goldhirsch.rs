@@ -12,7 +12,7 @@
 //! **Confidence: medium.** The paper's text was not available when this was written. These are
 //! the first-Sonine Chapman–Enskog (Brey–Dufty–Kim–Santos) coefficients expanded to O(ε̃), which
 //! the Sela–Goldhirsch expansion about the elastic Maxwellian is expected to match at that order
-//! (`shared/physics/closures.md` §4). The Burnett-order terms (∇²T, (∇T)², …) are beyond
+//! (docs/physics/closures.md §4). The Burnett-order terms (∇²T, (∇T)², …) are beyond
 //! Navier–Stokes order and are not part of this closure. The O(ε̃) coefficients are the four
 //! constants below, kept in one place for revision.
 
@@ -30,7 +30,7 @@ const MU_SLOPE: f64 = 0.5;
 const LOSS_CORRECTION: f64 = -3.0 / 128.0;
 
 /// Sela–Goldhirsch 1998 closure, first order in 1 - ε² (registry name `sela-goldhirsch`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SelaGoldhirsch {
     restitution: Restitution,
@@ -47,8 +47,8 @@ impl SelaGoldhirsch {
 
 #[typetag::serde(name = "sela-goldhirsch")]
 impl Closure for SelaGoldhirsch {
-    fn name(&self) -> &'static str {
-        "sela-goldhirsch"
+    fn paper(&self) -> &'static str {
+        "Sela & Goldhirsch, J. Fluid Mech. 361, 41 (1998): dilute, first order in 1-ε²"
     }
 
     fn restitution(&self) -> f64 {
@@ -75,3 +75,5 @@ impl Closure for SelaGoldhirsch {
         hard_sphere_derivatives(self, state)
     }
 }
+
+crate::register_closure!(SelaGoldhirsch);

@@ -1,9 +1,13 @@
 //! One harness every closure runs through: reference tables, elastic and dilute limits, signs,
 //! analytic derivatives against central differences, serde round trips.
 
+use granhydro_closures::brey_dufty_kim_santos::BreyDuftyKimSantos;
+use granhydro_closures::elastic_enskog::ElasticEnskog;
+use granhydro_closures::garzo_dufty::GarzoDufty;
+use granhydro_closures::sela_goldhirsch::SelaGoldhirsch;
 use granhydro_closures::{
-    BUILTIN, BreyDuftyKimSantos, Closure, ClosureError, Coefficients, ElasticEnskog, GarzoDufty,
-    PairCorrelation, SelaGoldhirsch, State, central_difference_derivatives, closure_by_name,
+    Closure, ClosureError, Coefficients, PairCorrelation, State, central_difference_derivatives,
+    closure_by_name, registered,
 };
 use proptest::prelude::*;
 
@@ -14,14 +18,18 @@ const DATA: &str = concat!(
 
 /// Every built-in closure at restitution `e` (Carnahan–Starling χ for the dense ones).
 fn all_closures(e: f64) -> Vec<Box<dyn Closure>> {
-    BUILTIN
+    registered()
         .iter()
         .map(|info| closure_by_name(info.name, Some(e), None).unwrap())
         .collect()
 }
 
 fn dense(name: &str) -> bool {
-    BUILTIN.iter().find(|i| i.name == name).unwrap().dense
+    registered()
+        .into_iter()
+        .find(|i| i.name == name)
+        .unwrap()
+        .dense
 }
 
 fn rel_err(a: f64, b: f64) -> f64 {
@@ -117,11 +125,18 @@ fn pair_correlation_reference_table() {
     for l in lines {
         let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
         let phi = v[0];
-        for (k, model) in PairCorrelation::ALL.into_iter().enumerate() {
+        // the table's columns, in its order
+        let columns = [
+            PairCorrelation::CARNAHAN_STARLING,
+            PairCorrelation::MA_AHMADI,
+            PairCorrelation::TORQUATO,
+            PairCorrelation::LUN_SAVAGE,
+        ];
+        for (k, model) in columns.into_iter().enumerate() {
             let (chi, dchi) = (v[1 + 2 * k], v[2 + 2 * k]);
             assert!(rel_err(model.chi(phi), chi) <= 1e-12, "{model} chi({phi})");
             // The table's Ma–Ahmadi derivative is itself a central difference with h = 1e-7.
-            let tol = if model == PairCorrelation::MaAhmadi {
+            let tol = if model == PairCorrelation::MA_AHMADI {
                 1e-6
             } else {
                 1e-12
@@ -139,10 +154,10 @@ fn pair_correlation_reference_table() {
 
 #[test]
 fn chi_derivative_matches_central_differences() {
-    for model in PairCorrelation::ALL {
+    for model in PairCorrelation::registered() {
         for i in 1..60 {
             let phi = model.pole() * 0.98 * i as f64 / 60.0;
-            if model == PairCorrelation::Torquato && (phi - 0.49).abs() < 1e-3 {
+            if model == PairCorrelation::TORQUATO && (phi - 0.49).abs() < 1e-3 {
                 continue; // χ' jumps at the freezing point by construction
             }
             let h = 1e-6 * phi.max(1e-3);
@@ -154,7 +169,7 @@ fn chi_derivative_matches_central_differences() {
 
 #[test]
 fn elastic_limit_equals_enskog() {
-    let enskog = ElasticEnskog::elastic(PairCorrelation::CarnahanStarling);
+    let enskog = ElasticEnskog::elastic(PairCorrelation::CARNAHAN_STARLING);
     for name in ["garzo-dufty", "lun"] {
         let closure = closure_by_name(name, Some(1.0), None).unwrap();
         for &n in &[1e-6, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0, 1.1] {
@@ -172,7 +187,7 @@ fn elastic_limit_equals_enskog() {
     }
 }
 
-/// The dilute table of closures.md §1 (κ*_dil, μ*_dil), given to 7 decimals.
+/// The dilute table of docs/physics/closures.md §1.4 (κ*_dil, μ*_dil), given to 7 decimals.
 const DILUTE: [(f64, f64, f64); 4] = [
     (0.95, 1.0282614, 0.0536762),
     (0.87, 1.0984492, 0.1575801),
@@ -185,7 +200,7 @@ fn dilute_limit_of_garzo_dufty() {
     let n = 1e-9;
     for (e, kappa_star, mu_star) in DILUTE {
         let t = 1.7;
-        let gd = GarzoDufty::new(e, PairCorrelation::CarnahanStarling).unwrap();
+        let gd = GarzoDufty::new(e, PairCorrelation::CARNAHAN_STARLING).unwrap();
         let bdks = BreyDuftyKimSantos::new(e).unwrap();
         let a = gd.coefficients(State::new(n, t)).unwrap();
         let b = bdks.coefficients(State::new(n, t)).unwrap();
@@ -259,7 +274,7 @@ fn invalid_input_is_a_typed_error() {
             Err(ClosureError::InvalidRestitution(_))
         ));
     }
-    let gd = GarzoDufty::new(0.9, PairCorrelation::MaAhmadi).unwrap();
+    let gd = GarzoDufty::new(0.9, PairCorrelation::MA_AHMADI).unwrap();
     let bad = [
         (State::new(-1e-3, 1.0), "density"),
         (State::new(f64::NAN, 1.0), "density"),
@@ -294,7 +309,7 @@ fn unknown_names_list_the_valid_ones() {
     let msg = closure_by_name("garzo-duffy", Some(0.9), None)
         .unwrap_err()
         .to_string();
-    for info in BUILTIN {
+    for info in registered() {
         assert!(msg.contains(info.name), "{msg}");
     }
     let msg = granhydro_closures::closure_from_toml(
@@ -302,7 +317,7 @@ fn unknown_names_list_the_valid_ones() {
     )
     .unwrap_err()
     .to_string();
-    for m in PairCorrelation::ALL {
+    for m in PairCorrelation::registered() {
         assert!(msg.contains(m.name()), "{msg}");
     }
     let msg = granhydro_closures::closure_from_toml("type = \"lun\"\nrestitution = 1.5")
@@ -312,7 +327,7 @@ fn unknown_names_list_the_valid_ones() {
     let msg = closure_by_name(
         "sela-goldhirsch",
         Some(0.9),
-        Some(PairCorrelation::Torquato),
+        Some(PairCorrelation::TORQUATO),
     )
     .unwrap_err()
     .to_string();
@@ -322,8 +337,8 @@ fn unknown_names_list_the_valid_ones() {
 #[test]
 fn serde_round_trip_toml_and_json() {
     for e in [0.3, 0.87, 1.0] {
-        for model in PairCorrelation::ALL {
-            for info in BUILTIN {
+        for model in PairCorrelation::registered() {
+            for info in registered() {
                 let m = info.dense.then_some(model);
                 let closure = closure_by_name(info.name, Some(e), m).unwrap();
                 let json = serde_json::to_string(&closure).unwrap();
@@ -415,8 +430,8 @@ proptest! {
 
 #[test]
 fn equation_of_state_and_dilute_limit_agree_with_evaluate() {
-    use granhydro_closures::{BUILTIN, State, closure_by_name};
-    for info in BUILTIN {
+    use granhydro_closures::{State, closure_by_name, registered};
+    for info in registered() {
         for e in [0.3, 0.87, 1.0] {
             let c = closure_by_name(info.name, Some(e), None).unwrap();
             for n in [0.0, 1e-6, 0.3, 0.9, 1.5] {
@@ -444,4 +459,50 @@ fn equation_of_state_and_dilute_limit_agree_with_evaluate() {
             );
         }
     }
+}
+
+#[test]
+fn the_catalogue_lists_every_registered_closure_and_pair_correlation() {
+    let names: Vec<&str> = registered().iter().map(|i| i.name).collect();
+    for name in [
+        "brey-dufty-kim-santos",
+        "elastic-enskog",
+        "garzo-dufty",
+        "lun",
+        "sela-goldhirsch",
+    ] {
+        assert!(names.contains(&name), "{names:?}");
+    }
+    for info in registered() {
+        assert!(!info.paper.is_empty(), "{}", info.name);
+        assert!(info.parameters.contains_key("restitution"), "{}", info.name);
+        assert_eq!(info.dense, info.parameters.contains_key("pair_correlation"));
+    }
+    let models: Vec<&str> = PairCorrelation::registered()
+        .iter()
+        .map(|m| m.name())
+        .collect();
+    assert_eq!(
+        models,
+        ["carnahan-starling", "lun-savage", "ma-ahmadi", "torquato"]
+    );
+    assert_eq!(
+        "torquato".parse::<PairCorrelation>(),
+        Ok(PairCorrelation::TORQUATO)
+    );
+}
+
+#[test]
+fn a_closure_rebuilt_with_a_new_restitution_keeps_its_other_fields() {
+    let lun = closure_by_name("lun", Some(0.8), Some(PairCorrelation::MA_AHMADI)).unwrap();
+    let again = lun.with_restitution(0.9).unwrap();
+    assert_eq!(again.restitution(), 0.9);
+    assert_eq!(again.pair_correlation(), Some(PairCorrelation::MA_AHMADI));
+    let err = lun.with_parameter("loss_factor", 2.0).unwrap_err();
+    assert!(
+        matches!(err, ClosureError::UnknownParameter { .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("pair_correlation"), "{err}");
+    assert!(lun.with_restitution(1.5).is_err());
 }

@@ -1,23 +1,11 @@
 //! # granhydro-fit
 //!
-//! A generic nonlinear least-squares fitter — Levenberg–Marquardt in the MINPACK `lmder`
-//! tradition, written as an [argmin](https://argmin-rs.org) `Solver` ([`lm`]) — with bounds,
-//! fixed parameters, analytic or finite-difference Jacobians and the usual statistics
-//! ([`fit()`]); proven on the NIST StRD nonlinear regression problems (`tests/nist.rs`); and the
-//! study's joint fit of measured density and temperature profiles ([`study`]), with synthetic
-//! data for twin experiments ([`synth`]).
+//! Fits of steady bed profiles to measured density and temperature profiles, for any closure:
+//! the study's joint fit ([`study`]: per data set a floor height z0 and a heat input q0*, one
+//! restitution ε shared by all, Huan et al. 2004 §IV.B), the measured-profile files
+//! ([`data`]), and synthetic data for twin experiments ([`synth`]). The least-squares engine is
+//! `granhydro-lsq`; the profiles come from `granhydro-integrator`.
 
-pub mod analysis;
 pub mod data;
-pub mod dd;
-pub mod fit;
-pub mod lm;
-pub mod model;
-pub mod params;
 pub mod study;
 pub mod synth;
-
-pub use fit::{FitError, FitOptions, FitResult, FitStats, FittedParameter, fit};
-pub use lm::{LevenbergMarquardt, Termination};
-pub use model::{Difference, Model, ModelError};
-pub use params::Parameter;

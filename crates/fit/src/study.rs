@@ -1,4 +1,4 @@
-//! The study's joint profile fit (Huan et al. 2004, §V.B): per data set a floor height z0 and a
+//! The study's joint profile fit (Huan et al. 2004, §IV.B): per data set a floor height z0 and a
 //! heat input q0*, one restitution ε shared by all, any closure.
 //!
 //! Study file (TOML); relative paths are relative to the study file:
@@ -27,25 +27,62 @@
 //! variational equations through the shooting on the top amplitude for every closure; with a
 //! profile costing about half a millisecond, differences are the simpler and closure-agnostic
 //! choice. Profiles are cached per data set, so a step in z0 alone costs no solve.
+//!
+//! The closure of each evaluation is the study's closure (or the one compared with it) rebuilt
+//! at the trial ε with every other field kept (`with_restitution` on `dyn Closure`), so a closure
+//! with parameters of its own is fitted with them as given.
+//!
+//! Fitting a study in code:
+//!
+//! ```
+//! use granhydro_closures::closure_by_name;
+//! use granhydro_experiment::rng::SplitMix64;
+//! use granhydro_fit::study::{Dataset, Study, fit_study};
+//! use granhydro_fit::synth::synthesize;
+//! use granhydro_integrator::{Bed, Drive, ProfileOptions};
+//!
+//! // twin data: the N60 G15 bed from Garzó–Dufty at ε = 0.87, 3 % noise, floor at 0.6 d
+//! let truth = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+//! let bed = Bed::new(3.42, Drive::HeatInput(3.4)).unwrap();
+//! let profile = bed.solve(truth.as_ref(), &ProfileOptions::default()).unwrap();
+//! let heights: Vec<f64> = (0..34).map(|k| 0.7 + 0.27 * k as f64).collect();
+//! let data = synthesize(&profile, &heights, 0.6, 0.03, &mut SplitMix64::new(1));
+//! // fit ε and (q0, z0) from a start 10 % off
+//! let study = Study {
+//!     closure: closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
+//!     fit_restitution: true,
+//!     tolerance: 1e-10,
+//!     datasets: vec![Dataset {
+//!         name: "N60 G15".into(),
+//!         bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),
+//!         floor: 0.5,
+//!         data,
+//!     }],
+//! };
+//! let fit = fit_study(&study, None, None).unwrap();
+//! let e = &fit.result.parameters[0];
+//! assert!((e.value - 0.87).abs() < 3.0 * e.stderr.unwrap());
+//! ```
 
-use crate::data::{DataError, ProfileData};
-use crate::fit::{FitError, FitOptions, FitResult, fit};
-use crate::model::{Difference, Model, ModelError};
-use crate::params::Parameter;
+use crate::data::ProfileData;
 use crate::synth::model_at;
-use granhydro_closures::{Closure, PairCorrelation, closure_like};
-use granhydro_integrator::profile::{Profile, ProfileOptions, solve};
+use granhydro_closures::{Closure, ClosureError, closure_like};
+use granhydro_experiment::table::DataError;
+use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions};
+use granhydro_lsq::{
+    Difference, FitError, FitOptions, FitResult, Model, ModelError, Parameter, fit,
+};
 use serde::Deserialize;
 use std::cell::{Cell, RefCell};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Relative finite-difference step of the profile fit.
-pub const FD_STEP: f64 = 1e-4;
+const FD_STEP: f64 = 1e-4;
 
 /// Why a study could not be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum StudyError {
     /// The study file itself.
     #[error("{file}: {message}")]
@@ -58,6 +95,26 @@ pub enum StudyError {
     /// A data file.
     #[error(transparent)]
     Data(#[from] DataError),
+    /// A data set's bed.
+    #[error("{file}: dataset `{dataset}`: {source}")]
+    Bed {
+        /// The study file.
+        file: String,
+        /// The data set.
+        dataset: String,
+        /// What is wrong with its bed.
+        #[source]
+        source: Box<ProfileError>,
+    },
+    /// The closure compared with the study's.
+    #[error(transparent)]
+    Closure(#[from] ClosureError),
+    /// A data set is not driven by a heat input, which the study fits.
+    #[error("dataset `{dataset}`: a study fits the heat input, so give `heat_input`")]
+    NotHeatDriven {
+        /// The data set.
+        dataset: String,
+    },
 }
 
 #[derive(Deserialize)]
@@ -89,10 +146,8 @@ struct DatasetSpec {
 pub struct Dataset {
     /// Name (parameter prefix).
     pub name: String,
-    /// n_A*.
-    pub area_density: f64,
-    /// Start value of q0*.
-    pub heat_input: f64,
+    /// The bed: n_A* and the start value of q0* (a heat-input drive).
+    pub bed: Bed,
     /// Start value of z0.
     pub floor: f64,
     /// The measurements.
@@ -140,18 +195,14 @@ impl Study {
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
         for d in spec.dataset {
-            if !(d.area_density.is_finite() && d.area_density > 0.0) {
-                return Err(bad(format!(
-                    "dataset `{}`: area_density must be finite and > 0, got {}",
-                    d.name, d.area_density
-                )));
-            }
-            if !(d.heat_input.is_finite() && d.heat_input > 0.0) {
-                return Err(bad(format!(
-                    "dataset `{}`: heat_input must be finite and > 0, got {}",
-                    d.name, d.heat_input
-                )));
-            }
+            let bed =
+                Bed::new(d.area_density, Drive::HeatInput(d.heat_input)).map_err(|source| {
+                    StudyError::Bed {
+                        file: file.clone(),
+                        dataset: d.name.clone(),
+                        source: Box::new(source),
+                    }
+                })?;
             if !d.floor.is_finite() {
                 return Err(bad(format!("dataset `{}`: floor must be finite", d.name)));
             }
@@ -166,8 +217,7 @@ impl Study {
             }
             datasets.push(Dataset {
                 name: d.name,
-                area_density: d.area_density,
-                heat_input: d.heat_input,
+                bed,
                 floor: d.floor,
                 data,
             });
@@ -188,63 +238,88 @@ impl Study {
     }
 
     /// The fit parameters: `restitution`, then `NAME/heat_input`, `NAME/floor` per data set.
-    pub fn parameters(&self) -> Vec<Parameter> {
+    /// Every data set must be driven by a heat input (the study fits it).
+    pub fn parameters(&self) -> Result<Vec<Parameter>, StudyError> {
         let e = self.closure.restitution();
         let mut p = vec![Parameter::new("restitution", e).bounded(Some(0.05), Some(0.9999))];
         if !self.fit_restitution {
             p[0] = Parameter::new("restitution", e).fixed();
         }
         for d in &self.datasets {
-            p.push(
-                Parameter::new(format!("{}/heat_input", d.name), d.heat_input)
-                    .bounded(Some(1e-9), None),
-            );
+            let Drive::HeatInput(q0) = d.bed.drive() else {
+                return Err(StudyError::NotHeatDriven {
+                    dataset: d.name.clone(),
+                });
+            };
+            p.push(Parameter::new(format!("{}/heat_input", d.name), q0).bounded(Some(1e-9), None));
             p.push(Parameter::new(format!("{}/floor", d.name), d.floor));
         }
-        p
+        Ok(p)
     }
 }
+
+/// Where a fit stands, for a progress display.
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub struct FitProgress<'a> {
+    /// The closure being fitted.
+    pub closure: &'a str,
+    /// Residual evaluations so far.
+    pub evaluations: usize,
+    /// Profiles solved so far.
+    pub profiles: usize,
+    /// Time since the fit started.
+    pub elapsed: Duration,
+}
+
+/// A progress callback, called after every residual evaluation.
+pub type ProgressFn<'a> = dyn Fn(&FitProgress<'_>) + 'a;
 
 /// The study as a least-squares [`Model`] for one closure.
 pub struct StudyModel<'a> {
     study: &'a Study,
-    closure_name: String,
-    pair_correlation: Option<PairCorrelation>,
+    /// The closure fitted: the study's own or the one compared with it, at its start ε.
+    template: Box<dyn Closure>,
     options: ProfileOptions,
+    /// The template rebuilt at the last ε asked for.
+    at_restitution: RefCell<Option<(u64, Box<dyn Closure>)>>,
     cache: RefCell<Vec<Option<(u64, u64, Profile)>>>,
     evaluations: Cell<usize>,
     profiles_solved: Cell<usize>,
     started: Instant,
-    progress: bool,
+    progress: Option<&'a ProgressFn<'a>>,
 }
 
 impl<'a> StudyModel<'a> {
-    /// The model with the study's own closure, or another one by name (same ε start and pair
-    /// correlation).
-    pub fn new(study: &'a Study, closure_name: Option<&str>) -> Self {
-        StudyModel {
+    /// The model with the study's own closure, or another one by name (the study's ε start and,
+    /// for dense theories, its pair correlation).
+    pub fn new(study: &'a Study, closure_name: Option<&str>) -> Result<Self, StudyError> {
+        let template = match closure_name {
+            Some(name) => closure_like(name, study.closure.as_ref())?,
+            None => study.closure.try_clone()?,
+        };
+        Ok(StudyModel {
             study,
-            closure_name: closure_name.unwrap_or(study.closure.name()).to_owned(),
-            pair_correlation: study.closure.pair_correlation(),
+            template,
             options: ProfileOptions::with_tolerance(study.tolerance),
+            at_restitution: RefCell::new(None),
             cache: RefCell::new(vec![None; study.datasets.len()]),
             evaluations: Cell::new(0),
             profiles_solved: Cell::new(0),
             started: Instant::now(),
-            progress: std::io::stderr().is_terminal(),
-        }
+            progress: None,
+        })
     }
 
-    /// Turns the progress line on stderr (shown after the fit has run for a second) on or off.
-    pub fn with_progress(mut self, on: bool) -> Self {
-        self.progress = on;
+    /// Reports progress to `report` after every residual evaluation.
+    pub fn with_progress(mut self, report: Option<&'a ProgressFn<'a>>) -> Self {
+        self.progress = report;
         self
     }
 
-    /// The closure at restitution ε.
-    pub fn closure(&self, e: f64) -> Result<Box<dyn Closure>, ModelError> {
-        closure_like(&self.closure_name, e, self.pair_correlation)
-            .map_err(|e| ModelError(e.to_string()))
+    /// The closure fitted, at its start values.
+    pub fn closure(&self) -> &dyn Closure {
+        self.template.as_ref()
     }
 
     /// Profiles solved so far (cache misses).
@@ -261,34 +336,36 @@ impl<'a> StudyModel<'a> {
             return Ok(p.clone());
         }
         let d = &self.study.datasets[i];
-        let closure = self.closure(e)?;
-        let p = solve(closure.as_ref(), d.area_density, q0, &self.options).map_err(|err| {
-            ModelError(format!(
-                "data set `{}` (ε = {e}, q0* = {q0}): {err}",
-                d.name
-            ))
+        let context = || format!("data set `{}` (ε = {e}, q0* = {q0})", d.name);
+        let mut at = self.at_restitution.borrow_mut();
+        if at.as_ref().is_none_or(|(bits, _)| *bits != key.0) {
+            let closure = self
+                .template
+                .with_restitution(e)
+                .map_err(|err| ModelError::with_source(context(), err))?;
+            *at = Some((key.0, closure));
+        }
+        let closure = at.as_ref().map(|(_, c)| c.as_ref()).ok_or_else(|| {
+            ModelError::new(format!("{}: no closure at this restitution", context()))
         })?;
+        let p = d
+            .bed
+            .with_drive(Drive::HeatInput(q0))
+            .and_then(|bed| bed.solve(closure, &self.options))
+            .map_err(|err| ModelError::with_source(context(), err))?;
         self.profiles_solved.set(self.profiles_solved.get() + 1);
         self.cache.borrow_mut()[i] = Some((key.0, key.1, p.clone()));
         Ok(p)
     }
 
     fn report(&self) {
-        let n = self.evaluations.get();
-        let t = self.started.elapsed().as_secs_f64();
-        if self.progress && t > 1.0 {
-            eprint!(
-                "\r  fitting {}: {n} model evaluations, {} profiles, {t:.1} s",
-                self.closure_name,
-                self.profiles_solved.get()
-            );
-        }
-    }
-
-    /// Ends the progress line (if one was shown).
-    pub fn finish_progress(&self) {
-        if self.progress && self.started.elapsed().as_secs_f64() > 1.0 {
-            eprintln!();
+        if let Some(report) = self.progress {
+            report(&FitProgress {
+                closure: self.template.name(),
+                evaluations: self.evaluations.get(),
+                profiles: self.profiles_solved.get(),
+                elapsed: self.started.elapsed(),
+            });
         }
     }
 }
@@ -307,7 +384,7 @@ impl Model for StudyModel<'_> {
             let profile = self.profile(i, e, q0)?;
             for j in 0..d.data.z.len() {
                 let (n, t) = model_at(&profile, d.data.z[j], z0).ok_or_else(|| {
-                    ModelError(format!(
+                    ModelError::new(format!(
                         "data set `{}`: height {} outside the model",
                         d.name, d.data.z[j]
                     ))
@@ -333,9 +410,12 @@ impl Model for StudyModel<'_> {
 
 /// A fitted study for one closure.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct StudyFit {
     /// Closure name.
     pub closure: String,
+    /// The closure fitted, at the fitted ε (every other field as given).
+    pub fitted_closure: std::sync::Arc<dyn Closure>,
     /// Whether the fit was weighted by the data's error bars.
     pub weighted: bool,
     /// The fit.
@@ -346,13 +426,26 @@ pub struct StudyFit {
     pub profiles: Vec<Profile>,
 }
 
-/// Fits a study with its own closure or another by name.
+/// Why a study fit failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyFitError {
+    /// The study cannot be fitted as set up.
+    #[error(transparent)]
+    Setup(#[from] StudyError),
+    /// The fit failed.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+}
+
+/// Fits a study with its own closure or another by name; `progress` is called after every
+/// residual evaluation.
 pub fn fit_study(
     study: &Study,
     closure_name: Option<&str>,
-    progress: bool,
-) -> Result<StudyFit, FitError> {
-    let model = StudyModel::new(study, closure_name).with_progress(progress);
+    progress: Option<&ProgressFn<'_>>,
+) -> Result<StudyFit, StudyFitError> {
+    let model = StudyModel::new(study, closure_name)?.with_progress(progress);
     let options = FitOptions {
         ftol: 1e-10,
         xtol: 1e-8,
@@ -361,19 +454,23 @@ pub fn fit_study(
         max_evaluations: 2000,
         absolute_sigma: study.weighted(),
     };
-    let result = fit(&model, &study.parameters(), &options);
-    model.finish_progress();
-    let result = result?;
+    let result = fit(&model, &study.parameters()?, &options)?;
     let e = result.parameters[0].value;
+    let model_error = |source| FitError::Model {
+        at: "the best fit".into(),
+        source,
+    };
     let profiles = (0..study.datasets.len())
         .map(|i| model.profile(i, e, result.parameters[1 + 2 * i].value))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|ModelError(m)| FitError::Model {
-            at: "the best fit".into(),
-            message: m,
-        })?;
+        .map_err(model_error)?;
+    let fitted = model
+        .closure()
+        .with_restitution(e)
+        .map_err(|err| model_error(ModelError::with_source("the best fit", err)))?;
     Ok(StudyFit {
-        closure: model.closure_name.clone(),
+        closure: model.closure().name().to_owned(),
+        fitted_closure: fitted.into(),
         weighted: study.weighted(),
         result,
         profiles_solved: model.profiles_solved(),

@@ -3,39 +3,8 @@
 //! matching one-sigma columns.
 
 use crate::data::ProfileData;
-use granhydro_integrator::profile::Profile;
-
-/// SplitMix64 (Steele, Lea & Flood, OOPSLA 2014): a small, fast, seedable generator, so that
-/// synthetic data sets are reproducible from their seed alone.
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
-        SplitMix64(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform on (0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    /// Standard normal (Box–Muller).
-    pub fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
-}
+use granhydro_experiment::rng::SplitMix64;
+use granhydro_integrator::Profile;
 
 /// Model n*, T* at data height z for floor z0: the profile at z - z0, clamped to the floor
 /// below it and to the resolved top above it.

@@ -6,9 +6,10 @@
 //! `cargo test --release -p granhydro-fit --test twin -- --nocapture` prints the table.
 
 use granhydro_closures::closure_by_name;
+use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::study::{Dataset, Study, fit_study};
-use granhydro_fit::synth::{SplitMix64, synthesize};
-use granhydro_integrator::profile::{ProfileOptions, solve};
+use granhydro_fit::synth::synthesize;
+use granhydro_integrator::{Bed, Drive, ProfileOptions, solve};
 
 const BEDS: [(&str, f64, f64, f64); 4] = [
     ("N45 G15", 2.56, 3.3, 0.4),
@@ -33,9 +34,8 @@ fn study(name: &str, seed: u64) -> Study {
             let p = solve(truth.as_ref(), n_a, q0, &opts).unwrap();
             Dataset {
                 name: label.into(),
-                area_density: n_a,
+                bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.15)).unwrap(),
                 // start 15 % high in q0 and z0
-                heat_input: q0 * 1.15,
                 floor: z0 * 1.15,
                 data: synthesize(&p, &heights(z0), z0, NOISE, &mut rng),
             }
@@ -61,7 +61,7 @@ fn coverage(name: &str, draws: u64) {
     for seed in 0..draws {
         let s = study(name, 1000 + seed);
         let t = std::time::Instant::now();
-        let fit = fit_study(&s, None, false).unwrap_or_else(|e| panic!("{name} draw {seed}: {e}"));
+        let fit = fit_study(&s, None, None).unwrap_or_else(|e| panic!("{name} draw {seed}: {e}"));
         total_time.push(t.elapsed().as_secs_f64());
         evals.push(fit.result.stats.residual_evals);
         assert!(

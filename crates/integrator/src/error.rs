@@ -1,69 +1,215 @@
-//! Typed errors of the integrator.
+//! Typed errors of the profile solver.
 
+use granhydro_closures::ClosureError;
+use granhydro_ode::IntegrationError;
 use thiserror::Error;
 
-/// Why an integration stopped before reaching its end point. Each variant carries the time `t`
-/// and the state `y` where it happened.
+/// Why no profile was returned. Every variant says what is wrong and, where it applies, what is
+/// valid or where in the bed it happened (column mass s = grains per d² above the point).
 #[derive(Debug, Clone, PartialEq, Error)]
-pub enum IntegrationError {
-    /// The step size fell below the minimum (`min_step`, or the rounding limit 10 ε_mach |t|).
-    #[error("step size underflow at t = {t:e} (h = {h:e}); y = {y:?}")]
-    StepSizeUnderflow {
-        /// Time reached.
-        t: f64,
-        /// Last step size tried.
-        h: f64,
-        /// State at t.
-        y: Vec<f64>,
+#[non_exhaustive]
+pub enum ProfileError {
+    /// A number outside its valid range.
+    #[error("invalid {name} = {value}: must be {expected}")]
+    InvalidInput {
+        /// What the number is.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The valid range.
+        expected: &'static str,
     },
-    /// The simplified Newton iteration kept failing even after step reductions.
+    /// A scene gives both or neither of `heat_input` and `temperature`.
     #[error(
-        "Newton iteration failed to converge at t = {t:e} after {failures} consecutive failures; y = {y:?}"
+        "the scene gives {found} of `heat_input` and `temperature`: give exactly one \
+         (heat_input q0* > 0, or temperature T* > 0 for an elastic bed with ε = 1)"
     )]
-    NewtonFailure {
-        /// Time reached.
-        t: f64,
-        /// Consecutive failures.
-        failures: usize,
-        /// State at t.
-        y: Vec<f64>,
+    Drive {
+        /// "both" or "neither".
+        found: &'static str,
     },
-    /// More than `max_steps` steps were needed.
-    #[error("more than {max_steps} steps needed; stopped at t = {t:e}; y = {y:?}")]
-    TooManySteps {
-        /// The limit.
-        max_steps: usize,
-        /// Time reached.
-        t: f64,
-        /// State at t.
-        y: Vec<f64>,
+    /// The closure rejected a state or its parameters.
+    #[error(transparent)]
+    Closure(#[from] ClosureError),
+    /// A scene file could not be read: the parser's message names the key and the line.
+    #[error("{}", .0.to_string().trim_end())]
+    Scene(#[source] toml::de::Error),
+    /// ε = 1 with q0 > 0: no dissipation, so no steady state (docs/physics/model.md §4.3).
+    #[error(
+        "no steady state without dissipation: `{closure}` has ε = 1 (P_c = 0), so the heat input \
+         q0* = {heat_input} can never be dissipated and the bed heats up forever; use ε < 1, or \
+         for ε = 1 and q0* = 0 the isothermal atmosphere at a chosen temperature"
+    )]
+    NoDissipation {
+        /// Closure name.
+        closure: &'static str,
+        /// The heat input given.
+        heat_input: f64,
     },
-    /// The right-hand side or the state became NaN or infinite.
-    #[error("non-finite state or right-hand side at t = {t:e}; y = {y:?}")]
-    NonFiniteState {
-        /// Time reached.
-        t: f64,
-        /// State at t (the last finite one).
-        y: Vec<f64>,
+    /// The closure's dilute limit does not let the heat flux vanish at the free surface.
+    #[error(
+        "no steady free surface: in the dilute limit of `{closure}`{}, nμ/(κT) = m/k = {} \
+         (ν = {}); a heat flux that vanishes at the top needs ν > -1, i.e. m/k < 4/5 \
+         (docs/physics/model.md §4.4), so the theory has no steady bed here",
+        at_restitution(*restitution), number(*ratio), number(*nu)
+    )]
+    NoFreeSurface {
+        /// Closure name.
+        closure: &'static str,
+        /// ε, where the limit comes from a closure.
+        restitution: Option<f64>,
+        /// m/k of the dilute limit.
+        ratio: f64,
+        /// ν = -m/(4(k-m)).
+        nu: f64,
     },
-    /// The iteration matrix is singular at every step size tried.
-    #[error("singular iteration matrix at t = {t:e}; y = {y:?}")]
-    SingularMatrix {
-        /// Time reached.
-        t: f64,
-        /// State at t.
-        y: Vec<f64>,
+    /// The bed reaches the packing pole of the pair correlation before the bottom: no fluid
+    /// steady state carries this heat input.
+    #[error(
+        "the bed reaches close packing: n* = {density:.6} (the {model} pole is n* = {pole:.6}, \
+         φ = {pole_phi}) at column mass s = {column_mass:.4e} grains per d² below the free surface \
+         (n_A* = {area_density}); no fluidized steady state: raise the heat input or lower the \
+         area density"
+    )]
+    ReachesPacking {
+        /// Pair-correlation model.
+        model: &'static str,
+        /// Pole density n*.
+        pole: f64,
+        /// Pole volume fraction.
+        pole_phi: f64,
+        /// The density reached.
+        density: f64,
+        /// Where (column mass above the point).
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
     },
-    /// The explicit method detected stiffness (Hairer's test in Dormand–Prince); use an implicit
-    /// method.
-    #[error("the problem became stiff at t = {t:e} for the explicit method; use radau5; y = {y:?}")]
-    StiffnessDetected {
-        /// Time at which stiffness was detected.
-        t: f64,
-        /// State at the last accepted step before it.
-        y: Vec<f64>,
+    /// A dilute theory's temperature falls to zero (its density diverges) before the bottom.
+    #[error(
+        "the temperature of `{closure}` falls to zero (n* > {density:.3e}) at column mass \
+         s = {column_mass:.4e} (n_A* = {area_density}): no steady state carries this heat input"
+    )]
+    Collapse {
+        /// Closure name.
+        closure: &'static str,
+        /// The density reached.
+        density: f64,
+        /// Where.
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
     },
-    /// Invalid options or input (tolerances, step sizes, dimensions, time span).
-    #[error("invalid input: {0}")]
-    InvalidInput(String),
+    /// On the way down from the free surface the heat flux fell below the range of f64 for
+    /// every top that does not pack: the bed is far too dissipative or too heavy to carry its
+    /// heat input to a free surface.
+    #[error(
+        "the heat flux falls below the range of double precision (q* < 2.2e-308) at column mass \
+         s = {column_mass:.4e} on the way down from the free surface (n_A* = {area_density}, \
+         q0* = {heat_input}): the bed is far too dissipative or too heavy for a fluidized steady \
+         state; raise the heat input or ε, or lower the area density"
+    )]
+    FluxUnderflow {
+        /// Where (column mass above the point).
+        column_mass: f64,
+        /// n_A*.
+        area_density: f64,
+        /// q0*.
+        heat_input: f64,
+    },
+    /// The integrator failed on the way down from the free surface.
+    #[error(
+        "integration failed{} (n_A* = {area_density}): {source}",
+        at(column_mass)
+    )]
+    Integration {
+        /// Where (column mass above the point), where known.
+        column_mass: Option<f64>,
+        /// n_A*.
+        area_density: f64,
+        /// The integrator's error.
+        #[source]
+        source: IntegrationError,
+    },
+    /// The shooting on the top amplitude found no root.
+    #[error(
+        "shooting did not converge after {iterations} integrations{}; {reason}",
+        last_miss(miss)
+    )]
+    NoConvergence {
+        /// Integrations done.
+        iterations: usize,
+        /// The last miss ln(q(n_A)/q0), if a shot reached the floor.
+        miss: Option<f64>,
+        /// What went wrong.
+        reason: &'static str,
+    },
+    /// The computed profile fails its own identity checks: it varies too violently to be
+    /// represented in double precision. Either a theory is far outside its range (a dilute
+    /// theory with densities of 1e20 in a layer thinner than the rounding of its height), or
+    /// the bed is so tall (z* ~ 1e12 for q0* ~ 1e9) that heights counted from the floor cannot
+    /// resolve its thinnest layers.
+    #[error(
+        "the profile cannot be resolved in double precision: mass residual {mass_residual:.2e}, \
+         energy residual {energy_residual:.2e} (limit {limit:.1e}); peak density n* = \
+         {peak_density:.3e}, resolved top at z* = {top_height:.3e}: {}",
+        unresolved_cause(*top_height)
+    )]
+    Unresolved {
+        /// Relative residual of ∫n dz = n_A.
+        mass_residual: f64,
+        /// Relative residual of ∫P_c dz = q0.
+        energy_residual: f64,
+        /// The limit applied, max(100 tolerance, 1e-6).
+        limit: f64,
+        /// The largest density of the profile.
+        peak_density: f64,
+        /// Height of the resolved top, z*.
+        top_height: f64,
+    },
+    /// A non-finite number appeared in the profile.
+    #[error("non-finite {quantity}{}", at(column_mass))]
+    NonFinite {
+        /// Which quantity.
+        quantity: &'static str,
+        /// Where (column mass above the point), where known.
+        column_mass: Option<f64>,
+    },
+}
+
+/// Why a profile is unresolved: heights of 1e8 diameters and more keep fewer than 8 digits for
+/// a layer of one diameter.
+fn unresolved_cause(top_height: f64) -> &'static str {
+    if top_height > 1e8 {
+        "the bed is too tall for its thinnest layers to be resolved by heights from the floor"
+    } else {
+        "the closure is far outside its range here"
+    }
+}
+
+/// " at ε = …" where ε is known.
+fn at_restitution(e: Option<f64>) -> String {
+    e.map_or_else(String::new, |e| format!(" at ε = {e}"))
+}
+
+/// A coefficient to 4 decimals, or "undefined" (k = 0 or a non-finite limit).
+fn number(x: f64) -> String {
+    if x.is_nan() {
+        "undefined".to_owned()
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// ": ln(q(n_A)/q0) = …" where a shot reached the floor.
+fn last_miss(miss: &Option<f64>) -> String {
+    miss.map_or_else(String::new, |m| format!(": ln(q(n_A)/q0) = {m:e}"))
+}
+
+/// " at column mass s = …" where the place is known (a message never shows a NaN).
+fn at(column_mass: &Option<f64>) -> String {
+    match column_mass {
+        Some(s) if s.is_finite() => format!(" at column mass s = {s:e}"),
+        _ => String::new(),
+    }
 }

@@ -1,10 +1,10 @@
-//! The steady-profile solver against exact results (model.md §4) and on extreme inputs.
+//! The steady-profile solver against exact results (docs/physics/model.md §4) and on extreme inputs.
 
-use granhydro_closures::{BUILTIN, Closure, closure_by_name};
-use granhydro_integrator::profile::{
+use granhydro_closures::{Closure, closure_by_name, registered};
+use granhydro_integrator::Method;
+use granhydro_integrator::{
     DiluteSolution, ProfileError, ProfileOptions, isothermal_atmosphere, solve,
 };
-use granhydro_integrator::run::Method;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
@@ -16,7 +16,7 @@ fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
-/// model.md §4.4 table: ε, T(0) at (n_A, q0) = (2.56, 3.3), T(0) at (1, 1), s_min.
+/// docs/physics/model.md §4.4 table: ε, T(0) at (n_A, q0) = (2.56, 3.3), T(0) at (1, 1), s_min.
 const DILUTE_TABLE: [(f64, f64, f64, f64); 4] = [
     (0.95, 12.1143238, 34.9337967, 0.4520091),
     (0.87, 2.8812470, 5.9023843, 0.4872214),
@@ -79,7 +79,7 @@ fn dilute_profile_matches_exact_solution() {
 
 #[test]
 fn dilute_scaling_with_heat_input() {
-    // T ∝ q0² and heights ∝ q0² at fixed n_A; s_min does not depend on q0 (model.md §4.4).
+    // T ∝ q0² and heights ∝ q0² at fixed n_A; s_min does not depend on q0 (docs/physics/model.md §4.4).
     let opts = ProfileOptions::with_tolerance(1e-10);
     let c = closure("brey-dufty-kim-santos", 0.7);
     let a = solve(c.as_ref(), 2.56, 1.5, &opts).unwrap();
@@ -91,7 +91,7 @@ fn dilute_scaling_with_heat_input() {
             assert!(rel(pb.height / pa.height, 9.0) < 1e-8, "s = {s}");
         }
     }
-    let s_of = |p: &granhydro_integrator::profile::Profile| {
+    let s_of = |p: &granhydro_integrator::Profile| {
         p.at_height(p.summary.temperature_min_height.unwrap())
             .unwrap()
             .column_mass
@@ -99,7 +99,7 @@ fn dilute_scaling_with_heat_input() {
     assert!(rel(s_of(&a), s_of(&b)) < 1e-7);
 }
 
-/// G(φ) = ln φ + 2/(1-φ)³ + 1/(1-φ)² (model.md §4.3).
+/// G(φ) = ln φ + 2/(1-φ)³ + 1/(1-φ)² (docs/physics/model.md §4.3).
 fn g_cs(phi: f64) -> f64 {
     phi.ln() + 2.0 / (1.0 - phi).powi(3) + 1.0 / (1.0 - phi).powi(2)
 }
@@ -146,7 +146,7 @@ fn study_beds() -> [(f64, f64); 4] {
 #[test]
 fn identities_hold_for_every_closure() {
     let opts = ProfileOptions::default();
-    for info in BUILTIN {
+    for info in registered() {
         for (n_a, q0) in study_beds() {
             let c = closure(info.name, 0.87);
             let p = solve(c.as_ref(), n_a, q0, &opts).unwrap();
@@ -301,7 +301,7 @@ fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 #[test]
 fn sweep_returns_a_verified_profile_or_a_typed_error_everywhere() {
     let opts = ProfileOptions::default();
-    for info in BUILTIN {
+    for info in registered() {
         let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
         let (mut worst, mut max_rhs) = (0.0f64, 0usize);
         for omega in logspace(1e-3, 0.7, 8) {
@@ -391,7 +391,7 @@ fn extreme_beds_still_satisfy_the_identities() {
 fn far_outside_the_sweep_only_verified_profiles_or_typed_errors() {
     let opts = ProfileOptions::default();
     let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
-    for info in BUILTIN {
+    for info in registered() {
         for e in [0.01, 0.2, 0.99999, 1.0 - 1e-9] {
             for n_a in [1e-6, 1e-3, 200.0, 1000.0] {
                 for q0 in [1e-6, 1e3, 1e6] {
@@ -455,4 +455,31 @@ fn error_messages_without_a_known_place_or_restitution_carry_no_nan() {
         column_mass: None,
     };
     assert_eq!(err.to_string(), "non-finite peak height");
+}
+
+#[test]
+fn a_tampered_profile_is_refused_when_read_not_a_panic_later() {
+    let p = solve(
+        closure("garzo-dufty", 0.87).as_ref(),
+        3.42,
+        3.4,
+        &ProfileOptions::default(),
+    )
+    .unwrap();
+    let json = serde_json::to_value(&p).unwrap();
+    let back: granhydro_integrator::Profile = serde_json::from_value(json.clone()).unwrap();
+    assert_eq!(back.at_height(1.0), p.at_height(1.0));
+    // heights that no longer fall to the floor, a single node, a NaN: each is an error
+    let mut no_floor = json.clone();
+    no_floor["z"].as_array_mut().unwrap().pop();
+    no_floor["nodes"].as_array_mut().unwrap().pop();
+    let mut one_node = json.clone();
+    one_node["nodes"] = serde_json::json!([json["nodes"][0]]);
+    one_node["z"] = serde_json::json!([0.0]);
+    let mut short_z = json.clone();
+    short_z["z"].as_array_mut().unwrap().truncate(3);
+    for bad in [no_floor, one_node, short_z] {
+        let e = serde_json::from_value::<granhydro_integrator::Profile>(bad).unwrap_err();
+        assert!(e.to_string().contains("invalid profile mesh"), "{e}");
+    }
 }

@@ -8,20 +8,32 @@ use super::ContactValue;
 pub struct CarnahanStarling;
 
 impl ContactValue for CarnahanStarling {
-    const POLE: f64 = 1.0;
+    fn name(&self) -> &'static str {
+        "carnahan-starling"
+    }
+
+    fn citation(&self) -> &'static str {
+        "Carnahan & Starling, J. Chem. Phys. 51, 635 (1969)"
+    }
+
+    fn pole(&self) -> f64 {
+        1.0
+    }
 
     /// χ = (1 - φ/2)/(1 - φ)³.
     #[inline]
-    fn chi(phi: f64) -> f64 {
+    fn chi(&self, phi: f64) -> f64 {
         let a = 1.0 - phi;
         (1.0 - 0.5 * phi) / (a * a * a)
     }
 
     /// χ' = (5/2 - φ)/(1 - φ)⁴.
     #[inline]
-    fn dchi(phi: f64) -> f64 {
+    fn dchi(&self, phi: f64) -> f64 {
         let a = 1.0 - phi;
         let a2 = a * a;
         (2.5 - phi) / (a2 * a2)
     }
 }
+
+crate::register_pair_correlation!(CarnahanStarling);

@@ -10,16 +10,28 @@ pub struct LunSavage;
 const PHI_MAX: f64 = 0.64;
 
 impl ContactValue for LunSavage {
-    const POLE: f64 = PHI_MAX;
+    fn name(&self) -> &'static str {
+        "lun-savage"
+    }
+
+    fn citation(&self) -> &'static str {
+        "Lun & Savage, Acta Mech. 63, 15 (1986)"
+    }
+
+    fn pole(&self) -> f64 {
+        PHI_MAX
+    }
 
     #[inline]
-    fn chi(phi: f64) -> f64 {
+    fn chi(&self, phi: f64) -> f64 {
         (1.0 - phi / PHI_MAX).powf(-2.5 * PHI_MAX)
     }
 
     /// χ' = 2.5 (1 - φ/φ_max)^(-2.5 φ_max - 1).
     #[inline]
-    fn dchi(phi: f64) -> f64 {
+    fn dchi(&self, phi: f64) -> f64 {
         2.5 * (1.0 - phi / PHI_MAX).powf(-2.5 * PHI_MAX - 1.0)
     }
 }
+
+crate::register_pair_correlation!(LunSavage);

@@ -20,17 +20,27 @@ fn numerator(phi: f64) -> (f64, f64) {
 }
 
 impl ContactValue for MaAhmadi {
-    const POLE: f64 = PHI_MAX;
+    fn name(&self) -> &'static str {
+        "ma-ahmadi"
+    }
+
+    fn citation(&self) -> &'static str {
+        "Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986)"
+    }
+
+    fn pole(&self) -> f64 {
+        PHI_MAX
+    }
 
     #[inline]
-    fn chi(phi: f64) -> f64 {
+    fn chi(&self, phi: f64) -> f64 {
         let x = phi / PHI_MAX;
         numerator(phi).0 / (1.0 - x * x * x).powf(EXPONENT)
     }
 
     /// χ' = [N' + N · 3a φ²/(φ_m³ (1 - (φ/φ_m)³))] / (1 - (φ/φ_m)³)^a, by the quotient rule.
     #[inline]
-    fn dchi(phi: f64) -> f64 {
+    fn dchi(&self, phi: f64) -> f64 {
         let x = phi / PHI_MAX;
         let w = 1.0 - x * x * x;
         let (n, dn) = numerator(phi);
@@ -38,3 +48,5 @@ impl ContactValue for MaAhmadi {
         (dn - n * EXPONENT * dlnw) / w.powf(EXPONENT)
     }
 }
+
+crate::register_pair_correlation!(MaAhmadi);

@@ -2,16 +2,19 @@
 //!
 //! φ = (π/6) n* is the solid volume fraction (dimensionless). Every dense closure needs χ and
 //! χ' (Garzó–Dufty through L = φ χ'/χ), so each model supplies both, plus the packing pole φ_pole
-//! where χ diverges. One model per file, named after its paper; the enum below is the registry
-//! and (de)serializes as the kebab-case name, e.g. `"carnahan-starling"`.
+//! where χ diverges. One model per file, named after its paper, registered by name where it is
+//! defined ([`register_pair_correlation!`](crate::register_pair_correlation)); a model written in
+//! another crate registers the same way. [`PairCorrelation`] is a handle to a registered model
+//! and (de)serializes as its kebab-case name, e.g. `"carnahan-starling"`.
 
 mod carnahan_starling;
 mod lun_savage;
 mod ma_ahmadi;
 mod torquato;
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
+use std::hash::{Hash, Hasher};
 use std::str::FromStr;
 
 pub use carnahan_starling::CarnahanStarling;
@@ -19,97 +22,123 @@ pub use lun_savage::LunSavage;
 pub use ma_ahmadi::MaAhmadi;
 pub use torquato::Torquato;
 
-/// A pair-correlation model: χ(φ), χ'(φ) and the pole.
-pub trait ContactValue {
+/// A pair-correlation model: χ(φ), χ'(φ) and the pole, identified by a registry name.
+pub trait ContactValue: fmt::Debug + Send + Sync + 'static {
+    /// Registry name (kebab-case), as used in files and on the command line.
+    fn name(&self) -> &'static str;
+    /// The paper the model comes from.
+    fn citation(&self) -> &'static str;
     /// χ(φ), the radial distribution function at contact (dimensionless).
-    fn chi(phi: f64) -> f64;
+    fn chi(&self, phi: f64) -> f64;
     /// χ'(φ) = dχ/dφ.
-    fn dchi(phi: f64) -> f64;
+    fn dchi(&self, phi: f64) -> f64;
     /// Solid fraction at which χ diverges.
-    const POLE: f64;
+    fn pole(&self) -> f64;
 }
 
-/// The available pair-correlation models (default: Carnahan–Starling).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PairCorrelation {
-    /// Carnahan & Starling, J. Chem. Phys. 51, 635 (1969). Used by Garzó–Dufty 1999.
-    #[default]
-    CarnahanStarling,
-    /// Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986).
-    MaAhmadi,
-    /// Torquato, Phys. Rev. E 51, 3170 (1995).
-    Torquato,
-    /// Lun & Savage, Acta Mech. 63, 15 (1986), with φ_max = 0.64.
-    LunSavage,
+/// One registered model (see [`register_pair_correlation!`](crate::register_pair_correlation)).
+#[doc(hidden)]
+pub struct Registration(pub &'static dyn ContactValue);
+
+inventory::collect!(Registration);
+
+/// Registers a pair-correlation model (a unit struct implementing [`ContactValue`]) by its name,
+/// so that files and flags can name it: `register_pair_correlation!(MyModel);` next to its impl.
+#[macro_export]
+macro_rules! register_pair_correlation {
+    ($model:expr) => {
+        $crate::inventory::submit! {
+            $crate::pair_correlation::Registration(&$model)
+        }
+    };
 }
+
+/// A registered pair-correlation model (default: Carnahan–Starling). Copy, compared by name.
+#[derive(Clone, Copy)]
+pub struct PairCorrelation(&'static dyn ContactValue);
 
 impl PairCorrelation {
-    /// All models, in registry order.
-    pub const ALL: [PairCorrelation; 4] = [
-        PairCorrelation::CarnahanStarling,
-        PairCorrelation::MaAhmadi,
-        PairCorrelation::Torquato,
-        PairCorrelation::LunSavage,
-    ];
+    /// Carnahan & Starling, J. Chem. Phys. 51, 635 (1969). Used by Garzó–Dufty 1999.
+    pub const CARNAHAN_STARLING: PairCorrelation = PairCorrelation(&CarnahanStarling);
+    /// Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986).
+    pub const MA_AHMADI: PairCorrelation = PairCorrelation(&MaAhmadi);
+    /// Torquato, Phys. Rev. E 51, 3170 (1995).
+    pub const TORQUATO: PairCorrelation = PairCorrelation(&Torquato);
+    /// Lun & Savage, Acta Mech. 63, 15 (1986), with φ_max = 0.64.
+    pub const LUN_SAVAGE: PairCorrelation = PairCorrelation(&LunSavage);
 
-    /// Registry name (kebab-case), as used in TOML/JSON and on the command line.
+    /// A handle to any model.
+    pub const fn new(model: &'static dyn ContactValue) -> Self {
+        PairCorrelation(model)
+    }
+
+    /// Every registered model (from any linked crate), sorted by name.
+    pub fn registered() -> Vec<PairCorrelation> {
+        let mut all: Vec<PairCorrelation> = inventory::iter::<Registration>
+            .into_iter()
+            .map(|r| PairCorrelation(r.0))
+            .collect();
+        all.sort_by_key(|m| m.name());
+        all.dedup_by_key(|m| m.name());
+        all
+    }
+
+    /// Registry name (kebab-case).
     pub fn name(self) -> &'static str {
-        match self {
-            PairCorrelation::CarnahanStarling => "carnahan-starling",
-            PairCorrelation::MaAhmadi => "ma-ahmadi",
-            PairCorrelation::Torquato => "torquato",
-            PairCorrelation::LunSavage => "lun-savage",
-        }
+        self.0.name()
     }
 
     /// The paper the model comes from.
     pub fn citation(self) -> &'static str {
-        match self {
-            PairCorrelation::CarnahanStarling => {
-                "Carnahan & Starling, J. Chem. Phys. 51, 635 (1969)"
-            }
-            PairCorrelation::MaAhmadi => "Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986)",
-            PairCorrelation::Torquato => "Torquato, Phys. Rev. E 51, 3170 (1995)",
-            PairCorrelation::LunSavage => "Lun & Savage, Acta Mech. 63, 15 (1986)",
-        }
+        self.0.citation()
     }
 
     /// χ(φ).
     #[inline]
     pub fn chi(self, phi: f64) -> f64 {
-        match self {
-            PairCorrelation::CarnahanStarling => CarnahanStarling::chi(phi),
-            PairCorrelation::MaAhmadi => MaAhmadi::chi(phi),
-            PairCorrelation::Torquato => Torquato::chi(phi),
-            PairCorrelation::LunSavage => LunSavage::chi(phi),
-        }
+        self.0.chi(phi)
     }
 
     /// χ'(φ) = dχ/dφ.
     #[inline]
     pub fn dchi(self, phi: f64) -> f64 {
-        match self {
-            PairCorrelation::CarnahanStarling => CarnahanStarling::dchi(phi),
-            PairCorrelation::MaAhmadi => MaAhmadi::dchi(phi),
-            PairCorrelation::Torquato => Torquato::dchi(phi),
-            PairCorrelation::LunSavage => LunSavage::dchi(phi),
-        }
+        self.0.dchi(phi)
     }
 
     /// Solid fraction φ_pole at which χ diverges.
     pub fn pole(self) -> f64 {
-        match self {
-            PairCorrelation::CarnahanStarling => CarnahanStarling::POLE,
-            PairCorrelation::MaAhmadi => MaAhmadi::POLE,
-            PairCorrelation::Torquato => Torquato::POLE,
-            PairCorrelation::LunSavage => LunSavage::POLE,
-        }
+        self.0.pole()
     }
 
     /// The pole as a reduced number density, n*_pole = 6 φ_pole / π.
     pub fn pole_density(self) -> f64 {
         6.0 * self.pole() / std::f64::consts::PI
+    }
+}
+
+impl Default for PairCorrelation {
+    fn default() -> Self {
+        PairCorrelation::CARNAHAN_STARLING
+    }
+}
+
+impl PartialEq for PairCorrelation {
+    fn eq(&self, other: &Self) -> bool {
+        self.name() == other.name()
+    }
+}
+
+impl Eq for PairCorrelation {}
+
+impl Hash for PairCorrelation {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.name().hash(state)
+    }
+}
+
+impl fmt::Debug for PairCorrelation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "PairCorrelation({})", self.name())
     }
 }
 
@@ -119,24 +148,40 @@ impl fmt::Display for PairCorrelation {
     }
 }
 
-/// Error for an unknown pair-correlation name; lists the valid ones.
+/// Error for an unknown pair-correlation name; lists the registered ones.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "unknown pair correlation `{given}`; valid: carnahan-starling, ma-ahmadi, torquato, lun-savage"
-)]
+#[error("unknown pair correlation `{given}`; valid: {valid}")]
+#[non_exhaustive]
 pub struct UnknownPairCorrelation {
     /// The name that was given.
     pub given: String,
+    /// The registered names, comma-separated.
+    pub valid: String,
 }
 
 impl FromStr for PairCorrelation {
     type Err = UnknownPairCorrelation;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        PairCorrelation::ALL
-            .into_iter()
+        let all = PairCorrelation::registered();
+        all.iter()
+            .copied()
             .find(|m| m.name() == s)
             .ok_or_else(|| UnknownPairCorrelation {
                 given: s.to_owned(),
+                valid: all.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
             })
+    }
+}
+
+impl Serialize for PairCorrelation {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for PairCorrelation {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse().map_err(serde::de::Error::custom)
     }
 }

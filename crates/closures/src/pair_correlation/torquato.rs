@@ -11,25 +11,37 @@ const PHI_FREEZE: f64 = 0.49;
 const PHI_CLOSE: f64 = 0.64;
 
 impl ContactValue for Torquato {
-    const POLE: f64 = PHI_CLOSE;
+    fn name(&self) -> &'static str {
+        "torquato"
+    }
+
+    fn citation(&self) -> &'static str {
+        "Torquato, Phys. Rev. E 51, 3170 (1995)"
+    }
+
+    fn pole(&self) -> f64 {
+        PHI_CLOSE
+    }
 
     #[inline]
-    fn chi(phi: f64) -> f64 {
+    fn chi(&self, phi: f64) -> f64 {
         if phi <= PHI_FREEZE {
-            CarnahanStarling::chi(phi)
+            CarnahanStarling.chi(phi)
         } else {
-            CarnahanStarling::chi(PHI_FREEZE) * (PHI_CLOSE - PHI_FREEZE) / (PHI_CLOSE - phi)
+            CarnahanStarling.chi(PHI_FREEZE) * (PHI_CLOSE - PHI_FREEZE) / (PHI_CLOSE - phi)
         }
     }
 
     /// χ' = χ_CS(φ_f)(φ_c - φ_f)/(φ_c - φ)² above φ_f (χ' jumps at φ_f; χ is continuous).
     #[inline]
-    fn dchi(phi: f64) -> f64 {
+    fn dchi(&self, phi: f64) -> f64 {
         if phi <= PHI_FREEZE {
-            CarnahanStarling::dchi(phi)
+            CarnahanStarling.dchi(phi)
         } else {
             let a = PHI_CLOSE - phi;
-            CarnahanStarling::chi(PHI_FREEZE) * (PHI_CLOSE - PHI_FREEZE) / (a * a)
+            CarnahanStarling.chi(PHI_FREEZE) * (PHI_CLOSE - PHI_FREEZE) / (a * a)
         }
     }
 }
+
+crate::register_pair_correlation!(Torquato);

@@ -1,0 +1,179 @@
+//! Numeric CSV tables with named columns, as the measured profiles and the NMR data come: a
+//! header row, then rows of numbers; errors name the file, the line and the column.
+
+use std::fmt;
+use std::path::Path;
+
+/// A data-file error naming the file, the line and (where it applies) the column.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct DataError {
+    /// The file.
+    pub file: String,
+    /// 1-based line, 0 when the problem is the file as a whole.
+    pub line: usize,
+    /// The column concerned, if any.
+    pub column: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for DataError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if self.line > 0 {
+            write!(f, ", line {}", self.line)?;
+        }
+        if let Some(c) = &self.column {
+            write!(f, ", column `{c}`")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for DataError {}
+
+/// A file's text and its display name, or an error naming it.
+pub fn read_text(path: &Path) -> Result<(String, String), DataError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((text, file)),
+        Err(e) => Err(DataError {
+            file,
+            line: 0,
+            column: None,
+            message: format!("cannot read: {e}"),
+        }),
+    }
+}
+
+/// A numeric CSV table with named columns: a header row (names up to an optional `[unit]`),
+/// then rows of numbers; `#` lines and blank lines skipped. Only the requested columns are
+/// read, and every cell read must be a finite number; errors name file, line and column.
+#[derive(Clone, Debug)]
+pub struct Table {
+    file: String,
+    header_line: usize,
+    names: Vec<String>,
+    columns: Vec<(String, Vec<f64>)>,
+    lines: Vec<usize>,
+}
+
+impl Table {
+    /// Parses `text` with `required` and `optional` columns.
+    pub fn parse(
+        text: &str,
+        file: &str,
+        required: &[&str],
+        optional: &[&str],
+    ) -> Result<Table, DataError> {
+        let err = |line: usize, column: Option<&str>, message: String| DataError {
+            file: file.to_owned(),
+            line,
+            column: column.map(str::to_owned),
+            message,
+        };
+        let mut rows = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (header_line, header) = rows
+            .next()
+            .ok_or_else(|| err(0, None, "empty file: expected a header row".into()))?;
+        let names: Vec<String> = header
+            .split(',')
+            .map(|h| h.split('[').next().unwrap_or("").trim().to_owned())
+            .collect();
+        let mut wanted: Vec<(usize, String)> = Vec::new();
+        for &r in required {
+            let i = names.iter().position(|n| n == r).ok_or_else(|| {
+                err(
+                    header_line,
+                    Some(r),
+                    format!("missing column; the header has: {}", names.join(", ")),
+                )
+            })?;
+            wanted.push((i, r.to_owned()));
+        }
+        for &o in optional {
+            if let Some(i) = names.iter().position(|n| n == o) {
+                wanted.push((i, o.to_owned()));
+            }
+        }
+        let mut columns: Vec<(String, Vec<f64>)> = wanted
+            .iter()
+            .map(|(_, n)| (n.clone(), Vec::new()))
+            .collect();
+        let mut lines = Vec::new();
+        for (line, row) in rows {
+            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            for (k, (i, name)) in wanted.iter().enumerate() {
+                let cell = cells.get(*i).ok_or_else(|| {
+                    err(
+                        line,
+                        Some(name),
+                        format!("row has {} cells, the header {}", cells.len(), names.len()),
+                    )
+                })?;
+                let v: f64 = cell
+                    .parse()
+                    .map_err(|_| err(line, Some(name), format!("`{cell}` is not a number")))?;
+                if !v.is_finite() {
+                    return Err(err(line, Some(name), format!("{v} is not finite")));
+                }
+                columns[k].1.push(v);
+            }
+            lines.push(line);
+        }
+        if lines.is_empty() {
+            return Err(err(0, None, "no data rows".into()));
+        }
+        Ok(Table {
+            file: file.to_owned(),
+            header_line,
+            names,
+            columns,
+            lines,
+        })
+    }
+
+    /// Number of data rows.
+    pub fn rows(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Whether a column was read.
+    pub fn has(&self, name: &str) -> bool {
+        self.columns.iter().any(|(n, _)| n == name)
+    }
+
+    /// The value in row `r` of a column that was read (panics on a column not requested).
+    pub fn get(&self, r: usize, name: &str) -> f64 {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v[r])
+            .unwrap_or_else(|| panic!("column `{name}` was not requested"))
+    }
+
+    /// An error at row `r`, column `name`.
+    pub fn error(&self, r: usize, name: &str, message: String) -> DataError {
+        DataError {
+            file: self.file.clone(),
+            line: self.lines[r],
+            column: Some(name.to_owned()),
+            message,
+        }
+    }
+
+    /// An error about the header.
+    pub fn header_error(&self, name: &str, message: String) -> DataError {
+        DataError {
+            file: self.file.clone(),
+            line: self.header_line,
+            column: Some(name.to_owned()),
+            message: format!("{message}; the header has: {}", self.names.join(", ")),
+        }
+    }
+}

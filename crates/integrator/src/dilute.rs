@@ -1,0 +1,251 @@
+//! The exact steady profile of a dilute granular gas (docs/physics/model.md §4.4), and the series of modified
+//! Bessel functions it is written with.
+//!
+//! With dilute coefficients f = 1, κ = k √T, n μ = m T^{3/2}, P_c = Z n² T^{3/2} and the column
+//! mass s (grains per unit base area above the height z, s = p) as the independent variable,
+//! the steady equations are linear in (√T, q):
+//!
+//! ```text
+//! 2 (k - m) s d√T/ds = q - m √T,      dq/ds = Z s √T,
+//! ```
+//!
+//! whose solution with q → 0 at the free surface (s → 0) is
+//! √T(s) = C s^ν I_ν(b s), q(s) = 2 (k - m) C b^{-ν} x^{ν+1} I_{ν+1}(x), x = b s, with
+//! ν = -m/(4(k - m)) and b = (Z/(2(k - m)))^{1/2}. All quantities dimensionless (m = d = g = 1).
+
+use crate::ProfileError;
+use granhydro_closures::{Closure, DiluteLimit};
+use granhydro_ode::brent;
+use granhydro_ode::nalgebra::SVector;
+
+/// The power series S_a(x) = Σ_j (x²/4)^j / (j! (a)_j), (a)_j the Pochhammer symbol.
+///
+/// With a = ν + 1 it is the scaled modified Bessel function Γ(ν+1) (x/2)^{-ν} I_ν(x)
+/// (Abramowitz & Stegun 9.6.10), finite and positive for ν > -1; with a = ν it is
+/// Γ(ν) (x/2)^{1-ν} I_{ν-1}(x). Summed until the terms fall below 1e-17 of the sum.
+pub(crate) fn bessel_series(a: f64, x: f64) -> f64 {
+    let y = 0.25 * x * x;
+    let mut term = 1.0;
+    let mut sum = 1.0;
+    for j in 1..2000 {
+        let j = j as f64;
+        term *= y / (j * (a + j - 1.0));
+        sum += term;
+        if term.abs() <= 1e-17 * sum.abs() && j > -a {
+            break;
+        }
+    }
+    sum
+}
+
+/// Checks that a dilute limit admits a free surface and returns (ν, b).
+pub(crate) fn exponents(
+    limit: &DiluteLimit,
+    closure: &'static str,
+    restitution: Option<f64>,
+) -> Result<(f64, f64), ProfileError> {
+    let (k, m, z) = (limit.k, limit.m, limit.z);
+    let finite = k.is_finite() && m.is_finite() && z.is_finite();
+    if !(finite && k > 0.0 && z > 0.0 && m < 0.8 * k) {
+        return Err(ProfileError::NoFreeSurface {
+            closure,
+            restitution,
+            ratio: m / k,
+            nu: limit.nu(),
+        });
+    }
+    Ok((limit.nu(), limit.b()))
+}
+
+/// The exact dilute profile for area density n_A* and heat input q0* (docs/physics/model.md §4.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiluteSolution {
+    /// The dilute coefficients.
+    pub limit: DiluteLimit,
+    /// n_A*.
+    pub area_density: f64,
+    /// q0*.
+    pub heat_input: f64,
+    nu: f64,
+    b: f64,
+    /// ln a, with √T ≈ a s^{2ν} at the top.
+    ln_amplitude: f64,
+}
+
+impl DiluteSolution {
+    /// The solution for a dilute limit, n_A* > 0 and q0* > 0.
+    pub fn new(
+        limit: DiluteLimit,
+        area_density: f64,
+        heat_input: f64,
+    ) -> Result<Self, ProfileError> {
+        crate::solve::check_positive("area density n_A*", area_density)?;
+        crate::solve::check_positive("heat input q0*", heat_input)?;
+        let (nu, b) = exponents(&limit, "dilute", None)?;
+        let shape = Shape { limit, nu, b };
+        let ln_amplitude = shape.amplitude_for_heat_input(area_density, heat_input);
+        Ok(DiluteSolution {
+            limit,
+            area_density,
+            heat_input,
+            nu,
+            b,
+            ln_amplitude,
+        })
+    }
+
+    /// ν = -m/(4(k - m)).
+    pub fn nu(&self) -> f64 {
+        self.nu
+    }
+
+    /// b = (Z/(2(k - m)))^{1/2}.
+    pub fn b(&self) -> f64 {
+        self.b
+    }
+
+    fn shape(&self) -> Shape {
+        Shape {
+            limit: self.limit,
+            nu: self.nu,
+            b: self.b,
+        }
+    }
+
+    /// T*(s) = [C s^ν I_ν(b s)]² at column mass s (0 < s ≤ n_A*).
+    pub fn temperature(&self, s: f64) -> f64 {
+        self.shape().ln_temperature(self.ln_amplitude, s.ln()).exp()
+    }
+
+    /// q*(s) = 2(k - m) C b^{-ν} x^{ν+1} I_{ν+1}(x), x = b s.
+    pub fn heat_flux(&self, s: f64) -> f64 {
+        self.shape().ln_heat_flux(self.ln_amplitude, s.ln()).exp()
+    }
+
+    /// T*(z* = 0) = q0² I_ν(x_A)² / (4 (k-m)² x_A² I_{ν+1}(x_A)²), x_A = b n_A (docs/physics/model.md §4.4).
+    pub fn bottom_temperature(&self) -> f64 {
+        self.temperature(self.area_density)
+    }
+
+    /// n*(s) = s/T*(s) (f = 1).
+    pub fn density(&self, s: f64) -> f64 {
+        s / self.temperature(s)
+    }
+
+    /// The column mass s_min above the temperature minimum: the first root of I_{ν-1}(b s)
+    /// (docs/physics/model.md §4.4), independent of q0*; None when ν ≥ 0 (no minimum).
+    pub fn minimum_column_mass(&self) -> Option<f64> {
+        minimum_column_mass(self.nu, self.b)
+    }
+}
+
+/// The dilute solution up to its amplitude a (√T ≈ a s^{2ν} at the top), in logarithms so that
+/// neither a hot nor a cold top leaves the f64 range.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shape {
+    pub limit: DiluteLimit,
+    pub nu: f64,
+    pub b: f64,
+}
+
+impl Shape {
+    /// ln T*(s) = 2 [ln a + 2ν σ + ln S_{ν+1}(b s)] at σ = ln s (√T = a s^{2ν} S_{ν+1}(b s)).
+    pub fn ln_temperature(&self, ln_a: f64, sigma: f64) -> f64 {
+        let s = sigma.exp();
+        2.0 * (ln_a + 2.0 * self.nu * sigma + bessel_series(self.nu + 1.0, self.b * s).ln())
+    }
+
+    /// ln q*(s) = ln a + ln Z + (2ν + 2) σ + ln S_{ν+2}(b s) - ln(2(ν + 1)).
+    pub fn ln_heat_flux(&self, ln_a: f64, sigma: f64) -> f64 {
+        let s = sigma.exp();
+        ln_a + self.limit.z.ln()
+            + (2.0 * self.nu + 2.0) * sigma
+            + bessel_series(self.nu + 2.0, self.b * s).ln()
+            - (2.0 * (self.nu + 1.0)).ln()
+    }
+
+    /// ln a such that the solution carries q0 at s = n_A.
+    pub fn amplitude_for_heat_input(&self, area_density: f64, heat_input: f64) -> f64 {
+        heat_input.ln() - self.ln_heat_flux(0.0, area_density.ln())
+    }
+}
+
+/// The top of a shot: the state at a small column mass from the dilute solution, for a closure.
+///
+/// n comes from the closure's own equation of state, n f(n) = s/T. For a dense closure the top
+/// must be dilute for the dilute solution to hold: where the nominal top is denser than 1e-6,
+/// the top is moved up (n ∝ s^{1-4ν} there) until it is, so a cold bed still starts in its
+/// dilute limit; the mass above the mesh is then smaller than the nominal fraction.
+pub(crate) struct DiluteTop<'c> {
+    pub closure: &'c dyn Closure,
+    pub shape: Shape,
+    /// σ of the nominal top, ln(top_mass_fraction n_A).
+    pub sigma_top: f64,
+    /// Whether the closure has a packing pole (a dense theory).
+    pub dense: bool,
+}
+
+/// A top state that is not a positive finite density (the value reached).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TopOutOfRange {
+    pub density: f64,
+}
+
+impl DiluteTop<'_> {
+    /// Density below which a dense closure's top counts as dilute.
+    const DILUTE_DENSITY: f64 = 1e-6;
+
+    /// (σ, [ln n*, ln q*]) at the top for amplitude ln a.
+    pub fn state(&self, ln_a: f64) -> Result<(f64, SVector<f64, 2>), TopOutOfRange> {
+        let n_dilute = Self::DILUTE_DENSITY;
+        let mut sigma = self.sigma_top;
+        let mut n = f64::NAN;
+        for _ in 0..6 {
+            let target = (sigma - self.shape.ln_temperature(ln_a, sigma)).exp(); // n f(n)
+            n = target;
+            if !(n.is_finite() && n > 0.0) {
+                return Err(TopOutOfRange { density: n });
+            }
+            if n <= 10.0 * n_dilute || !self.dense {
+                // n f(n) = target: the fixed point converges fast where f ≈ 1 + O(n).
+                for _ in 0..8 {
+                    n = target / self.closure.equation_of_state(n).0;
+                }
+                if !(n.is_finite() && n > 0.0) {
+                    return Err(TopOutOfRange { density: n });
+                }
+            }
+            if !self.dense || n <= n_dilute {
+                let ln_q = self.shape.ln_heat_flux(ln_a, sigma);
+                return Ok((sigma, SVector::<f64, 2>::new(n.ln(), ln_q)));
+            }
+            sigma += (n_dilute / n).ln() / (1.0 - 4.0 * self.shape.nu) - 1.0;
+            if sigma < -600.0 {
+                break;
+            }
+        }
+        Err(TopOutOfRange { density: n })
+    }
+}
+
+/// The first positive root of S_ν(b s) (∝ I_{ν-1}), or None for ν ≥ 0.
+pub(crate) fn minimum_column_mass(nu: f64, b: f64) -> Option<f64> {
+    if nu >= 0.0 {
+        return None;
+    }
+    let g = |x: f64| bessel_series(nu, x);
+    let mut lo = 0.0;
+    let mut hi = 2.0 * (-nu).sqrt();
+    let mut g_hi = g(hi);
+    let mut tries = 0;
+    while g_hi > 0.0 {
+        lo = hi;
+        hi *= 1.5;
+        g_hi = g(hi);
+        tries += 1;
+        if tries > 100 {
+            return None;
+        }
+    }
+    brent(g, lo, hi, g(lo), g_hi, 1e-15, 200).map(|r| r.x / b)
+}

@@ -1,0 +1,102 @@
+//! The steady equations in the column-mass coordinate.
+//!
+//! Independent variable σ = ln s, s = p* the column mass above the height (grains per d²);
+//! unknowns ℓ = ln n* and λ = ln q*; the height follows by quadrature, dz*/dσ = -s/n*. From
+//! dp/dz = -n (docs/physics/model.md §1.2; Huan et al. 2004 eq. (5)), q = -κ dT/dz - μ dn/dz, dq/dz = -P_c and
+//! p = n T f(n) with d/dz = -n d/ds:
+//!
+//! ```text
+//! dn/ds = (κ/f - q) / (κ T (1 + n f'/f) - n μ)     (Huan et al. 2004 eq. (10) divided by -n)
+//! dq/ds = P_c / n
+//! ```
+//!
+//! so dℓ/dσ = (s/n) dn/ds, dλ/dσ = s P_c/(n q), and d ln T/dσ = 1 - (1 + n f'/f) dℓ/dσ.
+//! n μ is used instead of μ, so the top (n → 0) is regular; in the dilute limit the right-hand
+//! side tends to constants (power laws in s are straight lines in σ).
+
+use granhydro_closures::{Closure, State};
+use granhydro_ode::OdeSystem;
+use granhydro_ode::nalgebra::{Const, OVector};
+
+/// Everything the equations give at one point.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Local {
+    pub t: f64,
+    /// [dℓ/dσ, dλ/dσ, d ln T/dσ].
+    pub d: [f64; 3],
+}
+
+/// The profile equations for one closure.
+pub(crate) struct ProfileOde<'c> {
+    pub closure: &'c dyn Closure,
+    /// Densities at or above this make the right-hand side fail (the packing pole).
+    pub n_max: f64,
+}
+
+impl ProfileOde<'_> {
+    /// The local state and derivatives at (σ, ℓ, λ); None where undefined (beyond the pole,
+    /// T ≤ 0, vanishing denominator, non-finite values).
+    #[inline]
+    pub fn local(&self, sigma: f64, l: f64, lam: f64) -> Option<Local> {
+        let s = sigma.exp();
+        let n = l.exp();
+        let q = lam.exp();
+        if n.is_nan() || n >= self.n_max {
+            return None;
+        }
+        let (f, dfdn) = self.closure.equation_of_state(n);
+        let t = s / (n * f);
+        let c = self.closure.evaluate(State::new(n, t));
+        let g = 1.0 + n * dfdn / f;
+        let den = c.kappa * t * g - c.n_mu;
+        let num = c.kappa / f - q;
+        let dl = (s / n) * num / den;
+        let dlam = s * c.pc / (n * q);
+        let dtheta = 1.0 - g * dl;
+        let ok = den > 0.0 && t > 0.0 && dl.is_finite() && dlam.is_finite() && dtheta.is_finite();
+        ok.then_some(Local {
+            t,
+            d: [dl, dlam, dtheta],
+        })
+    }
+}
+
+impl OdeSystem<Const<2>> for ProfileOde<'_> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &OVector<f64, Const<2>>, dy: &mut OVector<f64, Const<2>>) {
+        match self.local(t, y[0], y[1]) {
+            Some(p) => {
+                dy[0] = p.d[0];
+                dy[1] = p.d[1];
+            }
+            None => dy.fill(f64::NAN),
+        }
+    }
+}
+
+/// The isothermal atmosphere (ε = 1, q = 0, T fixed): d ln n/d ln s = 1/(1 + n f'/f).
+pub(crate) struct AtmosphereOde<'c> {
+    pub closure: &'c dyn Closure,
+    pub n_max: f64,
+}
+
+impl AtmosphereOde<'_> {
+    #[inline]
+    pub fn slope(&self, l: f64) -> Option<f64> {
+        let n = l.exp();
+        if n.is_nan() || n >= self.n_max {
+            return None;
+        }
+        let (f, dfdn) = self.closure.equation_of_state(n);
+        let d = 1.0 / (1.0 + n * dfdn / f);
+        d.is_finite().then_some(d)
+    }
+}
+
+impl OdeSystem<Const<2>> for AtmosphereOde<'_> {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &OVector<f64, Const<2>>, dy: &mut OVector<f64, Const<2>>) {
+        dy[0] = self.slope(y[0]).unwrap_or(f64::NAN);
+        dy[1] = 0.0;
+    }
+}

@@ -1,0 +1,243 @@
+//! The description of a bed, one schema for the library, the command line, the study's data
+//! sets and the files: a [`Bed`] (area density and [`Drive`]) and a [`Scene`] (a bed, a
+//! closure, solver options).
+//!
+//! Scene file (TOML):
+//!
+//! ```toml
+//! name = "N60 G15"                       # optional label
+//! closure = { type = "garzo-dufty", restitution = 0.87 }
+//! area_density = 3.42                    # n_A* = N d² / (π D²/4)
+//! heat_input = 3.4                       # q0*; or `temperature = T*` for an elastic bed
+//! [solver]                               # optional: any field of ProfileOptions
+//! tolerance = 1e-8
+//! method = "radau5"                      # or "dopri5"
+//! ```
+
+use crate::{Profile, ProfileError, ProfileOptions, solve::check_positive};
+use granhydro_closures::Closure;
+use serde::{Deserialize, Serialize};
+
+/// What keeps the bed fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Drive {
+    /// The heat input q0* at the floor (dimensionless, units of m (g/d)^(3/2)); needs ε < 1.
+    HeatInput(f64),
+    /// The temperature T* of an isothermal atmosphere (units of m g d); needs ε = 1.
+    Temperature(f64),
+}
+
+impl Drive {
+    /// The drive from the two optional keys of a file or of flags: exactly one must be given.
+    pub fn from_keys(
+        heat_input: Option<f64>,
+        temperature: Option<f64>,
+    ) -> Result<Drive, ProfileError> {
+        match (heat_input, temperature) {
+            (Some(q0), None) => Ok(Drive::HeatInput(q0)),
+            (None, Some(t)) => Ok(Drive::Temperature(t)),
+            (q0, _) => Err(ProfileError::Drive {
+                found: if q0.is_some() { "both" } else { "neither" },
+            }),
+        }
+    }
+
+    /// "q0* = 3.4" or "T* = 2 (isothermal atmosphere)".
+    pub fn describe(&self) -> String {
+        match self {
+            Drive::HeatInput(q) => format!("q0* = {q}"),
+            Drive::Temperature(t) => format!("T* = {t} (isothermal atmosphere)"),
+        }
+    }
+}
+
+/// A bed: grains per unit base area and what drives it, checked once here.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "BedKeys")]
+pub struct Bed {
+    area_density: f64,
+    drive: Drive,
+}
+
+/// A bed as written in a file.
+#[derive(Deserialize)]
+struct BedKeys {
+    area_density: f64,
+    drive: Drive,
+}
+
+impl TryFrom<BedKeys> for Bed {
+    type Error = ProfileError;
+    fn try_from(k: BedKeys) -> Result<Bed, ProfileError> {
+        Bed::new(k.area_density, k.drive)
+    }
+}
+
+impl Bed {
+    /// A bed of n_A* > 0 grains per d² of base, driven by a heat input q0* > 0 or held at a
+    /// temperature T* > 0.
+    pub fn new(area_density: f64, drive: Drive) -> Result<Bed, ProfileError> {
+        check_positive("area density n_A*", area_density)?;
+        match drive {
+            Drive::HeatInput(q0) => check_positive("heat input q0*", q0)?,
+            Drive::Temperature(t) => check_positive("temperature T*", t)?,
+        }
+        Ok(Bed {
+            area_density,
+            drive,
+        })
+    }
+
+    /// n_A*.
+    pub fn area_density(&self) -> f64 {
+        self.area_density
+    }
+
+    /// The drive.
+    pub fn drive(&self) -> Drive {
+        self.drive
+    }
+
+    /// The same bed with another drive (checked).
+    pub fn with_drive(&self, drive: Drive) -> Result<Bed, ProfileError> {
+        Bed::new(self.area_density, drive)
+    }
+
+    /// The steady profile of the bed for a closure: [`crate::solve`] for a heat input,
+    /// [`crate::isothermal_atmosphere`] for a temperature.
+    pub fn solve(
+        &self,
+        closure: &dyn Closure,
+        options: &ProfileOptions,
+    ) -> Result<Profile, ProfileError> {
+        match self.drive {
+            Drive::HeatInput(q0) => crate::solve(closure, self.area_density, q0, options),
+            Drive::Temperature(t) => {
+                crate::isothermal_atmosphere(closure, self.area_density, t, options)
+            }
+        }
+    }
+}
+
+/// A scene as written in a file or assembled from flags, before its checks: every key of the
+/// scene file. Build a [`Scene`] from it with `Scene::try_from`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct SceneSpec {
+    /// Label for tables and plots.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The closure (any registered one, by `type`).
+    pub closure: Box<dyn Closure>,
+    /// n_A*.
+    pub area_density: f64,
+    /// q0*.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heat_input: Option<f64>,
+    /// T* of the isothermal atmosphere (ε = 1 only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<f64>,
+    /// Solver options (defaults where absent).
+    #[serde(default)]
+    pub solver: ProfileOptions,
+}
+
+impl SceneSpec {
+    /// A scene of a closure and an area density, with no drive yet and default solver options.
+    pub fn new(closure: Box<dyn Closure>, area_density: f64) -> SceneSpec {
+        SceneSpec {
+            name: None,
+            closure,
+            area_density,
+            heat_input: None,
+            temperature: None,
+            solver: ProfileOptions::default(),
+        }
+    }
+
+    /// Parses a scene from TOML text; errors name the offending key and line.
+    pub fn from_toml(text: &str) -> Result<SceneSpec, ProfileError> {
+        toml::from_str(text).map_err(ProfileError::Scene)
+    }
+}
+
+/// Everything a profile needs: a closure, a bed, solver options, and a label. (De)serializes
+/// as a scene file.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "SceneSpec")]
+pub struct Scene {
+    /// Label for tables and plots.
+    pub name: Option<String>,
+    /// The closure.
+    pub closure: Box<dyn Closure>,
+    /// The bed.
+    pub bed: Bed,
+    /// Solver options.
+    pub options: ProfileOptions,
+}
+
+impl TryFrom<SceneSpec> for Scene {
+    type Error = ProfileError;
+    fn try_from(s: SceneSpec) -> Result<Scene, ProfileError> {
+        let drive = Drive::from_keys(s.heat_input, s.temperature)?;
+        s.solver.validate()?;
+        Ok(Scene {
+            name: s.name,
+            closure: s.closure,
+            bed: Bed::new(s.area_density, drive)?,
+            options: s.solver,
+        })
+    }
+}
+
+/// A scene in the keys of its file, for serialization.
+#[derive(Serialize)]
+struct SceneKeys<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    name: &'a Option<String>,
+    closure: &'a dyn Closure,
+    area_density: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    heat_input: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    temperature: Option<f64>,
+    solver: &'a ProfileOptions,
+}
+
+impl Serialize for Scene {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let (heat_input, temperature) = match self.bed.drive {
+            Drive::HeatInput(q) => (Some(q), None),
+            Drive::Temperature(t) => (None, Some(t)),
+        };
+        SceneKeys {
+            name: &self.name,
+            closure: self.closure.as_ref(),
+            area_density: self.bed.area_density,
+            heat_input,
+            temperature,
+            solver: &self.options,
+        }
+        .serialize(serializer)
+    }
+}
+
+impl Scene {
+    /// Parses and checks a scene file's text.
+    pub fn from_toml(text: &str) -> Result<Scene, ProfileError> {
+        Scene::try_from(SceneSpec::from_toml(text)?)
+    }
+
+    /// Solves the scene with its own closure.
+    pub fn solve(&self) -> Result<Profile, ProfileError> {
+        self.bed.solve(self.closure.as_ref(), &self.options)
+    }
+
+    /// Solves the same bed with another closure.
+    pub fn solve_with(&self, closure: &dyn Closure) -> Result<Profile, ProfileError> {
+        self.bed.solve(closure, &self.options)
+    }
+}

@@ -1,0 +1,589 @@
+//! The profile solver's entry points: [`solve`] for a heat input, [`isothermal_atmosphere`] for
+//! an elastic bed at a given temperature; both end in one profile builder that computes heights,
+//! the summary and the identity residuals, and refuses a profile that fails them.
+
+use crate::dilute::{self, DiluteTop, Shape};
+use crate::equations::{AtmosphereOde, ProfileOde};
+use crate::profile::{Mesh, Node};
+use crate::shooting::{Cold, Integrate, NoRoot, Run, Shooter};
+use crate::{Profile, ProfileError, ProfileStats, Summary};
+use granhydro_closures::{Closure, State};
+use granhydro_ode::nalgebra::SVector;
+use granhydro_ode::{Method, Options, Stats, brent};
+use serde::{Deserialize, Serialize};
+
+/// Options of the profile solver.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProfileOptions {
+    /// Relative accuracy of n*, T*, q* (integrator rtol = atol on ln n*, ln q*); the shooting
+    /// stops when |ln(q(n_A)/q0)| ≤ tolerance/10. Default 1e-8.
+    pub tolerance: f64,
+    /// Integration method. Default Radau IIA(5).
+    pub method: Method,
+    /// s_top/n_A*: the column mass left above the top mesh point, as a fraction of the bed.
+    /// Default 1e-9.
+    pub top_mass_fraction: f64,
+    /// A shot stops as "packed" when φ reaches (1 - packing_margin) × the pole of the pair
+    /// correlation. Default 1e-3.
+    pub packing_margin: f64,
+    /// Largest σ-step (a factor e^{max_step} in column mass). Default 1.
+    pub max_step: f64,
+    /// Largest number of shooting integrations. Default 100.
+    pub max_shots: usize,
+    /// Largest number of steps per integration. Default 20 000.
+    pub max_steps: usize,
+}
+
+impl Default for ProfileOptions {
+    fn default() -> Self {
+        ProfileOptions {
+            tolerance: 1e-8,
+            method: Method::Radau5,
+            top_mass_fraction: 1e-9,
+            packing_margin: 1e-3,
+            max_step: 1.0,
+            max_shots: 100,
+            max_steps: 20_000,
+        }
+    }
+}
+
+impl ProfileOptions {
+    /// Options with the given tolerance and defaults otherwise.
+    pub fn with_tolerance(tolerance: f64) -> Self {
+        ProfileOptions {
+            tolerance,
+            ..ProfileOptions::default()
+        }
+    }
+
+    /// Checks every option.
+    pub fn validate(&self) -> Result<(), ProfileError> {
+        let t = self.tolerance;
+        if !(t.is_finite() && (1e-14..=1e-2).contains(&t)) {
+            return Err(ProfileError::InvalidInput {
+                name: "tolerance",
+                value: t,
+                expected: "between 1e-14 and 1e-2",
+            });
+        }
+        let f = self.top_mass_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= 1e-3) {
+            return Err(ProfileError::InvalidInput {
+                name: "top mass fraction",
+                value: f,
+                expected: "in (0, 1e-3]",
+            });
+        }
+        let m = self.packing_margin;
+        if !(m.is_finite() && m > 0.0 && m < 0.5) {
+            return Err(ProfileError::InvalidInput {
+                name: "packing margin",
+                value: m,
+                expected: "in (0, 0.5)",
+            });
+        }
+        let h = self.max_step;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ProfileError::InvalidInput {
+                name: "max step",
+                value: h,
+                expected: "finite and > 0",
+            });
+        }
+        if self.max_shots < 3 || self.max_steps < 10 {
+            return Err(ProfileError::InvalidInput {
+                name: "max shots / max steps",
+                value: self.max_shots.min(self.max_steps) as f64,
+                expected: "at least 3 shots and 10 steps",
+            });
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<(), ProfileError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ProfileError::InvalidInput {
+            name,
+            value: v,
+            expected: "finite and > 0",
+        })
+    }
+}
+
+/// Density at which a shot counts as packed: (1 - margin) × the pole, or 1e6 for dilute
+/// theories (whose density diverges only where T → 0).
+fn packing_cap(closure: &dyn Closure, margin: f64) -> f64 {
+    let pole = closure.max_density();
+    if pole.is_finite() {
+        pole * (1.0 - margin)
+    } else {
+        // Dilute theories have no pole. A density of 1e100 grains per d³ is a collapse (T → 0),
+        // and stopping there keeps n², n³ of their transport coefficients inside the f64 range.
+        1e100
+    }
+}
+
+fn integrator_options(o: &ProfileOptions, span: f64) -> Options {
+    Options {
+        rtol: o.tolerance.into(),
+        atol: o.tolerance.into(),
+        initial_step: Some(1e-3 * span.abs().min(1.0)),
+        max_step: Some(o.max_step),
+        max_steps: o.max_steps,
+        // every shot keeps its steps: the root's shot becomes the mesh
+        save_steps: true,
+        ..Options::default()
+    }
+}
+
+/// Mesh nodes from saved steps (σ ascending), with first derivatives from the equations and
+/// second derivatives by a central difference along the trajectory.
+fn build_nodes(
+    ts: &[f64],
+    ys: &[SVector<f64, 2>],
+    deriv: impl Fn(f64, f64, f64) -> Option<([f64; 3], f64)>,
+    extra: &mut usize,
+) -> Result<Vec<Node>, ProfileError> {
+    let mut nodes: Vec<Node> = Vec::with_capacity(ts.len());
+    for (&sigma, y) in ts.iter().zip(ys) {
+        if nodes.last().is_some_and(|nd| sigma <= nd.sigma) {
+            continue;
+        }
+        let (d, theta) = deriv(sigma, y[0], y[1]).ok_or(ProfileError::NonFinite {
+            quantity: "right-hand side on the mesh",
+            column_mass: Some(sigma.exp()),
+        })?;
+        *extra += 1;
+        nodes.push(Node {
+            sigma,
+            y: [y[0], y[1], theta],
+            d,
+            dd: [0.0; 3],
+        });
+    }
+    let count = nodes.len();
+    for i in 0..count {
+        let nd = nodes[i];
+        let h_near = [i.checked_sub(1), (i + 1 < count).then_some(i + 1)]
+            .into_iter()
+            .flatten()
+            .map(|k| (nodes[k].sigma - nd.sigma).abs())
+            .fold(f64::INFINITY, f64::min);
+        let delta = 1e-4 * h_near.min(1.0);
+        let at = |sign: f64| {
+            deriv(
+                nd.sigma + sign * delta,
+                nd.y[0] + sign * delta * nd.d[0],
+                nd.y[1] + sign * delta * nd.d[1],
+            )
+            .map(|(d, _)| d)
+        };
+        *extra += 2;
+        let dd = match (at(1.0), at(-1.0)) {
+            (Some(p), Some(m)) => [0, 1, 2].map(|k| (p[k] - m[k]) / (2.0 * delta)),
+            (Some(p), None) => [0, 1, 2].map(|k| (p[k] - nd.d[k]) / delta),
+            (None, Some(m)) => [0, 1, 2].map(|k| (nd.d[k] - m[k]) / delta),
+            (None, None) => [0.0; 3],
+        };
+        nodes[i].dd = dd;
+    }
+    if nodes.len() < 2 {
+        return Err(ProfileError::NonFinite {
+            quantity: "mesh (fewer than two points)",
+            column_mass: ts.first().map(|t| t.exp()),
+        });
+    }
+    Ok(nodes)
+}
+
+/// The steady profile for a closure, area density n_A* and heat input q0* (docs/physics/model.md §1).
+///
+/// ```
+/// use granhydro_closures::closure_by_name;
+/// use granhydro_integrator::{solve, ProfileOptions};
+/// let gd = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+/// let p = solve(gd.as_ref(), 3.42, 3.4, &ProfileOptions::default()).unwrap();
+/// assert!(p.summary.mass_residual < 1e-6 && p.summary.energy_residual < 1e-6);
+/// assert!(p.summary.temperature_min.is_some()); // the temperature inversion
+/// ```
+pub fn solve(
+    closure: &dyn Closure,
+    area_density: f64,
+    heat_input: f64,
+    options: &ProfileOptions,
+) -> Result<Profile, ProfileError> {
+    options.validate()?;
+    check_positive("area density n_A*", area_density)?;
+    if !(heat_input.is_finite() && heat_input >= 0.0) {
+        return Err(ProfileError::InvalidInput {
+            name: "heat input q0*",
+            value: heat_input,
+            expected: "finite and > 0",
+        });
+    }
+    let e = closure.restitution();
+    granhydro_closures::Restitution::new(e)?;
+    if e == 1.0 {
+        return Err(ProfileError::NoDissipation {
+            closure: closure.name(),
+            heat_input,
+        });
+    }
+    check_positive("heat input q0*", heat_input)?;
+    let limit = closure.dilute_limit();
+    let (nu, b) = dilute::exponents(&limit, closure.name(), Some(e))?;
+    let shape = Shape { limit, nu, b };
+    let sigma_a = area_density.ln();
+    let sigma_top = (options.top_mass_fraction * area_density).ln();
+    let cap = packing_cap(closure, options.packing_margin);
+    let mut shooter = Shooter {
+        ode: ProfileOde {
+            closure,
+            n_max: closure.max_density(),
+        },
+        top: DiluteTop {
+            closure,
+            shape,
+            sigma_top,
+            dense: closure.max_density().is_finite(),
+        },
+        integrate: Integrate {
+            method: options.method,
+            options: integrator_options(options, sigma_a - sigma_top),
+            cap_ln_n: cap.ln(),
+            hot_ln_q: heat_input.ln(),
+            area_density,
+            stats: Stats::default(),
+            solves: 0,
+        },
+        sigma_floor: sigma_a,
+        ln_q0: heat_input.ln(),
+        shots: 0,
+        max_shots: options.max_shots,
+    };
+    let x0 = shape.amplitude_for_heat_input(area_density, heat_input);
+    let root = shooter
+        .find_root(x0, options.tolerance)
+        .map_err(|no_root| match no_root {
+            NoRoot::Cold(cold) => cold_error(closure, cold, area_density, heat_input),
+            NoRoot::Error(e) => e,
+        })?;
+    let ode = &shooter.ode;
+    let deriv = |sigma: f64, l: f64, lam: f64| ode.local(sigma, l, lam).map(|p| (p.d, p.t.ln()));
+    let mut extra = 0;
+    let nodes = build_nodes(&root.solution.t, &root.solution.y, deriv, &mut extra)?;
+    let bed = Built {
+        closure,
+        area_density,
+        heat_input,
+        nu,
+        tolerance: options.tolerance,
+    };
+    let d = |sigma: f64, y: [f64; 3]| ode.local(sigma, y[0], y[1]).map(|p| p.d);
+    let loss = |p: &crate::Point| closure.evaluate(State::new(p.density, p.temperature)).pc;
+    let mesh = Mesh {
+        nodes,
+        z: Vec::new(),
+        isothermal: false,
+    };
+    let mut profile = bed.profile(mesh, &d, Some(&loss), &mut extra)?;
+    profile.stats = ProfileStats {
+        ivp_solves: shooter.integrate.solves,
+        shooting_iterations: shooter.shots,
+        extra_rhs_evals: extra,
+        integrator: shooter.integrate.stats,
+    };
+    Ok(profile)
+}
+
+/// The error for a bed whose every shot was too cold.
+fn cold_error(
+    closure: &dyn Closure,
+    cold: Cold,
+    area_density: f64,
+    heat_input: f64,
+) -> ProfileError {
+    match cold {
+        Cold::Packed { s, n } => packing_error(closure, (s, n), area_density),
+        Cold::Frozen { s } => ProfileError::FluxUnderflow {
+            column_mass: s,
+            area_density,
+            heat_input,
+        },
+    }
+}
+
+fn packing_error(closure: &dyn Closure, (s, n): (f64, f64), area_density: f64) -> ProfileError {
+    let pole = closure.max_density();
+    match closure.pair_correlation() {
+        Some(model) if pole.is_finite() => ProfileError::ReachesPacking {
+            model: model.name(),
+            pole,
+            pole_phi: model.pole(),
+            // No density below the pole solves the equation of state at the top (the fixed
+            // point diverged): the top is at the pole already.
+            density: if n.is_finite() && n > 0.0 { n } else { pole },
+            column_mass: s,
+            area_density,
+        },
+        _ => ProfileError::Collapse {
+            closure: closure.name(),
+            density: n,
+            column_mass: s,
+            area_density,
+        },
+    }
+}
+
+/// What a profile is built from besides its mesh.
+struct Built<'c> {
+    closure: &'c dyn Closure,
+    area_density: f64,
+    /// q0* (0 for the isothermal atmosphere).
+    heat_input: f64,
+    /// The dilute exponent ν of the top (0 for the isothermal atmosphere).
+    nu: f64,
+    tolerance: f64,
+}
+
+/// The σ-derivatives [dℓ/dσ, dλ/dσ, d ln T/dσ] of the equations at a mesh state.
+type Derivatives<'a> = dyn Fn(f64, [f64; 3]) -> Option<[f64; 3]> + 'a;
+
+impl Built<'_> {
+    /// The profile on a mesh whose nodes are set: heights, summary and the identity checks.
+    /// `loss` gives P_c at a point (None for the isothermal atmosphere, which has q ≡ 0).
+    fn profile(
+        &self,
+        mut mesh: Mesh,
+        deriv: &Derivatives<'_>,
+        loss: Option<&dyn Fn(&crate::Point) -> f64>,
+        extra: &mut usize,
+    ) -> Result<Profile, ProfileError> {
+        mesh.compute_heights();
+        let count = std::cell::Cell::new(0usize);
+        let component = |k: usize| {
+            let count = &count;
+            move |s: f64, y: [f64; 3]| {
+                count.set(count.get() + 1);
+                deriv(s, y).map(|d| d[k])
+            }
+        };
+        let (peak_density, peak_height, tmin) =
+            mesh.extrema(component(0), component(2), self.tolerance);
+        let [mass_mesh, dissipated] = mesh.integrate_height(|pt| {
+            let pc = loss.map_or(0.0, |loss| {
+                count.set(count.get() + 1);
+                loss(pt)
+            });
+            [pt.density, pc]
+        });
+        *extra += count.get();
+        let top = mesh.nodes[0];
+        let bottom = mesh.nodes[mesh.nodes.len() - 1];
+        let s_top = top.sigma.exp();
+        let mass_residual = ((mass_mesh + s_top - self.area_density) / self.area_density).abs();
+        let energy_residual = match loss {
+            None => 0.0,
+            Some(_) => {
+                let q_top = top.y[1].exp();
+                ((dissipated + q_top - self.heat_input) / self.heat_input).abs()
+            }
+        };
+        let summary = Summary {
+            bottom_density: bottom.y[0].exp(),
+            bottom_temperature: bottom.y[2].exp(),
+            peak_density,
+            peak_height,
+            temperature_min: tmin.map(|t| t.0),
+            temperature_min_height: tmin.map(|t| t.1),
+            center_of_mass: self.center_of_mass(&mesh),
+            resolved_top_height: mesh.z[0],
+            mass_above_top: s_top,
+            mass_residual,
+            energy_residual,
+        };
+        self.check(&mesh, &summary)?;
+        Ok(Profile {
+            closure: self.closure.name().to_owned(),
+            restitution: self.closure.restitution(),
+            area_density: self.area_density,
+            heat_input: self.heat_input,
+            summary,
+            stats: ProfileStats::default(),
+            mesh,
+        })
+    }
+
+    /// ⟨z⟩ n_A = ∫_0^{n_A} z ds = ∫ s/n ds over the mesh + the asymptotic top T s_top/(1 + 4ν);
+    /// None where that diverges (ν ≤ -1/4).
+    fn center_of_mass(&self, mesh: &Mesh) -> Option<f64> {
+        let nu = self.nu;
+        (1.0 + 4.0 * nu > 0.0).then(|| {
+            let body: f64 = (0..mesh.nodes.len() - 1)
+                .map(|j| {
+                    let (a, b) = (mesh.nodes[j].sigma, mesh.nodes[j + 1].sigma);
+                    mesh.integrate_sigma(j, a, b, |s, y| (2.0 * s - y[0]).exp())
+                })
+                .sum();
+            let top = mesh.nodes[0];
+            let tail = top.y[2].exp() * top.sigma.exp() / (1.0 + 4.0 * nu);
+            (body + tail) / self.area_density
+        })
+    }
+
+    /// Every summary number finite, every height finite, and both identities within
+    /// max(100 tolerance, 1e-6).
+    fn check(&self, mesh: &Mesh, s: &Summary) -> Result<(), ProfileError> {
+        // (quantity, value, column mass where it lives if it is one place)
+        let floor = Some(self.area_density);
+        let finite = [
+            ("bottom density", s.bottom_density, floor),
+            ("bottom temperature", s.bottom_temperature, floor),
+            ("peak density", s.peak_density, None),
+            ("peak height", s.peak_height, None),
+            ("top height", s.resolved_top_height, Some(s.mass_above_top)),
+            ("mass residual", s.mass_residual, None),
+            ("energy residual", s.energy_residual, None),
+        ];
+        for (quantity, v, column_mass) in finite {
+            if !v.is_finite() {
+                return Err(ProfileError::NonFinite {
+                    quantity,
+                    column_mass,
+                });
+            }
+        }
+        if let Some(j) = mesh.z.iter().position(|z| !z.is_finite()) {
+            return Err(ProfileError::NonFinite {
+                quantity: "height",
+                column_mass: Some(mesh.nodes[j].sigma.exp()),
+            });
+        }
+        let limit = (100.0 * self.tolerance).max(1e-6);
+        if s.mass_residual > limit || s.energy_residual > limit {
+            return Err(ProfileError::Unresolved {
+                mass_residual: s.mass_residual,
+                energy_residual: s.energy_residual,
+                limit,
+                peak_density: s.peak_density,
+                top_height: s.resolved_top_height,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The isothermal atmosphere of an elastic bed (ε = 1, q0 = 0) at a prescribed temperature T*
+/// (docs/physics/model.md §4.3): n(0) solves n0 f(n0) = n_A/T, and d ln n/d ln s = 1/(1 + n f'/f), i.e.
+/// z = T ∫_n^{n0} (f + n f')/n dn. With Carnahan–Starling Enskog f this is
+/// z = T [G(φ0) - G(φ)], G(φ) = ln φ + 2/(1-φ)³ + 1/(1-φ)².
+pub fn isothermal_atmosphere(
+    closure: &dyn Closure,
+    area_density: f64,
+    temperature: f64,
+    options: &ProfileOptions,
+) -> Result<Profile, ProfileError> {
+    options.validate()?;
+    check_positive("area density n_A*", area_density)?;
+    check_positive("temperature T*", temperature)?;
+    let e = closure.restitution();
+    if e != 1.0 {
+        return Err(ProfileError::InvalidInput {
+            name: "restitution ε",
+            value: e,
+            expected: "1 for the isothermal atmosphere (with ε < 1 grains dissipate and the \
+                       bed needs a heat input: use the profile solver)",
+        });
+    }
+    let ode = AtmosphereOde {
+        closure,
+        n_max: closure.max_density(),
+    };
+    let l0 = atmosphere_bottom_density(closure, area_density, temperature, options)?;
+    let sigma_a = area_density.ln();
+    let sigma_top = (options.top_mass_fraction * area_density).ln();
+    let mut integrate = Integrate {
+        method: options.method,
+        options: integrator_options(options, sigma_a - sigma_top),
+        cap_ln_n: f64::INFINITY,
+        hot_ln_q: f64::INFINITY,
+        area_density,
+        stats: Stats::default(),
+        solves: 0,
+    };
+    let y0 = SVector::<f64, 2>::new(l0, 0.0);
+    let sol = match integrate.run(&ode, sigma_a, y0, sigma_top)? {
+        Run::Reached(sol) => sol,
+        Run::Cold(Cold::Packed { s, n }) => {
+            return Err(packing_error(closure, (s, n), area_density));
+        }
+        // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
+        // overheat; should it ever, the floor is where its integration started.
+        Run::Cold(Cold::Frozen { .. }) | Run::Hot { .. } => {
+            return Err(ProfileError::NonFinite {
+                quantity: "isothermal state",
+                column_mass: Some(area_density),
+            });
+        }
+    };
+    let (mut ts, mut ys) = (sol.t, sol.y);
+    ts.reverse();
+    ys.reverse();
+    let ln_t = temperature.ln();
+    let deriv = |_s: f64, l: f64, _lam: f64| ode.slope(l).map(|d| ([d, 0.0, 0.0], ln_t));
+    let mut extra = 0;
+    let nodes = build_nodes(&ts, &ys, deriv, &mut extra)?;
+    let mesh = Mesh {
+        nodes,
+        z: Vec::new(),
+        isothermal: true,
+    };
+    let bed = Built {
+        closure,
+        area_density,
+        heat_input: 0.0,
+        nu: 0.0,
+        tolerance: options.tolerance,
+    };
+    let d = |_s: f64, y: [f64; 3]| ode.slope(y[0]).map(|d| [d, 0.0, 0.0]);
+    let mut profile = bed.profile(mesh, &d, None, &mut extra)?;
+    profile.stats = ProfileStats {
+        ivp_solves: integrate.solves,
+        shooting_iterations: 0,
+        extra_rhs_evals: extra,
+        integrator: integrate.stats,
+    };
+    Ok(profile)
+}
+
+/// ln n(0) of the isothermal atmosphere: n0 f(n0) = n_A/T, by Brent on ln n (n f(n) increases
+/// from 0 to ∞ below the pole).
+fn atmosphere_bottom_density(
+    closure: &dyn Closure,
+    area_density: f64,
+    temperature: f64,
+    options: &ProfileOptions,
+) -> Result<f64, ProfileError> {
+    let cap = packing_cap(closure, options.packing_margin);
+    let target = area_density / temperature;
+    let g = |l: f64| {
+        let n = l.exp();
+        (n * closure.equation_of_state(n).0 / target).ln()
+    };
+    let (a, b) = ((1e-3 * target.min(cap)).ln(), cap.ln());
+    let (ga, gb) = (g(a), g(b));
+    if gb < 0.0 {
+        return Err(packing_error(closure, (area_density, cap), area_density));
+    }
+    Ok(brent(g, a, b, ga, gb, 1e-15, 300)
+        .ok_or(ProfileError::NonFinite {
+            quantity: "bottom density",
+            column_mass: Some(area_density),
+        })?
+        .x)
+}

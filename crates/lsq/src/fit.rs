@@ -1,0 +1,491 @@
+//! The fit driver: parameters (fixed, bounded) around any [`Model`], the argmin run, and the
+//! statistics at the end (covariance, standard errors, correlations, χ², AIC, BIC).
+
+use crate::lm::{LevenbergMarquardt, Termination};
+use crate::model::{Difference, Model, ModelError};
+
+use crate::params::Parameter;
+use argmin::core::{CostFunction, Error, Executor, Jacobian, Operator};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use std::cell::Cell;
+use thiserror::Error;
+
+/// Why a fit failed.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum FitError {
+    /// Bad parameters or options.
+    #[error("invalid fit setup: {0}")]
+    Invalid(String),
+    /// The model failed at some parameter vector (named).
+    #[error("model evaluation failed at {at}: {source}")]
+    Model {
+        /// The parameter vector, `name = value` pairs.
+        at: String,
+        /// The model's error.
+        #[source]
+        source: ModelError,
+    },
+    /// A non-finite residual or Jacobian entry.
+    #[error("non-finite {what} at {at}")]
+    NonFinite {
+        /// Residual or Jacobian.
+        what: &'static str,
+        /// The parameter vector.
+        at: String,
+    },
+    /// The optimizer itself failed.
+    #[error("optimizer failed: {0}")]
+    Solver(String),
+}
+
+/// Options of a fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitOptions {
+    /// [`LevenbergMarquardt::ftol`].
+    pub ftol: f64,
+    /// [`LevenbergMarquardt::xtol`].
+    pub xtol: f64,
+    /// [`LevenbergMarquardt::gtol`].
+    pub gtol: f64,
+    /// Largest number of iterations (Jacobian evaluations).
+    pub max_iterations: u64,
+    /// Largest number of residual evaluations by the solver.
+    pub max_evaluations: usize,
+    /// True when the residuals are weighted by known one-sigma errors: the covariance is
+    /// (JᵀJ)⁻¹ and AIC/BIC use χ² directly. False (unweighted or relative weights): the
+    /// covariance is scaled by χ²/dof (the NIST StRD convention) and AIC/BIC use
+    /// n ln(χ²/n).
+    pub absolute_sigma: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            ftol: 1e-12,
+            xtol: 1e-12,
+            gtol: 0.0,
+            max_iterations: 500,
+            max_evaluations: 5000,
+            absolute_sigma: false,
+        }
+    }
+}
+
+/// One fitted parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FittedParameter {
+    /// Name.
+    pub name: String,
+    /// Best-fit value.
+    pub value: f64,
+    /// Standard error (None for fixed parameters or an unidentifiable direction).
+    pub stderr: Option<f64>,
+    /// Whether it was held fixed.
+    pub fixed: bool,
+}
+
+/// Work of a fit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FitStats {
+    /// Residual evaluations, all included (solver steps and finite differences).
+    pub residual_evals: usize,
+    /// Jacobian evaluations (analytic or finite-difference).
+    pub jacobian_evals: usize,
+    /// Outer iterations.
+    pub iterations: usize,
+}
+
+/// The result of a fit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitResult {
+    /// All parameters, fixed ones included, in the order given.
+    pub parameters: Vec<FittedParameter>,
+    /// Covariance of the free parameters (in the order they appear).
+    pub covariance: DMatrix<f64>,
+    /// Correlation matrix of the free parameters.
+    pub correlation: DMatrix<f64>,
+    /// χ² = Σ r².
+    pub chi2: f64,
+    /// χ²/dof.
+    pub reduced_chi2: f64,
+    /// Degrees of freedom: residuals minus free parameters.
+    pub dof: usize,
+    /// Akaike information criterion (see [`FitOptions::absolute_sigma`] for the form).
+    pub aic: f64,
+    /// Bayesian information criterion.
+    pub bic: f64,
+    /// Why the optimizer stopped.
+    pub termination: Termination,
+    /// Whether that counts as converged.
+    pub converged: bool,
+    /// Whether the solution was refined in double-double arithmetic ([`Model::residuals_dd`]).
+    pub polished: bool,
+    /// Rank of the Jacobian at the solution (below the free-parameter count: some
+    /// combination is not determined by the data).
+    pub rank: usize,
+    /// Work.
+    pub stats: FitStats,
+}
+
+impl FitResult {
+    /// The fitted value of a parameter by name.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.parameters
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.value)
+    }
+    /// The standard error of a parameter by name.
+    pub fn stderr(&self, name: &str) -> Option<f64> {
+        self.parameters
+            .iter()
+            .find(|p| p.name == name)
+            .and_then(|p| p.stderr)
+    }
+}
+
+/// The model seen by argmin: internal (unbounded) free-parameter vector to residuals.
+struct Internal<'a, M: Model + ?Sized> {
+    model: &'a M,
+    params: &'a [Parameter],
+    free: Vec<usize>,
+    residual_evals: Cell<usize>,
+    jacobian_evals: Cell<usize>,
+    failure: std::cell::RefCell<Option<FitError>>,
+}
+
+impl<M: Model + ?Sized> Internal<'_, M> {
+    fn external(&self, u: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
+        let mut x: Vec<f64> = self.params.iter().map(|p| p.value).collect();
+        let mut dxdu = vec![1.0; self.free.len()];
+        for (k, &i) in self.free.iter().enumerate() {
+            let (xi, d) = self.params[i].external(u[k]);
+            x[i] = xi;
+            dxdu[k] = d;
+        }
+        (x, dxdu)
+    }
+
+    fn describe(&self, x: &[f64]) -> String {
+        self.params
+            .iter()
+            .zip(x)
+            .map(|(p, v)| format!("{} = {v}", p.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn fail(&self, e: FitError) -> Error {
+        let msg = e.to_string();
+        *self.failure.borrow_mut() = Some(e);
+        Error::msg(msg)
+    }
+
+    fn eval(&self, x: &[f64]) -> Result<DVector<f64>, Error> {
+        let mut out = vec![0.0; self.model.residual_count()];
+        self.residual_evals.set(self.residual_evals.get() + 1);
+        self.model.residuals(x, &mut out).map_err(|source| {
+            self.fail(FitError::Model {
+                at: self.describe(x),
+                source,
+            })
+        })?;
+        if out.iter().any(|v| !v.is_finite()) {
+            return Err(self.fail(FitError::NonFinite {
+                what: "residual",
+                at: self.describe(x),
+            }));
+        }
+        Ok(DVector::from_vec(out))
+    }
+
+    /// ∂r/∂x for the free parameters (external coordinates).
+    fn jacobian_external(&self, x: &[f64]) -> Result<DMatrix<f64>, Error> {
+        self.jacobian_evals.set(self.jacobian_evals.get() + 1);
+        let m = self.model.residual_count();
+        let mut full = DMatrix::<f64>::zeros(m, x.len());
+        match self.model.jacobian(x, &mut full) {
+            Some(Ok(())) => {
+                return Ok(DMatrix::from_fn(m, self.free.len(), |r, k| {
+                    full[(r, self.free[k])]
+                }));
+            }
+            Some(Err(source)) => {
+                return Err(self.fail(FitError::Model {
+                    at: self.describe(x),
+                    source,
+                }));
+            }
+            None => {}
+        }
+        let mut jac = DMatrix::<f64>::zeros(m, self.free.len());
+        let base = match self.model.difference() {
+            Difference::Forward { .. } => Some(self.eval(x)?),
+            Difference::Central { .. } => None,
+        };
+        for (k, &i) in self.free.iter().enumerate() {
+            let mut xp = x.to_vec();
+            match self.model.difference() {
+                Difference::Forward { rel, floor } => {
+                    let h = rel * x[i].abs().max(floor);
+                    xp[i] = x[i] + h;
+                    let h = xp[i] - x[i];
+                    let rp = self.eval(&xp)?;
+                    let b = base.as_ref().expect("forward base");
+                    jac.set_column(k, &((rp - b) / h));
+                }
+                Difference::Central { rel, floor } => {
+                    let h = rel * x[i].abs().max(floor);
+                    xp[i] = x[i] + h;
+                    let mut xm = x.to_vec();
+                    xm[i] = x[i] - h;
+                    let rp = self.eval(&xp)?;
+                    let rm = self.eval(&xm)?;
+                    jac.set_column(k, &((rp - rm) / (xp[i] - xm[i])));
+                }
+            }
+        }
+        Ok(jac)
+    }
+}
+
+impl<M: Model + ?Sized> Operator for &Internal<'_, M> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, u: &DVector<f64>) -> Result<DVector<f64>, Error> {
+        self.eval(&self.external(u).0)
+    }
+}
+
+impl<M: Model + ?Sized> CostFunction for &Internal<'_, M> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, u: &DVector<f64>) -> Result<f64, Error> {
+        Ok(self.apply(u)?.norm_squared())
+    }
+}
+
+impl<M: Model + ?Sized> Jacobian for &Internal<'_, M> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, u: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
+        let (x, dxdu) = self.external(u);
+        let mut j = self.jacobian_external(&x)?;
+        for (k, d) in dxdu.iter().enumerate() {
+            j.column_mut(k).scale_mut(*d);
+        }
+        if j.iter().any(|v| !v.is_finite()) {
+            return Err(self.fail(FitError::NonFinite {
+                what: "Jacobian",
+                at: self.describe(&x),
+            }));
+        }
+        Ok(j)
+    }
+}
+
+/// Gauss–Newton refinement on double-double parameters with double-double residuals, for
+/// models that provide them; free parameters must be unbounded. Returns the refined parameters
+/// (rounded to f64) and χ² (accurate to the double-double residuals), or None when the model
+/// has no double-double residuals, a bound applies, or the refinement does not lower χ².
+fn polish<M: Model + ?Sized>(internal: &Internal<'_, M>, x: &[f64]) -> Option<(Vec<f64>, f64)> {
+    use crate::dd::Dd;
+    let model = internal.model;
+    if internal
+        .free
+        .iter()
+        .any(|&i| internal.params[i].lower.is_some() || internal.params[i].upper.is_some())
+    {
+        return None;
+    }
+    let m = model.residual_count();
+    let mut xd: Vec<Dd> = x.iter().map(|&v| Dd::from_f64(v)).collect();
+    let mut r = vec![Dd::default(); m];
+    let eval = |xd: &[Dd], r: &mut [Dd]| -> Option<Dd> {
+        internal
+            .residual_evals
+            .set(internal.residual_evals.get() + 1);
+        model.residuals_dd(xd, r)?.ok()?;
+        Some(r.iter().fold(Dd::default(), |acc, v| acc + *v * *v))
+    };
+    let chi2_start = eval(&xd, &mut r)?;
+    let mut chi2 = chi2_start;
+    for _ in 0..8 {
+        let xf: Vec<f64> = xd.iter().map(|v| v.to_f64()).collect();
+        let j = internal.jacobian_external(&xf).ok()?;
+        let rf = DVector::from_iterator(m, r.iter().map(|v| v.to_f64()));
+        let (step, _) = crate::lm::gauss_newton(&j, &rf);
+        let mut trial = xd.clone();
+        for (k, &i) in internal.free.iter().enumerate() {
+            trial[i] = trial[i] + Dd::from_f64(step[k]);
+        }
+        let mut rt = vec![Dd::default(); m];
+        let c = eval(&trial, &mut rt)?;
+        if c.to_f64() > chi2.to_f64() {
+            break;
+        }
+        let small = internal
+            .free
+            .iter()
+            .enumerate()
+            .all(|(k, &i)| step[k].abs() <= 1e-28 * xd[i].to_f64().abs().max(1e-300));
+        xd = trial;
+        r = rt;
+        chi2 = c;
+        if small {
+            break;
+        }
+    }
+    (chi2.to_f64() <= chi2_start.to_f64())
+        .then(|| (xd.iter().map(|v| v.to_f64()).collect(), chi2.to_f64()))
+}
+
+/// Fits `model` over `params` (start values, bounds, fixed flags).
+pub fn fit<M: Model + ?Sized>(
+    model: &M,
+    params: &[Parameter],
+    options: &FitOptions,
+) -> Result<FitResult, FitError> {
+    for p in params {
+        p.check()?;
+    }
+    let free: Vec<usize> = (0..params.len()).filter(|&i| !params[i].fixed).collect();
+    let m = model.residual_count();
+    if free.is_empty() {
+        return Err(FitError::Invalid("no free parameters".into()));
+    }
+    if m < free.len() {
+        return Err(FitError::Invalid(format!(
+            "{m} residuals cannot determine {} free parameters",
+            free.len()
+        )));
+    }
+    let internal = Internal {
+        model,
+        params,
+        free: free.clone(),
+        residual_evals: Cell::new(0),
+        jacobian_evals: Cell::new(0),
+        failure: std::cell::RefCell::new(None),
+    };
+    let u0 = DVector::from_iterator(
+        free.len(),
+        free.iter().map(|&i| params[i].internal(params[i].value)),
+    );
+    let solver = LevenbergMarquardt::new(
+        options.ftol,
+        options.xtol,
+        options.gtol,
+        options.max_evaluations,
+    );
+    let run = Executor::new(&internal, solver)
+        .configure(|s| s.param(u0).max_iters(options.max_iterations))
+        .run();
+    let mut result = match run {
+        Ok(r) => r,
+        Err(e) => {
+            return Err(internal
+                .failure
+                .borrow_mut()
+                .take()
+                .unwrap_or_else(|| FitError::Solver(e.to_string())));
+        }
+    };
+    let iterations = result.state.iter as usize;
+    let termination = result
+        .solver
+        .termination()
+        .unwrap_or(Termination::MaxIterations);
+    let u = result
+        .state
+        .take_param()
+        .ok_or_else(|| FitError::Solver("no parameters returned".into()))?;
+    let (mut x, _) = internal.external(&u);
+    let r = internal
+        .eval(&x)
+        .map_err(|e| FitError::Solver(e.to_string()))?;
+    let mut chi2 = r.norm_squared();
+    let mut polished = false;
+    if termination.converged()
+        && let Some((xd, chi2_dd)) = polish(&internal, &x)
+    {
+        x = xd;
+        chi2 = chi2_dd;
+        polished = true;
+    }
+    // Covariance from the Jacobian in external coordinates, by SVD: C = s² V Σ⁻² Vᵀ.
+    let j = internal.jacobian_external(&x).map_err(|e| {
+        internal
+            .failure
+            .borrow_mut()
+            .take()
+            .unwrap_or(FitError::Solver(e.to_string()))
+    })?;
+    let k = free.len();
+    let dof = m - k;
+    let svd = j.svd(false, true);
+    let v_t = svd.v_t.expect("requested V");
+    let smax = svd.singular_values.max();
+    let cutoff = f64::EPSILON * m.max(k) as f64 * smax;
+    let rank = svd.singular_values.iter().filter(|s| **s > cutoff).count();
+    let scale = if options.absolute_sigma || dof == 0 {
+        1.0
+    } else {
+        chi2 / dof as f64
+    };
+    let mut cov = DMatrix::<f64>::zeros(k, k);
+    for (i, s) in svd.singular_values.iter().enumerate() {
+        if *s > cutoff {
+            let v = v_t.row(i).transpose();
+            cov += (&v * v.transpose()) * (scale / (s * s));
+        }
+    }
+    let identifiable = rank == k;
+    let correlation = DMatrix::from_fn(k, k, |a, b| {
+        let d = (cov[(a, a)] * cov[(b, b)]).sqrt();
+        if d > 0.0 { cov[(a, b)] / d } else { f64::NAN }
+    });
+    let mut parameters = Vec::with_capacity(params.len());
+    for (i, p) in params.iter().enumerate() {
+        let stderr = free
+            .iter()
+            .position(|&f| f == i)
+            .filter(|_| identifiable)
+            .map(|kk| cov[(kk, kk)].sqrt());
+        parameters.push(FittedParameter {
+            name: p.name.clone(),
+            value: x[i],
+            stderr,
+            fixed: p.fixed,
+        });
+    }
+    let n = m as f64;
+    let kf = k as f64;
+    let (aic, bic) = if options.absolute_sigma {
+        (chi2 + 2.0 * kf, chi2 + kf * n.ln())
+    } else {
+        let l = n * (chi2 / n).ln();
+        (l + 2.0 * kf, l + kf * n.ln())
+    };
+    Ok(FitResult {
+        parameters,
+        covariance: cov,
+        correlation,
+        chi2,
+        reduced_chi2: if dof > 0 { chi2 / dof as f64 } else { f64::NAN },
+        dof,
+        aic,
+        bic,
+        termination,
+        converged: termination.converged(),
+        polished,
+        rank,
+        stats: FitStats {
+            residual_evals: internal.residual_evals.get(),
+            jacobian_evals: internal.jacobian_evals.get(),
+            iterations,
+        },
+    })
+}

@@ -1,0 +1,501 @@
+//! Radau IIA (order 5) on the stiff test set, against published reference solutions and
+//! Hairer's RADAU5 work counts (`data/reference/ivp-README.md`).
+// Published values keep all their digits.
+#![allow(clippy::excessive_precision)]
+
+use granhydro_ode::nalgebra::{Const, SVector, Vector1, Vector2};
+use granhydro_ode::problems::{Problem, Rober, Vdpol, mescd};
+use granhydro_ode::{
+    Direction, Dopri5, Event, IntegrationError, OdeSystem, Options, Radau5, Solver, Stats,
+    ToleranceMapping,
+};
+use granhydro_ode::{Method, run_problem, run_solver};
+
+fn run(problem: Problem, rtol: f64) -> granhydro_ode::RunResult {
+    let options = Options::with_tolerances(rtol, problem.customary_atol(rtol));
+    run_problem(problem, Method::Radau5, &options, None, None)
+        .unwrap_or_else(|e| panic!("{} at rtol {rtol}: {e}", problem.name()))
+}
+
+/// A run with a tolerance mapping (RADAU5's default or direct).
+fn run_mapped(problem: Problem, rtol: f64, mapping: ToleranceMapping) -> granhydro_ode::RunResult {
+    let options = Options::with_tolerances(rtol, problem.customary_atol(rtol));
+    let solver = Radau5 {
+        tolerance_mapping: mapping,
+        ..Radau5::new(options)
+    };
+    run_solver(problem, &solver, None, None)
+        .unwrap_or_else(|e| panic!("{} at rtol {rtol}: {e}", problem.name()))
+}
+
+/// mescd ≥ -log10(rtol) - 1 at rtol = 1e-6, 1e-8, 1e-10, and the error falls as rtol falls.
+fn accuracy_and_proportionality(problem: Problem, mapping: ToleranceMapping) {
+    let mut previous = f64::NEG_INFINITY;
+    for rtol in [1e-6, 1e-8, 1e-10] {
+        let r = run_mapped(problem, rtol, mapping);
+        println!(
+            "{:>6} {mapping:?} rtol {rtol:.0e}: mescd {:.2}, scd {:.2}, {:?}",
+            problem.name(),
+            r.mescd,
+            r.scd,
+            r.stats
+        );
+        assert!(
+            r.mescd >= -rtol.log10() - 1.0,
+            "{} at rtol {rtol}: mescd {:.2} < {:.0}",
+            problem.name(),
+            r.mescd,
+            -rtol.log10() - 1.0
+        );
+        assert!(
+            r.mescd > previous + 0.5,
+            "{}: error does not fall with rtol",
+            problem.name()
+        );
+        previous = r.mescd;
+    }
+}
+
+// With RADAU5's own tolerance mapping (the default, which the work comparisons below need).
+#[test]
+fn rober_accuracy() {
+    accuracy_and_proportionality(Problem::Rober, ToleranceMapping::Radau5);
+}
+
+#[test]
+fn vdpol_accuracy() {
+    accuracy_and_proportionality(Problem::Vdpol, ToleranceMapping::Radau5);
+}
+
+#[test]
+fn orego_accuracy() {
+    accuracy_and_proportionality(Problem::Orego, ToleranceMapping::Radau5);
+}
+
+// With the direct mapping (rtol bounds the local error estimate itself): all five meet the bar.
+#[test]
+fn accuracy_with_direct_tolerances_all_five() {
+    for p in [
+        Problem::Rober,
+        Problem::Vdpol,
+        Problem::Hires,
+        Problem::Orego,
+        Problem::Pollu,
+    ] {
+        accuracy_and_proportionality(p, ToleranceMapping::Direct);
+    }
+}
+
+/// With RADAU5's mapping HIRES (8.74 at 1e-10) and POLLU (4.67, 6.20, 8.54) fall short of the
+/// bar; the parts that do meet it (HIRES at 1e-6 and 1e-8; proportionality for both) are
+/// asserted so that a regression shows.
+#[test]
+fn hires_and_pollu_where_they_meet_the_bound() {
+    for (p, rtol) in [(Problem::Hires, 1e-6), (Problem::Hires, 1e-8)] {
+        let r = run(p, rtol);
+        assert!(
+            r.mescd >= -rtol.log10() - 1.0,
+            "{} {rtol}: {:.2}",
+            p.name(),
+            r.mescd
+        );
+    }
+    for p in [Problem::Hires, Problem::Pollu] {
+        let m: Vec<f64> = [1e-6, 1e-8, 1e-10]
+            .iter()
+            .map(|&r| run(p, r).mescd)
+            .collect();
+        assert!(
+            m[1] > m[0] + 0.5 && m[2] > m[1] + 0.5,
+            "{}: {m:?}",
+            p.name()
+        );
+    }
+}
+
+#[test]
+fn e5_is_solved_without_failure() {
+    for rtol in [1e-6, 1e-8, 1e-10] {
+        let r = run(Problem::E5, rtol);
+        println!(
+            "e5 rtol {rtol:.0e}: mescd {:.2}, scd {:.2}, y = {:?}",
+            r.mescd, r.scd, r.y
+        );
+        assert!(r.y.iter().all(|v| v.is_finite()));
+        // y2 = y3 + y4 is an invariant of E5; it must hold to the absolute tolerance scale.
+        assert!((r.y[1] - r.y[2] - r.y[3]).abs() < 1e-3 * r.y[1].abs() + 1.7e-24);
+        assert!(r.mescd > 3.0);
+    }
+}
+
+fn within(ours: usize, radau5: usize) -> bool {
+    ours as f64 <= 1.2 * radau5 as f64
+}
+
+fn print_counts(name: &str, s: &Stats, reference: [usize; 5]) {
+    println!(
+        "{name}: f-evals {} (RADAU5 {}), Jacobians {} ({}), LU {} ({}), accepted {} ({}), rejected {} ({}), Newton failures {}",
+        s.rhs_evals,
+        reference[0],
+        s.jacobian_evals,
+        reference[1],
+        s.lu_decompositions,
+        reference[2],
+        s.steps_accepted,
+        reference[3],
+        s.steps_rejected,
+        reference[4],
+        s.newton_failures
+    );
+}
+
+/// VDPOL y0 = (2, -0.6), rtol = atol = 1e-4, h0 = 1e-6, analytic Jacobian: RADAU5 needs 2248
+/// f-evaluations, 162 Jacobians, 252 LU decompositions and ends at (1.706163410178080,
+/// -0.8927971289301173).
+#[test]
+fn vdpol_work_within_1_2_of_radau5() {
+    let mut o = Options::with_tolerances(1e-4, 1e-4);
+    o.initial_step = Some(1e-6);
+    let sol = Radau5::new(o)
+        .solve(&Vdpol::default(), 0.0, Vector2::new(2.0, -0.6), 2.0)
+        .unwrap();
+    let s = sol.stats;
+    print_counts("vdpol", &s, [2248, 162, 252, 242, 8]);
+    assert!(
+        within(s.rhs_evals, 2248)
+            && within(s.jacobian_evals, 162)
+            && within(s.lu_decompositions, 252)
+    );
+    // End values agree with RADAU5's to the accuracy the tolerance implies (both are ~1e-5 off
+    // the true solution at this tolerance).
+    let radau5 = [1.706163410178080, -0.8927971289301173];
+    for (ours, theirs) in sol.y_end.iter().zip(radau5) {
+        assert!(
+            (ours - theirs).abs() < 1e-4 * (1.0 + theirs.abs()),
+            "{ours} vs {theirs}"
+        );
+    }
+}
+
+/// ROBER on [0, 0.3], rtol 1e-2, atol 1e-8, h0 = 1e-6: RADAU5 needs 88 f-evaluations,
+/// 8 Jacobians, 15 LU decompositions and ends at (9.886740138499884e-01, 3.447720471782070e-05,
+/// 1.129150894529390e-02).
+#[test]
+fn rober_work_within_1_2_of_radau5() {
+    let mut o = Options::with_tolerances(1e-2, 1e-8);
+    o.initial_step = Some(1e-6);
+    let sol = Radau5::new(o)
+        .solve(&Rober, 0.0, SVector::<f64, 3>::new(1.0, 0.0, 0.0), 0.3)
+        .unwrap();
+    let s = sol.stats;
+    print_counts("rober", &s, [88, 8, 15, 15, 1]);
+    assert!(
+        within(s.rhs_evals, 88) && within(s.jacobian_evals, 8) && within(s.lu_decompositions, 15),
+        "{s:?}"
+    );
+    let radau5 = [
+        9.886740138499884e-01,
+        3.447720471782070e-05,
+        1.129150894529390e-02,
+    ];
+    let m = mescd(sol.y_end.as_slice(), &radau5, 1e-2, 1e-8);
+    println!("rober: agreement with RADAU5's end value, mescd {m:.1}");
+    assert!(m >= 2.0, "agreement with RADAU5's end value: mescd {m}");
+}
+
+/// Harmonic oscillator y'' = -y: exact solution (cos t, -sin t).
+struct Oscillator;
+impl OdeSystem<Const<2>> for Oscillator {
+    fn rhs(&self, _t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>) {
+        *dy = Vector2::new(y[1], -y[0]);
+    }
+}
+
+#[test]
+fn observed_order_at_fixed_step_is_5() {
+    let mut errors = Vec::new();
+    let steps = [8, 16, 32, 64];
+    for &m in &steps {
+        let mut s = Radau5::new(Options::with_tolerances(1e-14, 1e-16));
+        s.fixed_step = Some(1.0 / m as f64);
+        let sol = s
+            .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
+            .unwrap();
+        assert_eq!(sol.stats.steps_accepted, m);
+        let e = ((sol.y_end[0] - 1f64.cos()).powi(2) + (sol.y_end[1] + 1f64.sin()).powi(2)).sqrt();
+        errors.push(e);
+    }
+    for k in 1..errors.len() {
+        let order = (errors[k - 1] / errors[k]).log2();
+        println!(
+            "h = 1/{}: error {:.3e}, observed order {order:.3}",
+            steps[k], errors[k]
+        );
+        assert!((order - 5.0).abs() <= 0.2, "observed order {order}");
+    }
+}
+
+/// The oscillator on [0, 1] with m fixed steps and dense output.
+fn fixed_step_dense(m: usize) -> granhydro_ode::Solution<Const<2>> {
+    let mut s = Radau5::new(Options {
+        dense_output: true,
+        ..Options::with_tolerances(1e-14, 1e-16)
+    });
+    s.fixed_step = Some(1.0 / m as f64);
+    s.solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 1.0)
+        .unwrap()
+}
+
+/// log2 of successive error ratios, asserted within ±tol of `expected`.
+fn assert_orders(label: &str, errs: &[f64], expected: f64, tol: f64) {
+    for k in 1..errs.len() {
+        let order = (errs[k - 1] / errs[k]).log2();
+        println!("{label} {:.3e}, order {order:.2}", errs[k]);
+        assert!((order - expected).abs() <= tol, "{label}: {order}");
+    }
+}
+
+#[test]
+fn dense_output_is_accurate_between_steps() {
+    // The dense output (quintic Hermite of y, y', y'' at the step ends) has local error O(h^6);
+    // measured at the midpoints of fixed steps the error is then the global error of the
+    // method, O(h^5): it falls by 2^5 per halving of h — the method's order.
+    let mut global = Vec::new();
+    // Local error: against the exact solution through each step's own start point
+    // (y(t) = rotation(t - t0) y0), the midpoint error is O(h^6): order 6 per halving.
+    let mut local = Vec::new();
+    for m in [8, 16, 32] {
+        let sol = fixed_step_dense(m);
+        let mut worst = 0f64;
+        for k in 0..m {
+            let t = (k as f64 + 0.5) / m as f64;
+            let y = sol.eval(t).unwrap();
+            worst = worst
+                .max((y[0] - t.cos()).abs())
+                .max((y[1] + t.sin()).abs());
+        }
+        global.push(worst);
+        let mut worst = 0f64;
+        for d in &sol.dense {
+            let tau = 0.5 * d.h;
+            let (c, sn) = (tau.cos(), tau.sin());
+            let exact = [c * d.y0[0] + sn * d.y0[1], -sn * d.y0[0] + c * d.y0[1]];
+            let y = d.eval(d.t0 + tau);
+            worst = worst
+                .max((y[0] - exact[0]).abs())
+                .max((y[1] - exact[1]).abs());
+        }
+        local.push(worst);
+    }
+    assert_orders("dense output midpoint error", &global, 5.0, 0.3);
+    assert_orders("dense output local midpoint error", &local, 6.0, 0.4);
+    // adaptive run: between-step error stays at the tolerance scale
+    let o = Options {
+        dense_output: true,
+        ..Options::with_tolerances(1e-8, 1e-10)
+    };
+    let sol = Radau5::new(o)
+        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 10.0)
+        .unwrap();
+    let worst = (0..1000)
+        .map(|k| {
+            let t = 10.0 * k as f64 / 1000.0;
+            (sol.eval(t).unwrap()[0] - t.cos()).abs()
+        })
+        .fold(0.0, f64::max);
+    println!("adaptive rtol 1e-8: worst dense-output error {worst:.2e}");
+    assert!(worst < 1e-6, "{worst}");
+    assert!(sol.eval(10.5).is_none());
+}
+
+struct Decay;
+impl OdeSystem<Const<1>> for Decay {
+    fn rhs(&self, _t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+        dy[0] = -y[0];
+    }
+}
+
+/// The same event checks for every method: events are located on each method's own
+/// interpolant by one shared mechanism.
+fn events_are_located<M: Solver>(solver: impl Fn(Options) -> M) {
+    // the event time is as accurate as y near it (δt = δy/|y'| = 2 δy): ask for y to 1e-12
+    let o = Options::with_tolerances(1e-12, 1e-14);
+    let events = [Event::new(|_t, y: &Vector1<f64>| y[0] - 0.5)
+        .direction(Direction::Falling)
+        .terminal()];
+    let sol = solver(o)
+        .solve_with_events(&Decay, 0.0, Vector1::new(1.0), 5.0, &events)
+        .unwrap();
+    assert!(sol.stopped_by_event);
+    assert!(
+        (sol.t_end - 2f64.ln()).abs() < 1e-10,
+        "{}",
+        sol.t_end - 2f64.ln()
+    );
+    assert!((sol.y_end[0] - 0.5).abs() < 1e-10);
+    assert_eq!(sol.events.len(), 1);
+    // non-terminal events in both directions on the oscillator: zeros of cos at π/2, 3π/2, ...
+    let events = [
+        Event::new(|_t, y: &Vector2<f64>| y[0]).direction(Direction::Falling),
+        Event::new(|_t, y: &Vector2<f64>| y[0]).direction(Direction::Rising),
+    ];
+    let sol = solver(Options::with_tolerances(1e-10, 1e-12))
+        .solve_with_events(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 10.0, &events)
+        .unwrap();
+    assert!(!sol.stopped_by_event && sol.t_end == 10.0);
+    let times: Vec<(usize, f64)> = sol.events.iter().map(|e| (e.index, e.t)).collect();
+    assert_eq!(times.len(), 3, "{times:?}");
+    for (k, (idx, t)) in times.iter().enumerate() {
+        let want = std::f64::consts::PI * (0.5 + k as f64);
+        assert_eq!(*idx, k % 2);
+        assert!((t - want).abs() < 1e-8, "{t} vs {want}");
+    }
+}
+
+#[test]
+fn event_located_at_ln2() {
+    events_are_located(Radau5::new);
+}
+
+#[test]
+fn events_work_the_same_with_the_explicit_method() {
+    events_are_located(Dopri5::new);
+    // a terminal event truncates the recorded steps at its root
+    let o = Options {
+        save_steps: true,
+        ..Options::with_tolerances(1e-8, 1e-10)
+    };
+    let events = [Event::new(|_t, y: &Vector1<f64>| y[0] - 0.5).terminal()];
+    let sol = Dopri5::new(o)
+        .solve_with_events(&Decay, 0.0, Vector1::new(1.0), 5.0, &events)
+        .unwrap();
+    assert_eq!(sol.t.last(), Some(&sol.t_end));
+    assert!(sol.t.iter().all(|&t| t <= sol.t_end));
+    assert!((sol.t_end - 2f64.ln()).abs() < 1e-7);
+}
+
+#[test]
+fn events_within_one_step_come_back_in_time_order() {
+    // a loose tolerance makes one step span both crossings; event 0 (y = 0.4) comes after
+    // event 1 (y = 0.6)
+    let o = Options::with_tolerances(1e-2, 1e-2);
+    let events = [
+        Event::new(|_t, y: &Vector1<f64>| y[0] - 0.4),
+        Event::new(|_t, y: &Vector1<f64>| y[0] - 0.6),
+    ];
+    let sol = Radau5::new(o)
+        .solve_with_events(&Decay, 0.0, Vector1::new(1.0), 3.0, &events)
+        .unwrap();
+    let got: Vec<usize> = sol.events.iter().map(|e| e.index).collect();
+    assert_eq!(got, [1, 0]);
+    assert!(sol.events[0].t < sol.events[1].t);
+}
+
+#[test]
+fn errors_are_typed_and_carry_the_state() {
+    // invalid options
+    let bad = [
+        Options::with_tolerances(-1.0, 1e-6),
+        Options::with_tolerances(1e-6, f64::NAN),
+    ];
+    for o in bad {
+        let e = Radau5::new(o)
+            .solve(&Decay, 0.0, Vector1::new(1.0), 1.0)
+            .unwrap_err();
+        assert!(matches!(e, IntegrationError::InvalidInput(_)), "{e}");
+    }
+    // too many steps
+    let o = Options {
+        max_steps: 5,
+        ..Options::with_tolerances(1e-10, 1e-12)
+    };
+    match Radau5::new(o).solve(&Vdpol::default(), 0.0, Vector2::new(2.0, 0.0), 2.0) {
+        Err(IntegrationError::TooManySteps { t, y, .. }) => assert!(t > 0.0 && y.len() == 2),
+        other => panic!("{other:?}"),
+    }
+    // blow-up in finite time: y' = y², y(0) = 1 explodes at t = 1
+    struct Blowup;
+    impl OdeSystem<Const<1>> for Blowup {
+        fn rhs(&self, _t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+            dy[0] = y[0] * y[0];
+        }
+    }
+    let e = Radau5::new(Options::with_tolerances(1e-8, 1e-8))
+        .solve(&Blowup, 0.0, Vector1::new(1.0), 2.0)
+        .unwrap_err();
+    let t = match &e {
+        IntegrationError::StepSizeUnderflow { t, .. }
+        | IntegrationError::NewtonFailure { t, .. }
+        | IntegrationError::NonFiniteState { t, .. }
+        | IntegrationError::TooManySteps { t, .. } => *t,
+        other => panic!("{other:?}"),
+    };
+    assert!(t > 0.9 && t < 1.0 + 1e-6, "{e}"); // the exact blow-up is at t = 1
+    // minimum step
+    let o = Options {
+        min_step: 1e-3,
+        ..Options::with_tolerances(1e-8, 1e-8)
+    };
+    let e = Radau5::new(o)
+        .solve(&Blowup, 0.0, Vector1::new(1.0), 2.0)
+        .unwrap_err();
+    assert!(
+        matches!(e, IntegrationError::StepSizeUnderflow { .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn explicit_path_runs_the_same_systems_and_reports_stiffness() {
+    // non-stiff: both methods agree
+    let o = Options::with_tolerances(1e-9, 1e-11);
+    let a = granhydro_ode::Dopri5::new(o.clone())
+        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
+        .unwrap();
+    let b = Radau5::new(o)
+        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
+        .unwrap();
+    println!(
+        "dopri5 {:?} radau5 {:?} exact {}",
+        a.y_end,
+        b.y_end,
+        3f64.cos()
+    );
+    assert!((a.y_end - b.y_end).amax() < 1e-7);
+    assert!((a.y_end[0] - 3f64.cos()).abs() < 1e-7);
+    assert!(a.stats.rhs_evals > 0 && a.stats.steps_accepted > 0);
+    // stiff: Dormand–Prince reports stiffness as a typed error
+    let o = Options::with_tolerances(1e-6, 1e-6);
+    let e = granhydro_ode::Dopri5::new(o)
+        .solve(&Vdpol::default(), 0.0, Vector2::new(2.0, 0.0), 2.0)
+        .unwrap_err();
+    assert!(
+        matches!(e, IntegrationError::StiffnessDetected { .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn dynamic_dimension_gives_the_same_answer() {
+    struct DynOsc;
+    impl OdeSystem<nalgebra::Dyn> for DynOsc {
+        fn rhs(&self, _t: f64, y: &nalgebra::DVector<f64>, dy: &mut nalgebra::DVector<f64>) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+    }
+    let o = Options::with_tolerances(1e-9, 1e-11);
+    let a = Radau5::new(o.clone())
+        .solve(
+            &DynOsc,
+            0.0,
+            nalgebra::DVector::from_vec(vec![1.0, 0.0]),
+            3.0,
+        )
+        .unwrap();
+    let b = Radau5::new(o)
+        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
+        .unwrap();
+    assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
+    assert_eq!(a.stats, b.stats);
+}
