@@ -255,180 +255,191 @@ fn read_table(
 /// Runs `granhydro nmr ...`.
 pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
     match cmd {
-        NmrCommand::Reduce(a) => {
-            let slices = read_qspace(&a.data).map_err(data_error)?;
-            let mut rows = Vec::new();
-            for s in &slices {
-                let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(
-                    |e| match e {
-                        ReduceError::Input(_) => CliError::Input(e.to_string()),
-                        _ => CliError::Numerical(e.to_string()),
-                    },
-                )?;
-                rows.push(r);
-            }
-            if let Some(path) = &a.output {
-                let mut out =
-                    String::from("v [mm],n,n_err,du_rms [mm],du_rms_err [mm],T,T_err,points\n");
-                for r in &rows {
-                    let _ = writeln!(
-                        out,
-                        "{},{:.8e},{:.3e},{:.8e},{:.3e},{},{},{}",
-                        r.v,
-                        r.density,
-                        r.density_err,
-                        r.du_rms_mm,
-                        r.du_rms_err_mm,
-                        r.temperature.map_or(String::new(), |t| format!("{t:.6e}")),
-                        r.temperature_err
-                            .map_or(String::new(), |t| format!("{t:.3e}")),
-                        r.points
-                    );
-                }
-                write_atomic(path, out.as_bytes())?;
-            }
-            match a.format {
-                Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
-                Format::Text => {
-                    println!(
-                        "{:>9} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
-                        "v [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
-                    );
-                    for r in &rows {
-                        println!(
-                            "{:>9.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
-                            r.v,
-                            r.density,
-                            r.density_err,
-                            r.du_rms_mm,
-                            r.du_rms_err_mm,
-                            r.temperature.map_or("-".into(), |t| format!("{t:.4}")),
-                            r.temperature_err.map_or("-".into(), |t| format!("{t:.4}")),
-                            r.points
-                        );
-                    }
-                }
-            }
-            Ok(())
-        }
-        NmrCommand::Propagator(a) => {
-            if a.points < 3 {
-                return Err(CliError::Input(format!(
-                    "--points must be ≥ 3, got {}",
-                    a.points
-                )));
-            }
-            let slices = read_qspace(&a.data).map_err(data_error)?;
-            let mut out = String::from("v [mm],du [mm],p\n");
-            for s in &slices {
-                let du = displacement_grid(s, a.points);
-                for (u, p) in du.iter().zip(propagator(s, &du)) {
-                    let _ = writeln!(out, "{},{:.8e},{:.8e}", s.v, u, p);
-                }
-            }
-            write_atomic(&a.output, out.as_bytes())?;
-            eprintln!(
-                "wrote {} slices × {} displacements to {}",
-                slices.len(),
-                a.points,
-                a.output.display()
+        NmrCommand::Reduce(a) => nmr_reduce(a),
+        NmrCommand::Propagator(a) => nmr_propagator(a),
+        NmrCommand::Alpha(a) => nmr_alpha(a),
+        NmrCommand::Cylinder(a) => nmr_cylinder(a),
+    }
+}
+
+/// `granhydro nmr reduce`: n, Δu_rms (and T*) per slice.
+fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
+    let slices = read_qspace(&a.data).map_err(data_error)?;
+    let mut rows = Vec::new();
+    for s in &slices {
+        let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(
+            |e| match e {
+                ReduceError::Input(_) => CliError::Input(e.to_string()),
+                _ => CliError::Numerical(e.to_string()),
+            },
+        )?;
+        rows.push(r);
+    }
+    if let Some(path) = &a.output {
+        let mut out = String::from("v [mm],n,n_err,du_rms [mm],du_rms_err [mm],T,T_err,points\n");
+        for r in &rows {
+            let _ = writeln!(
+                out,
+                "{},{:.8e},{:.3e},{:.8e},{:.3e},{},{},{}",
+                r.v,
+                r.density,
+                r.density_err,
+                r.du_rms_mm,
+                r.du_rms_err_mm,
+                r.temperature.map_or(String::new(), |t| format!("{t:.6e}")),
+                r.temperature_err
+                    .map_or(String::new(), |t| format!("{t:.3e}")),
+                r.points
             );
-            Ok(())
         }
-        NmrCommand::Alpha(a) => {
-            let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
-            let mut vs: Vec<f64> = Vec::new();
-            for r in 0..t.rows() {
-                let v = t.get(r, "v");
-                if !vs.contains(&v) {
-                    vs.push(v);
-                }
+        write_atomic(path, out.as_bytes())?;
+    }
+    match a.format {
+        Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
+        Format::Text => {
+            println!(
+                "{:>9} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
+                "v [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
+            );
+            for r in &rows {
+                println!(
+                    "{:>9.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
+                    r.v,
+                    r.density,
+                    r.density_err,
+                    r.du_rms_mm,
+                    r.du_rms_err_mm,
+                    r.temperature.map_or("-".into(), |t| format!("{t:.4}")),
+                    r.temperature_err.map_or("-".into(), |t| format!("{t:.4}")),
+                    r.points
+                );
             }
-            let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
-            let mut rows = Vec::new();
-            for &v in &vs {
-                let idx: Vec<usize> = (0..t.rows()).filter(|&r| t.get(r, "v") == v).collect();
-                let curve = Curve {
-                    x: idx.iter().map(|&r| t.get(r, "du") * scale).collect(),
-                    y: idx.iter().map(|&r| t.get(r, "p")).collect(),
-                    err: t
-                        .has("p_err")
-                        .then(|| idx.iter().map(|&r| t.get(r, "p_err")).collect()),
-                };
-                let f = fit_stretched_exponential(&curve)
-                    .map_err(|e| CliError::Numerical(format!("slice v = {v}: {e}")))?;
-                rows.push(json!({
-                    "v": v,
-                    "alpha": f.value("alpha"), "alpha_err": f.stderr("alpha"),
-                    "sigma": f.value("sigma"), "sigma_err": f.stderr("sigma"),
-                    "center": f.value("center"),
-                    "reduced_chi2": f.reduced_chi2,
-                }));
-            }
-            if let Some(path) = &a.plot {
-                write_atomic(path, alpha_svg(&rows)?.as_bytes())?;
-            }
-            match a.format {
-                Format::Json => println!("{}", serde_json::Value::Array(rows)),
-                Format::Text => {
-                    let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
-                    println!(
-                        "{:>9} {:>8} {:>8} {:>12} {:>10}",
-                        "v [mm]",
-                        "α",
-                        "± α",
-                        format!("σ_α [{unit}]"),
-                        "±"
-                    );
-                    for r in &rows {
-                        println!(
-                            "{:>9.3} {:>8.4} {:>8.4} {:>12.5} {:>10.5}",
-                            r["v"].as_f64().unwrap_or(f64::NAN),
-                            r["alpha"].as_f64().unwrap_or(f64::NAN),
-                            r["alpha_err"].as_f64().unwrap_or(f64::NAN),
-                            r["sigma"].as_f64().unwrap_or(f64::NAN),
-                            r["sigma_err"].as_f64().unwrap_or(f64::NAN)
-                        );
-                    }
-                }
-            }
-            Ok(())
-        }
-        NmrCommand::Cylinder(a) => {
-            let t = read_table(&a.data, &["x", "p"], &["p_err"])?;
-            let rows = 0..t.rows();
-            let curve = Curve {
-                x: rows.clone().map(|r| t.get(r, "x")).collect(),
-                y: rows.clone().map(|r| t.get(r, "p")).collect(),
-                err: t
-                    .has("p_err")
-                    .then(|| rows.clone().map(|r| t.get(r, "p_err")).collect()),
-            };
-            let f = fit_cylinder(&curve, a.sphere_diameter_mm)
-                .map_err(|e| CliError::Numerical(e.to_string()))?;
-            let v = json!({
-                "diameter_mm": f.value("diameter"), "diameter_err_mm": f.stderr("diameter"),
-                "amplitude": f.value("amplitude"), "center_mm": f.value("center"),
-                "sphere_diameter_mm": a.sphere_diameter_mm,
-                "reduced_chi2": f.reduced_chi2, "weighted": curve.err.is_some(),
-            });
-            match a.format {
-                Format::Json => println!("{v}"),
-                Format::Text => println!(
-                    "effective tube diameter D = {:.4} ± {:.4} mm (δ = {} mm, centre {:.4} mm, reduced χ² {:.3}{})",
-                    f.value("diameter").unwrap_or(f64::NAN),
-                    f.stderr("diameter").unwrap_or(f64::NAN),
-                    a.sphere_diameter_mm,
-                    f.value("center").unwrap_or(f64::NAN),
-                    f.reduced_chi2,
-                    if curve.err.is_some() {
-                        ""
-                    } else {
-                        ", unweighted"
-                    }
-                ),
-            }
-            Ok(())
         }
     }
+    Ok(())
+}
+
+/// `granhydro nmr propagator`: p(Δu, v) by Fourier transform.
+fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
+    if a.points < 3 {
+        return Err(CliError::Input(format!(
+            "--points must be ≥ 3, got {}",
+            a.points
+        )));
+    }
+    let slices = read_qspace(&a.data).map_err(data_error)?;
+    let mut out = String::from("v [mm],du [mm],p\n");
+    for s in &slices {
+        let du = displacement_grid(s, a.points);
+        for (u, p) in du.iter().zip(propagator(s, &du)) {
+            let _ = writeln!(out, "{},{:.8e},{:.8e}", s.v, u, p);
+        }
+    }
+    write_atomic(&a.output, out.as_bytes())?;
+    eprintln!(
+        "wrote {} slices × {} displacements to {}",
+        slices.len(),
+        a.points,
+        a.output.display()
+    );
+    Ok(())
+}
+
+/// `granhydro nmr alpha`: the stretched-exponential fit per slice.
+fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
+    let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
+    let mut vs: Vec<f64> = Vec::new();
+    for r in 0..t.rows() {
+        let v = t.get(r, "v");
+        if !vs.contains(&v) {
+            vs.push(v);
+        }
+    }
+    let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
+    let mut rows = Vec::new();
+    for &v in &vs {
+        let idx: Vec<usize> = (0..t.rows()).filter(|&r| t.get(r, "v") == v).collect();
+        let curve = Curve {
+            x: idx.iter().map(|&r| t.get(r, "du") * scale).collect(),
+            y: idx.iter().map(|&r| t.get(r, "p")).collect(),
+            err: t
+                .has("p_err")
+                .then(|| idx.iter().map(|&r| t.get(r, "p_err")).collect()),
+        };
+        let f = fit_stretched_exponential(&curve)
+            .map_err(|e| CliError::Numerical(format!("slice v = {v}: {e}")))?;
+        rows.push(json!({
+            "v": v,
+            "alpha": f.value("alpha"), "alpha_err": f.stderr("alpha"),
+            "sigma": f.value("sigma"), "sigma_err": f.stderr("sigma"),
+            "center": f.value("center"),
+            "reduced_chi2": f.reduced_chi2,
+        }));
+    }
+    if let Some(path) = &a.plot {
+        write_atomic(path, alpha_svg(&rows)?.as_bytes())?;
+    }
+    match a.format {
+        Format::Json => println!("{}", serde_json::Value::Array(rows)),
+        Format::Text => {
+            let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
+            println!(
+                "{:>9} {:>8} {:>8} {:>12} {:>10}",
+                "v [mm]",
+                "α",
+                "± α",
+                format!("σ_α [{unit}]"),
+                "±"
+            );
+            for r in &rows {
+                println!(
+                    "{:>9.3} {:>8.4} {:>8.4} {:>12.5} {:>10.5}",
+                    r["v"].as_f64().unwrap_or(f64::NAN),
+                    r["alpha"].as_f64().unwrap_or(f64::NAN),
+                    r["alpha_err"].as_f64().unwrap_or(f64::NAN),
+                    r["sigma"].as_f64().unwrap_or(f64::NAN),
+                    r["sigma_err"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `granhydro nmr cylinder`: the effective tube diameter.
+fn nmr_cylinder(a: CylinderArgs) -> Result<(), CliError> {
+    let t = read_table(&a.data, &["x", "p"], &["p_err"])?;
+    let rows = 0..t.rows();
+    let curve = Curve {
+        x: rows.clone().map(|r| t.get(r, "x")).collect(),
+        y: rows.clone().map(|r| t.get(r, "p")).collect(),
+        err: t
+            .has("p_err")
+            .then(|| rows.clone().map(|r| t.get(r, "p_err")).collect()),
+    };
+    let f = fit_cylinder(&curve, a.sphere_diameter_mm)
+        .map_err(|e| CliError::Numerical(e.to_string()))?;
+    let v = json!({
+        "diameter_mm": f.value("diameter"), "diameter_err_mm": f.stderr("diameter"),
+        "amplitude": f.value("amplitude"), "center_mm": f.value("center"),
+        "sphere_diameter_mm": a.sphere_diameter_mm,
+        "reduced_chi2": f.reduced_chi2, "weighted": curve.err.is_some(),
+    });
+    match a.format {
+        Format::Json => println!("{v}"),
+        Format::Text => println!(
+            "effective tube diameter D = {:.4} ± {:.4} mm (δ = {} mm, centre {:.4} mm, reduced χ² {:.3}{})",
+            f.value("diameter").unwrap_or(f64::NAN),
+            f.stderr("diameter").unwrap_or(f64::NAN),
+            a.sphere_diameter_mm,
+            f.value("center").unwrap_or(f64::NAN),
+            f.reduced_chi2,
+            if curve.err.is_some() {
+                ""
+            } else {
+                ", unweighted"
+            }
+        ),
+    }
+    Ok(())
 }

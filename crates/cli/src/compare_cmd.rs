@@ -8,6 +8,7 @@ use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use crate::solve_cmd::{curve, plot_height, summary_json};
 use clap::Args;
 use granhydro_closures::{closure_like, registered};
+use granhydro_integrator::{Profile, Scene};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -99,52 +100,58 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
                 .collect();
             println!("{}", serde_json::Value::Array(items));
         }
-        Format::Text => {
-            println!(
-                "{}: n_A* = {}, {}, ε = {}",
-                label(&scene),
-                scene.bed.area_density(),
-                drive_text(&scene),
-                scene.closure.restitution()
-            );
-            println!(
-                "{:<24} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
-                "closure",
-                "n*(0)",
-                "T*(0)",
-                "n* peak",
-                "z* peak",
-                "T* min",
-                "z* Tmin",
-                "<z*>",
-                "residual",
-                "ms"
-            );
-            for (n, r, t) in &results {
-                match r {
-                    Ok(p) => {
-                        let s = &p.summary;
-                        let opt = |v: Option<f64>, w: usize| {
-                            v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
-                        };
-                        println!(
-                            "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
-                            n,
-                            s.bottom_density,
-                            s.bottom_temperature,
-                            s.peak_density,
-                            s.peak_height,
-                            opt(s.temperature_min, 9),
-                            opt(s.temperature_min_height, 8),
-                            opt(s.center_of_mass, 8),
-                            s.mass_residual.max(s.energy_residual),
-                            t * 1e3
-                        );
-                    }
-                    Err(e) => println!("{n:<24} error: {e}"),
-                }
-            }
-        }
+        Format::Text => print_table(&scene, &results),
     }
     Ok(())
+}
+
+/// One closure's outcome: its name, the profile or the error, and the seconds it took.
+type Outcome = (&'static str, Result<Profile, CliError>, f64);
+
+/// The text table: one row per closure.
+fn print_table(scene: &Scene, results: &[Outcome]) {
+    println!(
+        "{}: n_A* = {}, {}, ε = {}",
+        label(scene),
+        scene.bed.area_density(),
+        drive_text(scene),
+        scene.closure.restitution()
+    );
+    println!(
+        "{:<24} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
+        "closure",
+        "n*(0)",
+        "T*(0)",
+        "n* peak",
+        "z* peak",
+        "T* min",
+        "z* Tmin",
+        "<z*>",
+        "residual",
+        "ms"
+    );
+    for (n, r, t) in results {
+        match r {
+            Ok(p) => {
+                let s = &p.summary;
+                let opt = |v: Option<f64>, w: usize| {
+                    v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
+                };
+                println!(
+                    "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
+                    n,
+                    s.bottom_density,
+                    s.bottom_temperature,
+                    s.peak_density,
+                    s.peak_height,
+                    opt(s.temperature_min, 9),
+                    opt(s.temperature_min_height, 8),
+                    opt(s.center_of_mass, 8),
+                    s.mass_residual.max(s.energy_residual),
+                    t * 1e3
+                );
+            }
+            Err(e) => println!("{n:<24} error: {e}"),
+        }
+    }
 }

@@ -118,63 +118,66 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
                 println!("{}", serde_json::Value::Array(outputs));
             }
         }
-        Format::Text => {
-            for f in &fits {
-                let r = &f.result;
-                println!(
-                    "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
-                    f.closure,
-                    r.chi2,
-                    if f.weighted {
-                        "weighted by the data's error bars"
-                    } else {
-                        "unweighted: no error columns"
-                    },
-                    r.dof,
-                    if r.dof > 0 {
-                        format!("{:.4}", r.reduced_chi2)
-                    } else {
-                        "undefined (no degrees of freedom)".to_owned()
-                    },
-                    r.aic,
-                    r.bic,
-                    r.termination,
-                    r.stats.iterations,
-                    r.stats.residual_evals,
-                    f.profiles_solved
-                );
-                for p in &r.parameters {
-                    let se = p
-                        .stderr
-                        .map_or(if p.fixed { "fixed".into() } else { "-".into() }, |s| {
-                            format!("± {s:.6}")
-                        });
-                    println!("  {:<26} {:>12.6} {se}", p.name, p.value);
-                }
-            }
-            if fits.len() > 1 {
-                println!("\ntheory comparison");
-                let mut header = format!(
-                    "{:<24} {:>10} {:>10} {:>10} {:>8}",
-                    "closure", "chi2", "AIC", "BIC", "ε"
-                );
-                for d in &study.datasets {
-                    header += &format!(" {:>12}", format!("q0 {}", d.name));
-                }
-                println!("{header}");
-                for f in &fits {
-                    let r = &f.result;
-                    let mut line = format!(
-                        "{:<24} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
-                        f.closure, r.chi2, r.aic, r.bic, r.parameters[0].value
-                    );
-                    for i in 0..study.datasets.len() {
-                        line += &format!(" {:>12.4}", r.parameters[1 + 2 * i].value);
-                    }
-                    println!("{line}");
-                }
-            }
-        }
+        Format::Text => print_text(&study, &fits),
     }
     Ok(())
+}
+
+/// The text report: each fit with its parameters, and the comparison table for several.
+fn print_text(study: &Study, fits: &[StudyFit]) {
+    for f in fits {
+        let r = &f.result;
+        println!(
+            "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
+            f.closure,
+            r.chi2,
+            if f.weighted {
+                "weighted by the data's error bars"
+            } else {
+                "unweighted: no error columns"
+            },
+            r.dof,
+            if r.dof > 0 {
+                format!("{:.4}", r.reduced_chi2)
+            } else {
+                "undefined (no degrees of freedom)".to_owned()
+            },
+            r.aic,
+            r.bic,
+            r.termination,
+            r.stats.iterations,
+            r.stats.residual_evals,
+            f.profiles_solved
+        );
+        for p in &r.parameters {
+            let se = p
+                .stderr
+                .map_or(if p.fixed { "fixed".into() } else { "-".into() }, |s| {
+                    format!("± {s:.6}")
+                });
+            println!("  {:<26} {:>12.6} {se}", p.name, p.value);
+        }
+    }
+    if fits.len() > 1 {
+        println!("\ntheory comparison");
+        let mut header = format!(
+            "{:<24} {:>10} {:>10} {:>10} {:>8}",
+            "closure", "chi2", "AIC", "BIC", "ε"
+        );
+        for d in &study.datasets {
+            header += &format!(" {:>12}", format!("q0 {}", d.name));
+        }
+        println!("{header}");
+        for f in fits {
+            let r = &f.result;
+            let mut line = format!(
+                "{:<24} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
+                f.closure, r.chi2, r.aic, r.bic, r.parameters[0].value
+            );
+            for i in 0..study.datasets.len() {
+                line += &format!(" {:>12.4}", r.parameters[1 + 2 * i].value);
+            }
+            println!("{line}");
+        }
+    }
 }

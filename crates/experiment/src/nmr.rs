@@ -130,6 +130,22 @@ impl Model for EvenPolynomial<'_> {
     }
 }
 
+/// The default fit range: the largest |q| up to which Re h stays at or above 0.7 of its value
+/// h0 at the smallest |q|, walking outwards.
+fn central_region(slice: &Slice, h0: f64) -> f64 {
+    let mut qs: Vec<(f64, f64)> = slice
+        .q
+        .iter()
+        .zip(&slice.re)
+        .map(|(q, r)| (q.abs(), *r))
+        .collect();
+    qs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    qs.iter()
+        .take_while(|(_, r)| *r >= 0.7 * h0)
+        .last()
+        .map_or(0.0, |p| p.0)
+}
+
 /// Why a slice could not be reduced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -186,20 +202,7 @@ pub fn reduce_slice(
     }
     let qmax = match q_max {
         Some(q) => positive("q-max", q)?,
-        None => {
-            // Walk outwards while Re h stays above 0.7 h0 on both sides.
-            let mut qs: Vec<(f64, f64)> = slice
-                .q
-                .iter()
-                .zip(&slice.re)
-                .map(|(q, r)| (q.abs(), *r))
-                .collect();
-            qs.sort_by(|a, b| a.0.total_cmp(&b.0));
-            qs.iter()
-                .take_while(|(_, r)| *r >= 0.7 * h0)
-                .last()
-                .map_or(0.0, |p| p.0)
-        }
+        None => central_region(slice, h0),
     };
     let idx: Vec<usize> = (0..slice.q.len())
         .filter(|&i| slice.q[i].abs() <= qmax * (1.0 + 1e-12))

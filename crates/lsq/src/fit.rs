@@ -177,6 +177,14 @@ impl<M: Model + ?Sized> Internal<'_, M> {
             .join(", ")
     }
 
+    /// The failure recorded by the model wrapper, or the optimizer's own error.
+    fn take_failure(&self, e: Error) -> FitError {
+        self.failure
+            .borrow_mut()
+            .take()
+            .unwrap_or_else(|| FitError::Solver(e.to_string()))
+    }
+
     fn fail(&self, e: FitError) -> Error {
         let msg = e.to_string();
         *self.failure.borrow_mut() = Some(e);
@@ -348,20 +356,7 @@ pub fn fit<M: Model + ?Sized>(
     params: &[Parameter],
     options: &FitOptions,
 ) -> Result<FitResult, FitError> {
-    for p in params {
-        p.check()?;
-    }
-    let free: Vec<usize> = (0..params.len()).filter(|&i| !params[i].fixed).collect();
-    let m = model.residual_count();
-    if free.is_empty() {
-        return Err(FitError::Invalid("no free parameters".into()));
-    }
-    if m < free.len() {
-        return Err(FitError::Invalid(format!(
-            "{m} residuals cannot determine {} free parameters",
-            free.len()
-        )));
-    }
+    let free = check_setup(model, params)?;
     let internal = Internal {
         model,
         params,
@@ -370,38 +365,7 @@ pub fn fit<M: Model + ?Sized>(
         jacobian_evals: Cell::new(0),
         failure: std::cell::RefCell::new(None),
     };
-    let u0 = DVector::from_iterator(
-        free.len(),
-        free.iter().map(|&i| params[i].internal(params[i].value)),
-    );
-    let solver = LevenbergMarquardt::new(
-        options.ftol,
-        options.xtol,
-        options.gtol,
-        options.max_evaluations,
-    );
-    let run = Executor::new(&internal, solver)
-        .configure(|s| s.param(u0).max_iters(options.max_iterations))
-        .run();
-    let mut result = match run {
-        Ok(r) => r,
-        Err(e) => {
-            return Err(internal
-                .failure
-                .borrow_mut()
-                .take()
-                .unwrap_or_else(|| FitError::Solver(e.to_string())));
-        }
-    };
-    let iterations = result.state.iter as usize;
-    let termination = result
-        .solver
-        .termination()
-        .unwrap_or(Termination::MaxIterations);
-    let u = result
-        .state
-        .take_param()
-        .ok_or_else(|| FitError::Solver("no parameters returned".into()))?;
+    let (u, termination, iterations) = minimize(&internal, options)?;
     let (mut x, _) = internal.external(&u);
     let r = internal
         .eval(&x)
@@ -415,60 +379,37 @@ pub fn fit<M: Model + ?Sized>(
         chi2 = chi2_dd;
         polished = true;
     }
-    // Covariance from the Jacobian in external coordinates, by SVD: C = s² V Σ⁻² Vᵀ.
-    let j = internal.jacobian_external(&x).map_err(|e| {
-        internal
-            .failure
-            .borrow_mut()
-            .take()
-            .unwrap_or(FitError::Solver(e.to_string()))
-    })?;
-    let k = free.len();
-    let dof = m - k;
-    let svd = j.svd(false, true);
-    let v_t = svd.v_t.expect("requested V");
-    let smax = svd.singular_values.max();
-    let cutoff = f64::EPSILON * m.max(k) as f64 * smax;
-    let rank = svd.singular_values.iter().filter(|s| **s > cutoff).count();
+    let j = internal
+        .jacobian_external(&x)
+        .map_err(|e| internal.take_failure(e))?;
+    let m = model.residual_count();
+    let dof = m - free.len();
     let scale = if options.absolute_sigma || dof == 0 {
         1.0
     } else {
         chi2 / dof as f64
     };
-    let mut cov = DMatrix::<f64>::zeros(k, k);
-    for (i, s) in svd.singular_values.iter().enumerate() {
-        if *s > cutoff {
-            let v = v_t.row(i).transpose();
-            cov += (&v * v.transpose()) * (scale / (s * s));
-        }
-    }
-    let identifiable = rank == k;
-    let correlation = DMatrix::from_fn(k, k, |a, b| {
+    let (cov, rank) = covariance(&j, scale);
+    let identifiable = rank == free.len();
+    let correlation = DMatrix::from_fn(cov.nrows(), cov.ncols(), |a, b| {
         let d = (cov[(a, a)] * cov[(b, b)]).sqrt();
         if d > 0.0 { cov[(a, b)] / d } else { f64::NAN }
     });
-    let mut parameters = Vec::with_capacity(params.len());
-    for (i, p) in params.iter().enumerate() {
-        let stderr = free
-            .iter()
-            .position(|&f| f == i)
-            .filter(|_| identifiable)
-            .map(|kk| cov[(kk, kk)].sqrt());
-        parameters.push(FittedParameter {
+    let parameters = params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| FittedParameter {
             name: p.name.clone(),
             value: x[i],
-            stderr,
+            stderr: free
+                .iter()
+                .position(|&f| f == i)
+                .filter(|_| identifiable)
+                .map(|kk| cov[(kk, kk)].sqrt()),
             fixed: p.fixed,
-        });
-    }
-    let n = m as f64;
-    let kf = k as f64;
-    let (aic, bic) = if options.absolute_sigma {
-        (chi2 + 2.0 * kf, chi2 + kf * n.ln())
-    } else {
-        let l = n * (chi2 / n).ln();
-        (l + 2.0 * kf, l + kf * n.ln())
-    };
+        })
+        .collect();
+    let (aic, bic) = information_criteria(chi2, m, free.len(), options.absolute_sigma);
     Ok(FitResult {
         parameters,
         covariance: cov,
@@ -488,4 +429,89 @@ pub fn fit<M: Model + ?Sized>(
             iterations,
         },
     })
+}
+
+/// Checks the parameters and the problem size; returns the indices of the free parameters.
+fn check_setup<M: Model + ?Sized>(model: &M, params: &[Parameter]) -> Result<Vec<usize>, FitError> {
+    for p in params {
+        p.check()?;
+    }
+    let free: Vec<usize> = (0..params.len()).filter(|&i| !params[i].fixed).collect();
+    let m = model.residual_count();
+    if free.is_empty() {
+        return Err(FitError::Invalid("no free parameters".into()));
+    }
+    if m < free.len() {
+        return Err(FitError::Invalid(format!(
+            "{m} residuals cannot determine {} free parameters",
+            free.len()
+        )));
+    }
+    Ok(free)
+}
+
+/// Runs Levenberg–Marquardt from the start values: the internal parameters at the end, why it
+/// stopped, and the iterations taken.
+fn minimize<M: Model + ?Sized>(
+    internal: &Internal<'_, M>,
+    options: &FitOptions,
+) -> Result<(DVector<f64>, Termination, usize), FitError> {
+    let (params, free) = (internal.params, &internal.free);
+    let u0 = DVector::from_iterator(
+        free.len(),
+        free.iter().map(|&i| params[i].internal(params[i].value)),
+    );
+    let solver = LevenbergMarquardt::new(
+        options.ftol,
+        options.xtol,
+        options.gtol,
+        options.max_evaluations,
+    );
+    let mut result = Executor::new(internal, solver)
+        .configure(|s| s.param(u0).max_iters(options.max_iterations))
+        .run()
+        .map_err(|e| internal.take_failure(e))?;
+    let iterations = result.state.iter as usize;
+    let termination = result
+        .solver
+        .termination()
+        .unwrap_or(Termination::MaxIterations);
+    let u = result
+        .state
+        .take_param()
+        .ok_or_else(|| FitError::Solver("no parameters returned".into()))?;
+    Ok((u, termination, iterations))
+}
+
+/// The covariance s² V Σ⁻² Vᵀ of the parameters from the Jacobian J = U Σ Vᵀ (SVD, singular
+/// values below ε_mach max(m, k) σ_max dropped), with s² = `scale`; and the rank of J.
+fn covariance(j: &DMatrix<f64>, scale: f64) -> (DMatrix<f64>, usize) {
+    let (m, k) = j.shape();
+    let svd = j.clone().svd(false, true);
+    let mut cov = DMatrix::<f64>::zeros(k, k);
+    let Some(v_t) = svd.v_t else {
+        return (cov, 0);
+    };
+    let smax = svd.singular_values.max();
+    let cutoff = f64::EPSILON * m.max(k) as f64 * smax;
+    let rank = svd.singular_values.iter().filter(|s| **s > cutoff).count();
+    for (i, s) in svd.singular_values.iter().enumerate() {
+        if *s > cutoff {
+            let v = v_t.row(i).transpose();
+            cov += (&v * v.transpose()) * (scale / (s * s));
+        }
+    }
+    (cov, rank)
+}
+
+/// AIC = χ² + 2k and BIC = χ² + k ln n for known σ (Akaike 1974; Schwarz 1978); with unknown σ
+/// the χ² term is n ln(χ²/n) (Gaussian likelihood at the fitted variance).
+fn information_criteria(chi2: f64, n: usize, k: usize, absolute_sigma: bool) -> (f64, f64) {
+    let (n, kf) = (n as f64, k as f64);
+    let l = if absolute_sigma {
+        chi2
+    } else {
+        n * (chi2 / n).ln()
+    };
+    (l + 2.0 * kf, l + kf * n.ln())
 }

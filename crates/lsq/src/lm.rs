@@ -77,6 +77,65 @@ pub struct LevenbergMarquardt {
     termination: Option<Termination>,
 }
 
+/// The outcome of one trial step: actual and predicted relative reductions of ‖r‖², the
+/// directional derivative, their ratio, whether ‖r‖ grew tenfold, and the scaled step length.
+#[derive(Clone, Copy)]
+struct Reduction {
+    actred: f64,
+    prered: f64,
+    dirder: f64,
+    ratio: f64,
+    grew_tenfold: bool,
+    pnorm: f64,
+}
+
+impl LevenbergMarquardt {
+    /// MINPACK lmder's trust-region update from the ratio of actual to predicted reduction.
+    fn update_radius(&mut self, t: Reduction) {
+        if t.ratio <= 0.25 {
+            let mut temp = if t.actred >= 0.0 {
+                0.5
+            } else {
+                0.5 * t.dirder / (t.dirder + 0.5 * t.actred)
+            };
+            if t.grew_tenfold || temp < 0.1 {
+                temp = 0.1;
+            }
+            self.delta = temp * self.delta.min(t.pnorm / 0.1);
+            self.lambda /= temp;
+        } else if self.lambda == 0.0 || t.ratio >= 0.75 {
+            self.delta = t.pnorm / 0.5;
+            self.lambda *= 0.5;
+        }
+    }
+
+    /// MINPACK lmder's convergence tests after a trial step (in its order), if one holds.
+    fn convergence(&self, t: Reduction, fnorm: f64, xnorm: f64, gnorm: f64) -> Option<Termination> {
+        let eps = f64::EPSILON;
+        let f_ok = t.actred.abs() <= self.ftol && t.prered <= self.ftol && 0.5 * t.ratio <= 1.0;
+        let x_ok = self.delta <= self.xtol * xnorm;
+        if fnorm == 0.0 {
+            Some(Termination::ZeroResidual)
+        } else if f_ok && x_ok {
+            Some(Termination::FtolAndXtol)
+        } else if f_ok {
+            Some(Termination::Ftol)
+        } else if x_ok {
+            Some(Termination::Xtol)
+        } else if self.evaluations >= self.max_evaluations {
+            Some(Termination::MaxEvaluations)
+        } else if t.actred.abs() <= eps && t.prered <= eps && 0.5 * t.ratio <= 1.0 {
+            Some(Termination::FtolTooSmall)
+        } else if self.delta <= eps * xnorm {
+            Some(Termination::XtolTooSmall)
+        } else if gnorm <= eps {
+            Some(Termination::GtolTooSmall)
+        } else {
+            None
+        }
+    }
+}
+
 impl Default for LevenbergMarquardt {
     fn default() -> Self {
         LevenbergMarquardt {
@@ -269,8 +328,12 @@ where
         problem: &mut Problem<O>,
         mut state: LmState,
     ) -> Result<(LmState, Option<KV>), Error> {
-        let mut x = state.take_param().expect("param set in init");
-        let mut r = state.take_residuals().expect("residuals set in init");
+        let mut x = state
+            .take_param()
+            .ok_or_else(|| Error::msg("Levenberg–Marquardt: no parameters (init not run)"))?;
+        let mut r = state
+            .take_residuals()
+            .ok_or_else(|| Error::msg("Levenberg–Marquardt: no residuals (init not run)"))?;
         let j = problem.jacobian(&x)?;
         let n = x.len();
         let mut fnorm = r.norm();
@@ -299,7 +362,6 @@ where
         if gnorm <= self.gtol {
             self.termination = Some(Termination::Gtol);
         }
-        let eps = f64::EPSILON;
         while self.termination.is_none() {
             let (p, lambda) = lmpar(&j, &r, &self.diag, self.delta, self.lambda);
             self.lambda = lambda;
@@ -322,21 +384,14 @@ where
             let prered = temp1 * temp1 + temp2 * temp2 / 0.5;
             let dirder = -(temp1 * temp1 + temp2 * temp2);
             let ratio = if prered != 0.0 { actred / prered } else { 0.0 };
-            if ratio <= 0.25 {
-                let mut temp = if actred >= 0.0 {
-                    0.5
-                } else {
-                    0.5 * dirder / (dirder + 0.5 * actred)
-                };
-                if 0.1 * fnorm1 >= fnorm || temp < 0.1 {
-                    temp = 0.1;
-                }
-                self.delta = temp * self.delta.min(pnorm / 0.1);
-                self.lambda /= temp;
-            } else if self.lambda == 0.0 || ratio >= 0.75 {
-                self.delta = pnorm / 0.5;
-                self.lambda *= 0.5;
-            }
+            self.update_radius(Reduction {
+                actred,
+                prered,
+                dirder,
+                ratio,
+                grew_tenfold: 0.1 * fnorm1 >= fnorm,
+                pnorm,
+            });
             let accepted = ratio >= 1e-4;
             if accepted {
                 x = x1;
@@ -344,27 +399,19 @@ where
                 fnorm = fnorm1;
                 xnorm = x.component_mul(&self.diag).norm();
             }
-            let f_ok = actred.abs() <= self.ftol && prered <= self.ftol && 0.5 * ratio <= 1.0;
-            let x_ok = self.delta <= self.xtol * xnorm;
-            self.termination = if fnorm == 0.0 {
-                Some(Termination::ZeroResidual)
-            } else if f_ok && x_ok {
-                Some(Termination::FtolAndXtol)
-            } else if f_ok {
-                Some(Termination::Ftol)
-            } else if x_ok {
-                Some(Termination::Xtol)
-            } else if self.evaluations >= self.max_evaluations {
-                Some(Termination::MaxEvaluations)
-            } else if actred.abs() <= eps && prered <= eps && 0.5 * ratio <= 1.0 {
-                Some(Termination::FtolTooSmall)
-            } else if self.delta <= eps * xnorm {
-                Some(Termination::XtolTooSmall)
-            } else if gnorm <= eps {
-                Some(Termination::GtolTooSmall)
-            } else {
-                None
-            };
+            self.termination = self.convergence(
+                Reduction {
+                    actred,
+                    prered,
+                    dirder,
+                    ratio,
+                    grew_tenfold: false,
+                    pnorm,
+                },
+                fnorm,
+                xnorm,
+                gnorm,
+            );
             if accepted {
                 break;
             }
