@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 #[derive(Subcommand, Debug)]
 pub enum ClosureCommand {
-    /// The available closures and their papers, one per line.
+    /// The registered closures, one per line: name, paper, parameters with their defaults.
     List,
     /// Evaluate f, df/dn*, P_c, κ and μ of a closure at one state (n*, T*).
     Eval(EvalArgs),
@@ -92,13 +92,19 @@ pub struct EvalArgs {
 pub fn run(cmd: ClosureCommand) -> Result<(), CliError> {
     match cmd {
         ClosureCommand::List => {
+            // Every closure registered in this binary, with its parameters and their defaults.
             for info in registered() {
-                let pc = if info.dense {
-                    "  [--pair-correlation]"
-                } else {
-                    ""
-                };
-                println!("{:<22} {}{pc}", info.name, info.paper);
+                let parameters: Vec<String> = info
+                    .parameters
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v}"))
+                    .collect();
+                println!(
+                    "{:<22} {}  [{}]",
+                    info.name,
+                    info.paper,
+                    parameters.join(", ")
+                );
             }
             Ok(())
         }

@@ -70,16 +70,14 @@ impl Closure for ElasticEnskog {
     /// f = 1 + 4φχ and its n*-derivative alone (the same formulas as `evaluate`).
     fn equation_of_state(&self, density: f64) -> (f64, f64) {
         let phi = PI / 6.0 * density;
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         (1.0 + 4.0 * phi * chi, 2.0 * PI / 3.0 * (chi + phi * dchi))
     }
 
     fn evaluate(&self, state: State) -> Coefficients {
         let (n, t) = (state.density, state.temperature);
         let phi = state.solid_fraction();
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         let a = 1.0 + 2.4 * phi * chi;
         Coefficients {
             f: 1.0 + 4.0 * phi * chi,

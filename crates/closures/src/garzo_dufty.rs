@@ -116,8 +116,7 @@ impl Closure for GarzoDufty {
     fn equation_of_state(&self, density: f64) -> (f64, f64) {
         let e = self.restitution.get();
         let phi = PI / 6.0 * density;
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         (
             1.0 + 2.0 * (1.0 + e) * phi * chi,
             PI / 6.0 * 2.0 * (1.0 + e) * (chi + phi * dchi),
@@ -129,8 +128,7 @@ impl Closure for GarzoDufty {
         let n = state.density;
         let t = state.temperature;
         let phi = state.solid_fraction();
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         let c = Self::sonine_coefficient(e);
         let (kappa_star, mu_star) = Self::reduced_transport(e, phi, chi, dchi);
         let k0 = kappa0(t);

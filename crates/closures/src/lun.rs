@@ -62,8 +62,7 @@ impl Closure for Lun {
     fn equation_of_state(&self, density: f64) -> (f64, f64) {
         let eta = 0.5 * (1.0 + self.restitution.get());
         let phi = PI / 6.0 * density;
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         (
             1.0 + 4.0 * eta * phi * chi,
             PI / 6.0 * 4.0 * eta * (chi + phi * dchi),
@@ -75,8 +74,7 @@ impl Closure for Lun {
         let (n, t) = (state.density, state.temperature);
         let eta = 0.5 * (1.0 + e);
         let phi = state.solid_fraction();
-        let chi = self.pair_correlation.chi(phi);
-        let dchi = self.pair_correlation.dchi(phi);
+        let (chi, dchi) = self.pair_correlation.contact(phi);
         let phichi = phi * chi;
         let k0 = kappa0(t);
         let pre = 8.0 / (eta * (41.0 - 33.0 * eta));

@@ -506,3 +506,15 @@ fn a_closure_rebuilt_with_a_new_restitution_keeps_its_other_fields() {
     assert!(err.to_string().contains("pair_correlation"), "{err}");
     assert!(lun.with_restitution(1.5).is_err());
 }
+
+#[test]
+fn contact_gives_chi_and_its_derivative_in_one_call() {
+    for model in PairCorrelation::registered() {
+        for i in 0..50 {
+            let phi = model.pole() * 0.97 * i as f64 / 50.0;
+            let (chi, dchi) = model.contact(phi);
+            assert!(rel_err(chi, model.chi(phi)) <= 1e-15, "{model} χ({phi})");
+            assert!(rel_err(dchi, model.dchi(phi)) <= 1e-14, "{model} χ'({phi})");
+        }
+    }
+}

@@ -130,6 +130,9 @@ where
         y_new: &OVector<f64, D>,
         interp: impl Fn(f64, &mut OVector<f64, D>),
     ) -> Option<f64> {
+        if self.events.is_empty() {
+            return None;
+        }
         let mut stop: Option<f64> = None;
         let first_new = self.hits.len();
         for (idx, ev) in self.events.iter().enumerate() {

@@ -187,15 +187,18 @@ pub fn mescd(y: &[f64], reference: &[f64], rtol: f64, atol: f64) -> f64 {
 pub struct Rober;
 
 impl OdeSystem<Const<3>> for Rober {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 3>, dy: &mut SVector<f64, 3>) {
         let a = 0.04 * y[0];
         let b = 1e4 * y[1] * y[2];
         let c = 3e7 * y[1] * y[1];
         *dy = SVector::<f64, 3>::new(-a + b, a - b - c, c);
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 3>, j: &mut SMatrix<f64, 3, 3>) {
         *j = SMatrix::<f64, 3, 3>::new(
             -0.04,
@@ -225,13 +228,16 @@ impl Default for Vdpol {
 }
 
 impl OdeSystem<Const<2>> for Vdpol {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 2>, dy: &mut SVector<f64, 2>) {
         dy[0] = y[1];
         dy[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / self.epsilon;
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 2>, j: &mut SMatrix<f64, 2, 2>) {
         *j = SMatrix::<f64, 2, 2>::new(
             0.0,
@@ -247,6 +253,7 @@ impl OdeSystem<Const<2>> for Vdpol {
 pub struct Hires;
 
 impl OdeSystem<Const<8>> for Hires {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 8>, dy: &mut SVector<f64, 8>) {
         dy[0] = -1.71 * y[0] + 0.43 * y[1] + 8.32 * y[2] + 0.0007;
         dy[1] = 1.71 * y[0] - 8.75 * y[1];
@@ -257,9 +264,11 @@ impl OdeSystem<Const<8>> for Hires {
         dy[6] = 280.0 * y[5] * y[7] - 1.81 * y[6];
         dy[7] = -dy[6];
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 8>, j: &mut SMatrix<f64, 8, 8>) {
         j.fill(0.0);
         j[(0, 0)] = -1.71;
@@ -295,14 +304,17 @@ impl OdeSystem<Const<8>> for Hires {
 pub struct Orego;
 
 impl OdeSystem<Const<3>> for Orego {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 3>, dy: &mut SVector<f64, 3>) {
         dy[0] = 77.27 * (y[1] + y[0] * (1.0 - 8.375e-6 * y[0] - y[1]));
         dy[1] = (y[2] - (1.0 + y[0]) * y[1]) / 77.27;
         dy[2] = 0.161 * (y[0] - y[2]);
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 3>, j: &mut SMatrix<f64, 3, 3>) {
         *j = SMatrix::<f64, 3, 3>::new(
             77.27 * (1.0 - 2.0 * 8.375e-6 * y[0] - y[1]),
@@ -328,6 +340,7 @@ const E5_C: f64 = 1.13e3;
 const E5_M: f64 = 1e6;
 
 impl OdeSystem<Const<4>> for E5 {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 4>, dy: &mut SVector<f64, 4>) {
         let r1 = E5_A * y[0];
         let r2 = E5_B * y[0] * y[2];
@@ -338,9 +351,11 @@ impl OdeSystem<Const<4>> for E5 {
         dy[3] = r2 - r4;
         dy[2] = dy[1] - dy[3];
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 4>, j: &mut SMatrix<f64, 4, 4>) {
         let (a, b, c, m) = (E5_A, E5_B, E5_C, E5_M);
         j.fill(0.0);
@@ -446,15 +461,18 @@ impl Pollu {
 }
 
 impl OdeSystem<Const<20>> for Pollu {
+    #[inline]
     fn rhs(&self, _t: f64, y: &SVector<f64, 20>, dy: &mut SVector<f64, 20>) {
         let r = Self::rates(y);
         for (i, eq) in POLLU_EQUATIONS.iter().enumerate() {
             dy[i] = eq.iter().map(|&(j, s)| s * r[j - 1]).sum();
         }
     }
+    #[inline]
     fn has_jacobian(&self) -> bool {
         true
     }
+    #[inline]
     fn jacobian(&self, _t: f64, y: &SVector<f64, 20>, jac: &mut SMatrix<f64, 20, 20>) {
         // ∂r_j/∂y_k for the (at most two) reactants of reaction j
         jac.fill(0.0);

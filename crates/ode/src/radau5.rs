@@ -147,6 +147,7 @@ impl<S> Counted<'_, S> {
 }
 
 /// dst_i = Σ_j m_ij src_j for the three stage vectors (the T and T⁻¹ transformations).
+#[inline]
 fn transform<D: Dim>(
     m: &nalgebra::Matrix3<f64>,
     src: &[OVector<f64, D>; 3],
@@ -163,6 +164,7 @@ fn transform<D: Dim>(
     }
 }
 
+#[inline]
 fn rms_norm<D: Dim>(v: &OVector<f64, D>, scal: &OVector<f64, D>) -> f64
 where
     DefaultAllocator: Allocator<D>,
@@ -260,6 +262,7 @@ where
         }
     }
 
+    #[inline]
     fn update_scal(&mut self, y: &OVector<f64, D>) {
         for i in 0..y.len() {
             self.scal[i] = self.atol[i] + self.rtol[i] * y[i].abs();
@@ -267,6 +270,7 @@ where
     }
 
     /// Factors γ̂/h I - J and (α + iβ)/h I - J; false if either is singular.
+    #[inline]
     fn factor(&mut self, k: &RadauConstants, h: f64) -> bool {
         let fac1 = k.gamma / h;
         let (alphn, betan) = (k.alpha / h, k.beta / h);
@@ -280,6 +284,7 @@ where
 
     /// Newton starting values: zero on the first step, else the previous step's collocation
     /// polynomial extrapolated to the new stage times; then w = T⁻¹ z.
+    #[inline]
     fn starting_values(&mut self, k: &RadauConstants, h: f64, first: bool) {
         let c = k.tableau.c;
         if first {
@@ -389,6 +394,7 @@ impl Radau5 {
 
 /// Runs the simplified Newton iteration of one step of size h from (x, y): stage values in
 /// `work.z` (and `work.w`) on success.
+#[inline]
 fn newton<D: Dim, S: OdeSystem<D>>(
     k: &RadauConstants,
     ctl: &Controls,
@@ -490,6 +496,7 @@ where
 
 /// The embedded error estimate of the step just solved, filtered by (γ̂/h I - J)⁻¹, with
 /// RADAU5's second filtering after a rejection or on the first step.
+#[inline]
 fn error_estimate<D: Dim, S: OdeSystem<D>>(
     k: &RadauConstants,
     work: &mut Work<D>,
@@ -626,6 +633,7 @@ where
 
     /// Refreshes the Jacobian and the factorizations where the step state asks for them.
     /// Ok(false): the matrices are singular at this h, which was halved; try again.
+    #[inline]
     fn prepare_matrices(&mut self) -> Result<bool, IntegrationError> {
         let st = &mut self.st;
         if st.need_jac {
@@ -662,6 +670,7 @@ where
     }
 
     /// After a Newton failure: retry with a smaller step, or give up.
+    #[inline]
     fn newton_failed(&mut self, hhfac: f64) -> Result<(), IntegrationError> {
         let fixed = self.solver.fixed_step.is_some();
         let st = &mut self.st;
@@ -683,6 +692,7 @@ where
     }
 
     /// After an error-test failure: retry with step `hnew` (a tenth of h on the first step).
+    #[inline]
     fn reject(&mut self, hnew: f64) {
         let st = &mut self.st;
         st.reject = true;
@@ -701,6 +711,7 @@ where
 
     /// Takes the step just solved (error `err`, step ratio `quot`): events, output, and the
     /// next step size. Ok(true) when the solve is done.
+    #[inline]
     fn accept(&mut self, err: f64, mut quot: f64) -> Result<bool, IntegrationError> {
         let (ctl, st) = (&self.ctl, &mut self.st);
         let h = st.h;
@@ -768,6 +779,7 @@ where
     }
 
     /// The dense output of the step just accepted, up to a terminal event's time if any.
+    #[inline]
     fn push_dense(&mut self, stop: Option<f64>) -> Result<(), IntegrationError> {
         let step = &self.work.step;
         let (te, ye) = match stop {
@@ -804,6 +816,7 @@ where
     }
 
     /// Ends the solution at (t, y).
+    #[inline]
     fn finish_at(&mut self, t: f64, y: OVector<f64, D>, by_event: bool) {
         if by_event && self.solver.options.save_steps {
             self.sol.t.push(t);
@@ -816,6 +829,7 @@ where
     }
 
     /// The step size after an accepted step, and whether the LU (and Jacobian) are renewed.
+    #[inline]
     fn next_step(&mut self, hnew: f64) {
         let (ctl, st) = (&self.ctl, &mut self.st);
         let mut hnew = ctl.posneg * hnew.abs().min(ctl.hmax);

@@ -32,6 +32,14 @@ impl ContactValue for LunSavage {
     fn dchi(&self, phi: f64) -> f64 {
         2.5 * (1.0 - phi / PHI_MAX).powf(-2.5 * PHI_MAX - 1.0)
     }
+
+    /// χ and χ' = 2.5 χ/(1 - φ/φ_max) with one power.
+    #[inline]
+    fn contact(&self, phi: f64) -> (f64, f64) {
+        let b = 1.0 - phi / PHI_MAX;
+        let chi = b.powf(-2.5 * PHI_MAX);
+        (chi, 2.5 * chi / b)
+    }
 }
 
 crate::register_pair_correlation!(LunSavage);

@@ -47,6 +47,17 @@ impl ContactValue for MaAhmadi {
         let dlnw = -3.0 * x * x / PHI_MAX / w; // d ln w / dφ
         (dn - n * EXPONENT * dlnw) / w.powf(EXPONENT)
     }
+
+    /// χ and χ' with one power w^a.
+    #[inline]
+    fn contact(&self, phi: f64) -> (f64, f64) {
+        let x = phi / PHI_MAX;
+        let w = 1.0 - x * x * x;
+        let (n, dn) = numerator(phi);
+        let wa = w.powf(EXPONENT);
+        let dlnw = -3.0 * x * x / PHI_MAX / w;
+        (n / wa, (dn - n * EXPONENT * dlnw) / wa)
+    }
 }
 
 crate::register_pair_correlation!(MaAhmadi);

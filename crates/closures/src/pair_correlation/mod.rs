@@ -32,6 +32,12 @@ pub trait ContactValue: fmt::Debug + Send + Sync + 'static {
     fn chi(&self, phi: f64) -> f64;
     /// χ'(φ) = dχ/dφ.
     fn dchi(&self, phi: f64) -> f64;
+    /// (χ(φ), χ'(φ)) from one call: what every dense closure needs. Models whose χ and χ'
+    /// share work (a power, a denominator) override it.
+    #[inline]
+    fn contact(&self, phi: f64) -> (f64, f64) {
+        (self.chi(phi), self.dchi(phi))
+    }
     /// Solid fraction at which χ diverges.
     fn pole(&self) -> f64;
 }
@@ -103,6 +109,12 @@ impl PairCorrelation {
     #[inline]
     pub fn dchi(self, phi: f64) -> f64 {
         self.0.dchi(phi)
+    }
+
+    /// (χ(φ), χ'(φ)).
+    #[inline]
+    pub fn contact(self, phi: f64) -> (f64, f64) {
+        self.0.contact(phi)
     }
 
     /// Solid fraction φ_pole at which χ diverges.
