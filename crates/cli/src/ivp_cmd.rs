@@ -23,9 +23,10 @@ pub struct IvpArgs {
     /// Absolute tolerance (default: the test set's customary value for the problem).
     #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
-    /// How rtol maps to the local error tolerance of radau5: `radau5` (RADAU5's
-    /// 0.1 rtol^{2/3}, the default) or `direct` (rtol itself).
-    #[arg(long, default_value = "radau5")]
+    /// How rtol maps to the local error tolerance of radau5: `direct` (rtol itself, the
+    /// default: about -log10(rtol) - 1 correct digits) or `radau5` (RADAU5's 0.1 rtol^(2/3),
+    /// looser below rtol 1e-3; its work counts compare with Hairer's code).
+    #[arg(long, default_value = "direct")]
     pub tolerance_mapping: String,
     /// Initial step size.
     #[arg(long, allow_negative_numbers = true)]

@@ -14,8 +14,8 @@ use crate::dilute::DiluteTop;
 use crate::equations::ProfileOde;
 use granhydro_ode::nalgebra::{Const, SVector};
 use granhydro_ode::{
-    Direction, Event, IntegrationError, Method, OdeSystem, Options, Sample, Solution, Solver,
-    Stats, brent_with_ftol,
+    AnySolver, Direction, Event, IntegrationError, Method, OdeSystem, Options, Sample, Solution,
+    Solver, Stats, ToleranceMapping, brent_with_ftol,
 };
 
 /// ln of the smallest positive normal f64: below it q* = e^{ln q*} no longer carries 16 digits
@@ -81,7 +81,12 @@ impl Integrate {
         let event = Event::new(move |_t, y: &SVector<f64, 2>| y[0] - cap)
             .direction(Direction::Rising)
             .terminal();
-        let solver = self.method.solver(self.options.clone());
+        let mut solver = self.method.solver(self.options.clone());
+        if let AnySolver::Radau5(radau) = &mut solver {
+            // The profile's `tolerance` is calibrated with RADAU5's tolerance mapping: its
+            // tightening table and the identity checks are measured with it.
+            radau.tolerance_mapping = ToleranceMapping::Radau5;
+        }
         match solver.solve_with_events(system, t0, y0, t1, &[event]) {
             Ok(sol) => {
                 self.stats += sol.stats;

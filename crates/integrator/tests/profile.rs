@@ -483,3 +483,36 @@ fn a_tampered_profile_is_refused_when_read_not_a_panic_later() {
         assert!(e.to_string().contains("invalid profile mesh"), "{e}");
     }
 }
+
+/// The profile's mesh interpolation between its nodes, checked as the integrator's dense output
+/// is: n, T and the height at the midpoint (in σ = ln s) of every mesh interval against a
+/// profile solved at tolerance 1e-12, within a small multiple of the tolerance.
+#[test]
+fn mesh_interpolation_between_nodes_is_within_the_tolerance() {
+    for (name, n_a, q0) in [
+        ("garzo-dufty", 3.42, 3.4),
+        ("garzo-dufty", 4.56, 3.5),
+        ("lun", 3.42, 3.4),
+    ] {
+        let c = closure(name, 0.87);
+        let tol = 1e-8;
+        let p = solve(c.as_ref(), n_a, q0, &ProfileOptions::with_tolerance(tol)).unwrap();
+        let r = solve(c.as_ref(), n_a, q0, &ProfileOptions::with_tolerance(1e-12)).unwrap();
+        let mesh = p.mesh();
+        let mut worst = 0f64;
+        for w in mesh.windows(2) {
+            let s = (w[0].column_mass * w[1].column_mass).sqrt();
+            let (a, b) = (p.at_column_mass(s).unwrap(), r.at_column_mass(s).unwrap());
+            worst = worst
+                .max(rel(a.density, b.density))
+                .max(rel(a.temperature, b.temperature))
+                .max((a.height - b.height).abs() / b.height.max(1.0));
+        }
+        println!(
+            "{name} n_A {n_a}: {} intervals, worst midpoint error {:.2} tolerances",
+            mesh.len() - 1,
+            worst / tol
+        );
+        assert!(worst < 5.0 * tol, "{name}: {worst}");
+    }
+}

@@ -10,7 +10,7 @@
 
 use crate::events::EventTracker;
 use crate::linalg::Lu;
-use crate::solution::{DenseStep, Solution, StepPolynomial, collocation_weights};
+use crate::solution::{DenseStep, Solution, collocation_weights};
 use crate::tableau::{RADAU5, RadauConstants};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
 use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
@@ -35,7 +35,8 @@ pub struct Radau5 {
     /// Constant step size with no error control (for convergence studies); the Newton
     /// iteration then runs to the tolerance implied by `rtol`, and its failure is an error.
     pub fixed_step: Option<f64>,
-    /// How the requested tolerances become the local error tolerances (default RADAU5's).
+    /// How the requested tolerances become the local error tolerances (default: direct, so
+    /// that the global error is about the requested rtol).
     pub tolerance_mapping: ToleranceMapping,
 }
 
@@ -45,12 +46,13 @@ pub enum ToleranceMapping {
     /// RADAU5's rtol' = 0.1 rtol^{2/3}, atol' = rtol' atol/rtol (Hairer & Wanner, *Solving
     /// ODEs II*, §IV.8): the embedded estimate is of order 3, and this mapping makes the global
     /// error roughly proportional to rtol; it is looser than rtol below rtol ≈ 1e-3 (at
-    /// rtol = 1e-10 the local tolerance is 2e-8). Work counts compare with RADAU5's.
-    #[default]
+    /// rtol = 1e-10 the local tolerance is 2e-8), so POLLU at rtol 1e-6 keeps only 4.7 correct
+    /// digits. Work counts compare with RADAU5's; the work comparisons use it.
     Radau5,
-    /// rtol' = rtol, atol' = atol: the requested tolerance bounds the local error estimate
-    /// itself. More steps, and the global error stays within about one digit of rtol on every
-    /// problem of the test set.
+    /// rtol' = rtol, atol' = atol (the default): the requested tolerance bounds the local error
+    /// estimate itself. More steps, and the global error stays within about one digit of rtol
+    /// on every problem of the test set (mescd ≥ -log10(rtol) - 1, tested).
+    #[default]
     Direct,
 }
 
@@ -65,7 +67,7 @@ impl Default for Radau5 {
             step_ratio: (0.2, 8.0),
             predictive: true,
             fixed_step: None,
-            tolerance_mapping: ToleranceMapping::Radau5,
+            tolerance_mapping: ToleranceMapping::Direct,
         }
     }
 }
@@ -85,32 +87,6 @@ impl<S> Counted<'_, S> {
         self.stats.rhs_evals += 1;
         self.system.rhs(t, y, dy);
         dy.iter().all(|v| v.is_finite())
-    }
-
-    /// y'' = (∂f/∂y) f + ∂f/∂t along the solution, by a central difference in the direction
-    /// (1, f): (f(t + δ, y + δ f) - f(t - δ, y - δ f))/(2δ), δ = ε^{1/3} (1 + ‖y‖∞)/(1 + ‖f‖∞)
-    /// (two evaluations, counted in `rhs_evals`). Used for the quintic dense output.
-    fn second_derivative<D: Dim>(
-        &mut self,
-        t: f64,
-        y: &OVector<f64, D>,
-        f: &OVector<f64, D>,
-    ) -> Option<OVector<f64, D>>
-    where
-        S: OdeSystem<D>,
-        DefaultAllocator: Allocator<D> + Allocator<D, D>,
-    {
-        let ny = y.amax();
-        let nf = f.amax();
-        let delta = f64::EPSILON.cbrt() * (1.0 + ny) / (1.0 + nf);
-        let mut yp = y.clone();
-        yp.axpy(delta, f, 1.0);
-        let mut ym = y.clone();
-        ym.axpy(-delta, f, 1.0);
-        let mut fp = y.clone();
-        let mut fm = y.clone();
-        let ok = self.rhs(t + delta, &yp, &mut fp) && self.rhs(t - delta, &ym, &mut fm);
-        ok.then(|| (fp - fm) / (2.0 * delta))
     }
 
     fn jacobian<D: Dim>(
@@ -223,7 +199,7 @@ where
     dz: [OVector<f64, D>; 3],
     /// The last accepted step's collocation polynomial (valid once a step was accepted): source
     /// of the Newton starting values and of event location.
-    step: StepPolynomial<D>,
+    step: DenseStep<D>,
     f2: OVector<f64, D>,
     cont: OVector<f64, D>,
     cplx: OVector<Complex<f64>, D>,
@@ -249,9 +225,10 @@ where
             w: [zeros(), zeros(), zeros()],
             fz: [zeros(), zeros(), zeros()],
             dz: [zeros(), zeros(), zeros()],
-            step: StepPolynomial {
+            step: DenseStep {
                 t0,
                 h: 1.0,
+                t_end: t0,
                 y0: zeros(),
                 z: [zeros(), zeros(), zeros()],
             },
@@ -329,16 +306,6 @@ struct StepState {
     hacc: f64,
     erracc: f64,
     consecutive_failures: usize,
-}
-
-/// Dense output carried from step to step: y'' at the start of the current step, and f at the
-/// end of the last accepted one.
-struct DenseState<D: Dim>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    a0: OVector<f64, D>,
-    f_next: Option<OVector<f64, D>>,
 }
 
 impl Radau5 {
@@ -552,8 +519,6 @@ where
     counted: Counted<'r, S>,
     st: StepState,
     tracker: EventTracker<'e, 'a, D>,
-    /// Present when dense output is on.
-    dense: Option<DenseState<D>>,
     sol: Solution<D>,
     x: f64,
     y: OVector<f64, D>,
@@ -745,8 +710,10 @@ where
         let stop = self
             .tracker
             .step(x_old, self.x, &self.y, |t, out| step.eval_into(t, out));
-        if self.dense.is_some() {
-            self.push_dense(stop)?;
+        if self.solver.options.dense_output {
+            let mut dense = self.work.step.clone();
+            dense.t_end = stop.unwrap_or(self.x);
+            self.sol.dense.push(dense);
         }
         if let Some(te) = stop {
             let ye = self.work.step.eval(te);
@@ -763,56 +730,14 @@ where
             self.finish_at(self.x, self.y.clone(), false);
             return Ok(true);
         }
-        match self.dense.as_mut().and_then(|d| d.f_next.take()) {
-            Some(f1) => self.work.f0 = f1, // already evaluated for the dense output
-            None => {
-                if !self.counted.rhs(self.x, &self.y, &mut self.work.f0) {
-                    return Err(IntegrationError::NonFiniteState {
-                        t: self.x,
-                        y: self.fail_state(),
-                    });
-                }
-            }
+        if !self.counted.rhs(self.x, &self.y, &mut self.work.f0) {
+            return Err(IntegrationError::NonFiniteState {
+                t: self.x,
+                y: self.fail_state(),
+            });
         }
         self.next_step(hnew);
         Ok(false)
-    }
-
-    /// The dense output of the step just accepted, up to a terminal event's time if any.
-    #[inline]
-    fn push_dense(&mut self, stop: Option<f64>) -> Result<(), IntegrationError> {
-        let step = &self.work.step;
-        let (te, ye) = match stop {
-            Some(te) => (te, step.eval(te)),
-            None => (self.x, self.y.clone()),
-        };
-        let mut f1 = ye.clone();
-        let a1 = if self.counted.rhs(te, &ye, &mut f1) {
-            self.counted.second_derivative(te, &ye, &f1)
-        } else {
-            None
-        };
-        let Some(a1) = a1 else {
-            return Err(IntegrationError::NonFiniteState {
-                t: te,
-                y: ye.as_slice().to_vec(),
-            });
-        };
-        let Some(dense) = self.dense.as_mut() else {
-            return Ok(());
-        };
-        self.sol.dense.push(DenseStep {
-            t0: step.t0,
-            h: te - step.t0,
-            y0: step.y0.clone(),
-            f0: self.work.f0.clone(),
-            a0: std::mem::replace(&mut dense.a0, a1.clone()),
-            y1: ye,
-            f1: f1.clone(),
-            a1,
-        });
-        dense.f_next = Some(f1);
-        Ok(())
     }
 
     /// Ends the solution at (t, y).
@@ -892,18 +817,6 @@ impl Solver for Radau5 {
                 y: y0.as_slice().to_vec(),
             });
         }
-        let dense = match opts.dense_output {
-            true => Some(DenseState {
-                a0: counted
-                    .second_derivative(t0, &y0, &work.f0)
-                    .ok_or_else(|| IntegrationError::NonFiniteState {
-                        t: t0,
-                        y: y0.as_slice().to_vec(),
-                    })?,
-                f_next: None,
-            }),
-            false => None,
-        };
         work.update_scal(&y0);
         let st = self.start_state(&ctl, t0, t_end)?;
         let mut sol = Solution {
@@ -928,7 +841,6 @@ impl Solver for Radau5 {
             counted,
             st,
             tracker,
-            dense,
             sol,
             x: t0,
             y: y0,

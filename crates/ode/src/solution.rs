@@ -3,21 +3,30 @@
 use crate::{EventHit, Stats};
 use nalgebra::{DefaultAllocator, Dim, OVector, allocator::Allocator};
 
-/// One step's collocation polynomial: y(t0 + θh) = y0 + Σ_j z_j ℓ_j(θ), θ ∈ [0, 1], where ℓ_j
-/// are the Lagrange polynomials on the nodes {0, c1, c2, 1} for the nodes c_j.
+/// One step's dense output: the collocation polynomial of Radau IIA through the step start and
+/// its three stage values, y(t0 + θh) = y0 + Σ_j z_j ℓ_j(θ), with ℓ_j the Lagrange polynomials on
+/// the nodes {0, c1, c2, 1} (Hairer & Wanner, *Solving ODEs II*, §IV.8, as RADAU5's CONTR5).
+///
+/// It is built from the method's own stage solution, so it inherits the method's stability on
+/// stiff components: no derivative data enter it, which a Hermite interpolant would multiply by
+/// h|λ| (and h²|λ|² for second derivatives) on a stiff component. Its local error is O(h⁴)
+/// (stage order 3): between the step ends it is accurate to about the tolerance, at the step
+/// ends it is the method's solution itself.
 #[derive(Clone, Debug)]
-pub(crate) struct StepPolynomial<D: Dim>
+pub struct DenseStep<D: Dim>
 where
     DefaultAllocator: Allocator<D>,
 {
     /// Step start.
-    pub(crate) t0: f64,
-    /// Step size.
-    pub(crate) h: f64,
+    pub t0: f64,
+    /// Step size (the polynomial's own step).
+    pub h: f64,
+    /// Where the output of this step ends: t0 + h, or a terminal event's time inside it.
+    pub t_end: f64,
     /// State at the step start.
-    pub(crate) y0: OVector<f64, D>,
+    pub y0: OVector<f64, D>,
     /// Stage increments z_j = Y_j - y0.
-    pub(crate) z: [OVector<f64, D>; 3],
+    pub z: [OVector<f64, D>; 3],
 }
 
 /// Weights ℓ_j(θ), j = 1..3, of the cubic through (0, 0), (c1, z1), (c2, z2), (1, z3).
@@ -38,19 +47,19 @@ pub(crate) fn collocation_weights(c: [f64; 3], theta: f64) -> [f64; 3] {
     w
 }
 
-impl<D: Dim> StepPolynomial<D>
+impl<D: Dim> DenseStep<D>
 where
     DefaultAllocator: Allocator<D>,
 {
-    /// The state at time t (meant for t in [t0, t0 + h]; extrapolates outside).
-    pub(crate) fn eval(&self, t: f64) -> OVector<f64, D> {
+    /// The state at time t (meant for t in the step; extrapolates outside).
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
         let mut y = self.y0.clone();
         self.eval_into(t, &mut y);
         y
     }
 
-    /// Like [`StepPolynomial::eval`], writing into `out` (no allocation).
-    pub(crate) fn eval_into(&self, t: f64, out: &mut OVector<f64, D>) {
+    /// Like [`DenseStep::eval`], writing into `out` (no allocation).
+    pub fn eval_into(&self, t: f64, out: &mut OVector<f64, D>) {
         let c = crate::tableau::RADAU5.tableau.c;
         let w = collocation_weights([c[0], c[1], c[2]], (t - self.t0) / self.h);
         out.copy_from(&self.y0);
@@ -77,51 +86,6 @@ pub fn hermite5(t: f64) -> [f64; 6] {
         -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
         10.0 * t3 - 15.0 * t4 + 6.0 * t5,
     ]
-}
-
-/// One step's dense output: the quintic Hermite interpolant of y, y' = f and y'' at both ends
-/// (y'' by a central directional difference of f). With exact end data its error is O(h⁶) per
-/// step, so the dense output carries the method's order 5 (the collocation polynomial of Radau
-/// IIA, used for event location, is only O(h⁴): stage order 3).
-#[derive(Clone, Debug)]
-pub struct DenseStep<D: Dim>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    /// Step start.
-    pub t0: f64,
-    /// Step size.
-    pub h: f64,
-    /// y, y', y'' at the start.
-    pub y0: OVector<f64, D>,
-    /// f(t0, y0).
-    pub f0: OVector<f64, D>,
-    /// y''(t0).
-    pub a0: OVector<f64, D>,
-    /// y at the end.
-    pub y1: OVector<f64, D>,
-    /// f at the end.
-    pub f1: OVector<f64, D>,
-    /// y'' at the end.
-    pub a1: OVector<f64, D>,
-}
-
-impl<D: Dim> DenseStep<D>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    /// The state at time t (meant for t in the step).
-    pub fn eval(&self, t: f64) -> OVector<f64, D> {
-        let h = self.h;
-        let w = hermite5((t - self.t0) / h);
-        let mut y = self.y0.scale(w[0]);
-        y.axpy(w[1] * h, &self.f0, 1.0);
-        y.axpy(w[2] * h * h, &self.a0, 1.0);
-        y.axpy(w[3] * h * h, &self.a1, 1.0);
-        y.axpy(w[4] * h, &self.f1, 1.0);
-        y.axpy(w[5], &self.y1, 1.0);
-        y
-    }
 }
 
 /// The result of a solve.
@@ -157,18 +121,14 @@ where
     pub fn eval(&self, t: f64) -> Option<OVector<f64, D>> {
         let first = self.dense.first()?;
         let forward = first.h > 0.0;
-        let idx = self.dense.partition_point(|s| {
-            if forward {
-                s.t0 + s.h < t
-            } else {
-                s.t0 + s.h > t
-            }
-        });
+        let idx = self
+            .dense
+            .partition_point(|s| if forward { s.t_end < t } else { s.t_end > t });
         let seg = self.dense.get(idx)?;
         let inside = if forward {
-            t >= first.t0 && t <= seg.t0 + seg.h
+            t >= first.t0 && t <= seg.t_end
         } else {
-            t <= first.t0 && t >= seg.t0 + seg.h
+            t <= first.t0 && t >= seg.t_end
         };
         inside.then(|| seg.eval(t))
     }

@@ -11,10 +11,32 @@ use granhydro_ode::{
 };
 use granhydro_ode::{Method, run_problem, run_solver};
 
+/// A run with RADAU5's tolerance mapping (the one its work counts and the earlier accuracy
+/// figures refer to).
 fn run(problem: Problem, rtol: f64) -> granhydro_ode::RunResult {
-    let options = Options::with_tolerances(rtol, problem.customary_atol(rtol));
-    run_problem(problem, Method::Radau5, &options, None, None)
-        .unwrap_or_else(|e| panic!("{} at rtol {rtol}: {e}", problem.name()))
+    run_mapped(problem, rtol, ToleranceMapping::Radau5)
+}
+
+#[test]
+fn the_default_solver_delivers_the_requested_accuracy() {
+    // The library's and `ivp`'s default is the direct mapping: every test-set problem then
+    // keeps about -log10(rtol) - 1 correct digits (POLLU with RADAU5's mapping keeps 4.7 at 1e-6).
+    assert_eq!(
+        Radau5::default().tolerance_mapping,
+        ToleranceMapping::Direct
+    );
+    for p in [Problem::Pollu, Problem::Hires] {
+        for rtol in [1e-6, 1e-8, 1e-10] {
+            let options = Options::with_tolerances(rtol, p.customary_atol(rtol));
+            let r = run_problem(p, Method::Radau5, &options, None, None).unwrap();
+            assert!(
+                r.mescd >= -rtol.log10() - 1.0,
+                "{} at {rtol}: {:.2}",
+                p.name(),
+                r.mescd
+            );
+        }
+    }
 }
 
 /// A run with a tolerance mapping (RADAU5's default or direct).
@@ -56,7 +78,7 @@ fn accuracy_and_proportionality(problem: Problem, mapping: ToleranceMapping) {
     }
 }
 
-// With RADAU5's own tolerance mapping (the default, which the work comparisons below need).
+// With RADAU5's own tolerance mapping (which the work comparisons below need).
 #[test]
 fn rober_accuracy() {
     accuracy_and_proportionality(Problem::Rober, ToleranceMapping::Radau5);
@@ -128,6 +150,14 @@ fn e5_is_solved_without_failure() {
     }
 }
 
+/// Radau IIA with RADAU5's tolerance mapping, as in Hairer's code.
+fn radau5_mapped(o: Options) -> Radau5 {
+    Radau5 {
+        tolerance_mapping: ToleranceMapping::Radau5,
+        ..Radau5::new(o)
+    }
+}
+
 fn within(ours: usize, radau5: usize) -> bool {
     ours as f64 <= 1.2 * radau5 as f64
 }
@@ -156,7 +186,7 @@ fn print_counts(name: &str, s: &Stats, reference: [usize; 5]) {
 fn vdpol_work_within_1_2_of_radau5() {
     let mut o = Options::with_tolerances(1e-4, 1e-4);
     o.initial_step = Some(1e-6);
-    let sol = Radau5::new(o)
+    let sol = radau5_mapped(o)
         .solve(&Vdpol::default(), 0.0, Vector2::new(2.0, -0.6), 2.0)
         .unwrap();
     let s = sol.stats;
@@ -184,7 +214,7 @@ fn vdpol_work_within_1_2_of_radau5() {
 fn rober_work_within_1_2_of_radau5() {
     let mut o = Options::with_tolerances(1e-2, 1e-8);
     o.initial_step = Some(1e-6);
-    let sol = Radau5::new(o)
+    let sol = radau5_mapped(o)
         .solve(&Rober, 0.0, SVector::<f64, 3>::new(1.0, 0.0, 0.0), 0.3)
         .unwrap();
     let s = sol.stats;
@@ -257,12 +287,11 @@ fn assert_orders(label: &str, errs: &[f64], expected: f64, tol: f64) {
 
 #[test]
 fn dense_output_is_accurate_between_steps() {
-    // The dense output (quintic Hermite of y, y', y'' at the step ends) has local error O(h^6);
-    // measured at the midpoints of fixed steps the error is then the global error of the
-    // method, O(h^5): it falls by 2^5 per halving of h — the method's order.
+    // The dense output is the collocation polynomial, of local error O(h^4) (stage order 3):
+    // against the exact solution through each step's own start point (y(t) = rotation(t - t0)
+    // y0) the midpoint error falls by 2^4 per halving of h, and so does the error against the
+    // exact solution (the interpolation error dominates the method's O(h^5) global error).
     let mut global = Vec::new();
-    // Local error: against the exact solution through each step's own start point
-    // (y(t) = rotation(t - t0) y0), the midpoint error is O(h^6): order 6 per halving.
     let mut local = Vec::new();
     for m in [8, 16, 32] {
         let sol = fixed_step_dense(m);
@@ -287,8 +316,8 @@ fn dense_output_is_accurate_between_steps() {
         }
         local.push(worst);
     }
-    assert_orders("dense output midpoint error", &global, 5.0, 0.3);
-    assert_orders("dense output local midpoint error", &local, 6.0, 0.4);
+    assert_orders("dense output midpoint error", &global, 4.0, 0.3);
+    assert_orders("dense output local midpoint error", &local, 4.0, 0.3);
     // adaptive run: between-step error stays at the tolerance scale
     let o = Options {
         dense_output: true,
@@ -498,4 +527,87 @@ fn dynamic_dimension_gives_the_same_answer() {
         .unwrap();
     assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
     assert_eq!(a.stats, b.stats);
+}
+
+/// The reference at `times`: the problem integrated from checkpoint to checkpoint at rtol 1e-12
+/// (a direct solve to each time, with no interpolation).
+fn checkpoints<const N: usize, S: OdeSystem<Const<N>>>(
+    system: &S,
+    y0: SVector<f64, N>,
+    times: &[f64],
+    atol: &[f64],
+) -> Vec<SVector<f64, N>> {
+    let o = Options::with_tolerances(1e-12, atol.iter().map(|a| a * 1e-4).collect::<Vec<_>>());
+    let mut out = Vec::new();
+    let (mut t, mut y) = (0.0, y0);
+    for &tk in times {
+        if tk > t {
+            let o = Options {
+                initial_step: Some(1e-6 * (tk - t)),
+                ..o.clone()
+            };
+            y = Radau5::new(o).solve(system, t, y, tk).unwrap().y_end;
+            t = tk;
+        }
+        out.push(y);
+    }
+    out
+}
+
+/// The largest error of the dense output at `times` in units of the tolerance,
+/// |y - y_ref| / (atol + rtol |y_ref|), over every component.
+fn dense_error_in_tolerances<const N: usize, S: OdeSystem<Const<N>>>(
+    system: &S,
+    y0: SVector<f64, N>,
+    times: &[f64],
+    rtol: f64,
+    atol: &[f64],
+) -> f64 {
+    let o = Options {
+        dense_output: true,
+        ..Options::with_tolerances(rtol, atol.to_vec())
+    };
+    let t_end = *times.last().unwrap();
+    let sol = Radau5::new(o).solve(system, 0.0, y0, t_end).unwrap();
+    let reference = checkpoints(system, y0, times, atol);
+    let mut worst = 0f64;
+    for (&t, yr) in times.iter().zip(&reference) {
+        let y = sol.eval(t).unwrap();
+        for i in 0..N {
+            worst = worst.max((y[i] - yr[i]).abs() / (atol[i] + rtol * yr[i].abs()));
+        }
+    }
+    worst
+}
+
+/// Log-spaced times from `a` to `b`, `count` of them.
+fn log_times(a: f64, b: f64, count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|k| a * (b / a).powf(k as f64 / (count - 1) as f64))
+        .collect()
+}
+
+#[test]
+fn dense_output_is_stable_on_stiff_components() {
+    use granhydro_ode::problems::{E5, Pollu};
+    // ROBER to 4e10 at rtol 1e-8, atol 1e-10/1e-14/1e-10: the quintic Hermite output used before
+    // was off by a relative 11 in y2 at t = 4000 and 410 at 4e4.
+    let rober = dense_error_in_tolerances(
+        &Rober,
+        SVector::<f64, 3>::new(1.0, 0.0, 0.0),
+        &log_times(1e-5, 4e10, 160),
+        1e-8,
+        &[1e-10, 1e-14, 1e-10],
+    );
+    // E5 over its whole span (the test set's atol 1.7e-24 on the tiny components).
+    let e5y0 = SVector::<f64, 4>::from_column_slice(&Problem::E5.y0());
+    let e5 = dense_error_in_tolerances(&E5, e5y0, &log_times(1e-3, 1e13, 160), 1e-8, &[1.7e-24; 4]);
+    // POLLU on [0, 60] at many points.
+    let py0 = SVector::<f64, 20>::from_column_slice(&Problem::Pollu.y0());
+    let times: Vec<f64> = (1..=240).map(|k| 0.25 * k as f64 - 0.1).collect();
+    let pollu = dense_error_in_tolerances(&Pollu, py0, &times, 1e-8, &[1e-8; 20]);
+    println!("dense output error in tolerances: ROBER {rober:.2}, E5 {e5:.2}, POLLU {pollu:.2}");
+    for (name, err) in [("ROBER", rober), ("E5", e5), ("POLLU", pollu)] {
+        assert!(err < 5.0, "{name}: dense output error {err} tolerances");
+    }
 }
