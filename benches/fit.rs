@@ -37,6 +37,7 @@ fn main() {
                     name: name.into(),
                     bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.2)).unwrap(),
                     floor: z0 * 1.2,
+                    normalize: false,
                     data: synthesize(&p, &heights, z0, 0.03, &mut rng),
                 }
             })

@@ -121,6 +121,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
             name: "toy".into(),
             bed: Bed::new(0.5, Drive::HeatInput(0.8)).unwrap(),
             floor: 0.3,
+            normalize: false,
             data,
         }],
     };

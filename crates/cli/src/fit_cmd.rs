@@ -175,7 +175,7 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
                 f.closure, r.chi2, r.aic, r.bic, r.parameters[0].value
             );
             for i in 0..study.datasets.len() {
-                line += &format!(" {:>12.4}", r.parameters[1 + 2 * i].value);
+                line += &format!(" {:>12.4}", f.heat_input(i));
             }
             println!("{line}");
         }

@@ -104,13 +104,4 @@ impl ProfileData {
             .map(|w| 0.5 * (self.n[w[0]] + self.n[w[1]]) * (self.z[w[1]] - self.z[w[0]]))
             .sum()
     }
-
-    /// Scales n (and its errors) so that ∫ n dz = `area_density`.
-    pub fn normalize(&mut self, area_density: f64) {
-        let s = area_density / self.integral_n();
-        self.n.iter_mut().for_each(|v| *v *= s);
-        if let Some(e) = self.n_err.as_mut() {
-            e.iter_mut().for_each(|v| *v *= s);
-        }
-    }
 }

@@ -11,7 +11,7 @@
 //! name = "N60 G15"
 //! file = "n60g15.csv"
 //! area_density = 3.42
-//! normalize = true          # rescale n so that ∫ n dz = n_A
+//! normalize = true          # densities in arbitrary units: fit a density scale too
 //! heat_input = 3.0          # start value
 //! floor = 0.0               # start value of z0
 //! ```
@@ -19,6 +19,22 @@
 //! Residuals: (model − data)/σ for n* and T* at every measured height, the model evaluated at
 //! z − z0 (clamped to the floor below it). σ are the data's one-sigma columns; without them the
 //! fit is unweighted (σ = 1) and says so.
+//!
+//! # Normalization
+//!
+//! With `normalize = true` the data set's densities are taken to be in arbitrary units: the
+//! model density is multiplied by a scale factor a per data set, `NAME/density_scale`, fitted
+//! with the other parameters, so the residual is (a n*_model − n_data)/σ_n. Rescaling the data
+//! instead so that their trapezoid integral over the measured heights equals n_A (what this
+//! option did before) assigns the mass below the first and above the last point to the
+//! measured range and treats the rescaled densities as exact: in twin experiments of the
+//! study's four beds that shifted ε by about one standard error (`tests/normalize.rs`). A
+//! fitted scale follows the model over exactly the measured range, and its own uncertainty
+//! enters the covariance of every other parameter. What it assumes: one unit for all heights
+//! of a data set (a constant detector gain), temperatures in the model's units, and that the
+//! model's shape is right. The start value of a is the trapezoid integral of the data over
+//! n_A. Where the measured range holds less than a tenth of the start model's mass, the data
+//! cannot fix a scale and the fit stops with [`StudyError::TooLittleMass`].
 //!
 //! Jacobian: central finite differences with step 1e-4 |x| (`FD_STEP`). The profile is computed
 //! to relative accuracy `tolerance` (1e-10 by default), so the difference quotient carries an
@@ -56,6 +72,7 @@
 //!         name: "N60 G15".into(),
 //!         bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),
 //!         floor: 0.5,
+//!         normalize: false,
 //!         data,
 //!     }],
 //! };
@@ -109,6 +126,20 @@ pub enum StudyError {
     /// The closure compared with the study's.
     #[error(transparent)]
     Closure(#[from] ClosureError),
+    /// A normalized data set whose measured heights hold too little of the bed's mass for its
+    /// density scale to be determined.
+    #[error(
+        "dataset `{dataset}`: the measured heights hold {:.1} % of the bed's mass in the start \
+         model, below the {:.0} % that normalizing needs: measure a larger part of the bed, or give \
+         the densities in the model's units and set `normalize = false`",
+        100.0 * fraction, 100.0 * MIN_NORMALIZABLE_MASS
+    )]
+    TooLittleMass {
+        /// The data set.
+        dataset: String,
+        /// The fraction of the mass between its lowest and highest heights.
+        fraction: f64,
+    },
     /// A data set is not driven by a heat input, which the study fits.
     #[error("dataset `{dataset}`: a study fits the heat input, so give `heat_input`")]
     NotHeatDriven {
@@ -150,8 +181,25 @@ pub struct Dataset {
     pub bed: Bed,
     /// Start value of z0.
     pub floor: f64,
+    /// Densities in arbitrary units: a density scale is fitted (see the module docs).
+    pub normalize: bool,
     /// The measurements.
     pub data: ProfileData,
+}
+
+/// The smallest fraction of a bed's mass (in the start model) that the measured heights of a
+/// normalized data set must hold for its density scale to be determined.
+pub const MIN_NORMALIZABLE_MASS: f64 = 0.1;
+
+/// Where a data set's parameters sit in the fit's parameter vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DatasetParameters {
+    /// Index of q0*.
+    pub heat_input: usize,
+    /// Index of z0.
+    pub floor: usize,
+    /// Index of the density scale, for a normalized data set.
+    pub density_scale: Option<usize>,
 }
 
 /// A study: a closure (with the start value of ε), which shared parameters to fit, data sets.
@@ -211,14 +259,12 @@ impl Study {
             } else {
                 dir.join(&d.file)
             };
-            let mut data = ProfileData::read(&data_path)?;
-            if d.normalize {
-                data.normalize(d.area_density);
-            }
+            let data = ProfileData::read(&data_path)?;
             datasets.push(Dataset {
                 name: d.name,
                 bed,
                 floor: d.floor,
+                normalize: d.normalize,
                 data,
             });
         }
@@ -237,8 +283,26 @@ impl Study {
             .all(|d| d.data.n_err.is_some() && d.data.t_err.is_some())
     }
 
-    /// The fit parameters: `restitution`, then `NAME/heat_input`, `NAME/floor` per data set.
-    /// Every data set must be driven by a heat input (the study fits it).
+    /// Where each data set's parameters sit in [`Study::parameters`].
+    pub fn layout(&self) -> Vec<DatasetParameters> {
+        let mut next = 1;
+        self.datasets
+            .iter()
+            .map(|d| {
+                let at = DatasetParameters {
+                    heat_input: next,
+                    floor: next + 1,
+                    density_scale: d.normalize.then_some(next + 2),
+                };
+                next += if d.normalize { 3 } else { 2 };
+                at
+            })
+            .collect()
+    }
+
+    /// The fit parameters: `restitution`, then `NAME/heat_input`, `NAME/floor` and, for a
+    /// normalized data set, `NAME/density_scale` per data set ([`Study::layout`]). Every data set
+    /// must be driven by a heat input (the study fits it).
     pub fn parameters(&self) -> Result<Vec<Parameter>, StudyError> {
         let e = self.closure.restitution();
         let mut p = vec![Parameter::new("restitution", e).bounded(Some(0.05), Some(0.9999))];
@@ -253,6 +317,19 @@ impl Study {
             };
             p.push(Parameter::new(format!("{}/heat_input", d.name), q0).bounded(Some(1e-9), None));
             p.push(Parameter::new(format!("{}/floor", d.name), d.floor));
+            if d.normalize {
+                let start = d.data.integral_n() / d.bed.area_density();
+                if !(start.is_finite() && start > 0.0) {
+                    return Err(StudyError::TooLittleMass {
+                        dataset: d.name.clone(),
+                        fraction: 0.0,
+                    });
+                }
+                p.push(
+                    Parameter::new(format!("{}/density_scale", d.name), start)
+                        .bounded(Some(1e-300), None),
+                );
+            }
         }
         Ok(p)
     }
@@ -281,6 +358,7 @@ pub struct StudyModel<'a> {
     /// The closure fitted: the study's own or the one compared with it, at its start ε.
     template: Box<dyn Closure>,
     options: ProfileOptions,
+    layout: Vec<DatasetParameters>,
     /// The template rebuilt at the last ε asked for.
     at_restitution: RefCell<Option<(u64, Box<dyn Closure>)>>,
     cache: RefCell<Vec<Option<(u64, u64, Profile)>>>,
@@ -302,6 +380,7 @@ impl<'a> StudyModel<'a> {
             study,
             template,
             options: ProfileOptions::with_tolerance(study.tolerance),
+            layout: study.layout(),
             at_restitution: RefCell::new(None),
             cache: RefCell::new(vec![None; study.datasets.len()]),
             evaluations: Cell::new(0),
@@ -380,7 +459,9 @@ impl Model for StudyModel<'_> {
         let e = x[0];
         let mut k = 0;
         for (i, d) in self.study.datasets.iter().enumerate() {
-            let (q0, z0) = (x[1 + 2 * i], x[2 + 2 * i]);
+            let at = self.layout[i];
+            let (q0, z0) = (x[at.heat_input], x[at.floor]);
+            let scale = at.density_scale.map_or(1.0, |j| x[j]);
             let profile = self.profile(i, e, q0)?;
             for j in 0..d.data.z.len() {
                 let (n, t) = model_at(&profile, d.data.z[j], z0).ok_or_else(|| {
@@ -391,7 +472,7 @@ impl Model for StudyModel<'_> {
                 })?;
                 let sn = d.data.n_err.as_ref().map_or(1.0, |s| s[j]);
                 let st = d.data.t_err.as_ref().map_or(1.0, |s| s[j]);
-                out[k] = (n - d.data.n[j]) / sn;
+                out[k] = (scale * n - d.data.n[j]) / sn;
                 out[k + 1] = (t - d.data.t[j]) / st;
                 k += 2;
             }
@@ -424,6 +505,50 @@ pub struct StudyFit {
     pub profiles_solved: usize,
     /// The fitted model profile of each data set (for plots and residuals).
     pub profiles: Vec<Profile>,
+    /// Where each data set's parameters sit in `result.parameters`.
+    pub layout: Vec<DatasetParameters>,
+}
+
+impl StudyFit {
+    /// The fitted q0* of data set `i`.
+    pub fn heat_input(&self, i: usize) -> f64 {
+        self.result.parameters[self.layout[i].heat_input].value
+    }
+
+    /// The fitted floor z0 of data set `i`, in the data's height origin.
+    pub fn floor(&self, i: usize) -> f64 {
+        self.result.parameters[self.layout[i].floor].value
+    }
+
+    /// The fitted density scale of data set `i` (data units per n*; 1 when not normalized).
+    pub fn density_scale(&self, i: usize) -> f64 {
+        self.layout[i]
+            .density_scale
+            .map_or(1.0, |j| self.result.parameters[j].value)
+    }
+}
+
+/// The fraction of the start model's mass that the measured heights of data set `i` hold.
+fn measured_mass_fraction(
+    model: &StudyModel<'_>,
+    study: &Study,
+    i: usize,
+    start: &[Parameter],
+) -> Result<f64, ModelError> {
+    let (d, at) = (&study.datasets[i], study.layout()[i]);
+    let (e, q0, z0) = (
+        start[0].value,
+        start[at.heat_input].value,
+        start[at.floor].value,
+    );
+    let profile = model.profile(i, e, q0)?;
+    let mass_at = |z: f64| {
+        let zz = (z - z0).clamp(0.0, profile.summary.resolved_top_height);
+        profile.at_height(zz).map_or(0.0, |p| p.column_mass)
+    };
+    let lo = d.data.z.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = d.data.z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    Ok((mass_at(lo) - mass_at(hi)) / d.bed.area_density())
 }
 
 /// Why a study fit failed.
@@ -454,20 +579,37 @@ pub fn fit_study(
         max_evaluations: 2000,
         absolute_sigma: study.weighted(),
     };
-    let result = fit(&model, &study.parameters()?, &options)?;
-    let e = result.parameters[0].value;
-    let model_error = |source| FitError::Model {
-        at: "the best fit".into(),
+    let start = study.parameters()?;
+    let model_error = |at: &str, source| FitError::Model {
+        at: at.into(),
         source,
     };
-    let profiles = (0..study.datasets.len())
-        .map(|i| model.profile(i, e, result.parameters[1 + 2 * i].value))
+    for (i, d) in study.datasets.iter().enumerate() {
+        if d.normalize {
+            let fraction = measured_mass_fraction(&model, study, i, &start)
+                .map_err(|e| model_error("the start values", e))?;
+            if fraction < MIN_NORMALIZABLE_MASS {
+                return Err(StudyError::TooLittleMass {
+                    dataset: d.name.clone(),
+                    fraction,
+                }
+                .into());
+            }
+        }
+    }
+    let result = fit(&model, &start, &options)?;
+    let e = result.parameters[0].value;
+    let layout = study.layout();
+    let profiles = layout
+        .iter()
+        .enumerate()
+        .map(|(i, at)| model.profile(i, e, result.parameters[at.heat_input].value))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(model_error)?;
+        .map_err(|e| model_error("the best fit", e))?;
     let fitted = model
         .closure()
         .with_restitution(e)
-        .map_err(|err| model_error(ModelError::with_source("the best fit", err)))?;
+        .map_err(|err| model_error("the best fit", ModelError::with_source("the best fit", err)))?;
     Ok(StudyFit {
         closure: model.closure().name().to_owned(),
         fitted_closure: fitted.into(),
@@ -475,5 +617,6 @@ pub fn fit_study(
         result,
         profiles_solved: model.profiles_solved(),
         profiles,
+        layout,
     })
 }

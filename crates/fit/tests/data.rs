@@ -3,19 +3,16 @@
 use granhydro_fit::data::ProfileData;
 
 #[test]
-fn anisotropic_temperatures_combine_and_density_normalizes() {
+fn anisotropic_temperatures_combine_and_density_integrates() {
     let text = "# comment\nz [d],n,T_z,T_x,n_err,T_z_err,T_x_err,extra\n\
                 0,1.0,3.0,1.5,0.1,0.3,0.15,x\n1,3.0,6.0,3.0,0.2,0.6,0.3,y\n2,1.0,3.0,1.5,0.1,0.3,0.15,z\n";
-    let mut d = ProfileData::parse(text, "mem.csv").unwrap();
+    let d = ProfileData::parse(text, "mem.csv").unwrap();
     assert_eq!(d.z, [0.0, 1.0, 2.0]);
     // T = T_z/3 + 2 T_x/3
     assert_eq!(d.t, [2.0, 4.0, 2.0]);
     let te = d.t_err.as_ref().unwrap()[0];
     assert!((te - (0.09f64 / 9.0 + 4.0 * 0.0225 / 9.0).sqrt()).abs() < 1e-15);
     assert!((d.integral_n() - 4.0).abs() < 1e-15);
-    d.normalize(3.42);
-    assert!((d.integral_n() - 3.42).abs() < 1e-12);
-    assert!((d.n_err.as_ref().unwrap()[1] - 0.2 * 3.42 / 4.0).abs() < 1e-15);
 }
 
 #[test]

@@ -37,6 +37,7 @@ fn study(name: &str, seed: u64) -> Study {
                 bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.15)).unwrap(),
                 // start 15 % high in q0 and z0
                 floor: z0 * 1.15,
+                normalize: false,
                 data: synthesize(&p, &heights(z0), z0, NOISE, &mut rng),
             }
         })

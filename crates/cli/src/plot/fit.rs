@@ -48,13 +48,15 @@ pub fn fit_svg(study: &Study, fits: &[StudyFit]) -> Result<String, CliError> {
                     .label("data")
                     .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
                 for (c, f) in fits.iter().enumerate() {
-                    let z0 = f.result.parameters[2 + 2 * i].value;
+                    let z0 = f.floor(i);
                     let color = COLORS[c % COLORS.len()];
                     let p = &f.profiles[i];
+                    // the model in the data's units (a fitted density scale for normalized data)
+                    let scale = f.density_scale(i);
                     let pts: Vec<(f64, f64)> = (0..=300)
                         .filter_map(|s| {
                             let z = z0 + (z_max - z0) * s as f64 / 300.0;
-                            model_at(p, z, z0).map(|(n, t)| (z, if k == 0 { n } else { t }))
+                            model_at(p, z, z0).map(|(n, t)| (z, if k == 0 { scale * n } else { t }))
                         })
                         .collect();
                     labelled_line(&mut chart, pts, color, f.closure.clone())?;
