@@ -227,6 +227,15 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
             .map_or(f64::INFINITY, |m| m.pole_density())
     }
 
+    /// Reduced density of the densest fluid state the closure describes: random close packing
+    /// or the pair correlation's pole if that lies below (+∞ for dilute theories). Profiles
+    /// denser than this are not fluid.
+    fn packing_density(&self) -> f64 {
+        self.pair_correlation().map_or(f64::INFINITY, |m| {
+            6.0 * m.max_solid_fraction().min(m.pole()) / PI
+        })
+    }
+
     /// The coefficients at a state, without validation (hot path).
     fn evaluate(&self, state: State) -> Coefficients;
 

@@ -63,20 +63,25 @@ pub enum ProfileError {
         /// ν = -m/(4(k-m)).
         nu: f64,
     },
-    /// The bed reaches the packing pole of the pair correlation before the bottom: no fluid
-    /// steady state carries this heat input.
+    /// The bed reaches the densest fluid state of its pair correlation (random close packing,
+    /// or the model's pole where that lies below) before the bottom: no fluid steady state
+    /// carries this heat input.
     #[error(
-        "the bed reaches close packing: n* = {density:.6} (the {model} pole is n* = {pole:.6}, \
-         φ = {pole_phi}) at column mass s = {column_mass:.4e} grains per d² below the free surface \
-         (n_A* = {area_density}); no fluidized steady state: raise the heat input or lower the \
-         area density"
+        "the bed reaches close packing: n* = {density:.6} (φ = {:.4}) at column mass \
+         s = {column_mass:.4e} grains per d² below the free surface (n_A* = {area_density}); \
+         the densest fluid state is n* = {limit:.6} (φ = {limit_phi:.4}{}); no fluidized steady \
+         state: raise the heat input or lower the area density",
+        std::f64::consts::PI / 6.0 * density, limit_origin(model, *limit_phi, *pole_phi)
     )]
     ReachesPacking {
         /// Pair-correlation model.
         model: &'static str,
-        /// Pole density n*.
-        pole: f64,
-        /// Pole volume fraction.
+        /// The densest fluid state n* (the cap of the profile solver is (1 - packing margin) of
+        /// it).
+        limit: f64,
+        /// Its solid fraction.
+        limit_phi: f64,
+        /// The pole of the pair correlation, as a solid fraction.
         pole_phi: f64,
         /// The density reached.
         density: f64,
@@ -184,6 +189,21 @@ fn unresolved_cause(top_height: f64) -> &'static str {
         "the bed is too tall for its thinnest layers to be resolved by heights from the floor"
     } else {
         "the closure is far outside its range here"
+    }
+}
+
+/// Where the packing limit comes from: the pole, random close packing, or a chosen maximum.
+fn limit_origin(model: &str, limit_phi: f64, pole_phi: f64) -> String {
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    if same(limit_phi, pole_phi) {
+        format!(": the pole of the {model} pair correlation")
+    } else if same(
+        limit_phi,
+        granhydro_closures::pair_correlation::RANDOM_CLOSE_PACKING,
+    ) {
+        format!(": random close packing; the {model} pole at φ = {pole_phi} is not a fluid state")
+    } else {
+        format!(": the chosen maximum solid fraction; the {model} pole is at φ = {pole_phi}")
     }
 }
 

@@ -24,9 +24,15 @@ pub struct ProfileOptions {
     /// s_top/n_A*: the column mass left above the top mesh point, as a fraction of the bed.
     /// Default 1e-9.
     pub top_mass_fraction: f64,
-    /// A shot stops as "packed" when φ reaches (1 - packing_margin) × the pole of the pair
-    /// correlation. Default 1e-3.
+    /// A shot stops as "packed" when n* reaches (1 - packing_margin) × the densest fluid state
+    /// (see `max_solid_fraction`). Default 1e-3.
     pub packing_margin: f64,
+    /// The densest fluid state as a solid fraction, instead of the closure's own (random close
+    /// packing φ = 0.64 for Carnahan–Starling, whose pole at φ = 1 is no fluid state; the pole
+    /// for the other pair correlations, all at φ ≤ 0.644); at most the pole. Default: none (the
+    /// closure's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_solid_fraction: Option<f64>,
     /// Largest σ-step (a factor e^{max_step} in column mass). Default 1.
     pub max_step: f64,
     /// Largest number of shooting integrations. Default 100.
@@ -42,6 +48,7 @@ impl Default for ProfileOptions {
             method: Method::Radau5,
             top_mass_fraction: 1e-9,
             packing_margin: 1e-3,
+            max_solid_fraction: None,
             max_step: 1.0,
             max_shots: 100,
             max_steps: 20_000,
@@ -84,6 +91,13 @@ impl ProfileOptions {
                 expected: "in (0, 0.5)",
             });
         }
+        if let Some(phi) = self.max_solid_fraction.filter(|p| !(*p > 0.0 && *p <= 1.0)) {
+            return Err(ProfileError::InvalidInput {
+                name: "max solid fraction",
+                value: phi,
+                expected: "in (0, 1]",
+            });
+        }
         let h = self.max_step;
         if !(h.is_finite() && h > 0.0) {
             return Err(ProfileError::InvalidInput {
@@ -115,16 +129,26 @@ pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<(), ProfileEr
     }
 }
 
-/// Density at which a shot counts as packed: (1 - margin) × the pole, or 1e6 for dilute
-/// theories (whose density diverges only where T → 0).
-fn packing_cap(closure: &dyn Closure, margin: f64) -> f64 {
-    let pole = closure.max_density();
-    if pole.is_finite() {
-        pole * (1.0 - margin)
-    } else {
+/// The densest fluid state n* of a profile: the closure's packing density (random close packing,
+/// or the pole of its pair correlation where that lies below), or the maximum solid fraction the
+/// options ask for (at most the pole); None for dilute theories, which have no packing.
+fn packing_limit(closure: &dyn Closure, options: &ProfileOptions) -> Option<f64> {
+    let limit = closure.packing_density();
+    limit.is_finite().then(|| {
+        options.max_solid_fraction.map_or(limit, |phi| {
+            (6.0 * phi / std::f64::consts::PI).min(closure.max_density())
+        })
+    })
+}
+
+/// Density at which a shot counts as packed: (1 - margin) × the packing limit, or 1e100 for
+/// dilute theories (whose density diverges only where T → 0).
+fn packing_cap(closure: &dyn Closure, options: &ProfileOptions) -> f64 {
+    match packing_limit(closure, options) {
+        Some(limit) => limit * (1.0 - options.packing_margin),
         // Dilute theories have no pole. A density of 1e100 grains per d³ is a collapse (T → 0),
         // and stopping there keeps n², n³ of their transport coefficients inside the f64 range.
-        1e100
+        None => 1e100,
     }
 }
 
@@ -240,7 +264,7 @@ pub fn solve(
     let shape = Shape { limit, nu, b };
     let sigma_a = area_density.ln();
     let sigma_top = (options.top_mass_fraction * area_density).ln();
-    let cap = packing_cap(closure, options.packing_margin);
+    let cap = packing_cap(closure, options);
     let mut shooter = Shooter {
         ode: ProfileOde {
             closure,
@@ -270,7 +294,7 @@ pub fn solve(
     let root = shooter
         .find_root(x0, options.tolerance)
         .map_err(|no_root| match no_root {
-            NoRoot::Cold(cold) => cold_error(closure, cold, area_density, heat_input),
+            NoRoot::Cold(cold) => cold_error(closure, options, cold, area_density, heat_input),
             NoRoot::Error(e) => e,
         })?;
     let ode = &shooter.ode;
@@ -304,12 +328,13 @@ pub fn solve(
 /// The error for a bed whose every shot was too cold.
 fn cold_error(
     closure: &dyn Closure,
+    options: &ProfileOptions,
     cold: Cold,
     area_density: f64,
     heat_input: f64,
 ) -> ProfileError {
     match cold {
-        Cold::Packed { s, n } => packing_error(closure, (s, n), area_density),
+        Cold::Packed { s, n } => packing_error(closure, options, (s, n), area_density),
         Cold::Frozen { s } => ProfileError::FluxUnderflow {
             column_mass: s,
             area_density,
@@ -318,16 +343,21 @@ fn cold_error(
     }
 }
 
-fn packing_error(closure: &dyn Closure, (s, n): (f64, f64), area_density: f64) -> ProfileError {
-    let pole = closure.max_density();
-    match closure.pair_correlation() {
-        Some(model) if pole.is_finite() => ProfileError::ReachesPacking {
+fn packing_error(
+    closure: &dyn Closure,
+    options: &ProfileOptions,
+    (s, n): (f64, f64),
+    area_density: f64,
+) -> ProfileError {
+    match (closure.pair_correlation(), packing_limit(closure, options)) {
+        (Some(model), Some(limit)) => ProfileError::ReachesPacking {
             model: model.name(),
-            pole,
+            limit,
+            limit_phi: std::f64::consts::PI / 6.0 * limit,
             pole_phi: model.pole(),
-            // No density below the pole solves the equation of state at the top (the fixed
-            // point diverged): the top is at the pole already.
-            density: if n.is_finite() && n > 0.0 { n } else { pole },
+            // No density below the limit solves the equation of state at the top (the fixed
+            // point diverged): the top is at the limit already.
+            density: if n.is_finite() && n > 0.0 { n } else { limit },
             column_mass: s,
             area_density,
         },
@@ -520,7 +550,7 @@ pub fn isothermal_atmosphere(
     let sol = match integrate.run(&ode, sigma_a, y0, sigma_top)? {
         Run::Reached(sol) => sol,
         Run::Cold(Cold::Packed { s, n }) => {
-            return Err(packing_error(closure, (s, n), area_density));
+            return Err(packing_error(closure, options, (s, n), area_density));
         }
         // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
         // overheat; should it ever, the floor is where its integration started.
@@ -569,7 +599,7 @@ fn atmosphere_bottom_density(
     temperature: f64,
     options: &ProfileOptions,
 ) -> Result<f64, ProfileError> {
-    let cap = packing_cap(closure, options.packing_margin);
+    let cap = packing_cap(closure, options);
     let target = area_density / temperature;
     let g = |l: f64| {
         let n = l.exp();
@@ -578,7 +608,12 @@ fn atmosphere_bottom_density(
     let (a, b) = ((1e-3 * target.min(cap)).ln(), cap.ln());
     let (ga, gb) = (g(a), g(b));
     if gb < 0.0 {
-        return Err(packing_error(closure, (area_density, cap), area_density));
+        return Err(packing_error(
+            closure,
+            options,
+            (area_density, cap),
+            area_density,
+        ));
     }
     Ok(brent(g, a, b, ga, gb, 1e-15, 300)
         .ok_or(ProfileError::NonFinite {

@@ -279,12 +279,14 @@ fn degenerate_and_invalid_inputs_are_typed_errors() {
     let ProfileError::ReachesPacking {
         column_mass,
         density,
+        limit,
         ..
     } = err
     else {
         panic!("{err}")
     };
-    assert!(column_mass > 0.0 && column_mass < 20.0 && density > 1.8);
+    // the density reached is the cap, (1 - packing margin) of the limit (random close packing)
+    assert!(column_mass > 0.0 && column_mass < 20.0 && density > 0.998 * limit && density <= limit);
     // Strongly inelastic Garzó–Dufty grains have no free surface (ν ≤ -1).
     let err = solve(closure("garzo-dufty", 0.3).as_ref(), 1.0, 1.0, &opts).unwrap_err();
     assert!(matches!(err, ProfileError::NoFreeSurface { .. }), "{err}");
@@ -300,7 +302,9 @@ fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 /// (ε ∈ [0.3, 0.999]), n_A* ∈ [0.05, 20] and q0* ∈ [0.05, 100] log-spaced.
 #[test]
 fn sweep_returns_a_verified_profile_or_a_typed_error_everywhere() {
-    let opts = ProfileOptions::default();
+    // The numerics up to the pair correlation's pole (Carnahan–Starling's φ = 1, beyond the
+    // random close packing that caps fluid profiles by default).
+    let opts = up_to_the_pole();
     for info in registered() {
         let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
         let (mut worst, mut max_rhs) = (0.0f64, 0usize);
@@ -351,9 +355,59 @@ fn sweep_returns_a_verified_profile_or_a_typed_error_everywhere() {
     }
 }
 
+/// Options that let Carnahan–Starling profiles go up to its pole φ = 1, for tests of the
+/// numerics on beds denser than any fluid.
+fn up_to_the_pole() -> ProfileOptions {
+    ProfileOptions {
+        max_solid_fraction: Some(1.0),
+        ..ProfileOptions::default()
+    }
+}
+
+#[test]
+fn profiles_stay_below_random_close_packing() {
+    // Garzó–Dufty at ε = 0.87, n_A* = 20, q0* = 0.5: with the pole of Carnahan–Starling as the
+    // only limit this gave n*(0) = 1.805 and a peak of 1.890 (φ ≈ 0.99), denser than any packing
+    // of spheres. Now it reaches close packing at φ = 0.64, said as a typed error.
+    let gd = closure("garzo-dufty", 0.87);
+    let err = solve(gd.as_ref(), 20.0, 0.5, &ProfileOptions::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("random close packing"), "{text}");
+    let ProfileError::ReachesPacking {
+        density, limit_phi, ..
+    } = err
+    else {
+        panic!("{text}")
+    };
+    assert!(
+        (limit_phi - 0.64).abs() < 1e-12 && density <= 6.0 * 0.64 / PI,
+        "{text}"
+    );
+    // the limit is overridable: up to the pole the old profile comes back
+    let p = solve(gd.as_ref(), 20.0, 0.5, &up_to_the_pole()).unwrap();
+    assert!(p.summary.bottom_density > 1.8, "{:?}", p.summary);
+    // every profile of the sweep's dense corner stays below random close packing by default
+    for n_a in [5.0, 10.0, 20.0] {
+        for q0 in [0.5, 2.0, 8.0] {
+            if let Ok(p) = solve(gd.as_ref(), n_a, q0, &ProfileOptions::default()) {
+                let phi = PI / 6.0 * p.summary.peak_density;
+                assert!(phi <= 0.64, "n_A {n_a}, q0 {q0}: φ = {phi}");
+            }
+        }
+    }
+    // a pair correlation whose pole lies below random close packing keeps its pole
+    let torquato = closure_by_name(
+        "garzo-dufty",
+        Some(0.87),
+        Some(granhydro_closures::PairCorrelation::MA_AHMADI),
+    )
+    .unwrap();
+    assert_eq!(torquato.packing_density(), torquato.max_density());
+}
+
 #[test]
 fn extreme_beds_still_satisfy_the_identities() {
-    let opts = ProfileOptions::default();
+    let opts = up_to_the_pole();
     // (closure, ε, n_A, q0): ν → -1 (slowest top), nearly elastic and very hot, dense and cold.
     let cases = [
         ("garzo-dufty", 0.36, 1.0, 1.0),
@@ -407,8 +461,11 @@ fn far_outside_the_sweep_only_verified_profiles_or_typed_errors() {
                             assert!(!text.contains("NaN"), "{at}: {text}");
                             match err {
                                 ProfileError::NoFreeSurface { .. } => "no free surface",
-                                ProfileError::ReachesPacking { density, pole, .. } => {
-                                    assert!(density.is_finite() && density <= pole, "{at}: {text}");
+                                ProfileError::ReachesPacking { density, limit, .. } => {
+                                    assert!(
+                                        density.is_finite() && density <= limit,
+                                        "{at}: {text}"
+                                    );
                                     "reaches packing"
                                 }
                                 ProfileError::Collapse { .. } => "collapse",

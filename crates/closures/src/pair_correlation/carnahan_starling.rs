@@ -20,6 +20,11 @@ impl ContactValue for CarnahanStarling {
         1.0
     }
 
+    /// Random close packing: the pole at φ = 1 lies beyond any packing of spheres.
+    fn max_solid_fraction(&self) -> f64 {
+        super::RANDOM_CLOSE_PACKING
+    }
+
     /// χ = (1 - φ/2)/(1 - φ)³.
     #[inline]
     fn chi(&self, phi: f64) -> f64 {

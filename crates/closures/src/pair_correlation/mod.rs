@@ -40,7 +40,19 @@ pub trait ContactValue: fmt::Debug + Send + Sync + 'static {
     }
     /// Solid fraction at which χ diverges.
     fn pole(&self) -> f64;
+    /// The largest solid fraction a fluid state can have with this model: the pole where it
+    /// lies at random close packing or below, else random close packing itself. Default: the
+    /// pole.
+    fn max_solid_fraction(&self) -> f64 {
+        self.pole()
+    }
 }
+
+/// Random close packing of monodisperse hard spheres, φ_rcp ≈ 0.64 (Scott & Kilgour, J. Phys.
+/// D 2, 863 (1969); the maximally random jammed state of Torquato, Truskett & Debenedetti,
+/// Phys. Rev. Lett. 84, 2064 (2000), φ ≈ 0.637): no disordered fluid is denser. The densest
+/// packing of all, φ = π/√18 ≈ 0.7405, is crystalline.
+pub const RANDOM_CLOSE_PACKING: f64 = 0.64;
 
 /// One registered model (see [`register_pair_correlation!`](crate::register_pair_correlation)).
 #[doc(hidden)]
@@ -120,6 +132,12 @@ impl PairCorrelation {
     /// Solid fraction φ_pole at which χ diverges.
     pub fn pole(self) -> f64 {
         self.0.pole()
+    }
+
+    /// The largest solid fraction of a fluid state with this model
+    /// ([`ContactValue::max_solid_fraction`]).
+    pub fn max_solid_fraction(self) -> f64 {
+        self.0.max_solid_fraction()
     }
 
     /// The pole as a reduced number density, n*_pole = 6 φ_pole / π.
