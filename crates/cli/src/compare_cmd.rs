@@ -134,6 +134,12 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
         match r {
             Ok(p) => {
                 let s = &p.summary;
+                // a closure used outside its range of validity is marked, and says why below
+                let n = if p.warnings.is_empty() {
+                    n.to_string()
+                } else {
+                    format!("{n} (!)")
+                };
                 let opt = |v: Option<f64>, w: usize| {
                     v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
                 };
@@ -152,6 +158,17 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                 );
             }
             Err(e) => println!("{n:<24} error: {e}"),
+        }
+    }
+    let flagged: Vec<&String> = results
+        .iter()
+        .filter_map(|(_, r, _)| r.as_ref().ok())
+        .flat_map(|p| &p.warnings)
+        .collect();
+    if !flagged.is_empty() {
+        println!("(!) outside the closure's range of validity:");
+        for w in flagged {
+            println!("  {w}");
         }
     }
 }

@@ -37,14 +37,17 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
         "weighted": f.weighted,
         "parameters": r.parameters.iter().map(|p| json!({
             "name": p.name, "value": p.value, "stderr": p.stderr, "fixed": p.fixed,
+            "at_bound": p.at_bound,
         })).collect::<Vec<_>>(),
         "chi2": r.chi2,
         "reduced_chi2": r.reduced_chi2,
         "dof": r.dof,
         "aic": r.aic,
         "bic": r.bic,
+        "p_value": r.p_value,
         "converged": r.converged,
         "termination": r.termination,
+        "warnings": f.warnings,
         "stats": {
             "residual_evals": r.stats.residual_evals,
             "jacobian_evals": r.stats.jacobian_evals,
@@ -155,24 +158,50 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
                 .map_or(if p.fixed { "fixed".into() } else { "-".into() }, |s| {
                     format!("± {s:.6}")
                 });
-            println!("  {:<26} {:>12.6} {se}", p.name, p.value);
+            let bound = if p.at_bound { "  (at its bound)" } else { "" };
+            println!("  {:<26} {:>12.6} {se}{bound}", p.name, p.value);
+        }
+        if let Some(p) = r.p_value {
+            println!("  χ² p-value {p:.3e}");
+        }
+        for w in &f.warnings {
+            println!("  warning: {w}");
         }
     }
     if fits.len() > 1 {
-        println!("\ntheory comparison");
+        println!(
+            "\ntheory comparison (rank by AIC among the fits without warnings; flagged fits are \
+             marked \"flagged\" and not ranked)"
+        );
+        // ranks by AIC among the unflagged fits
+        let mut order: Vec<usize> = (0..fits.len())
+            .filter(|&k| fits[k].warnings.is_empty())
+            .collect();
+        order.sort_by(|&a, &b| fits[a].result.aic.total_cmp(&fits[b].result.aic));
+        let rank = |k: usize| {
+            order
+                .iter()
+                .position(|&o| o == k)
+                .map_or("flagged".to_owned(), |r| (r + 1).to_string())
+        };
         let mut header = format!(
-            "{:<24} {:>10} {:>10} {:>10} {:>8}",
-            "closure", "chi2", "AIC", "BIC", "ε"
+            "{:<24} {:>8} {:>10} {:>10} {:>10} {:>8}",
+            "closure", "rank", "chi2", "AIC", "BIC", "ε"
         );
         for d in &study.datasets {
             header += &format!(" {:>12}", format!("q0 {}", d.name));
         }
         println!("{header}");
-        for f in fits {
+        for (k, f) in fits.iter().enumerate() {
             let r = &f.result;
             let mut line = format!(
-                "{:<24} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
-                f.closure, r.chi2, r.aic, r.bic, r.parameters[0].value
+                "{:<24} {:>8} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
+                f.closure,
+                rank(k),
+                r.chi2,
+                r.aic,
+                r.bic,
+                r.parameters[0].value
             );
             for i in 0..study.datasets.len() {
                 line += &format!(" {:>12.4}", f.heat_input(i));

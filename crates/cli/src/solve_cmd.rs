@@ -73,6 +73,8 @@ pub fn summary_json(p: &Profile, seconds: f64) -> serde_json::Value {
         "bottom_density": s.bottom_density,
         "bottom_temperature": s.bottom_temperature,
         "peak_density": s.peak_density,
+        "max_solid_fraction": s.max_solid_fraction,
+        "warnings": p.warnings,
         "peak_height": s.peak_height,
         "temperature_min": s.temperature_min,
         "temperature_min_height": s.temperature_min_height,
@@ -142,6 +144,9 @@ fn text_summary(name: &str, drive: &str, p: &Profile, seconds: f64) -> String {
             s.mass_residual, s.energy_residual
         ),
     );
+    for w in &p.warnings {
+        out += &format!("  warning: {w}\n");
+    }
     out += &line(
         "work",
         format!(

@@ -57,6 +57,16 @@ impl Closure for BreyDuftyKimSantos {
         "Brey, Dufty, Kim & Santos, Phys. Rev. E 58, 4638 (1998): dilute Garzó–Dufty"
     }
 
+    /// φ ≤ 0.1 and ε ≥ 0.5: the dilute (Boltzmann) limit of Garzó–Dufty, first Sonine order
+    /// (Brey, Dufty, Kim & Santos 1998; docs/physics/closures.md §1.4, §7).
+    fn validity(&self) -> crate::Validity {
+        crate::Validity {
+            max_solid_fraction: 0.1,
+            min_restitution: 0.5,
+            basis: "a dilute theory",
+        }
+    }
+
     fn restitution(&self) -> f64 {
         self.restitution.get()
     }

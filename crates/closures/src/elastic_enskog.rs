@@ -59,6 +59,17 @@ impl Closure for ElasticEnskog {
         "Chapman & Cowling (1970) §16.5, revised Enskog at ε = 1, + Haff loss"
     }
 
+    /// φ ≤ 0.5 and ε ≥ 0.9: elastic transport (revised Enskog, compared with simulations up
+    /// to φ ≈ 0.5) with the Haff loss to first order in 1 - ε²: a quasi-elastic model
+    /// (docs/physics/closures.md §2, §7).
+    fn validity(&self) -> crate::Validity {
+        crate::Validity {
+            max_solid_fraction: 0.5,
+            min_restitution: 0.9,
+            basis: "elastic transport with a first-order Haff loss",
+        }
+    }
+
     fn restitution(&self) -> f64 {
         self.restitution.get()
     }

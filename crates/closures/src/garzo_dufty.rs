@@ -95,6 +95,17 @@ impl Closure for GarzoDufty {
         "Garzó & Dufty, Phys. Rev. E 59, 5895 (1999): revised Enskog, first Sonine"
     }
 
+    /// φ ≤ 0.5 and ε ≥ 0.5: revised Enskog theory has been compared with simulations up to
+    /// φ ≈ 0.5, and the first Sonine approximation loses accuracy at strong dissipation
+    /// (docs/physics/closures.md §1.5 and §7; Garzó & Dufty 1999 §VII).
+    fn validity(&self) -> crate::Validity {
+        crate::Validity {
+            max_solid_fraction: 0.5,
+            min_restitution: 0.5,
+            basis: "revised Enskog theory at first Sonine order",
+        }
+    }
+
     fn restitution(&self) -> f64 {
         self.restitution.get()
     }

@@ -236,6 +236,12 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         })
     }
 
+    /// The range of states and restitutions the theory is meant for (see [`Validity`]).
+    /// Default: none declared (every state the formulas accept).
+    fn validity(&self) -> Validity {
+        Validity::undeclared()
+    }
+
     /// The coefficients at a state, without validation (hot path).
     fn evaluate(&self, state: State) -> Coefficients;
 
@@ -283,6 +289,50 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
             }
         }
         Ok(c)
+    }
+}
+
+/// The range a closure's theory is meant for, as its paper states or implies: solid fractions up
+/// to `max_solid_fraction`, restitutions from `min_restitution` to 1. Outside it the formulas
+/// still evaluate, but the result is not the theory's prediction to trust; solvers and fits
+/// report a profile that leaves the range.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Validity {
+    /// The largest solid fraction φ = (π/6) n* the theory describes.
+    pub max_solid_fraction: f64,
+    /// The smallest restitution ε the theory describes.
+    pub min_restitution: f64,
+    /// Where the range comes from (paper and reasoning), for messages.
+    pub basis: &'static str,
+}
+
+impl Validity {
+    /// No range declared: every state the formulas accept.
+    pub const fn undeclared() -> Self {
+        Validity {
+            max_solid_fraction: 1.0,
+            min_restitution: 0.0,
+            basis: "no range declared",
+        }
+    }
+
+    /// What lies outside the range for a closure at restitution ε whose profile reaches solid
+    /// fraction φ_max: one short sentence per violation (empty when inside).
+    pub fn violations(&self, closure: &str, restitution: f64, max_phi: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        if max_phi > self.max_solid_fraction {
+            out.push(format!(
+                "{closure} is used at φ = {max_phi:.3}, above its range φ ≤ {} ({})",
+                self.max_solid_fraction, self.basis
+            ));
+        }
+        if restitution < self.min_restitution {
+            out.push(format!(
+                "{closure} is used at ε = {restitution:.4}, below its range ε ≥ {} ({})",
+                self.min_restitution, self.basis
+            ));
+        }
+        out
     }
 }
 

@@ -50,6 +50,17 @@ impl Closure for Lun {
         "Lun, Savage, Jeffrey & Chepurniy, J. Fluid Mech. 140, 223 (1984)"
     }
 
+    /// φ ≤ 0.5 and ε ≥ 0.9: the theory of "slightly inelastic" spheres (title of Lun et al.
+    /// 1984) expands about the elastic state; dense as revised Enskog
+    /// (docs/physics/closures.md §3, §7).
+    fn validity(&self) -> crate::Validity {
+        crate::Validity {
+            max_solid_fraction: 0.5,
+            min_restitution: 0.9,
+            basis: "a theory of slightly inelastic spheres",
+        }
+    }
+
     fn restitution(&self) -> f64 {
         self.restitution.get()
     }

@@ -51,6 +51,16 @@ impl Closure for SelaGoldhirsch {
         "Sela & Goldhirsch, J. Fluid Mech. 361, 41 (1998): dilute, first order in 1-ε²"
     }
 
+    /// φ ≤ 0.1 and ε ≥ 0.9: a dilute (Boltzmann-level) theory, first order in 1 - ε²
+    /// (Sela & Goldhirsch 1998; Huan et al. 2004 §IV.B; docs/physics/closures.md §4, §7).
+    fn validity(&self) -> crate::Validity {
+        crate::Validity {
+            max_solid_fraction: 0.1,
+            min_restitution: 0.9,
+            basis: "a dilute theory, first order in 1 - ε²",
+        }
+    }
+
     fn restitution(&self) -> f64 {
         self.restitution.get()
     }

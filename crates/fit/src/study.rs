@@ -507,6 +507,59 @@ pub struct StudyFit {
     pub profiles: Vec<Profile>,
     /// Where each data set's parameters sit in `result.parameters`.
     pub layout: Vec<DatasetParameters>,
+    /// What makes the fit's numbers doubtful, one short sentence each (empty when nothing
+    /// does): no convergence, parameters at a bound, parameters the data do not determine, a χ²
+    /// that rejects the model (p < [`REJECTING_P_VALUE`]), profiles outside the closure's range
+    /// of validity.
+    pub warnings: Vec<String>,
+}
+
+/// A weighted fit whose χ² p-value lies below this rejects the model.
+pub const REJECTING_P_VALUE: f64 = 1e-3;
+
+/// The warnings of a fit result and its profiles (see [`StudyFit::warnings`]).
+fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<String> {
+    let mut w = Vec::new();
+    if !result.converged {
+        w.push(format!(
+            "the optimizer did not converge ({:?})",
+            result.termination
+        ));
+    }
+    for p in result.parameters.iter().filter(|p| p.at_bound) {
+        w.push(format!("{} = {} is at its bound", p.name, p.value));
+    }
+    if !result.undetermined.is_empty() {
+        w.push(format!(
+            "the covariance is singular: the data do not determine {}",
+            result.undetermined.join(", ")
+        ));
+    }
+    if let Some(p) = result.p_value.filter(|p| *p < REJECTING_P_VALUE) {
+        let p = if p > 0.0 {
+            format!("p = {p:.1e}")
+        } else {
+            "p < 1e-300".to_owned()
+        };
+        w.push(format!(
+            "χ² = {:.4} for {} degrees of freedom rejects the model ({p})",
+            result.chi2, result.dof
+        ));
+    }
+    // each validity warning once, with the data sets it concerns
+    let mut validity: Vec<(&str, Vec<&str>)> = Vec::new();
+    for (d, profile) in study.datasets.iter().zip(profiles) {
+        for v in &profile.warnings {
+            match validity.iter_mut().find(|(text, _)| text == v) {
+                Some((_, names)) => names.push(&d.name),
+                None => validity.push((v, vec![&d.name])),
+            }
+        }
+    }
+    for (text, names) in validity {
+        w.push(format!("{}: {text}", names.join(", ")));
+    }
+    w
 }
 
 impl StudyFit {
@@ -610,7 +663,9 @@ pub fn fit_study(
         .closure()
         .with_restitution(e)
         .map_err(|err| model_error("the best fit", ModelError::with_source("the best fit", err)))?;
+    let warnings = fit_warnings(study, &result, &profiles);
     Ok(StudyFit {
+        warnings,
         closure: model.closure().name().to_owned(),
         fitted_closure: fitted.into(),
         weighted: study.weighted(),

@@ -56,6 +56,8 @@ pub struct Summary {
     pub bottom_temperature: f64,
     /// The largest density.
     pub peak_density: f64,
+    /// The largest solid fraction, φ = (π/6) × the peak density.
+    pub max_solid_fraction: f64,
     /// Its height (0 when the density is largest at the floor).
     pub peak_height: f64,
     /// The interior temperature minimum (the temperature inversion above it), if any.
@@ -104,6 +106,10 @@ pub struct Profile {
     pub heat_input: f64,
     /// Derived quantities and residuals.
     pub summary: Summary,
+    /// Where the profile leaves its closure's range of validity (empty when it stays inside):
+    /// one sentence each, from `Closure::validity`.
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Work counters.
     pub stats: ProfileStats,
     /// The solver's mesh and its dense output.

@@ -428,6 +428,7 @@ impl Built<'_> {
             bottom_density: bottom.y[0].exp(),
             bottom_temperature: bottom.y[2].exp(),
             peak_density,
+            max_solid_fraction: std::f64::consts::PI / 6.0 * peak_density,
             peak_height,
             temperature_min: tmin.map(|t| t.0),
             temperature_min_height: tmin.map(|t| t.1),
@@ -438,12 +439,18 @@ impl Built<'_> {
             energy_residual,
         };
         self.check(&mesh, &summary)?;
+        let (name, restitution) = (self.closure.name(), self.closure.restitution());
+        let warnings =
+            self.closure
+                .validity()
+                .violations(name, restitution, summary.max_solid_fraction);
         Ok(Profile {
-            closure: self.closure.name().to_owned(),
-            restitution: self.closure.restitution(),
+            closure: name.to_owned(),
+            restitution,
             area_density: self.area_density,
             heat_input: self.heat_input,
             summary,
+            warnings,
             stats: ProfileStats::default(),
             mesh,
         })

@@ -84,6 +84,10 @@ pub struct FittedParameter {
     pub stderr: Option<f64>,
     /// Whether it was held fixed.
     pub fixed: bool,
+    /// Whether the value sits at one of its bounds (within 1e-6 of the bounded range, or of
+    /// the bound's magnitude for a one-sided bound): the data would pull it further, so its
+    /// standard error does not describe its uncertainty.
+    pub at_bound: bool,
 }
 
 /// Work of a fit.
@@ -95,6 +99,9 @@ pub struct FitStats {
     pub jacobian_evals: usize,
     /// Outer iterations.
     pub iterations: usize,
+    /// Trial steps rejected because the model could not be evaluated there (the trust region
+    /// shrank instead).
+    pub failed_trials: usize,
 }
 
 /// The result of a fit.
@@ -125,6 +132,12 @@ pub struct FitResult {
     /// Rank of the Jacobian at the solution (below the free-parameter count: some
     /// combination is not determined by the data).
     pub rank: usize,
+    /// The free parameters the data do not determine (those with a large share, > 0.3, of a
+    /// null direction of the Jacobian); empty at full rank.
+    pub undetermined: Vec<String>,
+    /// P(χ²_dof ≥ χ²) for a weighted fit with dof > 0 (the probability of a χ² this large if the
+    /// model is right and the error bars are true); None for unweighted fits.
+    pub p_value: Option<f64>,
     /// Work.
     pub stats: FitStats,
 }
@@ -192,6 +205,8 @@ impl<M: Model + ?Sized> Internal<'_, M> {
     }
 
     fn eval(&self, x: &[f64]) -> Result<DVector<f64>, Error> {
+        // only the latest failure is reported (an earlier one was a rejected trial step)
+        self.failure.borrow_mut().take();
         let mut out = vec![0.0; self.model.residual_count()];
         self.residual_evals.set(self.residual_evals.get() + 1);
         self.model.residuals(x, &mut out).map_err(|source| {
@@ -365,7 +380,7 @@ pub fn fit<M: Model + ?Sized>(
         jacobian_evals: Cell::new(0),
         failure: std::cell::RefCell::new(None),
     };
-    let (u, termination, iterations) = minimize(&internal, options)?;
+    let (u, termination, iterations, failed_trials) = minimize(&internal, options)?;
     let (mut x, _) = internal.external(&u);
     let r = internal
         .eval(&x)
@@ -389,7 +404,7 @@ pub fn fit<M: Model + ?Sized>(
     } else {
         chi2 / dof as f64
     };
-    let (cov, rank) = covariance(&j, scale);
+    let (cov, rank, null) = covariance(&j, scale);
     let identifiable = rank == free.len();
     let correlation = DMatrix::from_fn(cov.nrows(), cov.ncols(), |a, b| {
         let d = (cov[(a, a)] * cov[(b, b)]).sqrt();
@@ -407,8 +422,10 @@ pub fn fit<M: Model + ?Sized>(
                 .filter(|_| identifiable)
                 .map(|kk| cov[(kk, kk)].sqrt()),
             fixed: p.fixed,
+            at_bound: !p.fixed && at_bound(p, x[i]),
         })
         .collect();
+    let undetermined = null.iter().map(|&k| params[free[k]].name.clone()).collect();
     let (aic, bic) = information_criteria(chi2, m, free.len(), options.absolute_sigma);
     Ok(FitResult {
         parameters,
@@ -423,10 +440,14 @@ pub fn fit<M: Model + ?Sized>(
         converged: termination.converged(),
         polished,
         rank,
+        undetermined,
+        p_value: (options.absolute_sigma && dof > 0)
+            .then(|| crate::special::chi2_survival(chi2, dof)),
         stats: FitStats {
             residual_evals: internal.residual_evals.get(),
             jacobian_evals: internal.jacobian_evals.get(),
             iterations,
+            failed_trials,
         },
     })
 }
@@ -451,11 +472,11 @@ fn check_setup<M: Model + ?Sized>(model: &M, params: &[Parameter]) -> Result<Vec
 }
 
 /// Runs Levenberg–Marquardt from the start values: the internal parameters at the end, why it
-/// stopped, and the iterations taken.
+/// stopped, the iterations taken and the trial steps rejected for a failed evaluation.
 fn minimize<M: Model + ?Sized>(
     internal: &Internal<'_, M>,
     options: &FitOptions,
-) -> Result<(DVector<f64>, Termination, usize), FitError> {
+) -> Result<(DVector<f64>, Termination, usize, usize), FitError> {
     let (params, free) = (internal.params, &internal.free);
     let u0 = DVector::from_iterator(
         free.len(),
@@ -480,28 +501,45 @@ fn minimize<M: Model + ?Sized>(
         .state
         .take_param()
         .ok_or_else(|| FitError::Solver("no parameters returned".into()))?;
-    Ok((u, termination, iterations))
+    Ok((u, termination, iterations, result.solver.failed_trials()))
 }
 
 /// The covariance s² V Σ⁻² Vᵀ of the parameters from the Jacobian J = U Σ Vᵀ (SVD, singular
-/// values below ε_mach max(m, k) σ_max dropped), with s² = `scale`; and the rank of J.
-fn covariance(j: &DMatrix<f64>, scale: f64) -> (DMatrix<f64>, usize) {
+/// values below ε_mach max(m, k) σ_max dropped), with s² = `scale`; the rank of J; and the
+/// (free) parameters with a share above 0.3 in a dropped direction.
+fn covariance(j: &DMatrix<f64>, scale: f64) -> (DMatrix<f64>, usize, Vec<usize>) {
     let (m, k) = j.shape();
     let svd = j.clone().svd(false, true);
     let mut cov = DMatrix::<f64>::zeros(k, k);
     let Some(v_t) = svd.v_t else {
-        return (cov, 0);
+        return (cov, 0, (0..k).collect());
     };
     let smax = svd.singular_values.max();
     let cutoff = f64::EPSILON * m.max(k) as f64 * smax;
     let rank = svd.singular_values.iter().filter(|s| **s > cutoff).count();
+    let mut null = Vec::new();
     for (i, s) in svd.singular_values.iter().enumerate() {
+        let v = v_t.row(i).transpose();
         if *s > cutoff {
-            let v = v_t.row(i).transpose();
             cov += (&v * v.transpose()) * (scale / (s * s));
+        } else {
+            null.extend((0..k).filter(|&p| v[p].abs() > 0.3));
         }
     }
-    (cov, rank)
+    null.sort_unstable();
+    null.dedup();
+    (cov, rank, null)
+}
+
+/// Whether x sits at a bound of p: within 1e-6 of the range for two bounds, of max(1, |bound|)
+/// for one.
+fn at_bound(p: &Parameter, x: f64) -> bool {
+    let tol = match (p.lower, p.upper) {
+        (Some(lo), Some(hi)) => 1e-6 * (hi - lo),
+        (Some(b), None) | (None, Some(b)) => 1e-6 * b.abs().max(1.0),
+        (None, None) => return false,
+    };
+    p.lower.is_some_and(|lo| x - lo <= tol) || p.upper.is_some_and(|hi| hi - x <= tol)
 }
 
 /// AIC = χ² + 2k and BIC = χ² + k ln n for known σ (Akaike 1974; Schwarz 1978); with unknown σ

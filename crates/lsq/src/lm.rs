@@ -74,6 +74,7 @@ pub struct LevenbergMarquardt {
     lambda: f64,
     diag: DVector<f64>,
     evaluations: usize,
+    failed_trials: usize,
     termination: Option<Termination>,
 }
 
@@ -148,6 +149,7 @@ impl Default for LevenbergMarquardt {
             lambda: 0.0,
             diag: DVector::zeros(0),
             evaluations: 0,
+            failed_trials: 0,
             termination: None,
         }
     }
@@ -168,6 +170,11 @@ impl LevenbergMarquardt {
     /// Why it stopped (None while running).
     pub fn termination(&self) -> Option<Termination> {
         self.termination
+    }
+
+    /// Trial steps rejected because the model could not be evaluated there.
+    pub fn failed_trials(&self) -> usize {
+        self.failed_trials
     }
 
     /// Residual evaluations made by the solver.
@@ -370,8 +377,27 @@ where
                 self.delta = self.delta.min(pnorm);
             }
             let x1 = &x + &p;
-            let r1 = problem.apply(&x1)?;
             self.evaluations += 1;
+            let Ok(r1) = problem.apply(&x1) else {
+                // The model is undefined at the trial point (a failed or non-finite evaluation):
+                // the step was too long. Shrink the trust region as for a step that made ‖r‖
+                // grow tenfold, and try again from the same point.
+                self.failed_trials += 1;
+                self.update_radius(Reduction {
+                    actred: -1.0,
+                    prered: 1.0,
+                    dirder: -1.0,
+                    ratio: 0.0,
+                    grew_tenfold: true,
+                    pnorm,
+                });
+                if self.evaluations >= self.max_evaluations {
+                    self.termination = Some(Termination::MaxEvaluations);
+                } else if self.delta <= f64::EPSILON * xnorm {
+                    self.termination = Some(Termination::XtolTooSmall);
+                }
+                continue;
+            };
             let fnorm1 = r1.norm();
             let actred = if 0.1 * fnorm1 < fnorm {
                 1.0 - (fnorm1 / fnorm).powi(2)

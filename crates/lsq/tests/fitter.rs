@@ -121,21 +121,47 @@ fn fixed_parameters_stay_and_bounds_hold() {
 
 #[test]
 fn a_failed_model_evaluation_is_an_error_not_a_sentinel() {
+    // where the fit stands (the start point), a failed evaluation ends it with the model's error
     let model = Decay {
         fail_above_k: Some(0.5),
         ..Decay::new()
     };
-    let err = fit(&model, &start(), &FitOptions::default()).unwrap_err();
+    let mut p = start();
+    p[1] = Parameter::new("k", 0.6);
+    let err = fit(&model, &p, &FitOptions::default()).unwrap_err();
     let FitError::Model { at, source } = &err else {
         panic!("{err}")
     };
     assert!(
-        source.message().contains("out of the model's range") && at.contains("k = "),
+        source.message().contains("out of the model's range") && at.contains("k = 0.6"),
         "{err}"
     );
     // the model's error is the fit error's source
     let cause = std::error::Error::source(&err).expect("a source");
     assert!(cause.to_string().contains("out of the model's range"));
+}
+
+#[test]
+fn a_trial_step_where_the_model_fails_shrinks_the_trust_region() {
+    // the data want k = 0.7, the model is undefined above k = 0.5: trial steps beyond fail,
+    // each is rejected (no sentinel cost enters χ²), and the fit stays where it is defined
+    let model = Decay {
+        fail_above_k: Some(0.5),
+        ..Decay::new()
+    };
+    let r = fit(&model, &start(), &FitOptions::default()).unwrap();
+    let k = r.value("k").unwrap();
+    println!(
+        "k = {k}, failed trials {}, {:?}",
+        r.stats.failed_trials, r.termination
+    );
+    assert!(r.stats.failed_trials > 0);
+    assert!(k <= 0.5 && k > 0.3, "{k}");
+    assert!(r.chi2.is_finite());
+    // without the limit the same start reaches the data's k
+    let free = fit(&Decay::new(), &start(), &FitOptions::default()).unwrap();
+    assert!((free.value("k").unwrap() - 0.7).abs() < 0.01);
+    assert_eq!(free.stats.failed_trials, 0);
 }
 
 #[test]
@@ -155,4 +181,63 @@ fn invalid_setups_are_rejected() {
     p[0].value = f64::NAN;
     let err = fit(&Decay::new(), &p, &FitOptions::default()).unwrap_err();
     assert!(err.to_string().contains("not finite"));
+}
+
+/// y = (a + b) x: only a + b is determined.
+struct Degenerate;
+impl Model for Degenerate {
+    fn residual_count(&self) -> usize {
+        10
+    }
+    fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+        for (i, o) in out.iter_mut().enumerate() {
+            let t = i as f64;
+            *o = (x[0] + x[1]) * t - 3.0 * t + 0.1 * (i % 3) as f64 - 0.1;
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn the_result_says_what_is_not_determined_at_a_bound_or_rejected() {
+    // a + b only: both are undetermined, and have no standard error
+    let p = [Parameter::new("a", 1.0), Parameter::new("b", 1.0)];
+    let r = fit(&Degenerate, &p, &FitOptions::default()).unwrap();
+    assert_eq!(r.undetermined, ["a", "b"]);
+    assert!(r.parameters.iter().all(|p| p.stderr.is_none()));
+    // a bound the data push against is reported
+    let p = [
+        Parameter::new("a", 0.5).bounded(Some(0.0), Some(1.0)),
+        Parameter::new("b", 0.5).bounded(Some(0.0), Some(1.0)),
+    ];
+    let r = fit(&Degenerate, &p, &FitOptions::default()).unwrap();
+    assert!(
+        r.parameters.iter().all(|p| p.at_bound),
+        "{:?}",
+        r.parameters
+    );
+    // weighted residuals of size 0.1 with σ = 1 fit well (p near 1); with σ = 0.001 they reject
+    // the model (p tiny); unweighted fits have no p-value
+    let weighted = FitOptions {
+        absolute_sigma: true,
+        ..FitOptions::default()
+    };
+    let p = [Parameter::new("a", 1.0), Parameter::new("b", 1.0).fixed()];
+    let r = fit(&Degenerate, &p, &weighted).unwrap();
+    assert!(r.undetermined.is_empty() && r.p_value.unwrap() > 0.99);
+    struct Tight;
+    impl Model for Tight {
+        fn residual_count(&self) -> usize {
+            10
+        }
+        fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+            Degenerate.residuals(&[x[0], 1.0], out)?;
+            out.iter_mut().for_each(|o| *o *= 1e3);
+            Ok(())
+        }
+    }
+    let r = fit(&Tight, &[Parameter::new("a", 1.0)], &weighted).unwrap();
+    assert!(r.p_value.unwrap() < 1e-100, "{:?}", r.p_value);
+    let r = fit(&Tight, &[Parameter::new("a", 1.0)], &FitOptions::default()).unwrap();
+    assert_eq!(r.p_value, None);
 }
