@@ -154,6 +154,29 @@ where
         .sqrt()
 }
 
+/// The size of a Newton increment (Δw₀, Δw₁ + iΔw₂), √((‖Δw₀‖² + ‖Δw₁‖² + ‖Δw₂‖²)/3) in the
+/// scaled RMS norm, read from the two solves' outputs as they are (the same value as
+/// `rms_norm` of the three unpacked vectors).
+#[inline]
+fn increment_norm<D: Dim>(
+    dz0: &OVector<f64, D>,
+    cplx: &OVector<Complex<f64>, D>,
+    scal: &OVector<f64, D>,
+) -> f64
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let sq = |x: f64, s: f64| (x / s) * (x / s);
+    let mut sums = [0.0f64; 3];
+    for r in 0..scal.len() {
+        sums[0] += sq(dz0[r], scal[r]);
+        sums[1] += sq(cplx[r].re, scal[r]);
+        sums[2] += sq(cplx[r].im, scal[r]);
+    }
+    let n = scal.len() as f64;
+    (sums.iter().map(|s| (s / n).sqrt().powi(2)).sum::<f64>() / 3.0).sqrt()
+}
+
 /// The controls of one solve, derived from the solver's settings and the problem.
 struct Controls {
     /// +1 forward, -1 backward.
@@ -246,6 +269,16 @@ where
         }
     }
 
+    /// Moves y to the end of the step just solved, y += z₃, and updates the error scale there
+    /// in the same pass (no reload of y).
+    #[inline]
+    fn advance(&mut self, y: &mut OVector<f64, D>) {
+        for i in 0..y.len() {
+            y[i] += self.z[2][i];
+            self.scal[i] = self.atol[i] + self.rtol[i] * y[i].abs();
+        }
+    }
+
     /// Factors γ̂/h I - J and (α + iβ)/h I - J; false if either is singular.
     #[inline]
     fn factor(&mut self, k: &RadauConstants, h: f64) -> bool {
@@ -261,7 +294,11 @@ where
 
     /// Newton starting values: zero on the first step, else the previous step's collocation
     /// polynomial extrapolated to the new stage times; then w = T⁻¹ z.
-    #[inline]
+    ///
+    /// Always inlined, as is `Run::accept`: a call that takes `&mut Work` out of line makes
+    /// the whole `Run` escape, and the 3-vectors of a `Const<3>` system then live in memory for
+    /// the Newton loop instead of in registers (ROBER and OREGO ~10-15 % slower).
+    #[inline(always)]
     fn starting_values(&mut self, k: &RadauConstants, h: f64, first: bool) {
         let c = k.tableau.c;
         if first {
@@ -273,11 +310,11 @@ where
             for i in 0..3 {
                 let theta_i = 1.0 + c[i] * h / p.h;
                 let wgt = collocation_weights([c[0], c[1], 1.0], theta_i);
-                self.z[i].copy_from(&p.z[0]);
-                self.z[i].scale_mut(wgt[0]);
-                self.z[i].axpy(wgt[1], &p.z[1], 1.0);
-                self.z[i].axpy(wgt[2], &p.z[2], 1.0);
-                self.z[i].axpy(-1.0, &p.z[2], 1.0);
+                // z_i = Σ_j ℓ_j(θ_i) z_j - z_3, written once (no copy then update in place)
+                for r in 0..p.y0.len() {
+                    let (z1, z2, z3) = (p.z[0][r], p.z[1][r], p.z[2][r]);
+                    self.z[i][r] = z1 * wgt[0] + wgt[1] * z2 + wgt[2] * z3 - z3;
+                }
             }
         }
         transform(&k.t_inv, &self.z, &mut self.w);
@@ -400,8 +437,7 @@ where
         }
         let mut finite = true;
         for i in 0..3 {
-            yst.copy_from(y);
-            *yst += &z[i];
+            y.add_to(&z[i], yst);
             finite &= counted.rhs(x + c[i] * h, yst, &mut fz[i]);
         }
         if !finite {
@@ -418,13 +454,9 @@ where
         lu_real.solve_mut(&mut dz[0]);
         lu_complex.solve_mut(cplx);
         counted.stats.linear_solves += 1;
-        for r in 0..n {
-            dz[1][r] = cplx[r].re;
-            dz[2][r] = cplx[r].im;
-        }
         newt += 1;
         counted.stats.newton_iterations += 1;
-        let dyno = ((0..3).map(|i| rms_norm(&dz[i], scal).powi(2)).sum::<f64>() / 3.0).sqrt();
+        let dyno = increment_norm(&dz[0], cplx, scal);
         if !dyno.is_finite() {
             return Newton::Failed { hhfac: 0.5 };
         }
@@ -448,8 +480,11 @@ where
             }
         }
         dynold = dyno.max(f64::EPSILON);
-        for (wi, dzi) in w.iter_mut().zip(dz.iter()) {
-            *wi += dzi;
+        // w += Δw, with Δw₁ + iΔw₂ read from the complex solve
+        for r in 0..n {
+            w[0][r] += dz[0][r];
+            w[1][r] += cplx[r].re;
+            w[2][r] += cplx[r].im;
         }
         transform(&k.t, w, z);
         if *faccon * dyno <= ctl.fnewt {
@@ -676,7 +711,7 @@ where
 
     /// Takes the step just solved (error `err`, step ratio `quot`): events, output, and the
     /// next step size. Ok(true) when the solve is done.
-    #[inline]
+    #[inline(always)]
     fn accept(&mut self, err: f64, mut quot: f64) -> Result<bool, IntegrationError> {
         let (ctl, st) = (&self.ctl, &mut self.st);
         let h = st.h;
@@ -699,11 +734,11 @@ where
             sz.copy_from(zi);
         }
         self.x += h;
-        self.y += &self.work.z[2];
+        self.work.advance(&mut self.y);
         if self.y.iter().any(|v| !v.is_finite()) {
             return Err(IntegrationError::NonFiniteState {
                 t: x_old,
-                y: step.y0.as_slice().to_vec(),
+                y: self.work.step.y0.as_slice().to_vec(),
             });
         }
         let step = &self.work.step;
@@ -725,7 +760,6 @@ where
             self.sol.t.push(self.x);
             self.sol.y.push(self.y.clone());
         }
-        self.work.update_scal(&self.y);
         if self.st.last {
             self.finish_at(self.x, self.y.clone(), false);
             return Ok(true);
