@@ -41,4 +41,6 @@ impl ContactValue for CarnahanStarling {
     }
 }
 
-crate::register_pair_correlation!(CarnahanStarling);
+inventory::submit! {
+    super::Registration(super::PairCorrelation::CARNAHAN_STARLING)
+}

@@ -42,4 +42,6 @@ impl ContactValue for LunSavage {
     }
 }
 
-crate::register_pair_correlation!(LunSavage);
+inventory::submit! {
+    super::Registration(super::PairCorrelation::LUN_SAVAGE)
+}

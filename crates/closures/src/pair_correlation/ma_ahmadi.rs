@@ -60,4 +60,6 @@ impl ContactValue for MaAhmadi {
     }
 }
 
-crate::register_pair_correlation!(MaAhmadi);
+inventory::submit! {
+    super::Registration(super::PairCorrelation::MA_AHMADI)
+}

@@ -56,7 +56,7 @@ pub const RANDOM_CLOSE_PACKING: f64 = 0.64;
 
 /// One registered model (see [`register_pair_correlation!`](crate::register_pair_correlation)).
 #[doc(hidden)]
-pub struct Registration(pub &'static dyn ContactValue);
+pub struct Registration(pub PairCorrelation);
 
 inventory::collect!(Registration);
 
@@ -66,35 +66,75 @@ inventory::collect!(Registration);
 macro_rules! register_pair_correlation {
     ($model:expr) => {
         $crate::inventory::submit! {
-            $crate::pair_correlation::Registration(&$model)
+            $crate::pair_correlation::Registration(
+                $crate::pair_correlation::PairCorrelation::new(&$model)
+            )
+        }
+    };
+}
+
+/// The model behind a handle: the built-ins by value (χ and χ' inline into the closures' hot
+/// loops), any other registered model by reference.
+#[derive(Clone, Copy)]
+enum Model {
+    CarnahanStarling,
+    MaAhmadi,
+    Torquato,
+    LunSavage,
+    Other(&'static dyn ContactValue),
+}
+
+/// Calls `$f` on the model behind a handle, statically for the built-ins.
+macro_rules! dispatch {
+    ($self:expr, $m:ident => $f:expr) => {
+        match $self.0 {
+            Model::CarnahanStarling => {
+                let $m = &CarnahanStarling;
+                $f
+            }
+            Model::MaAhmadi => {
+                let $m = &MaAhmadi;
+                $f
+            }
+            Model::Torquato => {
+                let $m = &Torquato;
+                $f
+            }
+            Model::LunSavage => {
+                let $m = &LunSavage;
+                $f
+            }
+            Model::Other($m) => $f,
         }
     };
 }
 
 /// A registered pair-correlation model (default: Carnahan–Starling). Copy, compared by name.
 #[derive(Clone, Copy)]
-pub struct PairCorrelation(&'static dyn ContactValue);
+pub struct PairCorrelation(Model);
 
 impl PairCorrelation {
     /// Carnahan & Starling, J. Chem. Phys. 51, 635 (1969). Used by Garzó–Dufty 1999.
-    pub const CARNAHAN_STARLING: PairCorrelation = PairCorrelation(&CarnahanStarling);
+    pub const CARNAHAN_STARLING: PairCorrelation = PairCorrelation(Model::CarnahanStarling);
     /// Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986).
-    pub const MA_AHMADI: PairCorrelation = PairCorrelation(&MaAhmadi);
+    pub const MA_AHMADI: PairCorrelation = PairCorrelation(Model::MaAhmadi);
     /// Torquato, Phys. Rev. E 51, 3170 (1995).
-    pub const TORQUATO: PairCorrelation = PairCorrelation(&Torquato);
+    pub const TORQUATO: PairCorrelation = PairCorrelation(Model::Torquato);
     /// Lun & Savage, Acta Mech. 63, 15 (1986), with φ_max = 0.64.
-    pub const LUN_SAVAGE: PairCorrelation = PairCorrelation(&LunSavage);
+    pub const LUN_SAVAGE: PairCorrelation = PairCorrelation(Model::LunSavage);
 
-    /// A handle to any model.
+    /// A handle to a model of another crate (register it with
+    /// [`register_pair_correlation!`](crate::register_pair_correlation) to make it known by
+    /// name).
     pub const fn new(model: &'static dyn ContactValue) -> Self {
-        PairCorrelation(model)
+        PairCorrelation(Model::Other(model))
     }
 
     /// Every registered model (from any linked crate), sorted by name.
     pub fn registered() -> Vec<PairCorrelation> {
         let mut all: Vec<PairCorrelation> = inventory::iter::<Registration>
             .into_iter()
-            .map(|r| PairCorrelation(r.0))
+            .map(|r| r.0)
             .collect();
         all.sort_by_key(|m| m.name());
         all.dedup_by_key(|m| m.name());
@@ -103,41 +143,41 @@ impl PairCorrelation {
 
     /// Registry name (kebab-case).
     pub fn name(self) -> &'static str {
-        self.0.name()
+        dispatch!(self, m => m.name())
     }
 
     /// The paper the model comes from.
     pub fn citation(self) -> &'static str {
-        self.0.citation()
+        dispatch!(self, m => m.citation())
     }
 
     /// χ(φ).
     #[inline]
     pub fn chi(self, phi: f64) -> f64 {
-        self.0.chi(phi)
+        dispatch!(self, m => m.chi(phi))
     }
 
     /// χ'(φ) = dχ/dφ.
     #[inline]
     pub fn dchi(self, phi: f64) -> f64 {
-        self.0.dchi(phi)
+        dispatch!(self, m => m.dchi(phi))
     }
 
     /// (χ(φ), χ'(φ)).
-    #[inline]
+    #[inline(always)]
     pub fn contact(self, phi: f64) -> (f64, f64) {
-        self.0.contact(phi)
+        dispatch!(self, m => m.contact(phi))
     }
 
     /// Solid fraction φ_pole at which χ diverges.
     pub fn pole(self) -> f64 {
-        self.0.pole()
+        dispatch!(self, m => m.pole())
     }
 
     /// The largest solid fraction of a fluid state with this model
     /// ([`ContactValue::max_solid_fraction`]).
     pub fn max_solid_fraction(self) -> f64 {
-        self.0.max_solid_fraction()
+        dispatch!(self, m => m.max_solid_fraction())
     }
 
     /// The pole as a reduced number density, n*_pole = 6 φ_pole / π.

@@ -44,4 +44,6 @@ impl ContactValue for Torquato {
     }
 }
 
-crate::register_pair_correlation!(Torquato);
+inventory::submit! {
+    super::Registration(super::PairCorrelation::TORQUATO)
+}
