@@ -1,7 +1,8 @@
 //! The joint four-data-set fit (9 parameters: ε, and q0*, z0 per data set) of the study, on
 //! data synthesized from Garzó–Dufty at ε = 0.87 (3 % noise, heights every 0.27 d), from a
-//! start 20 % off (ε low, q0* and z0 high). Target: median ≤ 2 s. Prints the median of 7 fits
-//! and the evaluation counts.
+//! start off by 10 % in ε (low) and 20 % in q0* and z0 (high). Target: median ≤ 2 s. Prints the
+//! median of 7 fits and the evaluation counts. (ε 20 % low, 0.696, puts the N80 bed at random
+//! close packing: no fluid start, and the fit refuses it.)
 //!
 //! Run: `cargo bench --bench fit`.
 
@@ -43,7 +44,7 @@ fn main() {
             })
             .collect();
         let study = Study {
-            closure: closure_by_name(closure, Some(0.87 * 0.8), None).unwrap(),
+            closure: closure_by_name(closure, Some(0.87 * 0.9), None).unwrap(),
             fit_restitution: true,
             tolerance: 1e-10,
             datasets,
