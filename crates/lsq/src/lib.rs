@@ -34,7 +34,7 @@ mod fit;
 mod lm;
 mod model;
 mod params;
-mod special;
+pub mod special;
 
 pub use fit::{FitError, FitOptions, FitResult, FitStats, FittedParameter, fit};
 pub use lm::{LevenbergMarquardt, Termination};

@@ -1,8 +1,10 @@
-//! The χ² distribution's survival function, for the p-value of a fit.
+//! Special functions the statistics of a fit need: Γ, ln Γ, and the χ² distribution's survival
+//! function (the p-value of a fit).
 
-/// ln Γ(x) for x > 0 (Lanczos approximation, g = 7, n = 9 coefficients; relative error below
-/// 1e-15 on the positive axis; C. Lanczos, SIAM J. Numer. Anal. B 1, 86 (1964)).
-fn ln_gamma(x: f64) -> f64 {
+/// The Lanczos approximation's pieces at x ≥ 0.5 (g = 7, 9 coefficients; relative error below
+/// 1e-15 on the positive axis; C. Lanczos, SIAM J. Numer. Anal. B 1, 86 (1964)):
+/// Γ(x) = √(2π) t^{x - 1/2} e^{-t} A with t = x - 1/2 + g; returns (t, A).
+fn lanczos(x: f64) -> (f64, f64) {
     const G: f64 = 7.0;
     const C: [f64; 9] = [
         0.999_999_999_999_809_9,
@@ -15,18 +17,32 @@ fn ln_gamma(x: f64) -> f64 {
         9.984_369_578_019_572e-6,
         1.505_632_735_149_311_6e-7,
     ];
-    if x < 0.5 {
-        // reflection: Γ(x) Γ(1 - x) = π / sin(πx)
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
     let x = x - 1.0;
     let mut a = C[0];
-    let t = x + G + 0.5;
     for (i, c) in C.iter().enumerate().skip(1) {
         a += c / (x + i as f64);
     }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+    (x + G + 0.5, a)
+}
+
+/// Γ(x) for x > 0 (Lanczos; below 1/2 by the reflection Γ(x) Γ(1 - x) = π / sin(πx)).
+pub fn gamma(x: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    if x < 0.5 {
+        return pi / ((pi * x).sin() * gamma(1.0 - x));
+    }
+    let (t, a) = lanczos(x);
+    (2.0 * pi).sqrt() * t.powf(x - 0.5) * (-t).exp() * a
+}
+
+/// ln Γ(x) for x > 0, without overflow for large x.
+pub fn ln_gamma(x: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    if x < 0.5 {
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let (t, a) = lanczos(x);
+    0.5 * (2.0 * pi).ln() + (x - 0.5) * t.ln() - t + a.ln()
 }
 
 /// The regularized upper incomplete gamma function Q(a, x) = Γ(a, x)/Γ(a), a > 0, x ≥ 0: by
@@ -77,7 +93,7 @@ fn gamma_q(a: f64, x: f64) -> f64 {
 }
 
 /// P(X ≥ χ²) for X ~ χ² with `dof` degrees of freedom: the p-value of a weighted fit's χ².
-pub(crate) fn chi2_survival(chi2: f64, dof: usize) -> f64 {
+pub fn chi2_survival(chi2: f64, dof: usize) -> f64 {
     gamma_q(0.5 * dof as f64, 0.5 * chi2)
 }
 
@@ -107,5 +123,7 @@ mod tests {
         assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-14);
         assert!((ln_gamma(0.5) - std::f64::consts::PI.sqrt().ln()).abs() < 1e-14);
         assert!((ln_gamma(100.0) - 359.134_205_369_575_4).abs() < 1e-10);
+        assert!((gamma(5.0) - 24.0).abs() < 1e-13);
+        assert!((gamma(0.5) - std::f64::consts::PI.sqrt()).abs() < 1e-14);
     }
 }
