@@ -110,6 +110,26 @@ impl LevenbergMarquardt {
         }
     }
 
+    /// The model is undefined at the trial point (a failed or non-finite evaluation): the step
+    /// was too long. Shrink the trust region as for a step that made ‖r‖ grow tenfold, and stop
+    /// only when the evaluation budget is spent or the region cannot shrink further.
+    fn reject_failed_trial(&mut self, pnorm: f64, xnorm: f64) {
+        self.failed_trials += 1;
+        self.update_radius(Reduction {
+            actred: -1.0,
+            prered: 1.0,
+            dirder: -1.0,
+            ratio: 0.0,
+            grew_tenfold: true,
+            pnorm,
+        });
+        if self.evaluations >= self.max_evaluations {
+            self.termination = Some(Termination::MaxEvaluations);
+        } else if self.delta <= f64::EPSILON * xnorm {
+            self.termination = Some(Termination::XtolTooSmall);
+        }
+    }
+
     /// MINPACK lmder's convergence tests after a trial step (in its order), if one holds.
     fn convergence(&self, t: Reduction, fnorm: f64, xnorm: f64, gnorm: f64) -> Option<Termination> {
         let eps = f64::EPSILON;
@@ -379,23 +399,7 @@ where
             let x1 = &x + &p;
             self.evaluations += 1;
             let Ok(r1) = problem.apply(&x1) else {
-                // The model is undefined at the trial point (a failed or non-finite evaluation):
-                // the step was too long. Shrink the trust region as for a step that made ‖r‖
-                // grow tenfold, and try again from the same point.
-                self.failed_trials += 1;
-                self.update_radius(Reduction {
-                    actred: -1.0,
-                    prered: 1.0,
-                    dirder: -1.0,
-                    ratio: 0.0,
-                    grew_tenfold: true,
-                    pnorm,
-                });
-                if self.evaluations >= self.max_evaluations {
-                    self.termination = Some(Termination::MaxEvaluations);
-                } else if self.delta <= f64::EPSILON * xnorm {
-                    self.termination = Some(Termination::XtolTooSmall);
-                }
+                self.reject_failed_trial(pnorm, xnorm);
                 continue;
             };
             let fnorm1 = r1.norm();
