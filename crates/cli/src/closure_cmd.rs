@@ -92,12 +92,19 @@ pub struct EvalArgs {
 pub fn run(cmd: ClosureCommand) -> Result<(), CliError> {
     match cmd {
         ClosureCommand::List => {
-            // Every closure registered in this binary, with its parameters and their defaults.
+            // Every closure registered in this binary, with its parameters: required ones by
+            // name, the others with their defaults.
             for info in registered() {
                 let parameters: Vec<String> = info
                     .parameters
                     .iter()
-                    .map(|(k, v)| format!("{k} = {v}"))
+                    .map(|(k, v)| {
+                        if info.required.contains(k) {
+                            format!("{k} (required)")
+                        } else {
+                            format!("{k} = {v}")
+                        }
+                    })
                     .collect();
                 println!(
                     "{:<22} {}  [{}]",

@@ -43,8 +43,10 @@ pub struct ClosureInfo {
     pub paper: &'static str,
     /// Whether the closure takes a `pair_correlation` (dense theories).
     pub dense: bool,
-    /// The parameters with their default values.
+    /// The parameters with the values of the closure's example instance.
     pub parameters: Map<String, Value>,
+    /// The parameters a specification must give (the others have defaults).
+    pub required: Vec<String>,
 }
 
 /// Every registered closure type from every linked crate, sorted by name.
@@ -53,11 +55,24 @@ pub fn registered() -> Vec<ClosureInfo> {
         .into_iter()
         .map(|r| {
             let c = (r.example)();
+            let parameters = c.parameters();
+            // required: those without which the specification is refused
+            let required = parameters
+                .keys()
+                .filter(|key| {
+                    let mut spec = parameters.clone();
+                    spec.remove(*key);
+                    spec.insert("type".into(), c.name().into());
+                    from_value(c.name(), spec).is_err()
+                })
+                .cloned()
+                .collect();
             ClosureInfo {
                 name: c.name(),
                 paper: c.paper(),
                 dense: c.pair_correlation().is_some(),
-                parameters: c.parameters(),
+                parameters,
+                required,
             }
         })
         .collect();

@@ -474,6 +474,9 @@ fn the_catalogue_lists_every_registered_closure_and_pair_correlation() {
         assert!(names.contains(&name), "{names:?}");
     }
     for info in registered() {
+        // ε is required except for the elastic fluid, whose default is ε = 1
+        let eps_required = info.required.iter().any(|r| r == "restitution");
+        assert_eq!(eps_required, info.name != "elastic-enskog", "{}", info.name);
         assert!(!info.paper.is_empty(), "{}", info.name);
         assert!(info.parameters.contains_key("restitution"), "{}", info.name);
         assert_eq!(info.dense, info.parameters.contains_key("pair_correlation"));
