@@ -526,6 +526,12 @@ fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<
             result.termination
         ));
     }
+    if result.stats.failed_trials > 0 {
+        w.push(format!(
+            "the model could not be evaluated at {} trial steps (the fit stayed where it is defined)",
+            result.stats.failed_trials
+        ));
+    }
     for p in result.parameters.iter().filter(|p| p.at_bound) {
         w.push(format!("{} = {} is at its bound", p.name, p.value));
     }

@@ -133,7 +133,8 @@ pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<(), ProfileEr
 /// or the pole of its pair correlation where that lies below), or the maximum solid fraction the
 /// options ask for (at most the pole); None for dilute theories, which have no packing.
 fn packing_limit(closure: &dyn Closure, options: &ProfileOptions) -> Option<f64> {
-    let limit = closure.packing_density();
+    // an external closure may declare its pole by `max_density` alone
+    let limit = closure.packing_density().min(closure.max_density());
     limit.is_finite().then(|| {
         options.max_solid_fraction.map_or(limit, |phi| {
             (6.0 * phi / std::f64::consts::PI).min(closure.max_density())

@@ -381,6 +381,14 @@ pub fn fit<M: Model + ?Sized>(
         failure: std::cell::RefCell::new(None),
     };
     let (u, termination, iterations, failed_trials) = minimize(&internal, options)?;
+    if termination == Termination::ModelFailed {
+        // the last trial's error is the fit's (no step from the last point could be evaluated)
+        return Err(internal
+            .failure
+            .borrow_mut()
+            .take()
+            .unwrap_or_else(|| FitError::Solver("the model failed at every trial step".into())));
+    }
     let (mut x, _) = internal.external(&u);
     let r = internal
         .eval(&x)

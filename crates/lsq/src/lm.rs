@@ -42,6 +42,9 @@ pub enum Termination {
     XtolTooSmall,
     /// `gtol` is too small: r is orthogonal to J's columns to machine precision.
     GtolTooSmall,
+    /// The model could not be evaluated at any trial step, however short, from the last point
+    /// (the fit then ends with the model's error).
+    ModelFailed,
 }
 
 impl Termination {
@@ -50,7 +53,7 @@ impl Termination {
     pub fn converged(self) -> bool {
         !matches!(
             self,
-            Termination::MaxEvaluations | Termination::MaxIterations
+            Termination::MaxEvaluations | Termination::MaxIterations | Termination::ModelFailed
         )
     }
 }
@@ -111,8 +114,8 @@ impl LevenbergMarquardt {
     }
 
     /// The model is undefined at the trial point (a failed or non-finite evaluation): the step
-    /// was too long. Shrink the trust region as for a step that made ‖r‖ grow tenfold, and stop
-    /// only when the evaluation budget is spent or the region cannot shrink further.
+    /// was too long. Shrink the trust region as for a step that made ‖r‖ grow tenfold; when the
+    /// evaluation budget is spent or the region cannot shrink further, the model has failed.
     fn reject_failed_trial(&mut self, pnorm: f64, xnorm: f64) {
         self.failed_trials += 1;
         self.update_radius(Reduction {
@@ -123,10 +126,8 @@ impl LevenbergMarquardt {
             grew_tenfold: true,
             pnorm,
         });
-        if self.evaluations >= self.max_evaluations {
-            self.termination = Some(Termination::MaxEvaluations);
-        } else if self.delta <= f64::EPSILON * xnorm {
-            self.termination = Some(Termination::XtolTooSmall);
+        if self.evaluations >= self.max_evaluations || self.delta <= f64::EPSILON * xnorm {
+            self.termination = Some(Termination::ModelFailed);
         }
     }
 

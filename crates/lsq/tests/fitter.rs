@@ -241,3 +241,30 @@ fn the_result_says_what_is_not_determined_at_a_bound_or_rejected() {
     let r = fit(&Tight, &[Parameter::new("a", 1.0)], &FitOptions::default()).unwrap();
     assert_eq!(r.p_value, None);
 }
+
+#[test]
+fn a_model_that_fails_at_every_step_ends_the_fit_with_its_error() {
+    // defined only exactly at the start point: every trial step fails, however short
+    struct Island;
+    impl Model for Island {
+        fn residual_count(&self) -> usize {
+            3
+        }
+        fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+            if x[0] != 1.0 {
+                return Err(ModelError::new("undefined off the island"));
+            }
+            out.copy_from_slice(&[1.0, 2.0, 3.0]);
+            Ok(())
+        }
+        fn jacobian(&self, _x: &[f64], out: &mut DMatrix<f64>) -> Option<Result<(), ModelError>> {
+            out.fill(1.0);
+            Some(Ok(()))
+        }
+    }
+    let err = fit(&Island, &[Parameter::new("a", 1.0)], &FitOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, FitError::Model { source, .. } if source.message().contains("island")),
+        "{err}"
+    );
+}

@@ -160,7 +160,13 @@ where
             }
         }
         let posneg = self.posneg;
-        self.hits[first_new..].sort_by(|a, b| ((a.t - b.t) * posneg).total_cmp(&0.0));
+        self.hits[first_new..].sort_by(|a, b| {
+            if posneg > 0.0 {
+                a.t.total_cmp(&b.t)
+            } else {
+                b.t.total_cmp(&a.t)
+            }
+        });
         if let Some(te) = stop {
             self.hits.retain(|e| (e.t - te) * posneg <= 0.0);
         }

@@ -176,7 +176,8 @@ impl Solver for Dopri5 {
             0.2,
             10.0,
             o.max_step.unwrap_or(span.abs()).min(span.abs()),
-            o.initial_step.unwrap_or(0.0),
+            // ode_solvers takes a given first step with its sign: point it along the span
+            o.initial_step.map_or(0.0, |h| h.copysign(span)),
             max_steps,
             1000,
             // Sparse records every accepted step; the last record is the end point. (Dense output

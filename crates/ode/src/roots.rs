@@ -219,6 +219,18 @@ mod tests {
             .unwrap()
             .unwrap();
         assert!((r.x - 0.3).abs() < 1e-12, "{}", r.x);
+        // a root next to the sign-only region comes back as a point with a value of its own
+        let edge = |x: f64| {
+            Ok::<_, ()>(if x < 0.3 {
+                Sample::Sign(-1.0)
+            } else {
+                Sample::Value(x - 0.3)
+            })
+        };
+        let r = brent_with_ftol(edge, (-1.0, 1.0), (-1.3, 0.7), 1e-10, 0.0, 200)
+            .unwrap()
+            .unwrap();
+        assert!(r.x >= 0.3 && r.x - 0.3 < 1e-9, "{}", r.x);
         // an error of f ends the search with it
         let e = brent_with_ftol(
             |_| Err::<Sample, _>("boom"),
