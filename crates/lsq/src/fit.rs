@@ -88,6 +88,9 @@ pub struct FittedParameter {
     /// the bound's magnitude for a one-sided bound): the data would pull it further, so its
     /// standard error does not describe its uncertainty.
     pub at_bound: bool,
+    /// The profile-likelihood interval, when asked for ([`crate::profile::profile_fit`]).
+    #[serde(default)]
+    pub interval: Option<crate::profile::Interval>,
 }
 
 /// Work of a fit.
@@ -102,6 +105,10 @@ pub struct FitStats {
     /// Trial steps rejected because the model could not be evaluated there (the trust region
     /// shrank instead).
     pub failed_trials: usize,
+    /// Restarts from a lower χ² that the profile-likelihood search found
+    /// ([`crate::profile::profile_fit`]).
+    #[serde(default)]
+    pub restarts: usize,
 }
 
 /// The result of a fit.
@@ -169,7 +176,18 @@ struct Internal<'a, M: Model + ?Sized> {
     failure: std::cell::RefCell<Option<FitError>>,
 }
 
-impl<M: Model + ?Sized> Internal<'_, M> {
+impl<'a, M: Model + ?Sized> Internal<'a, M> {
+    fn new(model: &'a M, params: &'a [Parameter], free: Vec<usize>) -> Self {
+        Internal {
+            model,
+            params,
+            free,
+            residual_evals: Cell::new(0),
+            jacobian_evals: Cell::new(0),
+            failure: std::cell::RefCell::new(None),
+        }
+    }
+
     fn external(&self, u: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
         let mut x: Vec<f64> = self.params.iter().map(|p| p.value).collect();
         let mut dxdu = vec![1.0; self.free.len()];
@@ -372,23 +390,8 @@ pub fn fit<M: Model + ?Sized>(
     options: &FitOptions,
 ) -> Result<FitResult, FitError> {
     let free = check_setup(model, params)?;
-    let internal = Internal {
-        model,
-        params,
-        free: free.clone(),
-        residual_evals: Cell::new(0),
-        jacobian_evals: Cell::new(0),
-        failure: std::cell::RefCell::new(None),
-    };
+    let internal = Internal::new(model, params, free.clone());
     let (u, termination, iterations, failed_trials) = minimize(&internal, options)?;
-    if termination == Termination::ModelFailed {
-        // the last trial's error is the fit's (no step from the last point could be evaluated)
-        return Err(internal
-            .failure
-            .borrow_mut()
-            .take()
-            .unwrap_or_else(|| FitError::Solver("the model failed at every trial step".into())));
-    }
     let (mut x, _) = internal.external(&u);
     let r = internal
         .eval(&x)
@@ -431,6 +434,7 @@ pub fn fit<M: Model + ?Sized>(
                 .map(|kk| cov[(kk, kk)].sqrt()),
             fixed: p.fixed,
             at_bound: !p.fixed && at_bound(p, x[i]),
+            interval: None,
         })
         .collect();
     let undetermined = null.iter().map(|&k| params[free[k]].name.clone()).collect();
@@ -456,8 +460,23 @@ pub fn fit<M: Model + ?Sized>(
             jacobian_evals: internal.jacobian_evals.get(),
             iterations,
             failed_trials,
+            restarts: 0,
         },
     })
+}
+
+/// The minimum of χ² from the start values of `params`: all parameters there and χ² (no
+/// covariance, no refinement): the constrained fits of [`crate::profile`].
+pub(crate) fn minimum<M: Model + ?Sized>(
+    model: &M,
+    params: &[Parameter],
+    options: &FitOptions,
+) -> Result<(Vec<f64>, f64), FitError> {
+    let internal = Internal::new(model, params, check_setup(model, params)?);
+    let (u, _, _, _) = minimize(&internal, options)?;
+    let (x, _) = internal.external(&u);
+    let r = internal.eval(&x).map_err(|e| internal.take_failure(e))?;
+    Ok((x, r.norm_squared()))
 }
 
 /// Checks the parameters and the problem size; returns the indices of the free parameters.
@@ -480,7 +499,8 @@ fn check_setup<M: Model + ?Sized>(model: &M, params: &[Parameter]) -> Result<Vec
 }
 
 /// Runs Levenberg–Marquardt from the start values: the internal parameters at the end, why it
-/// stopped, the iterations taken and the trial steps rejected for a failed evaluation.
+/// stopped, the iterations taken and the trial steps rejected for a failed evaluation; the
+/// model's error when no trial step from the last point could be evaluated.
 fn minimize<M: Model + ?Sized>(
     internal: &Internal<'_, M>,
     options: &FitOptions,
@@ -505,6 +525,14 @@ fn minimize<M: Model + ?Sized>(
         .solver
         .termination()
         .unwrap_or(Termination::MaxIterations);
+    if termination == Termination::ModelFailed {
+        // the last trial's error is the fit's (no step from the last point could be evaluated)
+        return Err(internal
+            .failure
+            .borrow_mut()
+            .take()
+            .unwrap_or_else(|| FitError::Solver("the model failed at every trial step".into())));
+    }
     let u = result
         .state
         .take_param()

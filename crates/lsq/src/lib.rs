@@ -34,6 +34,7 @@ mod fit;
 mod lm;
 mod model;
 mod params;
+pub mod profile;
 pub mod special;
 
 pub use fit::{FitError, FitOptions, FitResult, FitStats, FittedParameter, fit};
