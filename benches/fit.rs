@@ -47,6 +47,7 @@ fn main() {
             closure: closure_by_name(closure, Some(0.87 * 0.9), None).unwrap(),
             fit_restitution: true,
             tolerance: 1e-10,
+            profile_intervals: None,
             datasets,
         };
         let mut times = Vec::new();

@@ -117,6 +117,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
         closure: start,
         fit_restitution: true,
         tolerance: 1e-10,
+        profile_intervals: None,
         datasets: vec![Dataset {
             name: "toy".into(),
             bed: Bed::new(0.5, Drive::HeatInput(0.8)).unwrap(),
@@ -141,6 +142,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
         closure: closure_by_name("toy-dilute", Some(0.7), None).unwrap(),
         fit_restitution: true,
         tolerance: 1e-10,
+        profile_intervals: None,
         datasets: study.datasets.clone(),
     };
     // (here the loss factor trades against 1 - ε², so the fit stays good but ε is wrong: it

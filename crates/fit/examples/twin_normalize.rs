@@ -5,16 +5,17 @@
 //! `cargo run --release -p granhydro-fit --example twin_normalize -- CLOSURE FRACTION MODE`
 //! with FRACTION the part of the bed's mass the heights cover (0.999: the whole bed; 0.667: the
 //! lower two thirds) and MODE `fitted` (normalize = true), `trapezoid` (the old rescaling) or
-//! `exact` (densities in the model's units).
+//! `exact` (densities in the model's units); a fourth argument `profile` has the fits find
+//! 2σ profile-likelihood intervals and measures with those as well as with standard errors.
 
 #[path = "../tests/common/twin.rs"]
 mod twin;
 
-use twin::{Normalization, campaign, report};
+use twin::{Normalization, pulls, report, summarize};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: twin_normalize CLOSURE FRACTION fitted|trapezoid|exact";
+    let usage = "usage: twin_normalize CLOSURE FRACTION fitted|trapezoid|exact [profile]";
     let (Some(name), Some(fraction), Some(mode)) = (args.get(1), args.get(2), args.get(3)) else {
         eprintln!("{usage}");
         std::process::exit(2);
@@ -32,8 +33,35 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let r = campaign(name, fraction, how);
-    report(&format!("{name}, mass fraction {fraction}, {mode}"), &r);
+    let profile = args.get(4).is_some_and(|a| a == "profile");
+    let draws = pulls(name, fraction, how, profile, twin::DRAWS);
+    let standard: Vec<Vec<f64>> = draws.iter().map(|d| d.standard.clone()).collect();
+    print_pulls(
+        &format!("{name}, mass fraction {fraction}, {mode}, standard errors"),
+        &standard,
+    );
+    if profile {
+        let profiled: Vec<Vec<f64>> = draws.iter().filter_map(|d| d.profile.clone()).collect();
+        print_pulls(
+            &format!("{name}, mass fraction {fraction}, {mode}, 2σ profile-likelihood intervals"),
+            &profiled,
+        );
+    }
+}
+
+/// The summary, the coverage per parameter and the mean and spread of each parameter's pulls.
+fn print_pulls(label: &str, all: &[Vec<f64>]) {
+    let r = summarize(all);
+    report(label, &r);
     let cov: Vec<String> = r.1.iter().map(|c| format!("{:.0}", 100.0 * c)).collect();
     println!("2σ coverage per parameter [%]: {}", cov.join(" "));
+    let n = all.len() as f64;
+    let stats: Vec<String> = (0..all[0].len())
+        .map(|k| {
+            let mean = all.iter().map(|p| p[k]).sum::<f64>() / n;
+            let var = all.iter().map(|p| (p[k] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            format!("{mean:+.2}/{:.2}", var.sqrt())
+        })
+        .collect();
+    println!("pull mean/spread per parameter: {}", stats.join(" "));
 }

@@ -7,6 +7,7 @@
 //! closure = { type = "garzo-dufty", restitution = 0.9 }   # start value of the shared ε
 //! fit = ["restitution"]                                    # shared parameters to fit
 //! tolerance = 1e-10                                        # profile tolerance (optional)
+//! profile_intervals = 1                                    # s-σ likelihood intervals (optional)
 //! [[dataset]]
 //! name = "N60 G15"
 //! file = "n60g15.csv"
@@ -35,6 +36,23 @@
 //! model's shape is right. The start value of a is the trapezoid integral of the data over
 //! n_A. Where the measured range holds less than a tenth of the start model's mass, the data
 //! cannot fix a scale and the fit stops with [`StudyError::TooLittleMass`].
+//!
+//! # Uncertainties
+//!
+//! Every fit reports standard errors from the curvature of χ² at its minimum (covariance
+//! (JᵀJ)⁻¹). They are exact only where χ² is a quadratic over the whole uncertainty, and a
+//! profile fit is far from linear: in twin experiments whose data cover only the lower two
+//! thirds of each bed's mass, q0* and z0 of a bed are so correlated that χ² is skewed and in
+//! some draws has a second minimum within Δχ² = 4, and the ±2σ intervals held the truth in only
+//! 51–84 % of the draws (`examples/twin_normalize.rs`). `profile_intervals = s` (or `granhydro
+//! fit --profile-intervals s`) adds to every fitted parameter its s-σ profile-likelihood
+//! interval: the range where χ², minimized over all other parameters, stays within s² of its
+//! minimum (Wilks' theorem; the MINOS errors of MINUIT), found by
+//! [`granhydro_lsq::profile`]. With them the same twin experiments cover the truth in 90–97 %
+//! of the draws at 2σ and the mean pull of ε drops from +0.46 to +0.07. The search also restarts
+//! the fit when it meets a lower χ² (a fit stopped in a local minimum) and warns when an
+//! interval stays open or differs from ±s σ by more than [`NON_QUADRATIC_RATIO`]. Cost: about ten
+//! constrained fits per parameter, so it is asked for, not done by default.
 //!
 //! Jacobian: central finite differences with step 1e-4 |x| (`FD_STEP`). The profile is computed
 //! to relative accuracy `tolerance` (1e-10 by default), so the difference quotient carries an
@@ -68,6 +86,7 @@
 //!     closure: closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
 //!     fit_restitution: true,
 //!     tolerance: 1e-10,
+//!     profile_intervals: None,
 //!     datasets: vec![Dataset {
 //!         name: "N60 G15".into(),
 //!         bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),
@@ -86,6 +105,7 @@ use crate::synth::model_at;
 use granhydro_closures::{Closure, ClosureError, closure_like};
 use granhydro_experiment::table::DataError;
 use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions};
+use granhydro_lsq::profile::{IntervalOptions, Limit, profile_fit};
 use granhydro_lsq::{
     Difference, FitError, FitOptions, FitResult, Model, ModelError, Parameter, fit,
 };
@@ -156,6 +176,8 @@ struct StudyFile {
     fit: Vec<String>,
     #[serde(default)]
     tolerance: Option<f64>,
+    #[serde(default)]
+    profile_intervals: Option<f64>,
     dataset: Vec<DatasetSpec>,
 }
 
@@ -211,6 +233,9 @@ pub struct Study {
     pub fit_restitution: bool,
     /// Profile tolerance.
     pub tolerance: f64,
+    /// Profile-likelihood intervals of this many standard deviations for every fitted
+    /// parameter (see [Uncertainties](self#uncertainties)); None: standard errors only.
+    pub profile_intervals: Option<f64>,
     /// The data sets.
     pub datasets: Vec<Dataset>,
 }
@@ -239,6 +264,14 @@ impl Study {
         }
         if spec.dataset.is_empty() {
             return Err(bad("no [[dataset]] given".into()));
+        }
+        if let Some(s) = spec.profile_intervals
+            && !(s.is_finite() && s > 0.0)
+        {
+            return Err(bad(format!(
+                "profile_intervals = {s}: give the interval's width in standard deviations, a \
+                 positive number (1 for 68 %, 2 for 95 %)"
+            )));
         }
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
@@ -272,6 +305,7 @@ impl Study {
             closure: spec.closure,
             fit_restitution,
             tolerance: spec.tolerance.unwrap_or(1e-10),
+            profile_intervals: spec.profile_intervals,
             datasets,
         })
     }
@@ -514,6 +548,13 @@ pub struct StudyFit {
     pub warnings: Vec<String>,
 }
 
+/// How often a study fit restarts from a lower χ² found by the profile-likelihood search.
+pub const PROFILE_RESTARTS: usize = 3;
+
+/// A profile-likelihood half-width differing from s σ by more than this factor (either way)
+/// means χ² is not quadratic over the parameter's uncertainty.
+pub const NON_QUADRATIC_RATIO: f64 = 1.5;
+
 /// A weighted fit whose χ² p-value lies below this rejects the model.
 pub const REJECTING_P_VALUE: f64 = 1e-3;
 
@@ -552,6 +593,7 @@ fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<
             result.chi2, result.dof
         ));
     }
+    w.extend(interval_warnings(result));
     // each validity warning once, with the data sets it concerns
     let mut validity: Vec<(&str, Vec<&str>)> = Vec::new();
     for (d, profile) in study.datasets.iter().zip(profiles) {
@@ -564,6 +606,47 @@ fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<
     }
     for (text, names) in validity {
         w.push(format!("{}: {text}", names.join(", ")));
+    }
+    w
+}
+
+/// The warnings of the profile-likelihood intervals: restarts from a lower χ², intervals left
+/// open, half-widths far from s σ.
+fn interval_warnings(result: &FitResult) -> Vec<String> {
+    let mut w = Vec::new();
+    if result.stats.restarts > 0 {
+        w.push(format!(
+            "the profile-likelihood search found a lower χ² and the fit was restarted there \
+             ({} time{}): the χ² surface has more than one minimum",
+            result.stats.restarts,
+            if result.stats.restarts == 1 { "" } else { "s" }
+        ));
+    }
+    for p in &result.parameters {
+        let Some(iv) = &p.interval else { continue };
+        for (end, limit) in [("lower", iv.lower), ("upper", iv.upper)] {
+            let why = match limit {
+                Limit::Found(_) => continue,
+                Limit::Bound(b) => format!("reaches the bound {b}"),
+                Limit::ModelFails(v) => format!("reaches {v}, beyond which the model fails"),
+                Limit::Unreached(v) => format!("is still open at {v}"),
+            };
+            w.push(format!(
+                "{}: the {end} end of the {} σ profile-likelihood interval {why}",
+                p.name, iv.sigmas
+            ));
+        }
+        let Some(sigma) = p.stderr else { continue };
+        let wald = iv.sigmas * sigma;
+        let (below, above) = (p.value - iv.lower.value(), iv.upper.value() - p.value);
+        let far = |h: f64| h > NON_QUADRATIC_RATIO * wald || h * NON_QUADRATIC_RATIO < wald;
+        if far(below) || far(above) {
+            w.push(format!(
+                "{}: χ² is not quadratic over its uncertainty (profile interval −{below:.3e} \
+                 +{above:.3e} against ±{wald:.3e} from the standard error): quote the interval",
+                p.name
+            ));
+        }
     }
     w
 }
@@ -656,7 +739,16 @@ pub fn fit_study(
             }
         }
     }
-    let result = fit(&model, &start, &options)?;
+    let result = match study.profile_intervals {
+        Some(sigmas) => {
+            let intervals = IntervalOptions {
+                sigmas,
+                ..IntervalOptions::default()
+            };
+            profile_fit(&model, &start, &options, &intervals, PROFILE_RESTARTS)?
+        }
+        None => fit(&model, &start, &options)?,
+    };
     let e = result.parameters[0].value;
     let layout = study.layout();
     let profiles = layout

@@ -62,6 +62,7 @@ fn too_little_mass_in_the_measured_range_is_a_clear_error() {
         closure: closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
         fit_restitution: true,
         tolerance: 1e-10,
+        profile_intervals: None,
         datasets: vec![Dataset {
             name: "top only".into(),
             bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),

@@ -47,6 +47,7 @@ fn study(name: &str, seed: u64) -> Study {
         closure: closure_by_name(name, Some(EPS * 0.85), None).unwrap(),
         fit_restitution: true,
         tolerance: 1e-10,
+        profile_intervals: None,
         datasets,
     }
 }

@@ -74,14 +74,24 @@ pub fn rescale_by_trapezoid(d: &mut ProfileData, area_density: f64) {
     scale_densities(d, s);
 }
 
-/// Pulls (fitted − true)/σ of every parameter of one draw, in the study's parameter order.
+/// The pulls (fitted − true)/σ of every parameter of one draw, in the study's parameter order.
+pub struct Draw {
+    /// σ the standard error.
+    pub standard: Vec<f64>,
+    /// σ half the 2σ profile-likelihood interval's half-width on the truth's side (so a pull
+    /// within ±2 means the truth lies inside the interval), when the fit had the intervals.
+    pub profile: Option<Vec<f64>>,
+}
+
+/// One draw; `profile` asks the fit for 2σ profile-likelihood intervals.
 pub fn draw(
     name: &str,
     truth: &[Profile],
     seed: u64,
     mass_fraction: f64,
     how: Normalization,
-) -> Vec<f64> {
+    profile: bool,
+) -> Draw {
     let mut rng = SplitMix64::new(seed);
     let datasets: Vec<Dataset> = BEDS
         .iter()
@@ -106,6 +116,7 @@ pub fn draw(
         closure: closure_by_name(name, Some(0.75), None).unwrap(),
         fit_restitution: true,
         tolerance: 1e-10,
+        profile_intervals: profile.then_some(2.0),
         datasets,
     };
     let fit = fit_study(&study, None, None).unwrap_or_else(|e| panic!("{name} draw {seed}: {e}"));
@@ -116,16 +127,33 @@ pub fn draw(
             truths.push(UNITS);
         }
     }
-    fit.result
-        .parameters
+    let ps = &fit.result.parameters;
+    let standard = ps
         .iter()
         .zip(&truths)
         .map(|(p, t)| (p.value - t) / p.stderr.expect("a standard error"))
-        .collect()
+        .collect();
+    let profile = profile.then(|| {
+        ps.iter()
+            .zip(&truths)
+            .map(|(p, t)| {
+                let iv = p.interval.as_ref().expect("a profile interval");
+                let end = if *t > p.value { iv.upper } else { iv.lower };
+                2.0 * (p.value - t) / (end.value() - p.value).abs()
+            })
+            .collect()
+    });
+    Draw { standard, profile }
 }
 
-/// Mean pull of ε and the 2σ coverage of every parameter over the draws, two threads.
-pub fn campaign(name: &str, mass_fraction: f64, how: Normalization) -> (f64, Vec<f64>) {
+/// `draws` draws, on two threads.
+pub fn pulls(
+    name: &str,
+    mass_fraction: f64,
+    how: Normalization,
+    profile: bool,
+    draws: u64,
+) -> Vec<Draw> {
     let truth_closure: Box<dyn Closure> = closure_by_name(name, Some(EPS), None).unwrap();
     let options = ProfileOptions::with_tolerance(1e-10);
     let truth: Vec<Profile> = BEDS
@@ -135,14 +163,14 @@ pub fn campaign(name: &str, mass_fraction: f64, how: Normalization) -> (f64, Vec
             bed.solve(truth_closure.as_ref(), &options).unwrap()
         })
         .collect();
-    let pulls: Vec<Vec<f64>> = std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         let workers: Vec<_> = (0..2u64)
             .map(|w| {
                 let truth = &truth;
                 scope.spawn(move || {
-                    (0..DRAWS)
+                    (0..draws)
                         .filter(|s| s % 2 == w)
-                        .map(|s| draw(name, truth, 1000 + s, mass_fraction, how))
+                        .map(|s| draw(name, truth, 1000 + s, mass_fraction, how, profile))
                         .collect::<Vec<_>>()
                 })
             })
@@ -151,7 +179,20 @@ pub fn campaign(name: &str, mass_fraction: f64, how: Normalization) -> (f64, Vec
             .into_iter()
             .flat_map(|h| h.join().unwrap())
             .collect()
-    });
+    })
+}
+
+/// Mean pull of ε and the 2σ coverage of every parameter over the draws, by standard errors.
+pub fn campaign(name: &str, mass_fraction: f64, how: Normalization) -> (f64, Vec<f64>) {
+    let all: Vec<Vec<f64>> = pulls(name, mass_fraction, how, false, DRAWS)
+        .into_iter()
+        .map(|d| d.standard)
+        .collect();
+    summarize(&all)
+}
+
+/// Mean pull of ε and the 2σ coverage of every parameter of the given pulls.
+pub fn summarize(pulls: &[Vec<f64>]) -> (f64, Vec<f64>) {
     let n = pulls.len() as f64;
     let mean_pull = pulls.iter().map(|p| p[0]).sum::<f64>() / n;
     let coverage = (0..pulls[0].len())
