@@ -7,6 +7,7 @@ use crate::plot::fit_svg;
 use clap::Args;
 use granhydro_closures::closure_like;
 use granhydro_fit::study::{FitProgress, Study, StudyFit, StudyFitError, fit_study};
+use granhydro_lsq::profile::Limit;
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -28,6 +29,27 @@ pub struct FitArgs {
     /// Draw the data with each fitted model to an SVG file.
     #[arg(long, value_name = "fit.svg")]
     pub plot: Option<PathBuf>,
+    /// Also give every fitted parameter its profile-likelihood interval of SIGMAS standard
+    /// deviations (1 when the flag stands alone): honest where χ² is not quadratic over the
+    /// uncertainty, at about ten constrained fits per parameter. Overrides the study file's
+    /// `profile_intervals`.
+    #[arg(long, value_name = "SIGMAS", num_args = 0..=1, default_missing_value = "1")]
+    pub profile_intervals: Option<f64>,
+}
+
+/// A parameter's profile-likelihood interval as JSON: its width in σ and the two ends, each
+/// with whether the profile closed there.
+fn interval_json(iv: &granhydro_lsq::profile::Interval) -> serde_json::Value {
+    let end = |l: &Limit| {
+        let kind = match l {
+            Limit::Found(_) => "found",
+            Limit::Bound(_) => "bound",
+            Limit::ModelFails(_) => "model_fails",
+            Limit::Unreached(_) => "unreached",
+        };
+        json!({ "value": l.value(), "kind": kind })
+    };
+    json!({ "sigmas": iv.sigmas, "lower": end(&iv.lower), "upper": end(&iv.upper) })
 }
 
 fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
@@ -37,7 +59,7 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
         "weighted": f.weighted,
         "parameters": r.parameters.iter().map(|p| json!({
             "name": p.name, "value": p.value, "stderr": p.stderr, "fixed": p.fixed,
-            "at_bound": p.at_bound,
+            "at_bound": p.at_bound, "interval": p.interval.as_ref().map(interval_json),
         })).collect::<Vec<_>>(),
         "chi2": r.chi2,
         "reduced_chi2": r.reduced_chi2,
@@ -52,6 +74,7 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
             "residual_evals": r.stats.residual_evals,
             "jacobian_evals": r.stats.jacobian_evals,
             "iterations": r.stats.iterations,
+            "restarts": r.stats.restarts,
             "profiles_solved": f.profiles_solved,
             "seconds": seconds,
         },
@@ -60,7 +83,16 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
 
 /// Runs `granhydro fit`.
 pub fn run(args: FitArgs) -> Result<(), CliError> {
-    let study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
+    if let Some(s) = args.profile_intervals {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(CliError::Input(format!(
+                "--profile-intervals {s}: give the interval's width in standard deviations, a \
+                 positive number (1 for 68 %, 2 for 95 %)"
+            )));
+        }
+        study.profile_intervals = Some(s);
+    }
     let names: Vec<Option<String>> = match &args.closures {
         None => vec![None],
         Some(list) => {
@@ -159,7 +191,18 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
                     format!("± {s:.6}")
                 });
             let bound = if p.at_bound { "  (at its bound)" } else { "" };
-            println!("  {:<26} {:>12.6} {se}{bound}", p.name, p.value);
+            let interval = p.interval.as_ref().map_or(String::new(), |iv| {
+                let open = |l: &Limit| if l.is_found() { "" } else { " (open)" };
+                format!(
+                    "  [{:.6}{}, {:.6}{}] ({} σ profile likelihood)",
+                    iv.lower.value(),
+                    open(&iv.lower),
+                    iv.upper.value(),
+                    open(&iv.upper),
+                    iv.sigmas
+                )
+            });
+            println!("  {:<26} {:>12.6} {se}{bound}{interval}", p.name, p.value);
         }
         if let Some(p) = r.p_value {
             println!("  χ² p-value {p:.3e}");

@@ -173,3 +173,42 @@ fn bad_study_and_data_files_name_file_line_and_column() {
     assert_eq!(code, 2);
     assert!(err.contains("nope"), "{err}");
 }
+
+#[test]
+fn profile_intervals_bracket_every_fitted_parameter() {
+    let v = granhydro_json(&[
+        "fit",
+        &study(),
+        "--profile-intervals",
+        "2",
+        "--format",
+        "json",
+    ]);
+    for p in v["parameters"].as_array().unwrap() {
+        let iv = &p["interval"];
+        let (lo, hi, x) = (
+            iv["lower"]["value"].as_f64().unwrap(),
+            iv["upper"]["value"].as_f64().unwrap(),
+            p["value"].as_f64().unwrap(),
+        );
+        let se = p["stderr"].as_f64().unwrap();
+        assert_eq!(iv["sigmas"], 2.0);
+        assert_eq!(iv["lower"]["kind"], "found", "{p}");
+        assert_eq!(iv["upper"]["kind"], "found", "{p}");
+        // whole-bed data: χ² is close to quadratic, so the interval is near ±2σ
+        assert!(lo < x && x < hi, "{p}");
+        for half in [x - lo, hi - x] {
+            assert!(half > 2.0 * se / 1.5 && half < 1.5 * 2.0 * se, "{p}");
+        }
+    }
+    // and the same study without the flag carries no intervals
+    let plain = granhydro_json(&["fit", &study(), "--format", "json"]);
+    assert!(plain["parameters"][0]["interval"].is_null());
+}
+
+#[test]
+fn a_profile_interval_width_that_is_not_positive_is_refused() {
+    let (code, _, err) = granhydro(&["fit", &study(), "--profile-intervals=-1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("positive number"), "{err}");
+}
