@@ -221,6 +221,9 @@ pub struct AlphaArgs {
     /// Plot α against height to an SVG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Size of the plot in pixels (default 800 wide).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<crate::figure::PlotSize>,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -377,7 +380,7 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
         }));
     }
     if let Some(path) = &a.plot {
-        write_atomic(path, alpha_svg(&rows)?.as_bytes())?;
+        write_atomic(path, alpha_svg(&rows, a.plot_size)?.as_bytes())?;
     }
     match a.format {
         Format::Json => println!("{}", serde_json::Value::Array(rows)),

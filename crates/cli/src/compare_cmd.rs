@@ -2,12 +2,13 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
+use crate::figure::PlotSize;
 use crate::output::write_atomic;
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use crate::solve_cmd::{curve, plot_height, summary_json};
 use clap::Args;
-use granhydro_closures::{closure_like, registered};
+use granhydro_closures::{Validity, closure_like, registered};
 use granhydro_integrator::{Profile, Scene};
 use serde_json::json;
 use std::path::PathBuf;
@@ -23,10 +24,15 @@ pub struct CompareArgs {
     /// pair correlation.
     #[arg(long, value_delimiter = ',')]
     pub closures: Option<Vec<String>>,
-    /// Draw all n*(z*) and T*(z*) curves to one SVG file.
+    /// Draw all n*(z*) and T*(z*) curves to one SVG file; a closure outside its range of
+    /// validity is drawn dashed and marked (!).
     #[arg(long, value_name = "compare.svg")]
     pub plot: Option<PathBuf>,
-    /// Top of the plot (default: the largest height below which 99.9 % of the grains lie).
+    /// Size of the plot in pixels (default 1100 wide).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<PlotSize>,
+    /// Top of the plot (default: the largest of the closures' plot heights, each the height
+    /// below which 99.9 % of the grains lie or 1.5 times that of a temperature minimum).
     #[arg(long, allow_negative_numbers = true)]
     pub z_max: Option<f64>,
     /// Output format.
@@ -52,15 +58,24 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     for c in &closures {
         let start = Instant::now();
         let r = solve(&scene, Some(c.as_ref()));
-        results.push((c.name(), r, start.elapsed().as_secs_f64()));
+        results.push(Outcome {
+            name: c.name(),
+            validity: c.validity(),
+            profile: r,
+            seconds: start.elapsed().as_secs_f64(),
+        });
     }
-    if results.iter().all(|r| r.1.is_err()) {
+    if results.iter().all(|r| r.profile.is_err()) {
         let msgs: Vec<String> = results
             .iter()
-            .map(|(n, r, _)| {
+            .map(|r| {
                 format!(
-                    "{n}: {}",
-                    r.as_ref().err().map_or(String::new(), |e| e.to_string())
+                    "{}: {}",
+                    r.name,
+                    r.profile
+                        .as_ref()
+                        .err()
+                        .map_or(String::new(), |e| e.to_string())
                 )
             })
             .collect();
@@ -71,14 +86,19 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     }
     if let Some(path) = &args.plot {
         let mut z_max: f64 = 0.0;
-        for (_, r, _) in &results {
-            if let Ok(p) = r {
+        for r in &results {
+            if let Ok(p) = &r.profile {
                 z_max = z_max.max(plot_height(p, args.z_max)?);
             }
         }
         let curves: Vec<_> = results
             .iter()
-            .filter_map(|(n, r, _)| r.as_ref().ok().map(|p| curve(n.to_string(), p, z_max)))
+            .filter_map(|r| {
+                r.profile
+                    .as_ref()
+                    .ok()
+                    .map(|p| curve(r.name.to_string(), p, z_max))
+            })
             .collect();
         let title = format!(
             "{}: n_A* = {}, {}, ε = {}",
@@ -87,15 +107,18 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             drive_text(&scene),
             scene.closure.restitution()
         );
-        write_atomic(path, profiles_svg(&title, &curves)?.as_bytes())?;
+        write_atomic(
+            path,
+            profiles_svg(&title, &curves, args.plot_size)?.as_bytes(),
+        )?;
     }
     match args.format {
         Format::Json => {
             let items: Vec<_> = results
                 .iter()
-                .map(|(n, r, t)| match r {
-                    Ok(p) => summary_json(p, *t),
-                    Err(e) => json!({"closure": n, "error": e.to_string()}),
+                .map(|r| match &r.profile {
+                    Ok(p) => summary_json(p, &r.validity, r.seconds),
+                    Err(e) => json!({"closure": r.name, "error": e.to_string()}),
                 })
                 .collect();
             println!("{}", serde_json::Value::Array(items));
@@ -105,8 +128,16 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// One closure's outcome: its name, the profile or the error, and the seconds it took.
-type Outcome = (&'static str, Result<Profile, CliError>, f64);
+/// One closure's outcome.
+struct Outcome {
+    name: &'static str,
+    /// The closure's range of validity.
+    validity: Validity,
+    /// The profile, or why there is none.
+    profile: Result<Profile, CliError>,
+    /// Seconds the solve took.
+    seconds: f64,
+}
 
 /// The text table: one row per closure.
 fn print_table(scene: &Scene, results: &[Outcome]) {
@@ -118,11 +149,12 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
         scene.closure.restitution()
     );
     println!(
-        "{:<24} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
+        "{:<24} {:>9} {:>9} {:>9} {:>13} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
         "closure",
         "n*(0)",
         "T*(0)",
         "n* peak",
+        "φ max (valid)",
         "z* peak",
         "T* min",
         "z* Tmin",
@@ -130,8 +162,9 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
         "residual",
         "ms"
     );
-    for (n, r, t) in results {
-        match r {
+    for r in results {
+        let (n, t) = (r.name, r.seconds);
+        match &r.profile {
             Ok(p) => {
                 let s = &p.summary;
                 // a closure used outside its range of validity is marked, and says why below
@@ -140,15 +173,20 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                 } else {
                     format!("{n} (!)")
                 };
+                let phi = format!(
+                    "{:.3} (≤{})",
+                    s.max_solid_fraction, r.validity.max_solid_fraction
+                );
                 let opt = |v: Option<f64>, w: usize| {
                     v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
                 };
                 println!(
-                    "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
+                    "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>13} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
                     n,
                     s.bottom_density,
                     s.bottom_temperature,
                     s.peak_density,
+                    phi,
                     s.peak_height,
                     opt(s.temperature_min, 9),
                     opt(s.temperature_min_height, 8),
@@ -162,7 +200,7 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
     }
     let flagged: Vec<&String> = results
         .iter()
-        .filter_map(|(_, r, _)| r.as_ref().ok())
+        .filter_map(|r| r.profile.as_ref().ok())
         .flat_map(|p| &p.warnings)
         .collect();
     if !flagged.is_empty() {

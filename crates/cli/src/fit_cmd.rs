@@ -2,6 +2,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
+use crate::figure::PlotSize;
 use crate::output::write_atomic;
 use crate::plot::fit_svg;
 use clap::Args;
@@ -25,9 +26,13 @@ pub struct FitArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
-    /// Draw the data with each fitted model to an SVG file.
+    /// Draw the data with each fitted model and the residuals to an SVG file; flagged fits
+    /// (with warnings) are dashed and do not set the y-ranges.
     #[arg(long, value_name = "fit.svg")]
     pub plot: Option<PathBuf>,
+    /// Size of the plot in pixels (default 1100 wide, 330 high per data set).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<PlotSize>,
 }
 
 fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
@@ -111,7 +116,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         fits.push(f);
     }
     if let Some(path) = &args.plot {
-        write_atomic(path, fit_svg(&study, &fits)?.as_bytes())?;
+        write_atomic(path, fit_svg(&study, &fits, args.plot_size)?.as_bytes())?;
     }
     match args.format {
         Format::Json => {

@@ -42,13 +42,16 @@ pub struct IvpArgs {
     /// With --sweep: draw error (10^-scd) against median time, log-log, to an SVG file.
     #[arg(long, value_name = "wp.svg", requires = "sweep")]
     pub plot: Option<std::path::PathBuf>,
+    /// Size of the plot in pixels (default 900 wide).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<crate::figure::PlotSize>,
 }
 
 pub fn run(args: IvpArgs) -> Result<(), CliError> {
     let unknown = |e: UnknownName| CliError::Input(e.to_string());
     let problem: Problem = args.problem.parse().map_err(unknown)?;
     if args.sweep {
-        return crate::sweep::run(problem, args.plot.as_deref(), args.format);
+        return crate::sweep::run(problem, args.plot.as_deref(), args.plot_size, args.format);
     }
     let method: Method = args.method.parse().map_err(unknown)?;
     let rtol = args

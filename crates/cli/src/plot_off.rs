@@ -1,7 +1,7 @@
 //! Built without the `plot` feature: every plot is an input error that says how to get one.
 
 use crate::CliError;
-use crate::figure::Curve;
+use crate::figure::{Curve, PlotSize, SweepSeries};
 use granhydro_fit::study::{Study, StudyFit};
 
 fn unavailable() -> CliError {
@@ -12,21 +12,30 @@ fn unavailable() -> CliError {
     )
 }
 
-pub fn profiles_svg(_title: &str, _curves: &[Curve]) -> Result<String, CliError> {
+pub fn profiles_svg(
+    _title: &str,
+    _curves: &[Curve],
+    _size: Option<PlotSize>,
+) -> Result<String, CliError> {
     Err(unavailable())
 }
 
-pub fn fit_svg(_study: &Study, _fits: &[StudyFit]) -> Result<String, CliError> {
+pub fn fit_svg(
+    _study: &Study,
+    _fits: &[StudyFit],
+    _size: Option<PlotSize>,
+) -> Result<String, CliError> {
     Err(unavailable())
 }
 
-pub fn alpha_svg(_rows: &[serde_json::Value]) -> Result<String, CliError> {
+pub fn alpha_svg(_rows: &[serde_json::Value], _size: Option<PlotSize>) -> Result<String, CliError> {
     Err(unavailable())
 }
 
 pub fn work_precision_svg(
     _problem: &str,
-    _series: &[(&str, Vec<(f64, f64)>)],
+    _series: &[SweepSeries],
+    _size: Option<PlotSize>,
 ) -> Result<String, CliError> {
     Err(unavailable())
 }

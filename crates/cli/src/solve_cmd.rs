@@ -2,11 +2,12 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::Curve;
+use crate::figure::{Curve, PlotSize};
 use crate::output::{profile_csv, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use clap::Args;
+use granhydro_closures::Validity;
 use granhydro_integrator::Profile;
 use serde_json::json;
 use std::path::PathBuf;
@@ -25,31 +26,49 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 0)]
     pub points: usize,
     /// Top of the evenly spaced CSV rows and of the plot (default: the height below which
-    /// 99.9 % of the grains lie).
+    /// 99.9 % of the grains lie or, where the temperature has a minimum, 1.5 times its height
+    /// if that is higher, so that the inversion shows).
     #[arg(long, allow_negative_numbers = true)]
     pub z_max: Option<f64>,
     /// Draw n*(z*) and T*(z*) to an SVG file.
     #[arg(long, value_name = "profile.svg")]
     pub plot: Option<PathBuf>,
+    /// Size of the plot in pixels (default 1100 wide).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<PlotSize>,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
 
-/// The height plots and resampled CSVs go up to.
+/// How far above the temperature minimum the default plot range reaches, in multiples of its
+/// height: the inversion is a region, not a point.
+const INVERSION_REACH: f64 = 1.5;
+
+/// The height plots and resampled CSVs go up to: `--z-max`, or the height below which 99.9 %
+/// of the grains lie, raised to show the temperature inversion (up to 1.5 times the height of
+/// the minimum), within the resolved profile.
 pub fn plot_height(p: &Profile, z_max: Option<f64>) -> Result<f64, CliError> {
+    let s = &p.summary;
     match z_max {
         Some(z) if z.is_finite() && z > 0.0 => Ok(z),
         Some(z) => Err(CliError::Input(format!(
             "--z-max must be finite and > 0, got {z}"
         ))),
-        None => Ok(p
-            .height_of_mass_fraction(0.999)
-            .unwrap_or(p.summary.resolved_top_height)),
+        None => {
+            let mass = p
+                .height_of_mass_fraction(0.999)
+                .unwrap_or(s.resolved_top_height);
+            let inversion = s
+                .temperature_min_height
+                .map_or(0.0, |z| INVERSION_REACH * z);
+            Ok(mass.max(inversion.min(s.resolved_top_height)))
+        }
     }
 }
 
-/// A profile's curve for plots: 400 heights up to `z_max`.
+/// A profile's curve for plots: 400 heights up to `z_max`, marked where the profile leaves
+/// its closure's range of validity.
 pub fn curve(label: String, p: &Profile, z_max: f64) -> Curve {
     Curve {
         label,
@@ -58,14 +77,27 @@ pub fn curve(label: String, p: &Profile, z_max: f64) -> Curve {
             .iter()
             .map(|pt| (pt.height, pt.density, pt.temperature))
             .collect(),
+        outside_validity: p.warnings.clone(),
     }
 }
 
-/// The summary JSON object of a profile (the keys of issue 4).
-pub fn summary_json(p: &Profile, seconds: f64) -> serde_json::Value {
+/// The closure's range of validity and whether the profile stays in it, for JSON.
+pub fn validity_json(v: &Validity, p: &Profile) -> serde_json::Value {
+    json!({
+        "max_solid_fraction": v.max_solid_fraction,
+        "min_restitution": v.min_restitution,
+        "basis": v.basis,
+        "within": p.warnings.is_empty(),
+    })
+}
+
+/// The summary JSON object of a profile (the keys of issue 4), with its closure's range of
+/// validity.
+pub fn summary_json(p: &Profile, validity: &Validity, seconds: f64) -> serde_json::Value {
     let s = &p.summary;
     let st = &p.stats;
     json!({
+        "validity": validity_json(validity, p),
         "closure": p.closure,
         "restitution": p.restitution,
         "area_density": p.area_density,
@@ -187,12 +219,16 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
                 profile.area_density,
                 drive_text(&scene)
             );
-            let svg = profiles_svg(&title, &[curve(profile.closure.clone(), &profile, z_max)])?;
+            let curves = [curve(profile.closure.clone(), &profile, z_max)];
+            let svg = profiles_svg(&title, &curves, args.plot_size)?;
             write_atomic(path, svg.as_bytes())?;
         }
     }
     match args.format {
-        Format::Json => println!("{}", summary_json(&profile, seconds)),
+        Format::Json => println!(
+            "{}",
+            summary_json(&profile, &scene.closure.validity(), seconds)
+        ),
         Format::Text => print!(
             "{}",
             text_summary(label(&scene), &drive_text(&scene), &profile, seconds)

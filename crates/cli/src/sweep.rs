@@ -6,6 +6,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
+use crate::figure::{PlotSize, SweepSeries};
 use crate::output::write_atomic;
 use crate::plot::work_precision_svg;
 use granhydro_ode::problems::Problem;
@@ -114,8 +115,33 @@ fn peer(problem: Problem, rtol: f64, atol: f64) -> Result<Work, String> {
     })
 }
 
+/// Each method's runs for the plot: (median time, error) of the successful ones.
+fn series(rows: &[Row]) -> Vec<SweepSeries> {
+    METHODS
+        .iter()
+        .map(|&method| {
+            let runs = rows.iter().filter(|r| r.method == method);
+            SweepSeries {
+                method,
+                points: runs
+                    .clone()
+                    .filter_map(|r| r.result.as_ref().ok())
+                    .filter(|w| w.scd.is_finite())
+                    .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
+                    .collect(),
+                runs: runs.count(),
+            }
+        })
+        .collect()
+}
+
 /// Runs the sweep and prints one row per method and tolerance.
-pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result<(), CliError> {
+pub fn run(
+    problem: Problem,
+    plot_path: Option<&Path>,
+    plot_size: Option<PlotSize>,
+    format: Format,
+) -> Result<(), CliError> {
     let mut rows = Vec::new();
     for m in 0..=32 {
         let rtol = 10f64.powf(-2.0 - m as f64 / 4.0);
@@ -130,23 +156,8 @@ pub fn run(problem: Problem, plot_path: Option<&Path>, format: Format) -> Result
         }
     }
     if let Some(path) = plot_path {
-        let series: Vec<(&str, Vec<(f64, f64)>)> = METHODS
-            .iter()
-            .map(|&m| {
-                let points = rows
-                    .iter()
-                    .filter(|r| r.method == m)
-                    .filter_map(|r| r.result.as_ref().ok())
-                    .filter(|w| w.scd.is_finite())
-                    .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
-                    .collect();
-                (m, points)
-            })
-            .collect();
-        write_atomic(
-            path,
-            work_precision_svg(problem.name(), &series)?.as_bytes(),
-        )?;
+        let svg = work_precision_svg(problem.name(), &series(&rows), plot_size)?;
+        write_atomic(path, svg.as_bytes())?;
     }
     match format {
         Format::Json => {

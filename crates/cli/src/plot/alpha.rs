@@ -1,67 +1,146 @@
 //! The `nmr alpha` plot.
 
-use super::{err, legend};
+use super::err;
+use super::frame::{
+    Entry, Frame, LineLook, LinearChart, PALETTE, Swatch, data_marker, draw_line, error_bar_paths,
+    max_finite, mesh, min_finite,
+};
+use super::svg::{Canvas, px, upx};
 use crate::CliError;
+use crate::figure::PlotSize;
 use plotters::prelude::*;
 
-/// The stretching exponent α against height, with the reference lines α = 2 and 3/2.
-pub fn alpha_svg(rows: &[serde_json::Value]) -> Result<String, CliError> {
-    let pts: Vec<(f64, f64, f64)> = rows
-        .iter()
+/// The reference exponents: (α, legend label, look). Their own colours and dash patterns, not
+/// the gridlines' grey.
+fn references() -> [(f64, &'static str, LineLook); 2] {
+    [
+        (
+            2.0,
+            "Gaussian, α = 2",
+            LineLook {
+                color: PALETTE[1],
+                width: 2.0,
+                dash: Some("9 4"),
+            },
+        ),
+        (
+            1.5,
+            "α = 3/2",
+            LineLook {
+                color: PALETTE[2],
+                width: 2.0,
+                dash: Some("2 3"),
+            },
+        ),
+    ]
+}
+
+/// The fitted points: (height, α, σ of α when known).
+fn points(rows: &[serde_json::Value]) -> Vec<(f64, f64, Option<f64>)> {
+    rows.iter()
         .filter_map(|r| {
-            Some((
-                r["v"].as_f64()?,
-                r["alpha"].as_f64()?,
-                r["alpha_err"].as_f64().unwrap_or(0.0),
-            ))
+            let (v, a) = (r["v"].as_f64()?, r["alpha"].as_f64()?);
+            let e = r["alpha_err"]
+                .as_f64()
+                .filter(|e| e.is_finite() && *e >= 0.0);
+            (v.is_finite() && a.is_finite()).then_some((v, a, e))
         })
-        .collect();
-    let (vmin, vmax) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (700, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let pad = 0.05 * (vmax - vmin).max(1e-9);
-        let mut chart = ChartBuilder::on(&root)
-            .caption("stretching exponent α against height", ("sans-serif", 18))
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((vmin - pad)..(vmax + pad), 1.0..2.5)
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("height [mm]")
-            .y_desc("α")
-            .draw()
-            .map_err(|e| err(&e))?;
-        for (level, label) in [(2.0, "Gaussian α = 2"), (1.5, "α = 3/2")] {
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(vmin - pad, level), (vmax + pad, level)],
-                    BLACK.mix(0.5).stroke_width(1),
-                ))
-                .map_err(|e| err(&e))?
-                .label(label)
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
-        }
-        chart
-            .draw_series(pts.iter().map(|&(v, a, e)| {
-                PathElement::new(vec![(v, a - e), (v, a + e)], RGBColor(31, 119, 180))
-            }))
-            .map_err(|e| err(&e))?;
+        .collect()
+}
+
+/// The stretching exponent α against height, ±1σ, with the reference lines α = 2 and 3/2.
+pub fn alpha_svg(rows: &[serde_json::Value], size: Option<PlotSize>) -> Result<String, CliError> {
+    let pts = points(rows);
+    let (Some(v0), Some(v1)) = (
+        min_finite(pts.iter().map(|p| p.0)),
+        max_finite(pts.iter().map(|p| p.0)),
+    ) else {
+        return Err(CliError::Numerical("no fitted α to plot".into()));
+    };
+    let refs = references();
+    let color = PALETTE[0];
+    let mut legend = vec![Entry {
+        swatch: Swatch::HollowData(color),
+        label: "fitted α ± 1σ".into(),
+    }];
+    legend.extend(refs.iter().map(|(_, label, look)| Entry {
+        swatch: Swatch::Line(*look),
+        label: (*label).into(),
+    }));
+    let frame = Frame {
+        title: Some("stretching exponent α against height"),
+        legend,
+        notes: Vec::new(),
+    };
+    let size = size.map_or_else(
+        || (800, (500.0 + frame.height(800.0)).round() as u32),
+        |s| (s.width, s.height),
+    );
+    let canvas = Canvas::new(size.0, size.1);
+    let root = canvas.area();
+    let body = frame.draw(&canvas, &root, size, (320.0, 220.0))?;
+    let pad = 0.05 * (v1 - v0).max(1.0);
+    let (x0, x1) = (v0 - pad, v1 + pad);
+    let ends = |f: fn(f64, f64) -> f64| pts.iter().map(move |p| f(p.1, p.2.unwrap_or(0.0)));
+    let a0 = min_finite(ends(|a, e| a - e).chain([1.5])).unwrap_or(1.5);
+    let a1 = max_finite(ends(|a, e| a + e).chain([2.0])).unwrap_or(2.0);
+    let margin = 0.08 * (a1 - a0);
+    let (y0, y1) = (a0 - margin, a1 + margin);
+    let mut chart = ChartBuilder::on(&body)
+        .margin_top(px(8.0))
+        .margin_right(px(20.0))
+        .margin_left(px(8.0))
+        .x_label_area_size(px(48.0))
+        .y_label_area_size(px(64.0))
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    mesh(&mut chart.configure_mesh())
+        .x_desc("height [mm]")
+        .y_desc("stretching exponent α")
+        .draw()
+        .map_err(err)?;
+    for (level, label, look) in &refs {
+        let attributes = [("class", "reference"), ("data-label", *label)];
+        draw_line(
+            &mut chart,
+            &canvas,
+            &[(x0, *level), (x1, *level)],
+            (y0, y1),
+            look,
+            &attributes,
+        )?;
+    }
+    canvas.begin_group(&[("class", "data")]);
+    let drawn = draw_points(&mut chart, &pts, color);
+    canvas.end_group();
+    drawn?;
+    Ok(canvas.finish())
+}
+
+/// Hollow markers with the ±1σ bar and its caps drawn over them: a bar shorter than the marker
+/// still shows inside it, and the caps are wider than the marker.
+fn draw_points(
+    chart: &mut LinearChart<'_>,
+    pts: &[(f64, f64, Option<f64>)],
+    color: RGBColor,
+) -> Result<(), CliError> {
+    chart
+        .draw_series(
+            pts.iter()
+                .map(|&(v, a, _)| EmptyElement::at((v, a)) + data_marker((0, 0), color, true)),
+        )
+        .map_err(err)?;
+    let style = color.stroke_width(upx(1.4));
+    for &(v, a, e) in pts {
+        let Some(e) = e else { continue };
+        let half = (chart.backend_coord(&(v, a - e)).1 - chart.backend_coord(&(v, a + e)).1) / 2;
         chart
             .draw_series(
-                pts.iter()
-                    .map(|&(v, a, _)| Circle::new((v, a), 4, RGBColor(31, 119, 180).filled())),
+                error_bar_paths((0, 0), half)
+                    .into_iter()
+                    .map(|path| EmptyElement::at((v, a)) + PathElement::new(path, style)),
             )
-            .map_err(|e| err(&e))?
-            .label("fitted α ± 1σ")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(31, 119, 180).filled()));
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(|e| err(&e))?;
+            .map_err(err)?;
     }
-    Ok(svg)
+    Ok(())
 }

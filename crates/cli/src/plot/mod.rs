@@ -1,8 +1,15 @@
 //! SVG plots (the `plot` feature): profiles (n*(z*) and T*(z*) side by side, one curve per
 //! profile), fits, the work-precision sweep and the NMR α profile.
+//!
+//! Every figure is drawn on a [`svg::Canvas`] (sub-pixel coordinates, groups with dash
+//! patterns and classes) in the look of [`frame`]: legends above the panels, never over data;
+//! y-ranges set by what is trusted (data and unflagged models); flagged curves dashed, each in
+//! its own pattern and colour; curves cut where they leave the axes.
 
 mod alpha;
 mod fit;
+mod frame;
+mod svg;
 mod work_precision;
 
 pub use alpha::alpha_svg;
@@ -10,108 +17,151 @@ pub use fit::fit_svg;
 pub use work_precision::work_precision_svg;
 
 use crate::CliError;
-use crate::figure::Curve;
+use crate::figure::{Curve, PlotSize};
+use frame::{
+    Entry, Frame, LineLook, Swatch, draw_line, drawing_order, max_finite, mesh, model_looks,
+};
 use plotters::prelude::*;
-
-/// The palette of all plots, one colour per curve.
-pub const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
+use svg::{Canvas, px};
 
 /// A plotting failure as a CLI error.
 pub fn err(e: impl std::fmt::Display) -> CliError {
     CliError::Numerical(format!("plotting failed: {e}"))
 }
 
-/// Draws a labelled line (width 2) into a chart with f64 axes.
-pub fn labelled_line<DB, X, Y>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    points: Vec<(f64, f64)>,
-    color: RGBColor,
-    label: String,
-) -> Result<(), CliError>
-where
-    DB: DrawingBackend,
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
-{
-    chart
-        .draw_series(LineSeries::new(points, color.stroke_width(2)))
-        .map_err(err)?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-    Ok(())
-}
-
-/// Draws the legend box of a chart.
-pub fn legend<'a, DB, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    position: SeriesLabelPosition,
-) -> Result<(), CliError>
-where
-    DB: DrawingBackend + 'a,
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
-{
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(position)
-        .draw()
-        .map_err(err)
-}
-
-/// Renders the curves to an SVG document.
-pub fn profiles_svg(title: &str, curves: &[Curve]) -> Result<String, CliError> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1100, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
-        let panels = root.split_evenly((1, 2));
-        let z_max = curves
+/// The y-range [0, top] of a panel: the largest value of the curves that are trusted (all of
+/// them when none is), with 6 % headroom.
+fn panel_top(values: &[Vec<f64>], trusted: &[bool]) -> f64 {
+    let any = trusted.iter().any(|&t| t);
+    let top = max_finite(
+        values
             .iter()
-            .flat_map(|c| c.points.iter().map(|p| p.0))
-            .fold(0.0f64, f64::max)
-            .max(1e-9);
-        for (k, panel) in panels.iter().enumerate() {
-            let value = |p: &(f64, f64, f64)| if k == 0 { p.1 } else { p.2 };
-            let y_max = curves
-                .iter()
-                .flat_map(|c| c.points.iter().map(value))
-                .fold(0.0f64, f64::max)
-                .max(1e-12)
-                * 1.05;
-            let y_label = if k == 0 {
-                "n* = n d³"
-            } else {
-                "T* = T/(m g d)"
-            };
-            let mut chart = ChartBuilder::on(panel)
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(0.0..z_max, 0.0..y_max)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("z* = z/d")
-                .y_desc(y_label)
-                .draw()
-                .map_err(err)?;
-            for (i, c) in curves.iter().enumerate() {
-                let pts = c.points.iter().map(|p| (p.0, value(p))).collect();
-                labelled_line(&mut chart, pts, COLORS[i % COLORS.len()], c.label.clone())?;
-            }
-            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        }
-        root.present().map_err(err)?;
+            .zip(trusted)
+            .filter(|(_, t)| **t || !any)
+            .flat_map(|(v, _)| v.iter().copied()),
+    )
+    .unwrap_or(1.0);
+    if top > 0.0 { top * 1.06 } else { 1.0 }
+}
+
+/// The legend label of a model curve: its name, and (!) when it leaves its range of validity.
+fn curve_label(c: &Curve) -> String {
+    if c.outside_validity.is_empty() {
+        c.label.clone()
+    } else {
+        format!("{} (!)", c.label)
     }
-    Ok(svg)
+}
+
+/// The frame of a profile figure: a legend when there are several curves or a marked one, and
+/// the notes on the marked ones.
+fn profiles_frame<'a>(title: &'a str, curves: &[Curve], looks: &[LineLook]) -> Frame<'a> {
+    let marked: Vec<&Curve> = curves
+        .iter()
+        .filter(|c| !c.outside_validity.is_empty())
+        .collect();
+    let legend = if curves.len() > 1 || !marked.is_empty() {
+        curves
+            .iter()
+            .zip(looks)
+            .map(|(c, l)| Entry {
+                swatch: Swatch::Line(*l),
+                label: curve_label(c),
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut notes = Vec::new();
+    if !marked.is_empty() {
+        let range = if marked.len() < curves.len() {
+            "; the y-ranges are set by the closures inside their range"
+        } else {
+            ""
+        };
+        notes.push(format!(
+            "(!) outside the closure's range of validity, drawn dashed{range}:"
+        ));
+        notes.extend(
+            marked
+                .iter()
+                .flat_map(|c| c.outside_validity.iter().map(|w| format!("– {w}"))),
+        );
+    }
+    Frame {
+        title: Some(title),
+        legend,
+        notes,
+    }
+}
+
+/// Renders the curves to an SVG document: n*(z*) and T*(z*) side by side.
+pub fn profiles_svg(
+    title: &str,
+    curves: &[Curve],
+    size: Option<PlotSize>,
+) -> Result<String, CliError> {
+    let flagged: Vec<bool> = curves
+        .iter()
+        .map(|c| !c.outside_validity.is_empty())
+        .collect();
+    let names: Vec<&str> = curves.iter().map(|c| c.label.as_str()).collect();
+    let looks = model_looks(&names, &flagged);
+    let frame = profiles_frame(title, curves, &looks);
+    let size = size.map_or_else(
+        || (1100, (470.0 + frame.height(1100.0)).round() as u32),
+        |s| (s.width, s.height),
+    );
+    let canvas = Canvas::new(size.0, size.1);
+    let root = canvas.area();
+    let body = frame.draw(&canvas, &root, size, (480.0, 260.0))?;
+    let panels = body.split_evenly((1, 2));
+    let z_max = max_finite(curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)))
+        .filter(|z| *z > 0.0)
+        .unwrap_or(1.0);
+    let trusted: Vec<bool> = flagged.iter().map(|f| !f).collect();
+    for (k, panel) in panels.iter().enumerate() {
+        let value = |p: &(f64, f64, f64)| if k == 0 { p.1 } else { p.2 };
+        let values: Vec<Vec<f64>> = curves
+            .iter()
+            .map(|c| c.points.iter().map(value).collect())
+            .collect();
+        let top = panel_top(&values, &trusted);
+        let mut chart = ChartBuilder::on(panel)
+            .margin_top(px(8.0))
+            .margin_right(px(20.0))
+            .margin_left(px(8.0))
+            .x_label_area_size(px(48.0))
+            .y_label_area_size(px(64.0))
+            .build_cartesian_2d(0.0..z_max, 0.0..top)
+            .map_err(err)?;
+        mesh(&mut chart.configure_mesh())
+            .x_desc("height z* [d]")
+            .y_desc(if k == 0 {
+                "density n* [grains per d³]"
+            } else {
+                "temperature T* [m g d]"
+            })
+            .draw()
+            .map_err(err)?;
+        for i in drawing_order(&looks) {
+            let c = &curves[i];
+            let pts: Vec<(f64, f64)> = c.points.iter().map(|p| (p.0, value(p))).collect();
+            let class = if flagged[i] {
+                "model outside-validity"
+            } else {
+                "model"
+            };
+            let attributes = [("class", class), ("data-closure", c.label.as_str())];
+            draw_line(
+                &mut chart,
+                &canvas,
+                &pts,
+                (0.0, top),
+                &looks[i],
+                &attributes,
+            )?;
+        }
+    }
+    Ok(canvas.finish())
 }
