@@ -133,7 +133,25 @@ fn nmr_pipeline_on_the_examples() {
             "z = {z}: {a} ± {e} vs {truth}"
         );
     }
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("Gaussian"));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("Gaussian"));
+    // the reference lines: each its own colour and dash pattern, not the gridlines' grey
+    let refs = common::svg_groups(&text, "reference");
+    assert_eq!(refs.len(), 2);
+    let strokes: Vec<&str> = refs
+        .iter()
+        .map(|g| {
+            let body = common::svg_group_body(&text, g);
+            common::svg_attr(body, "stroke").unwrap()
+        })
+        .collect();
+    assert_ne!(strokes[0], strokes[1]);
+    assert!(strokes.iter().all(|s| *s != "#000000"), "{strokes:?}");
+    let dashes: Vec<_> = refs
+        .iter()
+        .map(|g| common::svg_attr(g, "stroke-dasharray"))
+        .collect();
+    assert!(dashes[0].is_some() && dashes[0] != dashes[1], "{dashes:?}");
     let (code, out, _) = granhydro(&[
         "nmr",
         "cylinder",

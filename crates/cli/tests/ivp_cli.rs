@@ -112,6 +112,18 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     assert_eq!(ours.len(), 33);
     assert!(ours[32] > ours[0] + 6.0, "{ours:?}");
     let text = std::fs::read_to_string(&svg).unwrap();
+    // Dormand–Prince fails on every run of the stiff VDPOL: named in a note, not in the legend.
+    assert!(
+        rows.iter()
+            .filter(|r| r["method"] == "dopri5")
+            .all(|r| r.get("error").is_some())
+    );
+    assert!(text.contains(">radau5</text>") && text.contains(">radau5-direct</text>"));
+    assert!(!text.contains(">dopri5</text>"), "dopri5 in the legend");
+    assert!(text.contains("dopri5: every run failed"));
+    // decade tick labels on both log axes, more than two on each
+    let decades = text.matches(">10⁻").count() + text.matches("×10⁻").count();
+    assert!(decades >= 6, "{decades} power-of-ten tick labels");
     if cfg!(feature = "peer") {
         assert!(
             rows.iter()

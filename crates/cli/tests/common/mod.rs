@@ -30,3 +30,43 @@ pub fn temp_path(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
+
+/// The opening tags of the SVG groups (`<g ...>`) whose class list holds `class`.
+#[allow(dead_code)]
+pub fn svg_groups<'a>(svg: &'a str, class: &str) -> Vec<&'a str> {
+    svg.match_indices("<g ")
+        .filter_map(|(i, _)| {
+            let tag = &svg[i..i + svg[i..].find('>')? + 1];
+            svg_attr(tag, "class")?
+                .split(' ')
+                .any(|c| c == class)
+                .then_some(tag)
+        })
+        .collect()
+}
+
+/// The value of attribute `name` in an SVG tag.
+#[allow(dead_code)]
+pub fn svg_attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let len = tag[start..].find('"')?;
+    Some(&tag[start..start + len])
+}
+
+/// The SVG elements inside the first group whose opening tag is `tag`.
+#[allow(dead_code)]
+pub fn svg_group_body<'a>(svg: &'a str, tag: &str) -> &'a str {
+    let start = svg.find(tag).map_or(svg.len(), |i| i + tag.len());
+    let end = svg[start..].find("</g>").map_or(svg.len(), |e| start + e);
+    &svg[start..end]
+}
+
+/// Asserts that an SVG document holds no non-finite number.
+#[allow(dead_code)]
+pub fn assert_finite_svg(svg: &str) {
+    assert!(svg.starts_with("<svg"), "not an SVG document");
+    for bad in ["NaN", "inf"] {
+        assert!(!svg.contains(bad), "the SVG holds {bad}");
+    }
+}
