@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
 # Regenerates the model curves of the study's Figs. 10, 9, 11 and
-# 12 of Huan et al. 2004 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, and the closure
-# comparison on the N60 G15 bed.
+# 12 of Huan et al. 2004 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, the closure
+# comparison on the N60 G15 bed, and the joint fits of examples/study.
+#
+# Runs from any directory; the binary is run through cargo, so a CARGO_TARGET_DIR (or a
+# configured target directory) is honoured.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
 cargo build --release -q -p granhydro-cli
-bin=target/release/granhydro
+granhydro() { cargo run --release -q -p granhydro-cli -- "$@"; }
 mkdir -p examples/output
 for bed in n45g15 n60g15 n80g15 n60g18; do
-  "$bin" solve "examples/$bed.toml" --points 241 --z-max 12 \
+  granhydro solve "examples/$bed.toml" --points 241 --z-max 12 \
     --output "examples/output/$bed.csv" --plot "examples/output/$bed.svg"
 done
-"$bin" compare examples/n60g15.toml --closures garzo-dufty,lun,elastic-enskog \
+# Lun and elastic Enskog at ε = 0.87 are outside their range ε ≥ 0.9: dashed and marked (!).
+granhydro compare examples/n60g15.toml --closures garzo-dufty,lun,elastic-enskog \
   --z-max 12 --plot examples/output/n60g15-compare.svg
-# The joint fit of examples/study (synthetic data from Garzó–Dufty at ε = 0.87), three theories.
-"$bin" fit examples/study/study.toml --closures garzo-dufty,lun,elastic-enskog \
+# The joint fit of examples/study (synthetic data from Garzó–Dufty at ε = 0.87), three theories,
+# and all five (the dilute theories fit these dense beds badly and are flagged).
+granhydro fit examples/study/study.toml --closures garzo-dufty,lun,elastic-enskog \
   --plot examples/output/study-fit.svg
+granhydro fit examples/study/study.toml \
+  --closures garzo-dufty,lun,sela-goldhirsch,elastic-enskog,brey-dufty-kim-santos \
+  --plot examples/output/study-fit-all-closures.svg
