@@ -2,6 +2,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
+use crate::figure::PlotSize;
 use crate::output::write_atomic;
 use crate::plot::fit_svg;
 use clap::Args;
@@ -26,7 +27,8 @@ pub struct FitArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
-    /// Draw the data with each fitted model to an SVG file.
+    /// Draw the data with each fitted model and the residuals to an SVG file; flagged fits
+    /// (with warnings) are dashed and do not set the y-ranges.
     #[arg(long, value_name = "fit.svg")]
     pub plot: Option<PathBuf>,
     /// Also give every fitted parameter its profile-likelihood interval of SIGMAS standard
@@ -35,6 +37,9 @@ pub struct FitArgs {
     /// `profile_intervals`.
     #[arg(long, value_name = "SIGMAS", num_args = 0..=1, default_missing_value = "1")]
     pub profile_intervals: Option<f64>,
+    /// Size of the plot in pixels (default 1100 wide, 330 high per data set).
+    #[arg(long, value_name = "WxH", requires = "plot")]
+    pub plot_size: Option<PlotSize>,
 }
 
 /// A parameter's profile-likelihood interval as JSON: its width in σ and the two ends, each
@@ -143,7 +148,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         fits.push(f);
     }
     if let Some(path) = &args.plot {
-        write_atomic(path, fit_svg(&study, &fits)?.as_bytes())?;
+        write_atomic(path, fit_svg(&study, &fits, args.plot_size)?.as_bytes())?;
     }
     match args.format {
         Format::Json => {
