@@ -6,16 +6,18 @@
 //! with FRACTION the part of the bed's mass the heights cover (0.999: the whole bed; 0.667: the
 //! lower two thirds) and MODE `fitted` (normalize = true), `trapezoid` (the old rescaling) or
 //! `exact` (densities in the model's units); a fourth argument `profile` has the fits find
-//! 2σ profile-likelihood intervals and measures with those as well as with standard errors.
+//! 2σ profile-likelihood intervals and measures with those as well as with standard errors;
+//! `ratio` measures the same intervals' coverage by the likelihood ratio at the truth (one
+//! constrained fit per parameter instead of a search; see `Uncertainty::LikelihoodRatio`).
 
 #[path = "../tests/common/twin.rs"]
 mod twin;
 
-use twin::{Normalization, pulls, report, summarize};
+use twin::{Normalization, Uncertainty, pulls, report, summarize};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: twin_normalize CLOSURE FRACTION fitted|trapezoid|exact [profile]";
+    let usage = "usage: twin_normalize CLOSURE FRACTION fitted|trapezoid|exact [profile|ratio]";
     let (Some(name), Some(fraction), Some(mode)) = (args.get(1), args.get(2), args.get(3)) else {
         eprintln!("{usage}");
         std::process::exit(2);
@@ -33,17 +35,25 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let profile = args.get(4).is_some_and(|a| a == "profile");
-    let draws = pulls(name, fraction, how, profile, twin::DRAWS);
+    let by = match args.get(4).map(String::as_str) {
+        None => Uncertainty::Standard,
+        Some("profile") => Uncertainty::ProfileIntervals,
+        Some("ratio") => Uncertainty::LikelihoodRatio,
+        Some(_) => {
+            eprintln!("{usage}");
+            std::process::exit(2);
+        }
+    };
+    let draws = pulls(name, fraction, how, by, twin::DRAWS);
     let standard: Vec<Vec<f64>> = draws.iter().map(|d| d.standard.clone()).collect();
     print_pulls(
         &format!("{name}, mass fraction {fraction}, {mode}, standard errors"),
         &standard,
     );
-    if profile {
+    if by != Uncertainty::Standard {
         let profiled: Vec<Vec<f64>> = draws.iter().filter_map(|d| d.profile.clone()).collect();
         print_pulls(
-            &format!("{name}, mass fraction {fraction}, {mode}, 2σ profile-likelihood intervals"),
+            &format!("{name}, mass fraction {fraction}, {mode}, profile likelihood ({by:?})"),
             &profiled,
         );
     }

@@ -44,13 +44,15 @@
 //! profile fit is far from linear: in twin experiments whose data cover only the lower two
 //! thirds of each bed's mass, q0* and z0 of a bed are so correlated that χ² is skewed and in
 //! some draws has a second minimum within Δχ² = 4, and the ±2σ intervals held the truth in only
-//! 51–84 % of the draws (`examples/twin_normalize.rs`). `profile_intervals = s` (or `granhydro
+//! 51–93 % of the draws, depending on the parameter (`examples/twin_normalize.rs`, densities in
+//! exact units). `profile_intervals = s` (or `granhydro
 //! fit --profile-intervals s`) adds to every fitted parameter its s-σ profile-likelihood
 //! interval: the range where χ², minimized over all other parameters, stays within s² of its
 //! minimum (Wilks' theorem; the MINOS errors of MINUIT), found by
 //! [`granhydro_lsq::profile`]. With them the same twin experiments cover the truth in 90–97 %
 //! of the draws at 2σ and the mean pull of ε drops from +0.46 to +0.07. The search also restarts
-//! the fit when it meets a lower χ² (a fit stopped in a local minimum) and warns when an
+//! the fit when it meets a lower χ² (a fit stopped in a local minimum; much of the gain is
+//! there, for from a start 20 % off some of those fits stop in one) and warns when an
 //! interval stays open or differs from ±s σ by more than [`NON_QUADRATIC_RATIO`]. Cost: about ten
 //! constrained fits per parameter, so it is asked for, not done by default.
 //!
@@ -315,6 +317,19 @@ impl Study {
         self.datasets
             .iter()
             .all(|d| d.data.n_err.is_some() && d.data.t_err.is_some())
+    }
+
+    /// The optimizer's options of the study fit: χ² to 1e-10 relative, weighted when the data
+    /// carry both error columns.
+    pub fn fit_options(&self) -> FitOptions {
+        FitOptions {
+            ftol: 1e-10,
+            xtol: 1e-8,
+            gtol: 0.0,
+            max_iterations: 200,
+            max_evaluations: 2000,
+            absolute_sigma: self.weighted(),
+        }
     }
 
     /// Where each data set's parameters sit in [`Study::parameters`].
@@ -713,14 +728,7 @@ pub fn fit_study(
     progress: Option<&ProgressFn<'_>>,
 ) -> Result<StudyFit, StudyFitError> {
     let model = StudyModel::new(study, closure_name)?.with_progress(progress);
-    let options = FitOptions {
-        ftol: 1e-10,
-        xtol: 1e-8,
-        gtol: 0.0,
-        max_iterations: 200,
-        max_evaluations: 2000,
-        absolute_sigma: study.weighted(),
-    };
+    let options = study.fit_options();
     let start = study.parameters()?;
     let model_error = |at: &str, source| FitError::Model {
         at: at.into(),

@@ -5,8 +5,9 @@
 use granhydro_closures::{Closure, closure_by_name};
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::data::ProfileData;
-use granhydro_fit::study::{Dataset, Study, fit_study};
+use granhydro_fit::study::{Dataset, Study, StudyModel, fit_study};
 use granhydro_integrator::{Bed, Drive, Profile, ProfileOptions};
+use granhydro_lsq::{FitResult, fit};
 
 pub const BEDS: [(&str, f64, f64, f64); 4] = [
     ("N45 G15", 2.56, 3.3, 0.45),
@@ -74,24 +75,40 @@ pub fn rescale_by_trapezoid(d: &mut ProfileData, area_density: f64) {
     scale_densities(d, s);
 }
 
-/// The pulls (fitted − true)/σ of every parameter of one draw, in the study's parameter order.
+/// How a draw measures the fit's uncertainty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Uncertainty {
+    /// Standard errors only.
+    Standard,
+    /// The fit's 2σ profile-likelihood intervals (`profile_intervals = 2`).
+    ProfileIntervals,
+    /// The likelihood ratio at the truth: per parameter one fit with that parameter held at its
+    /// true value; the truth lies inside the s-σ profile-likelihood interval exactly when
+    /// Δχ² = χ²(truth held) − χ²_min ≤ s², so the signed root ±√Δχ² is the pull those
+    /// intervals imply — at one constrained fit per parameter instead of a search.
+    LikelihoodRatio,
+}
+
+/// The pulls of every parameter of one draw, in the study's parameter order.
 pub struct Draw {
-    /// σ the standard error.
+    /// (fitted − true)/σ, σ the standard error.
     pub standard: Vec<f64>,
-    /// σ half the 2σ profile-likelihood interval's half-width on the truth's side (so a pull
-    /// within ±2 means the truth lies inside the interval), when the fit had the intervals.
+    /// The pulls of the profile likelihood, when measured: for
+    /// [`Uncertainty::ProfileIntervals`] 2(fitted − true)/(half-width of the 2σ interval on
+    /// the truth's side), for [`Uncertainty::LikelihoodRatio`] sign(fitted − true) √Δχ²; a pull
+    /// within ±2 means the truth lies inside the 2σ interval.
     pub profile: Option<Vec<f64>>,
 }
 
-/// One draw; `profile` asks the fit for 2σ profile-likelihood intervals.
-pub fn draw(
+/// The study of draw `seed`: the four beds measured as [`measure`] does, start values 20 % off
+/// (ε from 0.75).
+pub fn study_of(
     name: &str,
     truth: &[Profile],
     seed: u64,
     mass_fraction: f64,
     how: Normalization,
-    profile: bool,
-) -> Draw {
+) -> Study {
     let mut rng = SplitMix64::new(seed);
     let datasets: Vec<Dataset> = BEDS
         .iter()
@@ -112,38 +129,91 @@ pub fn draw(
             }
         })
         .collect();
-    let study = Study {
+    Study {
         closure: closure_by_name(name, Some(0.75), None).unwrap(),
         fit_restitution: true,
         tolerance: 1e-10,
-        profile_intervals: profile.then_some(2.0),
+        profile_intervals: None,
         datasets,
-    };
-    let fit = fit_study(&study, None, None).unwrap_or_else(|e| panic!("{name} draw {seed}: {e}"));
-    let mut truths = vec![EPS];
-    for (&(_, _, q0, z0), _) in BEDS.iter().zip(truth) {
-        truths.extend([q0, z0]);
+    }
+}
+
+/// The true values of the study's parameters, in its order.
+pub fn truths(how: Normalization) -> Vec<f64> {
+    let mut t = vec![EPS];
+    for &(_, _, q0, z0) in &BEDS {
+        t.extend([q0, z0]);
         if how == Normalization::Fitted {
-            truths.push(UNITS);
+            t.push(UNITS);
         }
     }
+    t
+}
+
+/// One draw, its uncertainties measured as `by` says.
+pub fn draw(
+    name: &str,
+    truth: &[Profile],
+    seed: u64,
+    mass_fraction: f64,
+    how: Normalization,
+    by: Uncertainty,
+) -> Draw {
+    let mut study = study_of(name, truth, seed, mass_fraction, how);
+    if by == Uncertainty::ProfileIntervals {
+        study.profile_intervals = Some(2.0);
+    }
+    let fit = fit_study(&study, None, None).unwrap_or_else(|e| panic!("{name} draw {seed}: {e}"));
+    let truths = truths(how);
     let ps = &fit.result.parameters;
     let standard = ps
         .iter()
         .zip(&truths)
         .map(|(p, t)| (p.value - t) / p.stderr.expect("a standard error"))
         .collect();
-    let profile = profile.then(|| {
-        ps.iter()
-            .zip(&truths)
-            .map(|(p, t)| {
-                let iv = p.interval.as_ref().expect("a profile interval");
-                let end = if *t > p.value { iv.upper } else { iv.lower };
-                2.0 * (p.value - t) / (end.value() - p.value).abs()
-            })
-            .collect()
-    });
+    let profile = match by {
+        Uncertainty::Standard => None,
+        Uncertainty::ProfileIntervals => Some(
+            ps.iter()
+                .zip(&truths)
+                .map(|(p, t)| {
+                    let iv = p.interval.as_ref().expect("a profile interval");
+                    let end = if *t > p.value { iv.upper } else { iv.lower };
+                    2.0 * (p.value - t) / (end.value() - p.value).abs()
+                })
+                .collect(),
+        ),
+        Uncertainty::LikelihoodRatio => Some(signed_roots(&study, &fit.result, &truths)),
+    };
     Draw { standard, profile }
+}
+
+/// sign(fitted − true) √(χ²(parameter k held at its truth) − χ²_min) for every parameter k,
+/// each constrained fit started from the best fit; χ²_min is the lowest χ² seen (a constrained
+/// fit below the fit's own minimum shows that the fit stopped in a local one).
+pub fn signed_roots(study: &Study, best: &FitResult, truths: &[f64]) -> Vec<f64> {
+    let model = StudyModel::new(study, None).unwrap();
+    let options = study.fit_options();
+    let mut start = study.parameters().unwrap();
+    for (p, b) in start.iter_mut().zip(&best.parameters) {
+        p.value = b.value;
+    }
+    let held: Vec<f64> = (0..start.len())
+        .map(|k| {
+            let mut p = start.clone();
+            p[k].value = truths[k];
+            p[k].fixed = true;
+            fit(&model, &p, &options)
+                .unwrap_or_else(|e| panic!("{} held at its truth: {e}", p[k].name))
+                .chi2
+        })
+        .collect();
+    let chi2_min = held.iter().cloned().fold(best.chi2, f64::min);
+    held.iter()
+        .zip(&best.parameters)
+        .zip(truths)
+        .map(|((c, p), t)| (p.value - t).signum() * (c - chi2_min).max(0.0).sqrt())
+        .collect()
 }
 
 /// `draws` draws, on two threads.
@@ -151,7 +221,7 @@ pub fn pulls(
     name: &str,
     mass_fraction: f64,
     how: Normalization,
-    profile: bool,
+    by: Uncertainty,
     draws: u64,
 ) -> Vec<Draw> {
     let truth_closure: Box<dyn Closure> = closure_by_name(name, Some(EPS), None).unwrap();
@@ -170,7 +240,7 @@ pub fn pulls(
                 scope.spawn(move || {
                     (0..draws)
                         .filter(|s| s % 2 == w)
-                        .map(|s| draw(name, truth, 1000 + s, mass_fraction, how, profile))
+                        .map(|s| draw(name, truth, 1000 + s, mass_fraction, how, by))
                         .collect::<Vec<_>>()
                 })
             })
@@ -184,7 +254,7 @@ pub fn pulls(
 
 /// Mean pull of ε and the 2σ coverage of every parameter over the draws, by standard errors.
 pub fn campaign(name: &str, mass_fraction: f64, how: Normalization) -> (f64, Vec<f64>) {
-    let all: Vec<Vec<f64>> = pulls(name, mass_fraction, how, false, DRAWS)
+    let all: Vec<Vec<f64>> = pulls(name, mass_fraction, how, Uncertainty::Standard, DRAWS)
         .into_iter()
         .map(|d| d.standard)
         .collect();

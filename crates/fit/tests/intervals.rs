@@ -1,0 +1,74 @@
+//! Profile-likelihood intervals of a study fit, end to end, on one twin-experiment draw whose data
+//! cover only the lower two thirds of each bed's mass (densities in exact units; see
+//! `tests/normalize.rs` for the setup). From the start 20 % off, the fit of draw 1002 stops in a
+//! local minimum (χ² ≈ 136.44 where a fit from the truth reaches ≈ 135.70); the profile search
+//! must find the lower χ², restart there and say so, and return closed intervals that hold the
+//! fitted value.
+
+mod common;
+
+use common::twin::{BEDS, EPS, Normalization, study_of, truths};
+use granhydro_closures::closure_by_name;
+use granhydro_fit::study::{StudyModel, fit_study};
+use granhydro_integrator::{Bed, Drive, Profile, ProfileOptions};
+use granhydro_lsq::fit;
+
+fn truth_profiles() -> Vec<Profile> {
+    let gd = closure_by_name("garzo-dufty", Some(EPS), None).unwrap();
+    let options = ProfileOptions::with_tolerance(1e-10);
+    BEDS.iter()
+        .map(|&(_, n_a, q0, _)| {
+            let bed = Bed::new(n_a, Drive::HeatInput(q0)).unwrap();
+            bed.solve(gd.as_ref(), &options).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn the_profile_search_leaves_a_local_minimum_and_brackets_every_parameter() {
+    let truth = truth_profiles();
+    let mut study = study_of("garzo-dufty", &truth, 1002, 0.667, Normalization::Exact);
+    let plain = fit_study(&study, None, None).unwrap();
+    // the reference: the fit started at the truth
+    let model = StudyModel::new(&study, None).unwrap();
+    let mut start = study.parameters().unwrap();
+    for (p, t) in start.iter_mut().zip(truths(Normalization::Exact)) {
+        p.value = t;
+    }
+    let from_truth = fit(&model, &start, &study.fit_options()).unwrap();
+    assert!(
+        plain.result.chi2 > from_truth.chi2 + 0.5,
+        "the draw no longer stops in a local minimum: {} vs {}",
+        plain.result.chi2,
+        from_truth.chi2
+    );
+    study.profile_intervals = Some(2.0);
+    let profiled = fit_study(&study, None, None).unwrap();
+    let r = &profiled.result;
+    assert!(r.stats.restarts >= 1);
+    assert!(
+        r.chi2 <= from_truth.chi2 + 1e-3,
+        "{} vs {}",
+        r.chi2,
+        from_truth.chi2
+    );
+    assert!(
+        profiled.warnings.iter().any(|w| w.contains("restarted")),
+        "{:?}",
+        profiled.warnings
+    );
+    for p in &r.parameters {
+        let iv = p.interval.as_ref().unwrap();
+        assert!(
+            iv.lower.is_found() && iv.upper.is_found(),
+            "{}: {iv:?}",
+            p.name
+        );
+        assert!(
+            iv.contains(p.value),
+            "{}: {} outside {iv:?}",
+            p.name,
+            p.value
+        );
+    }
+}
