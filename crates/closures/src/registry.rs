@@ -85,16 +85,51 @@ fn spec_error(e: impl std::fmt::Display) -> ClosureError {
     ClosureError::Spec(e.to_string().trim_end().to_owned())
 }
 
-/// Any registered closure from a JSON specification, e.g.
-/// `{"type": "lun", "restitution": 0.9}`.
-pub fn closure_from_json(spec: &str) -> Result<Box<dyn Closure>, ClosureError> {
-    serde_json::from_str(spec).map_err(spec_error)
+/// A specification in the form of a scene file: the closure as its `closure` table.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InScene {
+    closure: Box<dyn Closure>,
 }
 
-/// Any registered closure from a TOML specification, e.g.
-/// `type = "garzo-dufty"` / `restitution = 0.87`.
+/// Whether a specification is written as in a scene file (`closure = { type = ... }`) rather
+/// than bare (`type = ...` at the top): it has no top-level `type` and a `closure` table. The
+/// one rule for both formats.
+fn in_scene_form(has_type: bool, closure_is_table: bool) -> bool {
+    !has_type && closure_is_table
+}
+
+/// Any registered closure from a JSON specification, bare (`{"type": "lun", "restitution":
+/// 0.9}`) or as in a scene file (`{"closure": {"type": "lun", "restitution": 0.9}}`).
+pub fn closure_from_json(spec: &str) -> Result<Box<dyn Closure>, ClosureError> {
+    let value: Value = serde_json::from_str(spec).map_err(spec_error)?;
+    if in_scene_form(
+        value.get("type").is_some(),
+        value.get("closure").is_some_and(Value::is_object),
+    ) {
+        // parsed again from the text, so that errors keep their line and column
+        serde_json::from_str::<InScene>(spec).map(|s| s.closure)
+    } else {
+        serde_json::from_str(spec)
+    }
+    .map_err(spec_error)
+}
+
+/// Any registered closure from a TOML specification, bare (`type = "garzo-dufty"` /
+/// `restitution = 0.87`) or as in a scene file (`closure = { type = "garzo-dufty",
+/// restitution = 0.87 }`).
 pub fn closure_from_toml(spec: &str) -> Result<Box<dyn Closure>, ClosureError> {
-    toml::from_str(spec).map_err(spec_error)
+    let table: toml::Table = toml::from_str(spec).map_err(spec_error)?;
+    if in_scene_form(
+        table.contains_key("type"),
+        table.get("closure").is_some_and(toml::Value::is_table),
+    ) {
+        // parsed again from the text, so that errors keep their line and column
+        toml::from_str::<InScene>(spec).map(|s| s.closure)
+    } else {
+        toml::from_str(spec)
+    }
+    .map_err(spec_error)
 }
 
 /// A closure from its JSON value (`{"type": name, ...parameters}`); an unknown name gives an

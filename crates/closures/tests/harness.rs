@@ -370,6 +370,45 @@ fn serde_round_trip_toml_and_json() {
     assert_eq!(c.restitution(), 1.0);
 }
 
+#[test]
+fn specifications_bare_or_as_in_a_scene_file_in_toml_and_json() {
+    use granhydro_closures::{closure_from_json, closure_from_toml};
+    let toml_forms = [
+        "type = \"lun\"\nrestitution = 0.9\npair_correlation = \"torquato\"",
+        "closure = { type = \"lun\", restitution = 0.9, pair_correlation = \"torquato\" }",
+        "[closure]\ntype = \"lun\"\nrestitution = 0.9\npair_correlation = \"torquato\"",
+    ];
+    let json_forms = [
+        r#"{"type": "lun", "restitution": 0.9, "pair_correlation": "torquato"}"#,
+        r#"{"closure": {"type": "lun", "restitution": 0.9, "pair_correlation": "torquato"}}"#,
+    ];
+    let closures = toml_forms
+        .iter()
+        .map(|t| closure_from_toml(t))
+        .chain(json_forms.iter().map(|j| closure_from_json(j)));
+    for c in closures {
+        let c = c.unwrap();
+        assert_eq!(c.name(), "lun");
+        assert_eq!(c.restitution(), 0.9);
+        assert_eq!(c.pair_correlation(), Some(PairCorrelation::TORQUATO));
+    }
+    // errors in the scene form still name the line and what is wrong
+    let msg = closure_from_toml("# comment\nclosure = { type = \"lun\", restitution = 1.5 }")
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("line 2") && msg.contains("(0, 1]"), "{msg}");
+    // a scene file is not a closure specification: its other keys are named
+    let msg =
+        closure_from_toml("closure = { type = \"lun\", restitution = 0.9 }\narea_density = 3")
+            .unwrap_err()
+            .to_string();
+    assert!(msg.contains("area_density"), "{msg}");
+    let msg = closure_from_json(r#"{"type": "lun", "restitution": "high"}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("line 1"), "{msg}");
+}
+
 fn arb_state() -> impl Strategy<Value = (f64, f64, f64)> {
     // n* over [0, 1.15] (φ up to 0.6), T over 1e-3..1e3 log-uniform, ε over (0.05, 1]
     (0.0..1.15f64, -3.0..3.0f64, 0.05..=1.0f64).prop_map(|(n, lt, e)| (n, 10f64.powf(lt), e))

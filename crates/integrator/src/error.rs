@@ -31,9 +31,10 @@ pub enum ProfileError {
     /// The closure rejected a state or its parameters.
     #[error(transparent)]
     Closure(#[from] ClosureError),
-    /// A scene file could not be read: the parser's message names the key and the line.
-    #[error("{}", .0.to_string().trim_end())]
-    Scene(#[source] toml::de::Error),
+    /// A scene file (TOML or JSON) could not be read: the parser's message, which names the key
+    /// and the line.
+    #[error("{0}")]
+    Scene(String),
     /// ε = 1 with q0 > 0: no dissipation, so no steady state (docs/physics/model.md §4.3).
     #[error(
         "no steady state without dissipation: `{closure}` has ε = 1 (P_c = 0), so the heat input \

@@ -2,7 +2,7 @@
 //! sets and the files: a [`Bed`] (area density and [`Drive`]) and a [`Scene`] (a bed, a
 //! closure, solver options).
 //!
-//! Scene file (TOML):
+//! Scene file (TOML, or the same keys in JSON):
 //!
 //! ```toml
 //! name = "N60 G15"                       # optional label
@@ -160,8 +160,19 @@ impl SceneSpec {
 
     /// Parses a scene from TOML text; errors name the offending key and line.
     pub fn from_toml(text: &str) -> Result<SceneSpec, ProfileError> {
-        toml::from_str(text).map_err(ProfileError::Scene)
+        toml::from_str(text).map_err(scene_error)
     }
+
+    /// Parses a scene from JSON text (the same keys, e.g. `{"closure": {"type":
+    /// "garzo-dufty", "restitution": 0.87}, "area_density": 3.42, "heat_input": 3.4}`); errors
+    /// name the offending key and line.
+    pub fn from_json(text: &str) -> Result<SceneSpec, ProfileError> {
+        serde_json::from_str(text).map_err(scene_error)
+    }
+}
+
+fn scene_error(e: impl std::fmt::Display) -> ProfileError {
+    ProfileError::Scene(e.to_string().trim_end().to_owned())
 }
 
 /// Everything a profile needs: a closure, a bed, solver options, and a label. (De)serializes
