@@ -1,9 +1,11 @@
 //! `granhydro closure list | eval`.
 
 use crate::CliError;
+use crate::spec_file;
 use clap::{Args, Subcommand, ValueEnum};
 use granhydro_closures::{
-    Closure, PairCorrelation, State, closure_by_name, closure_from_toml, registered,
+    Closure, PairCorrelation, State, closure_by_name, closure_from_json, closure_from_toml,
+    closure_like, registered,
 };
 use std::path::PathBuf;
 
@@ -25,53 +27,90 @@ pub enum Format {
     Json,
 }
 
-/// A closure given by name and parameters, or by a TOML file.
+/// A closure given by name and parameters, or by a TOML or JSON file; over a scene's closure,
+/// each flag changes what it names and keeps the rest.
 #[derive(Args, Debug, Clone)]
 pub struct ClosureSpec {
-    /// Closure name (see `granhydro closure list`).
+    /// Closure name (see `granhydro closure list`). Over a scene or example: that theory with
+    /// the scene's restitution and pair correlation.
     #[arg(long, conflicts_with = "closure_file")]
     pub closure: Option<String>,
-    /// Normal restitution coefficient ε ∈ (0, 1].
+    /// Normal restitution coefficient ε ∈ (0, 1]; over a scene, example or closure file it
+    /// replaces theirs.
     #[arg(long, allow_negative_numbers = true)]
     pub restitution: Option<f64>,
     /// Pair correlation at contact for dense closures: carnahan-starling (default), ma-ahmadi,
-    /// torquato, lun-savage.
+    /// torquato, lun-savage; over a scene, example or closure file it replaces theirs.
     #[arg(long)]
     pub pair_correlation: Option<String>,
-    /// A TOML file with the closure, e.g. `type = "garzo-dufty"`, `restitution = 0.87`.
+    /// A closure file: TOML (`type = "garzo-dufty"` and `restitution = 0.87` on their own
+    /// lines, or as in a scene file `closure = { type = "garzo-dufty", restitution = 0.87 }`),
+    /// or the same in JSON for a name ending in `.json`.
     #[arg(long, value_name = "SPEC.toml")]
     pub closure_file: Option<PathBuf>,
 }
 
 impl ClosureSpec {
+    /// Whether the flags name a closure (by name or file), not only some of its parameters.
+    pub fn names_a_closure(&self) -> bool {
+        self.closure.is_some() || self.closure_file.is_some()
+    }
+
+    /// Whether any closure flag is given.
+    pub fn is_given(&self) -> bool {
+        self.names_a_closure() || self.restitution.is_some() || self.pair_correlation.is_some()
+    }
+
     /// Builds the closure the flags describe.
     pub fn build(&self) -> Result<Box<dyn Closure>, CliError> {
-        if let Some(path) = &self.closure_file {
-            if self.restitution.is_some() || self.pair_correlation.is_some() {
-                return Err(CliError::Input(
-                    "--closure-file carries its own parameters; drop --restitution and --pair-correlation".into(),
-                ));
-            }
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::Input(format!("cannot read closure file {}: {e}", path.display()))
-            })?;
-            return closure_from_toml(&text)
-                .map_err(|e| CliError::Input(format!("{}: {e}", path.display())));
-        }
-        let name = self.closure.as_deref().ok_or_else(|| {
-            CliError::Input(
-                "give --closure NAME (see `granhydro closure list`) or --closure-file SPEC.toml"
-                    .into(),
-            )
-        })?;
+        self.build_over(None)
+    }
+
+    /// The closure the flags describe over `base` (a scene's closure), the flags winning:
+    /// `--closure-file` or `--closure NAME` replace the theory (NAME with the restitution and
+    /// pair correlation of `base`), then `--restitution` and `--pair-correlation` set theirs.
+    pub fn build_over(&self, base: Option<&dyn Closure>) -> Result<Box<dyn Closure>, CliError> {
         let model = self
             .pair_correlation
             .as_deref()
             .map(str::parse::<PairCorrelation>)
             .transpose()
             .map_err(|e| CliError::Input(e.to_string()))?;
-        Ok(closure_by_name(name, self.restitution, model)?)
+        let mut closure = match (&self.closure_file, self.closure.as_deref(), base) {
+            (Some(path), _, _) => {
+                spec_file::read(path, "closure file", closure_from_toml, closure_from_json)?
+            }
+            (None, Some(name), Some(base)) => closure_like(name, base)?,
+            (None, Some(name), None) => {
+                return Ok(closure_by_name(name, self.restitution, model)?);
+            }
+            (None, None, Some(base)) => base.try_clone()?,
+            (None, None, None) => {
+                return Err(CliError::Input(
+                    "give --closure NAME (see `granhydro closure list`) or --closure-file \
+                     SPEC.toml"
+                        .into(),
+                ));
+            }
+        };
+        if let Some(e) = self.restitution {
+            closure = closure.with_restitution(e)?;
+        }
+        if let Some(m) = model {
+            closure = closure.with_parameter("pair_correlation", m.name())?;
+        }
+        Ok(closure)
     }
+}
+
+/// A closure with its parameters in words: "garzo-dufty (ε = 0.87, pair correlation
+/// carnahan-starling)", the pair correlation named for dense closures.
+pub fn closure_text(closure: &dyn Closure) -> String {
+    let pair = closure
+        .pair_correlation()
+        .map(|m| format!(", pair correlation {m}"))
+        .unwrap_or_default();
+    format!("{} (ε = {}{pair})", closure.name(), closure.restitution())
 }
 
 #[derive(Args, Debug)]
@@ -137,14 +176,9 @@ fn eval(args: EvalArgs) -> Result<(), CliError> {
             println!("{obj}");
         }
         Format::Text => {
-            let pc = closure
-                .pair_correlation()
-                .map(|m| format!(", chi = {m}"))
-                .unwrap_or_default();
             println!(
-                "{} (restitution {}{pc}) at n* = {}, T* = {} (dimensionless, m = d = g = 1)",
-                closure.name(),
-                closure.restitution(),
+                "{} at n* = {}, T* = {} (dimensionless, m = d = g = 1)",
+                closure_text(closure.as_ref()),
                 args.density,
                 args.temperature
             );

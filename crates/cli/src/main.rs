@@ -20,6 +20,7 @@ mod plot;
 mod plot;
 mod scene_args;
 mod solve_cmd;
+mod spec_file;
 mod sweep;
 mod synth_cmd;
 

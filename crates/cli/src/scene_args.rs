@@ -1,7 +1,8 @@
 //! The bed a command runs on: a scene file, a built-in example, or flags.
 
 use crate::CliError;
-use crate::closure_cmd::ClosureSpec;
+use crate::closure_cmd::{ClosureSpec, closure_text};
+use crate::spec_file;
 use clap::Args;
 use granhydro_closures::Closure;
 use granhydro_integrator::{Profile, ProfileError, Scene, SceneSpec};
@@ -16,14 +17,16 @@ pub const EXAMPLES: [(&str, &str); 4] = [
     ("n60g18", include_str!("../../../examples/n60g18.toml")),
 ];
 
-/// A bed and closure from a scene file, a built-in example or flags (flags override the
-/// scene's bed and solver settings).
+/// A bed and closure from a scene file, a built-in example or flags (each flag given
+/// overrides its field of the scene or example).
 #[derive(Args, Debug)]
 pub struct SceneArgs {
-    /// Scene file (TOML: closure, area_density, heat_input, optional `[solver]` table).
+    /// Scene file: TOML (closure, area_density, heat_input, optional `[solver]` table), or
+    /// the same keys in JSON for a name ending in `.json`. Flags override its fields.
     #[arg(value_name = "SCENE.toml")]
     pub scene: Option<PathBuf>,
-    /// A built-in example scene: n45g15, n60g15, n80g15, n60g18 (the study's beds).
+    /// A built-in example scene: n45g15, n60g15, n80g15, n60g18 (the study's beds). Flags
+    /// override its fields, e.g. `--example n60g15 --restitution 0.9`.
     #[arg(long, conflicts_with = "scene")]
     pub example: Option<String>,
     #[command(flatten)]
@@ -31,7 +34,7 @@ pub struct SceneArgs {
     /// Area density n_A* = N d²/(π D²/4) (grains per d² of base).
     #[arg(long, allow_negative_numbers = true)]
     pub area_density: Option<f64>,
-    /// Heat input at the floor q0* (dimensionless, m (g/d)^{3/2} units).
+    /// Heat input at the floor q0* (dimensionless, in units of m (g/d)^(3/2)).
     #[arg(long, allow_negative_numbers = true, conflicts_with = "temperature")]
     pub heat_input: Option<f64>,
     /// Temperature T* of the isothermal atmosphere (elastic closures, ε = 1, instead of a
@@ -72,18 +75,34 @@ pub fn drive_text(scene: &Scene) -> String {
     scene.bed.drive().describe()
 }
 
-/// The scene's label (its name, or where it came from).
+/// The scene's label: its name, or for a bed given by flags alone its closure's name.
 pub fn label(scene: &Scene) -> &str {
-    scene.name.as_deref().unwrap_or("bed")
+    scene.name.as_deref().unwrap_or(scene.closure.name())
+}
+
+/// The title line of a scene: "N60 G15: garzo-dufty (ε = 0.87, pair correlation
+/// carnahan-starling), n_A* = 3.42, q0* = 3.4", without the label for a bed given by flags
+/// alone (it would only repeat the closure's name).
+pub fn title(scene: &Scene) -> String {
+    let bed = format!(
+        "{}, n_A* = {}, {}",
+        closure_text(scene.closure.as_ref()),
+        scene.bed.area_density(),
+        drive_text(scene)
+    );
+    match &scene.name {
+        Some(name) => format!("{name}: {bed}"),
+        None => bed,
+    }
 }
 
 impl SceneArgs {
-    fn scene_text(&self) -> Result<Option<(String, String)>, CliError> {
+    /// The scene of the file or example, before the flags; None without either.
+    fn base(&self) -> Result<Option<SceneSpec>, CliError> {
         if let Some(name) = &self.example {
-            let text = EXAMPLES
+            let (name, text) = EXAMPLES
                 .iter()
-                .find(|(n, _)| n == name)
-                .map(|(_, t)| t.to_string())
+                .find(|(n, _)| n.eq_ignore_ascii_case(name))
                 .ok_or_else(|| {
                     let names: Vec<_> = EXAMPLES.iter().map(|e| e.0).collect();
                     CliError::Input(format!(
@@ -91,42 +110,41 @@ impl SceneArgs {
                         names.join(", ")
                     ))
                 })?;
-            return Ok(Some((format!("example {name}"), text)));
+            let mut spec = SceneSpec::from_toml(text)
+                .map_err(|e| CliError::Input(format!("example {name}: {e}")))?;
+            spec.name.get_or_insert_with(|| format!("example {name}"));
+            return Ok(Some(spec));
         }
         if let Some(path) = &self.scene {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::Input(format!("cannot read scene file {}: {e}", path.display()))
-            })?;
-            return Ok(Some((path.display().to_string(), text)));
+            let mut spec = spec_file::read(
+                path,
+                "scene file",
+                SceneSpec::from_toml,
+                SceneSpec::from_json,
+            )?;
+            spec.name.get_or_insert_with(|| path.display().to_string());
+            return Ok(Some(spec));
         }
         Ok(None)
     }
 
-    /// Builds the scene: from the file or example with the flags' overrides, or from flags
-    /// alone; every rule of a scene is checked once, by `Scene::try_from`.
+    /// Builds the scene: the file or example gives the defaults and every flag given
+    /// overrides its field (the closure, its restitution or pair correlation, the bed, the
+    /// solver), or from flags alone; every rule of a scene is checked once, by
+    /// `Scene::try_from`.
     pub fn resolve(&self) -> Result<Scene, CliError> {
-        let flags_name_closure = self.closure.closure.is_some()
-            || self.closure.closure_file.is_some()
-            || self.closure.restitution.is_some()
-            || self.closure.pair_correlation.is_some();
-        let mut spec = match self.scene_text()? {
-            Some((origin, text)) => {
-                if flags_name_closure {
-                    return Err(CliError::Input(format!(
-                        "{origin} sets the closure; drop --closure, --restitution, \
-                             --pair-correlation and --closure-file (or use flags only)"
-                    )));
+        let mut spec = match self.base()? {
+            Some(mut spec) => {
+                if self.closure.is_given() {
+                    spec.closure = self.closure.build_over(Some(spec.closure.as_ref()))?;
                 }
-                let mut spec = SceneSpec::from_toml(&text)
-                    .map_err(|e| CliError::Input(format!("{origin}: {e}")))?;
-                spec.name.get_or_insert(origin);
                 spec
             }
             None => {
-                if !flags_name_closure {
+                if !self.closure.names_a_closure() {
                     return Err(CliError::Input(
                         "give a scene file, --example NAME, or --closure NAME with \
-                             --restitution, --area-density and --heat-input"
+                         --restitution, --area-density and --heat-input"
                             .into(),
                     ));
                 }
@@ -134,11 +152,15 @@ impl SceneArgs {
                 let area_density = self
                     .area_density
                     .ok_or_else(|| CliError::Input("missing --area-density (n_A* > 0)".into()))?;
-                let mut spec = SceneSpec::new(closure, area_density);
-                spec.name = Some(spec.closure.name().to_owned());
-                spec
+                SceneSpec::new(closure, area_density)
             }
         };
+        self.override_bed_and_solver(&mut spec)?;
+        Scene::try_from(spec).map_err(profile_error)
+    }
+
+    /// The bed and solver flags, each replacing its field of the scene.
+    fn override_bed_and_solver(&self, spec: &mut SceneSpec) -> Result<(), CliError> {
         if let Some(a) = self.area_density {
             spec.area_density = a;
         }
@@ -158,6 +180,6 @@ impl SceneArgs {
                 .parse()
                 .map_err(|e: UnknownName| CliError::Input(e.to_string()))?;
         }
-        Scene::try_from(spec).map_err(profile_error)
+        Ok(())
     }
 }

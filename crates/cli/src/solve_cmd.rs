@@ -5,10 +5,10 @@ use crate::closure_cmd::Format;
 use crate::figure::{Curve, PlotSize};
 use crate::output::{profile_csv, write_atomic};
 use crate::plot::profiles_svg;
-use crate::scene_args::{SceneArgs, drive_text, label, solve};
+use crate::scene_args::{SceneArgs, solve, title};
 use clap::Args;
 use granhydro_closures::Validity;
-use granhydro_integrator::Profile;
+use granhydro_integrator::{Drive, Profile, Scene};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -131,13 +131,24 @@ pub fn summary_json(p: &Profile, validity: &Validity, seconds: f64) -> serde_jso
     })
 }
 
-fn text_summary(name: &str, drive: &str, p: &Profile, seconds: f64) -> String {
+/// The temperature-minimum line of the summary: where the minimum is, or why there is none.
+fn temperature_min_text(scene: &Scene, p: &Profile) -> String {
+    let s = &p.summary;
+    match (
+        s.temperature_min,
+        s.temperature_min_height,
+        scene.bed.drive(),
+    ) {
+        (Some(t), Some(z), _) => format!("{t:.6} at z* = {z:.4} (inversion above)"),
+        (_, _, Drive::Temperature(t)) => format!("none (isothermal: T* = {t} at every height)"),
+        _ => "none (T falls monotonically with height)".into(),
+    }
+}
+
+fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
     let s = &p.summary;
     let st = &p.stats;
-    let mut out = format!(
-        "{name}: {} (ε = {}), n_A* = {}, {drive}\n",
-        p.closure, p.restitution, p.area_density
-    );
+    let mut out = format!("{}\n", title(scene));
     let line = |label: &str, value: String| format!("  {label:<28} {value}\n");
     out += &line("bottom density n*(0)", format!("{:.6}", s.bottom_density));
     out += &line(
@@ -148,13 +159,7 @@ fn text_summary(name: &str, drive: &str, p: &Profile, seconds: f64) -> String {
         "peak density",
         format!("{:.6} at z* = {:.4}", s.peak_density, s.peak_height),
     );
-    out += &line(
-        "temperature minimum",
-        match (s.temperature_min, s.temperature_min_height) {
-            (Some(t), Some(z)) => format!("{t:.6} at z* = {z:.4} (inversion above)"),
-            _ => "none (T falls monotonically with height)".into(),
-        },
-    );
+    out += &line("temperature minimum", temperature_min_text(scene, p));
     out += &line(
         "centre of mass <z*>",
         s.center_of_mass
@@ -211,16 +216,8 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             write_atomic(path, profile_csv(&points).as_bytes())?;
         }
         if let Some(path) = &args.plot {
-            let title = format!(
-                "{}: {} (ε = {}), n_A* = {}, {}",
-                label(&scene),
-                profile.closure,
-                profile.restitution,
-                profile.area_density,
-                drive_text(&scene)
-            );
             let curves = [curve(profile.closure.clone(), &profile, z_max)];
-            let svg = profiles_svg(&title, &curves, args.plot_size)?;
+            let svg = profiles_svg(&title(&scene), &curves, args.plot_size)?;
             write_atomic(path, svg.as_bytes())?;
         }
     }
@@ -229,10 +226,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             "{}",
             summary_json(&profile, &scene.closure.validity(), seconds)
         ),
-        Format::Text => print!(
-            "{}",
-            text_summary(label(&scene), &drive_text(&scene), &profile, seconds)
-        ),
+        Format::Text => print!("{}", text_summary(&scene, &profile, seconds)),
     }
     Ok(())
 }

@@ -176,3 +176,75 @@ fn bad_input_exits_2_with_a_message_and_no_panic() {
     assert_eq!(code, 2);
     assert!(err.contains("--density"), "{err}");
 }
+
+#[test]
+fn closure_files_bare_or_as_in_a_scene_in_toml_or_json() {
+    let dir = std::env::temp_dir().join(format!("granhydro-cli-forms-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let eval = |path: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "closure",
+            "eval",
+            "--closure-file",
+            path.to_str().unwrap(),
+            "--density",
+            "0.5",
+            "--temperature",
+            "1",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        granhydro(&args)
+    };
+    let lun = |e: &str| {
+        granhydro_json(&[
+            "closure",
+            "eval",
+            "--closure",
+            "lun",
+            "--restitution",
+            e,
+            "--density",
+            "0.5",
+            "--temperature",
+            "1",
+            "--format",
+            "json",
+        ])
+    };
+    let expected = lun("0.9");
+    for (name, text) in [
+        ("bare.toml", "type = \"lun\"\nrestitution = 0.9\n"),
+        (
+            "scene-form.toml",
+            "closure = { type = \"lun\", restitution = 0.9 }\n",
+        ),
+        ("bare.json", r#"{"type": "lun", "restitution": 0.9}"#),
+        (
+            "scene-form.json",
+            r#"{"closure": {"type": "lun", "restitution": 0.9}}"#,
+        ),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let (code, out, err) = eval(&path, &[]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(v, expected, "{name}");
+        // a flag overrides the file's parameter
+        let (code, out, err) = eval(&path, &["--restitution", "0.8"]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(v, lun("0.8"), "{name} --restitution 0.8");
+    }
+    let path = dir.join("broken.json");
+    std::fs::write(&path, r#"{"type": "lun", "restitution": }"#).unwrap();
+    let (code, _, err) = eval(&path, &[]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("broken.json") && err.contains("invalid JSON closure file"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

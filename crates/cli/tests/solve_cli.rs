@@ -274,3 +274,135 @@ fn isothermal_atmosphere_by_flag() {
     assert!((v["bottom_temperature"].as_f64().unwrap() - 2.0).abs() < 1e-12);
     assert!(v["temperature_min"].is_null());
 }
+
+/// `solve --example n60g15` with `extra` flags, as JSON.
+fn example_json(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["solve", "--example", "n60g15", "--format", "json"];
+    args.extend_from_slice(extra);
+    granhydro_json(&args)
+}
+
+#[test]
+fn flags_override_the_fields_of_an_example() {
+    let default = example_json(&[]);
+    assert_eq!(default["restitution"], 0.87);
+    for (flag, value, key) in [
+        ("--restitution", "0.9", "restitution"),
+        ("--heat-input", "5", "heat_input"),
+        ("--area-density", "3", "area_density"),
+    ] {
+        let v = example_json(&[flag, value]);
+        assert_eq!(v[key].as_f64(), value.parse().ok(), "{flag}: {v}");
+        assert_ne!(v["bottom_density"], default["bottom_density"], "{flag}");
+        // the other fields stay the example's
+        for other in ["restitution", "heat_input", "area_density"] {
+            if other != key {
+                assert_eq!(v[other], default[other], "{flag} changed {other}");
+            }
+        }
+    }
+    // the same bed as given by flags alone
+    let flags = granhydro_json(&split(
+        "solve --closure garzo-dufty --restitution 0.9 --area-density 3.42 --heat-input 3.4 \
+         --format json",
+    ));
+    assert_eq!(
+        example_json(&["--restitution", "0.9"])["bottom_density"],
+        flags["bottom_density"]
+    );
+    // another theory keeps the example's restitution; a pair correlation is named in the title
+    let v = example_json(&["--closure", "lun"]);
+    assert_eq!(
+        (v["closure"].as_str(), v["restitution"].as_f64()),
+        (Some("lun"), Some(0.87))
+    );
+    let (code, out, err) = granhydro(&split(
+        "solve --example n60g15 --pair-correlation torquato --restitution 0.9",
+    ));
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.starts_with("N60 G15: garzo-dufty (ε = 0.9, pair correlation torquato), n_A* = 3.42"),
+        "{out}"
+    );
+    // a parameter the theory does not take is refused, naming the valid ones
+    let (code, _, err) = granhydro(&split(
+        "solve --example n60g15 --closure sela-goldhirsch --pair-correlation torquato",
+    ));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("pair_correlation") && err.contains("restitution"),
+        "{err}"
+    );
+}
+
+#[test]
+fn title_lines_name_the_pair_correlation_once_and_an_isothermal_bed() {
+    let (code, out, err) = granhydro(&split("solve --example n60g15"));
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        out.lines().next(),
+        Some(
+            "N60 G15: garzo-dufty (ε = 0.87, pair correlation carnahan-starling), n_A* = 3.42, q0* = 3.4"
+        )
+    );
+    // a bed by flags alone is not labelled with its closure's name twice
+    let (_, out, _) = granhydro(&split(
+        "solve --closure sela-goldhirsch --restitution 0.9 --area-density 0.3 --heat-input 1",
+    ));
+    assert_eq!(
+        out.lines().next(),
+        Some("sela-goldhirsch (ε = 0.9), n_A* = 0.3, q0* = 1")
+    );
+    let (_, out, _) = granhydro(&split(
+        "solve --closure elastic-enskog --area-density 3.42 --temperature 2",
+    ));
+    let line = out
+        .lines()
+        .find(|l| l.contains("temperature minimum"))
+        .unwrap();
+    assert!(
+        line.contains("isothermal: T* = 2 at every height"),
+        "{line}"
+    );
+    assert!(!out.contains("falls monotonically"), "{out}");
+}
+
+#[test]
+fn json_scene_files_are_read_and_parse_errors_name_the_file_and_format() {
+    let json = tmp("n60g15.json");
+    std::fs::write(
+        &json,
+        r#"{"name": "N60 G15", "closure": {"type": "garzo-dufty", "restitution": 0.87},
+            "area_density": 3.42, "heat_input": 3.4, "solver": {"tolerance": 1e-8}}"#,
+    )
+    .unwrap();
+    let from_json = granhydro_json(&["solve", json.to_str().unwrap(), "--format", "json"]);
+    let from_toml = granhydro_json(&["solve", &examples("n60g15.toml"), "--format", "json"]);
+    assert_eq!(from_json["bottom_density"], from_toml["bottom_density"]);
+    assert_eq!(from_json["restitution"], 0.87);
+    // flags override a JSON scene too
+    let v = granhydro_json(&[
+        "solve",
+        json.to_str().unwrap(),
+        "--restitution",
+        "0.9",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["restitution"], 0.9);
+    for (name, text, format) in [
+        ("bad.json", "{\"area_density\": 3.42,}", "JSON"),
+        ("bad-scene.toml", "area_density = = 3", "TOML"),
+        ("toml-in.json", "area_density = 3.42", "JSON"),
+    ] {
+        let path = tmp(name);
+        std::fs::write(&path, text).unwrap();
+        let (code, _, err) = granhydro(&["solve", path.to_str().unwrap()]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(
+            err.contains(name) && err.contains(&format!("invalid {format} scene file")),
+            "{name}: {err}"
+        );
+        assert!(err.contains("line 1"), "{name}: {err}");
+    }
+}

@@ -1,0 +1,57 @@
+//! Specification files (scenes, closures): JSON for a name ending in `.json`, TOML otherwise.
+//! The one place the format is chosen; a read or parse error names the file and its format.
+
+use crate::CliError;
+use std::fmt::Display;
+use std::path::Path;
+
+/// The format of a specification file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpecFormat {
+    /// TOML (any name not ending in `.json`).
+    Toml,
+    /// JSON (a name ending in `.json`, any case).
+    Json,
+}
+
+impl SpecFormat {
+    /// The format of the file at `path`, by its extension.
+    pub fn of(path: &Path) -> SpecFormat {
+        match path.extension() {
+            Some(ext) if ext.eq_ignore_ascii_case("json") => SpecFormat::Json,
+            _ => SpecFormat::Toml,
+        }
+    }
+
+    /// "TOML" or "JSON".
+    pub fn name(self) -> &'static str {
+        match self {
+            SpecFormat::Toml => "TOML",
+            SpecFormat::Json => "JSON",
+        }
+    }
+}
+
+/// Reads the `what` (e.g. "scene file") at `path` and parses it with the parser of its format.
+pub fn read<T, E: Display>(
+    path: &Path,
+    what: &str,
+    from_toml: impl FnOnce(&str) -> Result<T, E>,
+    from_json: impl FnOnce(&str) -> Result<T, E>,
+) -> Result<T, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read {what} {}: {e}", path.display())))?;
+    let format = SpecFormat::of(path);
+    match format {
+        SpecFormat::Toml => from_toml(&text),
+        SpecFormat::Json => from_json(&text),
+    }
+    .map_err(|e| {
+        CliError::Input(format!(
+            "{}: invalid {} {what} (a name ending in .json is read as JSON, any other as \
+             TOML): {e}",
+            path.display(),
+            format.name()
+        ))
+    })
+}
