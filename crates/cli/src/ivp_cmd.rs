@@ -10,11 +10,21 @@ use granhydro_ode::{
     UnknownName, run_solver,
 };
 
+/// What the two scores mean, one line each, for the text outputs of `ivp` and `ivp --sweep`.
+pub const DIGITS_LEGEND: [&str; 2] = [
+    "scd:   significant correct digits, -log10 of the largest relative error |y - y_ref|/|y_ref|",
+    "mescd: mixed-error significant digits, -log10 of the largest |y - y_ref|/(atol/rtol + \
+     |y_ref|): components below atol/rtol count by their absolute error (Bari test set)",
+];
+
+/// Arguments of `granhydro ivp`. The scores: scd (significant correct digits) = -log10 of the
+/// largest relative error at the end point; mescd (mixed-error significant digits) = -log10
+/// of the largest |y - y_ref|/(atol/rtol + |y_ref|).
 #[derive(Args, Debug)]
 pub struct IvpArgs {
-    /// Problem: rober, vdpol, hires, orego, e5, pollu.
+    /// Problem: rober, vdpol, hires, orego, e5, pollu (any case).
     pub problem: String,
-    /// Method: radau5 (implicit, default) or dopri5 (explicit).
+    /// Method: radau5 (implicit, default) or dopri5 (explicit), any case.
     #[arg(long, default_value = "radau5")]
     pub method: String,
     /// Relative tolerance (not with --sweep).
@@ -31,15 +41,17 @@ pub struct IvpArgs {
     /// Initial step size.
     #[arg(long, allow_negative_numbers = true)]
     pub initial_step: Option<f64>,
-    /// Output format.
+    /// Output format: text, or JSON with `scd` (significant correct digits, -log10 of the
+    /// largest relative error) and `mescd` (mixed-error significant digits, -log10 of the
+    /// largest |y - y_ref|/(atol/rtol + |y_ref|)).
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
     /// Run the Hairer–Wanner sweep rtol = 10^(-2-m/4), m = 0..32 (customary atol), for every
-    /// method and the external peer (`differential-equations` Radau5): scd, counts and median
-    /// wall time per method and tolerance.
+    /// method and the external peer (`differential-equations` Radau5): mescd and scd, counts
+    /// and median wall time per method and tolerance.
     #[arg(long, conflicts_with_all = ["rtol", "atol", "initial_step", "method", "tolerance_mapping"])]
     pub sweep: bool,
-    /// With --sweep: draw error (10^-scd) against median time, log-log, to an SVG file.
+    /// With --sweep: draw the error 10^(-mescd) against median time, log-log, to an SVG file.
     #[arg(long, value_name = "wp.svg", requires = "sweep")]
     pub plot: Option<std::path::PathBuf>,
     /// Size of the plot in pixels (default 900 wide).
@@ -64,10 +76,11 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
         .validate(problem.y0().len())
         .map_err(|e| CliError::Input(e.to_string()))?;
     let started = std::time::Instant::now();
-    let mapping = match args.tolerance_mapping.as_str() {
+    let mapping = match args.tolerance_mapping.to_ascii_lowercase().as_str() {
         "radau5" => ToleranceMapping::Radau5,
         "direct" => ToleranceMapping::Direct,
-        other => {
+        _ => {
+            let other = &args.tolerance_mapping;
             return Err(CliError::Input(format!(
                 "unknown tolerance mapping `{other}`; valid: radau5, direct"
             )));
@@ -96,7 +109,8 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                 "method": method.name(),
                 "t_end": r.t_end,
                 "y": r.y,
-                "scd": r.mescd,
+                "scd": r.scd,
+                "mescd": r.mescd,
                 "stats": {
                     "rhs_evals": r.stats.rhs_evals,
                     "jacobian_evals": r.stats.jacobian_evals,
@@ -119,10 +133,7 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
             for (i, (y, yr)) in r.y.iter().zip(problem.reference()).enumerate() {
                 println!("  y{:<2} = {:>24.16e}   reference {:>24.16e}", i + 1, y, yr);
             }
-            println!(
-                "  mescd {:.2} (correct digits, mixed abs/rel), scd {:.2}",
-                r.mescd, r.scd
-            );
+            println!("  mescd {:.2}, scd {:.2}", r.mescd, r.scd);
             let s = r.stats;
             println!(
                 "  f-evals {}, Jacobians {}, LU {}, steps {} accepted / {} rejected, Newton failures {}, {:.3} ms",
@@ -134,6 +145,9 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                 s.newton_failures,
                 seconds * 1e3
             );
+            for line in DIGITS_LEGEND {
+                println!("  {line}");
+            }
         }
     }
     Ok(())

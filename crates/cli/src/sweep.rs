@@ -11,7 +11,7 @@ use crate::output::write_atomic;
 use crate::plot::work_precision_svg;
 use granhydro_ode::problems::Problem;
 #[cfg(feature = "peer")]
-use granhydro_ode::problems::mescd;
+use granhydro_ode::problems::{mescd, scd};
 use granhydro_ode::{Dopri5, Options, Radau5, Solver, ToleranceMapping, run_solver};
 use std::path::Path;
 use std::time::Instant;
@@ -25,7 +25,10 @@ struct Row {
 }
 
 struct Work {
+    /// Significant correct digits (largest relative error).
     scd: f64,
+    /// Mixed-error significant digits (errors scaled by atol/rtol + |y_ref|).
+    mescd: f64,
     rhs_evals: usize,
     jacobian_evals: usize,
     lu_decompositions: usize,
@@ -85,7 +88,8 @@ fn ours<M: Solver>(problem: Problem, solver: &M) -> Result<Work, String> {
         let _ = std::hint::black_box(run_solver(problem, solver, None, None));
     });
     Ok(Work {
-        scd: r.mescd,
+        scd: r.scd,
+        mescd: r.mescd,
         rhs_evals: r.stats.rhs_evals + r.stats.rhs_evals_jacobian,
         jacobian_evals: r.stats.jacobian_evals,
         lu_decompositions: r.stats.lu_decompositions,
@@ -105,7 +109,8 @@ fn peer(problem: Problem, rtol: f64, atol: f64) -> Result<Work, String> {
         let _ = std::hint::black_box(run_peer(problem, rtol, atol));
     });
     Ok(Work {
-        scd: mescd(&r.y, &reference, rtol, atol),
+        scd: scd(&r.y, &reference),
+        mescd: mescd(&r.y, &reference, rtol, atol),
         rhs_evals: r.rhs_evals,
         jacobian_evals: r.jacobian_evals,
         lu_decompositions: r.lu_decompositions,
@@ -126,8 +131,8 @@ fn series(rows: &[Row]) -> Vec<SweepSeries> {
                 points: runs
                     .clone()
                     .filter_map(|r| r.result.as_ref().ok())
-                    .filter(|w| w.scd.is_finite())
-                    .map(|w| (w.median_seconds, 10f64.powf(-w.scd)))
+                    .filter(|w| w.mescd.is_finite())
+                    .map(|w| (w.median_seconds, 10f64.powf(-w.mescd)))
                     .collect(),
                 runs: runs.count(),
             }
@@ -160,56 +165,67 @@ pub fn run(
         write_atomic(path, svg.as_bytes())?;
     }
     match format {
-        Format::Json => {
-            let items: Vec<_> = rows
-                .iter()
-                .map(|r| match &r.result {
-                    Ok(w) => serde_json::json!({
-                        "method": r.method, "rtol": r.rtol, "atol": r.atol, "scd": w.scd,
-                        "rhs_evals": w.rhs_evals, "jacobian_evals": w.jacobian_evals,
-                        "lu_decompositions": w.lu_decompositions,
-                        "steps_accepted": w.steps_accepted, "steps_rejected": w.steps_rejected,
-                        "median_seconds": w.median_seconds,
-                    }),
-                    Err(e) => serde_json::json!({
-                        "method": r.method, "rtol": r.rtol, "atol": r.atol, "error": e,
-                    }),
-                })
-                .collect();
-            println!("{}", serde_json::Value::Array(items));
-        }
-        Format::Text => {
-            println!(
-                "{}: rtol = 10^(-2-m/4), m = 0..32, customary atol; f-evals include those for \
-                 Jacobians",
-                problem.name()
-            );
-            println!(
-                "{:<13} {:>9} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
-                "method", "rtol", "mescd", "f-evals", "jac", "LU", "steps", "rej", "median ms"
-            );
-            for r in &rows {
-                match &r.result {
-                    Ok(w) => println!(
-                        "{:<13} {:>9.2e} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
-                        r.method,
-                        r.rtol,
-                        w.scd,
-                        w.rhs_evals,
-                        w.jacobian_evals,
-                        w.lu_decompositions,
-                        w.steps_accepted,
-                        w.steps_rejected,
-                        w.median_seconds * 1e3
-                    ),
-                    Err(e) => {
-                        // the message without the state vector it ends with
-                        let short = e.split("; y = ").next().unwrap_or(e);
-                        println!("{:<13} {:>9.2e} failed: {short}", r.method, r.rtol)
-                    }
-                }
+        Format::Json => println!("{}", rows_json(&rows)),
+        Format::Text => print_text(problem, &rows),
+    }
+    Ok(())
+}
+
+/// The rows as one JSON array: each run's scores and work, or its error.
+fn rows_json(rows: &[Row]) -> serde_json::Value {
+    let items: Vec<_> = rows
+        .iter()
+        .map(|r| match &r.result {
+            Ok(w) => serde_json::json!({
+                "method": r.method, "rtol": r.rtol, "atol": r.atol, "scd": w.scd,
+                "mescd": w.mescd,
+                "rhs_evals": w.rhs_evals, "jacobian_evals": w.jacobian_evals,
+                "lu_decompositions": w.lu_decompositions,
+                "steps_accepted": w.steps_accepted, "steps_rejected": w.steps_rejected,
+                "median_seconds": w.median_seconds,
+            }),
+            Err(e) => serde_json::json!({
+                "method": r.method, "rtol": r.rtol, "atol": r.atol, "error": e,
+            }),
+        })
+        .collect();
+    serde_json::Value::Array(items)
+}
+
+/// The text table: one row per method and tolerance, and what the scores mean.
+fn print_text(problem: Problem, rows: &[Row]) {
+    println!(
+        "{}: rtol = 10^(-2-m/4), m = 0..32, customary atol; f-evals include those for \
+         Jacobians",
+        problem.name()
+    );
+    println!(
+        "{:<13} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
+        "method", "rtol", "mescd", "scd", "f-evals", "jac", "LU", "steps", "rej", "median ms"
+    );
+    for r in rows {
+        match &r.result {
+            Ok(w) => println!(
+                "{:<13} {:>9.2e} {:>7.2} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
+                r.method,
+                r.rtol,
+                w.mescd,
+                w.scd,
+                w.rhs_evals,
+                w.jacobian_evals,
+                w.lu_decompositions,
+                w.steps_accepted,
+                w.steps_rejected,
+                w.median_seconds * 1e3
+            ),
+            Err(e) => {
+                // the message without the state vector it ends with
+                let short = e.split("; y = ").next().unwrap_or(e);
+                println!("{:<13} {:>9.2e} failed: {short}", r.method, r.rtol)
             }
         }
     }
-    Ok(())
+    for line in crate::ivp_cmd::DIGITS_LEGEND {
+        println!("{line}");
+    }
 }

@@ -10,7 +10,10 @@ fn json_has_the_documented_keys_and_a_sound_score() {
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let mut keys: Vec<_> = v.as_object().unwrap().keys().map(String::as_str).collect();
     keys.sort();
-    assert_eq!(keys, ["method", "problem", "scd", "stats", "t_end", "y"]);
+    assert_eq!(
+        keys,
+        ["mescd", "method", "problem", "scd", "stats", "t_end", "y"]
+    );
     let mut stats: Vec<_> = v["stats"]
         .as_object()
         .unwrap()
@@ -32,7 +35,66 @@ fn json_has_the_documented_keys_and_a_sound_score() {
     assert_eq!(v["method"], "radau5");
     assert_eq!(v["t_end"].as_f64(), Some(2.0));
     assert_eq!(v["y"].as_array().unwrap().len(), 2);
-    assert!(v["scd"].as_f64().unwrap() >= 7.0, "{out}");
+    assert!(v["mescd"].as_f64().unwrap() >= 7.0, "{out}");
+}
+
+/// The scores in the JSON are those the text prints, each under its own name.
+#[test]
+fn json_scd_and_mescd_hold_what_the_text_prints() {
+    let args = [
+        "ivp",
+        "rober",
+        "--rtol",
+        "1e-6",
+        "--tolerance-mapping",
+        "radau5",
+    ];
+    let (code, text, err) = granhydro(&args);
+    assert_eq!(code, 0, "{err}");
+    let scores = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("mescd "))
+        .unwrap_or_else(|| panic!("no score line in {text}"));
+    // "  mescd 7.25, scd 5.56"
+    let numbers: Vec<f64> = scores
+        .split([' ', ','])
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(numbers.len(), 2, "{scores}");
+    let v = granhydro_json(&[&args[..], &["--format", "json"]].concat());
+    let (mescd, scd) = (v["mescd"].as_f64().unwrap(), v["scd"].as_f64().unwrap());
+    assert!((mescd - numbers[0]).abs() <= 0.005, "{mescd} vs {scores}");
+    assert!((scd - numbers[1]).abs() <= 0.005, "{scd} vs {scores}");
+    assert!(
+        mescd > scd + 1.0,
+        "ROBER's tiny y2 makes the two differ: {v}"
+    );
+    // both are explained in the text
+    assert!(text.contains("scd:   significant correct digits"), "{text}");
+    assert!(
+        text.contains("mescd: mixed-error significant digits"),
+        "{text}"
+    );
+}
+
+#[test]
+fn problem_method_and_mapping_names_ignore_case() {
+    let lower = granhydro_json(&["ivp", "rober", "--rtol", "1e-4", "--format", "json"]);
+    let upper = granhydro_json(&[
+        "ivp",
+        "ROBER",
+        "--rtol",
+        "1e-4",
+        "--method",
+        "Radau5",
+        "--tolerance-mapping",
+        "DIRECT",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(upper["problem"], "rober");
+    assert_eq!(upper["y"], lower["y"]);
+    assert_eq!(upper["stats"], lower["stats"]);
 }
 
 #[test]
@@ -107,9 +169,14 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     let ours: Vec<f64> = rows
         .iter()
         .filter(|r| r["method"] == "radau5")
-        .map(|r| r["scd"].as_f64().unwrap())
+        .map(|r| r["mescd"].as_f64().unwrap())
         .collect();
     assert_eq!(ours.len(), 33);
+    assert!(
+        rows.iter()
+            .filter(|r| r.get("error").is_none())
+            .all(|r| r["scd"].is_f64() && r["mescd"].is_f64())
+    );
     assert!(ours[32] > ours[0] + 6.0, "{ours:?}");
     let text = std::fs::read_to_string(&svg).unwrap();
     // Dormand–Prince fails on every run of the stiff VDPOL: named in a note, not in the legend.
@@ -127,7 +194,7 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     if cfg!(feature = "peer") {
         assert!(
             rows.iter()
-                .any(|r| r["method"] == "peer-radau5" && r["scd"].is_f64())
+                .any(|r| r["method"] == "peer-radau5" && r["mescd"].is_f64())
         );
         assert!(text.contains("peer-radau5"));
     } else {
