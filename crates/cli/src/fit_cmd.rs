@@ -163,12 +163,16 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// A free parameter's standard error where the covariance gives none (its warning names the
+/// parameters the data do not determine).
+const UNDETERMINED_ERROR: &str = "± undetermined (singular covariance, see the warning)";
+
 /// The text report: each fit with its parameters, and the comparison table for several.
 fn print_text(study: &Study, fits: &[StudyFit]) {
     for f in fits {
         let r = &f.result;
         println!(
-            "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {:?} after {} iterations, {} residual evaluations, {} profiles",
+            "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {} ({} iterations, {} residual evaluations, {} profiles)",
             f.closure,
             r.chi2,
             if f.weighted {
@@ -184,17 +188,17 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
             },
             r.aic,
             r.bic,
-            r.termination,
+            r.termination.describe(),
             r.stats.iterations,
             r.stats.residual_evals,
             f.profiles_solved
         );
         for p in &r.parameters {
-            let se = p
-                .stderr
-                .map_or(if p.fixed { "fixed".into() } else { "-".into() }, |s| {
-                    format!("± {s:.6}")
-                });
+            let se = match (p.stderr, p.fixed) {
+                (Some(s), _) => format!("± {s:.6}"),
+                (None, true) => "fixed".into(),
+                (None, false) => UNDETERMINED_ERROR.into(),
+            };
             let bound = if p.at_bound { "  (at its bound)" } else { "" };
             let interval = p.interval.as_ref().map_or(String::new(), |iv| {
                 let open = |l: &Limit| if l.is_found() { "" } else { " (open)" };

@@ -212,3 +212,42 @@ fn a_profile_interval_width_that_is_not_positive_is_refused() {
     assert_eq!(code, 2);
     assert!(err.contains("positive number"), "{err}");
 }
+
+/// A data set of one repeated height cannot determine three parameters: the text says
+/// "undetermined" (not "-"), the JSON has null, and the stopping reason is in words.
+#[test]
+fn undetermined_errors_and_the_stopping_reason_are_said_in_words() {
+    let dir = tmp_dir().join("one-height");
+    std::fs::create_dir_all(&dir).unwrap();
+    let row = "2.0,0.5,1.5,0.02,0.05\n";
+    std::fs::write(
+        dir.join("d.csv"),
+        format!("z,n,T,n_err,T_err\n{}", row.repeat(4)),
+    )
+    .unwrap();
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        "closure = { type = \"garzo-dufty\", restitution = 0.87 }\nfit = [\"restitution\"]\n\
+         [[dataset]]\nname = \"one height\"\nfile = \"d.csv\"\narea_density = 3.42\n\
+         heat_input = 3.4\nfloor = 0.5\n",
+    )
+    .unwrap();
+    let (code, out, err) = granhydro(&["fit", study.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let restitution = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("restitution"))
+        .unwrap();
+    assert!(restitution.contains("± undetermined"), "{out}");
+    assert!(!out.contains(" - ") && !out.contains("NaN"), "{out}");
+    assert!(out.contains("warning: the covariance is singular"), "{out}");
+    // the stopping reason in words, not MINPACK's name
+    let first = out.lines().next().unwrap();
+    assert!(first.contains("converged: "), "{first}");
+    for name in ["Ftol", "Xtol", "Gtol"] {
+        assert!(!first.contains(name), "{first}");
+    }
+    let v = granhydro_json(&["fit", study.to_str().unwrap(), "--format", "json"]);
+    assert!(v["parameters"][0]["stderr"].is_null(), "{v}");
+}

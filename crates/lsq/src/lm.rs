@@ -48,6 +48,42 @@ pub enum Termination {
 }
 
 impl Termination {
+    /// The reason in words, for reports: what the test is, not only its MINPACK name.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Termination::Ftol => {
+                "converged: the relative reduction of χ², actual and predicted, fell below ftol"
+            }
+            Termination::Xtol => {
+                "converged: the relative change of the scaled parameters fell below xtol"
+            }
+            Termination::FtolAndXtol => {
+                "converged: both the χ² reduction (ftol) and the parameter change (xtol) fell \
+                 below their tolerances"
+            }
+            Termination::Gtol => {
+                "converged: the residuals are orthogonal to the Jacobian's columns to gtol"
+            }
+            Termination::ZeroResidual => "converged: the residuals vanished",
+            Termination::MaxEvaluations => "stopped: the budget of model evaluations ran out",
+            Termination::MaxIterations => "stopped: the iteration limit was reached",
+            Termination::FtolTooSmall => {
+                "converged to machine precision: χ² cannot fall further in double precision"
+            }
+            Termination::XtolTooSmall => {
+                "converged to machine precision: the parameters cannot improve further in \
+                 double precision"
+            }
+            Termination::GtolTooSmall => {
+                "converged to machine precision: the residuals are orthogonal to the \
+                 Jacobian's columns to rounding"
+            }
+            Termination::ModelFailed => {
+                "stopped: the model could not be evaluated at any trial step from the last point"
+            }
+        }
+    }
+
     /// Whether the reason means convergence (the tolerances were met, or met to machine
     /// precision).
     pub fn converged(self) -> bool {
