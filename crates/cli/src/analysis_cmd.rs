@@ -86,26 +86,36 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
             println!("{v}");
         }
         Format::Text => {
-            println!(
-                "area density n_A* = N d²/(π D²/4)      {:.4}",
-                d.area_density
-            );
-            println!("layers N_ℓ = (π/6φ0) n_A*             {:.3}", d.layers);
-            println!(
-                "fluidization number X = N_ℓ (1-ε)     {:.3}",
-                d.fluidization_number
-            );
-            println!("ω* = ω (d/g)^1/2                      {:.3}", d.omega_star);
-            println!(
-                "peak base velocity v0 = Γ g/ω         {:.2} cm/s",
-                d.peak_base_velocity_cm_s
-            );
+            let mut lines = vec![
+                (
+                    "area density n_A* = N d²/(π D²/4)",
+                    format!("{:.4}", d.area_density),
+                ),
+                ("layers N_ℓ = (π/6φ0) n_A*", format!("{:.3}", d.layers)),
+                (
+                    "fluidization number X = N_ℓ (1-ε)",
+                    format!("{:.3}", d.fluidization_number),
+                ),
+                ("ω* = ω (d/g)^(1/2)", format!("{:.3}", d.omega_star)),
+                (
+                    "peak base velocity v0 = Γ g/ω",
+                    format!("{:.2} cm/s", d.peak_base_velocity_cm_s),
+                ),
+            ];
             if let (Some(p), Some(vi), Some(r)) =
                 (d.power_w, d.impact_velocity_cm_s, d.impact_velocity_ratio)
             {
-                println!("power P = (π D²/4) q_z                {:.4e} W", p);
-                println!("impact velocity <v_i> = P/(2 N m g)   {:.3} cm/s", vi);
-                println!("<v_i>/v0                              {:.4}", r);
+                lines.extend([
+                    ("power P = (π D²/4) q0* m (g/d)^(3/2)", format!("{p:.4e} W")),
+                    (
+                        "impact velocity <v_i> = P/(2 N m g)",
+                        format!("{vi:.3} cm/s"),
+                    ),
+                    ("<v_i>/v0", format!("{r:.4}")),
+                ]);
+            }
+            for (label, value) in lines {
+                println!("{label:<40}{value}");
             }
         }
     }
@@ -115,7 +125,8 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
 /// Arguments of `granhydro mean-free-path`.
 #[derive(Args, Debug)]
 pub struct MfpArgs {
-    /// Reduced density n* (0 < n* < (6/π) φ0).
+    /// Reduced density n*, between 0 and the contact density n0* = (6/π) φ0 (1.146 at
+    /// φ0 = 0.60).
     #[arg(long, allow_negative_numbers = true)]
     pub density: f64,
     /// T* (with the grain diameter: the ballistic/diffusive crossover time).
@@ -180,7 +191,7 @@ pub struct ReduceArgs {
     /// Central region |q| ≤ q_max (default: where Re h ≥ 0.7 h(0)).
     #[arg(long, allow_negative_numbers = true)]
     pub q_max: Option<f64>,
-    /// Even terms beyond the constant (q², …, q^{2 order}).
+    /// Even terms beyond the constant (q², q⁴, …, up to q^(2·order)), 1 to 4.
     #[arg(long, default_value_t = 3)]
     pub order: usize,
     /// Displacement time Δt in ms (for T_u*).
@@ -213,7 +224,8 @@ pub struct PropagatorArgs {
 /// Arguments of `granhydro nmr alpha`.
 #[derive(Args, Debug)]
 pub struct AlphaArgs {
-    /// Propagator CSV: `v, du, p` and optional `p_err` (as written by `nmr propagator`).
+    /// Propagator CSV: `v` (the height of the slice, mm), `du` (the displacement, mm), `p` and
+    /// optional `p_err` (as written by `nmr propagator`).
     pub data: PathBuf,
     /// Δt in ms: report σ_α as a velocity (cm/s) instead of a displacement.
     #[arg(long, allow_negative_numbers = true)]
@@ -301,12 +313,12 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
         Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
         Format::Text => {
             println!(
-                "{:>9} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
-                "v [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
+                "{:>11} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
+                "height [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
             );
             for r in &rows {
                 println!(
-                    "{:>9.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
+                    "{:>11.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
                     r.v,
                     r.density,
                     r.density_err,
@@ -315,6 +327,12 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                     r.temperature.map_or("-".into(), |t| format!("{t:.4}")),
                     r.temperature_err.map_or("-".into(), |t| format!("{t:.4}")),
                     r.points
+                );
+            }
+            if rows.iter().any(|r| r.temperature.is_none()) {
+                println!(
+                    "T*: - where not computed; give --dt-ms and --grain-diameter-mm for \
+                     T_u* = (Δu_rms/Δt)²/(g d)"
                 );
             }
         }
@@ -348,9 +366,46 @@ fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `granhydro nmr alpha`: the stretched-exponential fit per slice.
-fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
-    let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
+/// What the text prints where a fit gives no standard error (a singular covariance); the JSON
+/// has null there.
+const UNDETERMINED: &str = "undetermined";
+
+/// A fitted number for a text table, right-aligned in `width` with `precision` decimals, or
+/// "undetermined" where there is none: never NaN.
+fn number_or_undetermined(x: Option<f64>, width: usize, precision: usize) -> String {
+    match x.filter(|x| x.is_finite()) {
+        Some(x) => format!("{x:>width$.precision$}"),
+        None => format!("{UNDETERMINED:>width$}"),
+    }
+}
+
+/// One height slice of `nmr alpha`: the fitted α and σ_α with their standard errors.
+struct AlphaRow {
+    v: f64,
+    alpha: Option<f64>,
+    alpha_err: Option<f64>,
+    sigma: Option<f64>,
+    sigma_err: Option<f64>,
+    center: Option<f64>,
+    reduced_chi2: f64,
+}
+
+impl AlphaRow {
+    /// The row as JSON: missing (or non-finite) numbers are null.
+    fn json(&self) -> serde_json::Value {
+        let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
+        json!({
+            "v": self.v,
+            "alpha": finite(self.alpha), "alpha_err": finite(self.alpha_err),
+            "sigma": finite(self.sigma), "sigma_err": finite(self.sigma_err),
+            "center": finite(self.center),
+            "reduced_chi2": finite(Some(self.reduced_chi2)),
+        })
+    }
+}
+
+/// The fits of `nmr alpha`, one per height slice, in the order of the file.
+fn alpha_rows(t: &Table, scale: f64) -> Result<Vec<AlphaRow>, CliError> {
     let mut vs: Vec<f64> = Vec::new();
     for r in 0..t.rows() {
         let v = t.get(r, "v");
@@ -358,7 +413,6 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
             vs.push(v);
         }
     }
-    let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
     let mut rows = Vec::new();
     for &v in &vs {
         let idx: Vec<usize> = (0..t.rows()).filter(|&r| t.get(r, "v") == v).collect();
@@ -370,25 +424,36 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
                 .then(|| idx.iter().map(|&r| t.get(r, "p_err")).collect()),
         };
         let f = fit_stretched_exponential(&curve)
-            .map_err(|e| CliError::Numerical(format!("slice v = {v}: {e}")))?;
-        rows.push(json!({
-            "v": v,
-            "alpha": f.value("alpha"), "alpha_err": f.stderr("alpha"),
-            "sigma": f.value("sigma"), "sigma_err": f.stderr("sigma"),
-            "center": f.value("center"),
-            "reduced_chi2": f.reduced_chi2,
-        }));
+            .map_err(|e| CliError::Numerical(format!("slice at height v = {v} mm: {e}")))?;
+        rows.push(AlphaRow {
+            v,
+            alpha: f.value("alpha"),
+            alpha_err: f.stderr("alpha"),
+            sigma: f.value("sigma"),
+            sigma_err: f.stderr("sigma"),
+            center: f.value("center"),
+            reduced_chi2: f.reduced_chi2,
+        });
     }
+    Ok(rows)
+}
+
+/// `granhydro nmr alpha`: the stretched-exponential fit per slice.
+fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
+    let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
+    let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
+    let rows = alpha_rows(&t, scale)?;
+    let json: Vec<serde_json::Value> = rows.iter().map(AlphaRow::json).collect();
     if let Some(path) = &a.plot {
-        write_atomic(path, alpha_svg(&rows, a.plot_size)?.as_bytes())?;
+        write_atomic(path, alpha_svg(&json, a.plot_size)?.as_bytes())?;
     }
     match a.format {
-        Format::Json => println!("{}", serde_json::Value::Array(rows)),
+        Format::Json => println!("{}", serde_json::Value::Array(json)),
         Format::Text => {
             let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
             println!(
-                "{:>9} {:>8} {:>8} {:>12} {:>10}",
-                "v [mm]",
+                "{:>11} {:>12} {:>12} {:>12} {:>12}",
+                "height [mm]",
                 "α",
                 "± α",
                 format!("σ_α [{unit}]"),
@@ -396,13 +461,19 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
             );
             for r in &rows {
                 println!(
-                    "{:>9.3} {:>8.4} {:>8.4} {:>12.5} {:>10.5}",
-                    r["v"].as_f64().unwrap_or(f64::NAN),
-                    r["alpha"].as_f64().unwrap_or(f64::NAN),
-                    r["alpha_err"].as_f64().unwrap_or(f64::NAN),
-                    r["sigma"].as_f64().unwrap_or(f64::NAN),
-                    r["sigma_err"].as_f64().unwrap_or(f64::NAN)
+                    "{:>11.3} {} {} {} {}",
+                    r.v,
+                    number_or_undetermined(r.alpha, 12, 4),
+                    number_or_undetermined(r.alpha_err, 12, 4),
+                    number_or_undetermined(r.sigma, 12, 5),
+                    number_or_undetermined(r.sigma_err, 12, 5)
                 );
+            }
+            if rows
+                .iter()
+                .any(|r| r.alpha_err.is_none() || r.sigma_err.is_none())
+            {
+                println!("{UNDETERMINED}: the fit's covariance is singular there (null in JSON)");
             }
         }
     }
@@ -422,21 +493,23 @@ fn nmr_cylinder(a: CylinderArgs) -> Result<(), CliError> {
     };
     let f = fit_cylinder(&curve, a.sphere_diameter_mm)
         .map_err(|e| CliError::Numerical(e.to_string()))?;
+    let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
     let v = json!({
-        "diameter_mm": f.value("diameter"), "diameter_err_mm": f.stderr("diameter"),
-        "amplitude": f.value("amplitude"), "center_mm": f.value("center"),
+        "diameter_mm": finite(f.value("diameter")),
+        "diameter_err_mm": finite(f.stderr("diameter")),
+        "amplitude": finite(f.value("amplitude")), "center_mm": finite(f.value("center")),
         "sphere_diameter_mm": a.sphere_diameter_mm,
-        "reduced_chi2": f.reduced_chi2, "weighted": curve.err.is_some(),
+        "reduced_chi2": finite(Some(f.reduced_chi2)), "weighted": curve.err.is_some(),
     });
     match a.format {
         Format::Json => println!("{v}"),
         Format::Text => println!(
-            "effective tube diameter D = {:.4} ± {:.4} mm (δ = {} mm, centre {:.4} mm, reduced χ² {:.3}{})",
-            f.value("diameter").unwrap_or(f64::NAN),
-            f.stderr("diameter").unwrap_or(f64::NAN),
+            "effective tube diameter D = {} ± {} mm (δ = {} mm, centre {} mm, reduced χ² {}{})",
+            number_or_undetermined(f.value("diameter"), 0, 4),
+            number_or_undetermined(f.stderr("diameter"), 0, 4),
             a.sphere_diameter_mm,
-            f.value("center").unwrap_or(f64::NAN),
-            f.reduced_chi2,
+            number_or_undetermined(f.value("center"), 0, 4),
+            number_or_undetermined(Some(f.reduced_chi2), 0, 3),
             if curve.err.is_some() {
                 ""
             } else {

@@ -177,8 +177,10 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                     "{:.3} (≤{})",
                     s.max_solid_fraction, r.validity.max_solid_fraction
                 );
-                let opt = |v: Option<f64>, w: usize| {
-                    v.map_or(format!("{:>w$}", "-"), |x| format!("{x:>w$.4}"))
+                // a missing value in words: no temperature minimum, or a centre of mass at
+                // infinity
+                let opt = |v: Option<f64>, w: usize, missing: &str| {
+                    v.map_or(format!("{missing:>w$}"), |x| format!("{x:>w$.4}"))
                 };
                 println!(
                     "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>13} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
@@ -188,9 +190,9 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                     s.peak_density,
                     phi,
                     s.peak_height,
-                    opt(s.temperature_min, 9),
-                    opt(s.temperature_min_height, 8),
-                    opt(s.center_of_mass, 8),
+                    opt(s.temperature_min, 9, "none"),
+                    opt(s.temperature_min_height, 8, "none"),
+                    opt(s.center_of_mass, 8, "infinite"),
                     s.mass_residual.max(s.energy_residual),
                     t * 1e3
                 );

@@ -174,3 +174,162 @@ fn nmr_pipeline_on_the_examples() {
     assert_eq!(code, 2);
     assert!(err.contains("line 1") && err.contains("h_re"), "{err}");
 }
+
+/// Four points at only two |x| (two heights of one slice) leave the fits' covariances
+/// singular: the text says "undetermined" and never NaN, the JSON has null.
+#[test]
+fn missing_standard_errors_are_undetermined_not_nan() {
+    let dir = std::env::temp_dir().join(format!("granhydro-undetermined-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cylinder = dir.join("cylinder.csv");
+    std::fs::write(&cylinder, "x,p\n-1,0.5\n-1,0.5\n1,0.5\n1,0.5\n").unwrap();
+    let path = cylinder.to_str().unwrap();
+    let (code, out, err) = granhydro(&["nmr", "cylinder", path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("± undetermined mm") && !out.contains("NaN"),
+        "{out}"
+    );
+    let v = granhydro_json(&["nmr", "cylinder", path, "--format", "json"]);
+    assert!(
+        v["diameter_err_mm"].is_null() && v["diameter_mm"].is_f64(),
+        "{v}"
+    );
+
+    let propagator = dir.join("propagator.csv");
+    std::fs::write(
+        &propagator,
+        "v,du,p\n1,-1,0.5\n1,-1,0.5\n1,1,0.5\n1,1,0.5\n1,1,0.5\n",
+    )
+    .unwrap();
+    let path = propagator.to_str().unwrap();
+    let (code, out, err) = granhydro(&["nmr", "alpha", path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("NaN"), "{out}");
+    assert!(out.lines().next().unwrap().contains("height [mm]"), "{out}");
+    let row = out.lines().nth(1).unwrap();
+    assert_eq!(row.matches("undetermined").count(), 2, "{out}");
+    assert!(
+        out.contains("undetermined: the fit's covariance is singular"),
+        "{out}"
+    );
+    let v = granhydro_json(&["nmr", "alpha", path, "--format", "json"]);
+    assert!(
+        v[0]["alpha_err"].is_null() && v[0]["sigma_err"].is_null(),
+        "{v}"
+    );
+    assert!(v[0]["alpha"].is_f64(), "{v}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn derive_defines_the_power_and_mfp_prints_the_contact_density() {
+    let (code, out, err) = granhydro(&[
+        "derive",
+        "--particles",
+        "60",
+        "--grain-diameter-mm",
+        "1.84",
+        "--grain-mass-mg",
+        "4.98",
+        "--tube-diameter-mm",
+        "8.7",
+        "--frequency-hz",
+        "50",
+        "--gamma",
+        "15",
+        "--restitution",
+        "0.87",
+        "--heat-input",
+        "3.4",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let power = out.lines().find(|l| l.starts_with("power P")).unwrap();
+    assert!(power.contains("P = (π D²/4) q0* m (g/d)^(3/2)"), "{power}");
+    assert!(!out.contains("q_z") && !out.contains("^{"), "{out}");
+    // every value starts in the same column, after a label and at least one space
+    for line in out.lines() {
+        let chars: Vec<char> = line.chars().collect();
+        assert!(
+            chars.len() > 40 && chars[39] == ' ' && chars[40] != ' ',
+            "{line:?}"
+        );
+    }
+    // the density beyond n0* = (6/π) φ0: the message gives the number, for φ0 = 0.6 and 0.5
+    let (code, _, err) = granhydro(&["mean-free-path", "--density", "1.2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("n0* = (6/π) φ0 = 1.1459"), "{err}");
+    let (_, _, err) = granhydro(&[
+        "mean-free-path",
+        "--density",
+        "1.0",
+        "--packing-fraction",
+        "0.5",
+    ]);
+    assert!(
+        err.contains("= 0.9549") && err.contains("φ0 = 0.5"),
+        "{err}"
+    );
+}
+
+/// Help texts are plain text: exponents in parentheses, not LaTeX braces; the scores of `ivp`
+/// are explained.
+#[test]
+fn help_texts_have_no_latex_and_explain_the_scores() {
+    let commands: [&[&str]; 12] = [
+        &["solve"],
+        &["compare"],
+        &["fit"],
+        &["synth"],
+        &["derive"],
+        &["mean-free-path"],
+        &["ivp"],
+        &["closure", "eval"],
+        &["nmr", "reduce"],
+        &["nmr", "propagator"],
+        &["nmr", "alpha"],
+        &["nmr", "cylinder"],
+    ];
+    for command in commands {
+        let args = [command, &["--help"]].concat();
+        let (code, out, err) = granhydro(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(
+            !out.contains("^{") && !out.contains("}^"),
+            "{args:?}: {out}"
+        );
+    }
+    let (_, out, _) = granhydro(&["ivp", "--help"]);
+    assert!(
+        out.contains("significant correct digits")
+            && out.contains("mixed-error significant digits"),
+        "{out}"
+    );
+    let (_, out, _) = granhydro(&["solve", "--help"]);
+    assert!(out.contains("m (g/d)^(3/2)"), "{out}");
+}
+
+#[test]
+fn nmr_reduce_explains_a_temperature_it_did_not_compute() {
+    let data = example("nmr/qspace.csv");
+    let (code, out, err) = granhydro(&["nmr", "reduce", &data]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with(&format!("{:>11}", "height [mm]")), "{out}");
+    assert!(
+        out.contains("T*: - where not computed; give --dt-ms and --grain-diameter-mm"),
+        "{out}"
+    );
+    let (_, out, _) = granhydro(&[
+        "nmr",
+        "reduce",
+        &data,
+        "--dt-ms",
+        "1.38",
+        "--grain-diameter-mm",
+        "1.84",
+    ]);
+    assert!(
+        !out.contains("where not computed") && !out.contains(" - "),
+        "{out}"
+    );
+}

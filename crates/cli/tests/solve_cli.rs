@@ -406,3 +406,14 @@ fn json_scene_files_are_read_and_parse_errors_name_the_file_and_format() {
         assert!(err.contains("line 1"), "{name}: {err}");
     }
 }
+
+#[test]
+fn compare_says_none_where_there_is_no_temperature_minimum() {
+    let (code, out, err) = granhydro(&split(
+        "compare --example n60g15 --closures garzo-dufty,lun",
+    ));
+    assert_eq!(code, 0, "{err}");
+    let lun = out.lines().find(|l| l.starts_with("lun")).unwrap();
+    assert_eq!(lun.matches(" none").count(), 2, "{lun}");
+    assert!(!lun.contains(" - "), "{lun}");
+}

@@ -60,7 +60,7 @@ impl Experiment {
             return Err(InvalidInput {
                 name: "restitution ε",
                 value: e,
-                expected: "in (0, 1]",
+                expected: "in (0, 1]".into(),
             });
         }
         let phi0 = self.packing_fraction;
@@ -68,7 +68,7 @@ impl Experiment {
             return Err(InvalidInput {
                 name: "packing fraction φ0",
                 value: phi0,
-                expected: "in (0, 0.7405) (below close packing)",
+                expected: "in (0, 0.7405) (below close packing)".into(),
             });
         }
         let g = STANDARD_GRAVITY;

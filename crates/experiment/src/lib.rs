@@ -43,8 +43,8 @@ pub struct InvalidInput {
     pub name: &'static str,
     /// The value given.
     pub value: f64,
-    /// The valid range.
-    pub expected: &'static str,
+    /// The valid range, with its numbers where they depend on other inputs.
+    pub expected: std::borrow::Cow<'static, str>,
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, InvalidInput> {
@@ -54,7 +54,7 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, InvalidInp
         Err(InvalidInput {
             name,
             value,
-            expected: "finite and > 0",
+            expected: "finite and > 0".into(),
         })
     }
 }

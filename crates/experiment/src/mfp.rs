@@ -29,14 +29,18 @@ pub fn mean_free_path(density: f64, packing_fraction: f64) -> Result<f64, Invali
         return Err(InvalidInput {
             name: "packing fraction φ0",
             value: packing_fraction,
-            expected: "above 3/(6√2) ≈ 0.354 so that A > 0, and below close packing",
+            expected: "above 3/(6√2) ≈ 0.354 so that A > 0, and below close packing".into(),
         });
     }
     if n >= n0 {
         return Err(InvalidInput {
             name: "density n*",
             value: n,
-            expected: "below the contact density n0* = (6/π) φ0",
+            expected: format!(
+                "below the contact density n0* = (6/π) φ0 = {n0:.4} (φ0 = \
+                 {packing_fraction})"
+            )
+            .into(),
         });
     }
     let (a, b) = coefficients(packing_fraction);

@@ -186,7 +186,7 @@ pub fn reduce_slice(
         return Err(ReduceError::Input(InvalidInput {
             name: "order",
             value: order as f64,
-            expected: "1 to 4 (terms up to q^(2 order))",
+            expected: "1 to 4 (terms up to q^(2 order))".into(),
         }));
     }
     let bad = |problem: String| ReduceError::Slice {
