@@ -172,11 +172,13 @@ pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
 /// `granhydro nmr ...`.
 #[derive(Subcommand, Debug)]
 pub enum NmrCommand {
-    /// n(v) and Δu_rms(v) (and T_u*) from q-space data h(q, v) by fitting its central part.
+    /// n(v) and Δu_rms(v) (and T_u*) at each height v from q-space data h(q, v) by fitting its
+    /// central part.
     Reduce(ReduceArgs),
     /// The propagator p(Δu, v) by Fourier transform of h(q, v).
     Propagator(PropagatorArgs),
-    /// Fit p(v) ∝ exp(-|v/σ_α|^α) per height slice of a propagator: α, σ_α with errors.
+    /// Fit p(Δu) ∝ exp(-|Δu/σ_α|^α) (eq. (4); in the velocity Δu/Δt with --dt-ms) per height
+    /// slice of a propagator: α, σ_α with errors.
     Alpha(AlphaArgs),
     /// Fit the horizontal profile p(x) = f [1-(2x/D)²]^1/2 (optionally convolved with a
     /// sphere of diameter δ) for the effective tube diameter D.
