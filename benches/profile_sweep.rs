@@ -1,7 +1,10 @@
 //! The robustness sweep of the profile solver with timings: 8 × 8 × 8 = 512 beds per closure,
 //! ε = 1 - ω with ω log-spaced in [1e-3, 0.7], n_A* ∈ [0.05, 20], q0* ∈ [0.05, 100] log-spaced.
 //! Prints per closure the count of each outcome and the median and largest time per bed (the
-//! assertions live in crates/integrator/tests/profile.rs).
+//! assertions live in crates/integrator/tests/profile.rs). A profile is counted as "valid" when it
+//! stays inside the closure's declared range of validity (`Profile::warnings` empty) and as
+//! "outside" when it does not: a dilute theory's profile at φ ≈ 0.4 is a solved equation, not a
+//! success of the theory.
 //!
 //! Run: `cargo bench --bench profile_sweep`.
 
@@ -19,8 +22,15 @@ fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 fn main() {
     let opts = ProfileOptions::default();
     println!(
-        "{:<24} {:>8} {:>9} {:>9} {:>11} {:>9} {:>9}",
-        "closure", "profile", "packing", "no surface", "unresolved", "median ms", "max ms"
+        "{:<24} {:>8} {:>8} {:>9} {:>10} {:>11} {:>9} {:>9}",
+        "closure",
+        "valid",
+        "outside",
+        "packing",
+        "no surface",
+        "unresolved",
+        "median ms",
+        "max ms"
     );
     for info in registered() {
         let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();
@@ -31,7 +41,8 @@ fn main() {
                     let c = closure_by_name(info.name, Some(1.0 - omega), None).unwrap();
                     let t = Instant::now();
                     let key = match solve(c.as_ref(), n_a, q0, &opts) {
-                        Ok(_) => "profile",
+                        Ok(p) if p.warnings.is_empty() => "valid",
+                        Ok(_) => "outside",
                         Err(ProfileError::ReachesPacking { .. }) => "packing",
                         Err(ProfileError::NoFreeSurface { .. }) => "no surface",
                         Err(ProfileError::Unresolved { .. }) => "unresolved",
@@ -45,9 +56,10 @@ fn main() {
         times.sort_by(f64::total_cmp);
         let get = |k: &str| outcomes.get(k).copied().unwrap_or(0);
         println!(
-            "{:<24} {:>8} {:>9} {:>9} {:>11} {:>9.3} {:>9.2}{}",
+            "{:<24} {:>8} {:>8} {:>9} {:>10} {:>11} {:>9.3} {:>9.2}{}",
             info.name,
-            get("profile"),
+            get("valid"),
+            get("outside"),
             get("packing"),
             get("no surface"),
             get("unresolved"),
