@@ -19,6 +19,7 @@ mod plot;
 #[path = "plot_off.rs"]
 mod plot;
 mod scene_args;
+mod simulate_cmd;
 mod solve_cmd;
 mod spec_file;
 mod sweep;
@@ -55,6 +56,9 @@ enum Command {
     Fit(fit_cmd::FitArgs),
     /// Synthetic profile data from the model, with noise, for twin experiments.
     Synth(synth_cmd::SynthArgs),
+    /// Event-driven simulation of the vibrated bed (or a periodic gas): time-averaged
+    /// profiles, the floor's power input, velocity distributions and virtual NMR data.
+    Simulate(simulate_cmd::SimulateArgs),
     /// Derived quantities of an experiment: n_A*, layers, fluidization number, ω*, v0, and
     /// with a heat input the power and mean impact velocity.
     Derive(analysis_cmd::DeriveArgs),
@@ -96,6 +100,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare_cmd::run(args),
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
+        Command::Simulate(args) => simulate_cmd::run(args),
         Command::Derive(args) => analysis_cmd::derive(args),
         Command::MeanFreePath(args) => analysis_cmd::mfp(args),
         Command::Nmr(cmd) => analysis_cmd::nmr(cmd),

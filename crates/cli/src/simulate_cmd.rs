@@ -1,0 +1,391 @@
+//! `granhydro simulate SIM.toml`: the event-driven simulation of the vibrated bed
+//! (`granhydro_sim`), with a progress line on a terminal, checkpoints, and its outputs in the
+//! formats the rest of granhydro reads: the profile CSV of `fit`, the q-space CSV of `nmr
+//! reduce`, velocity distributions and a JSON summary.
+
+use crate::CliError;
+use crate::closure_cmd::Format;
+use crate::output::write_atomic;
+use crate::spec_file;
+use clap::Args;
+use granhydro_sim::{Checkpoint, Results, SimSpec, Simulation};
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `granhydro simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// Simulation file (TOML, or JSON for a name ending in .json): grains, container, floor,
+    /// run (see `crates/sim/README.md` and `examples/sim/`).
+    #[arg(value_name = "SIM.toml")]
+    pub spec: PathBuf,
+    /// Directory for the output files (created if missing): profile.csv (the fit's data
+    /// format), velocities.csv, nmr_z.csv and nmr_x.csv (the q-space format of `nmr reduce`,
+    /// when the file has an [nmr] table) and summary.json.
+    #[arg(long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Seed of the initial conditions (overrides the file's run.seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Save the state here every tenth of the run and at its end; when the file exists the run
+    /// resumes from it (it must have been made from the same simulation file and seed).
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+    /// Output format of the summary on stdout.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Runs `granhydro simulate`.
+pub fn run(args: SimulateArgs) -> Result<(), CliError> {
+    let mut spec: SimSpec = spec_file::read(
+        &args.spec,
+        "simulation file",
+        |t| SimSpec::from_toml_str(t).map_err(|e| e.to_string()),
+        |t| serde_json::from_str::<SimSpec>(t).map_err(|e| e.to_string()),
+    )?;
+    if let Some(seed) = args.seed {
+        spec.run.seed = Some(seed);
+    }
+    if let Some(dir) = &args.output {
+        let mut inputs = vec![args.spec.as_path()];
+        inputs.extend(args.checkpoint.as_deref());
+        check_output_dir(dir, &inputs)?;
+    }
+    let mut sim = start(&spec, args.checkpoint.as_deref())?;
+    let started = Instant::now();
+    let end = sim.config().run.warmup + sim.config().run.duration;
+    let chunks = 10;
+    let step = end / chunks as f64;
+    let terminal = std::io::stderr().is_terminal();
+    let seconds_per_unit = sim_units(&spec);
+    let mut balance: Option<f64> = None;
+    while sim.time() < end * (1.0 - 1e-12) {
+        let todo = (step * (1.0 + (sim.time() / step).floor()) - sim.time()).min(end - sim.time());
+        let mut line = |p: &granhydro_sim::Progress| {
+            if terminal {
+                progress_line(seconds_per_unit, balance, p, started);
+            }
+        };
+        sim.run_for(todo.max(0.0), Some(&mut line))
+            .map_err(|e| CliError::Numerical(format!("simulation stopped: {e}")))?;
+        if let Some(file) = &args.checkpoint {
+            save_checkpoint(&sim, file)?;
+        }
+        if terminal && sim.time() > sim.config().run.warmup {
+            balance = sim
+                .results()
+                .ok()
+                .and_then(|r| r.summary.bed.and_then(|b| b.energy_balance_error));
+        }
+    }
+    if terminal {
+        eprintln!();
+    }
+    let results = sim
+        .results()
+        .map_err(|e| CliError::Numerical(format!("no results: {e}")))?;
+    let summary = summary_json(&results, started.elapsed().as_secs_f64())?;
+    if let Some(dir) = &args.output {
+        write_outputs(dir, &results, &summary)?;
+    }
+    match args.format {
+        Format::Json => println!("{summary}"),
+        Format::Text => print_text(&results),
+    }
+    Ok(())
+}
+
+/// The simulation from the spec, or resumed from an existing checkpoint made from it.
+fn start(spec: &SimSpec, checkpoint: Option<&Path>) -> Result<Simulation, CliError> {
+    let fresh = Simulation::new(spec).map_err(|e| CliError::Input(e.to_string()))?;
+    let Some(file) = checkpoint.filter(|f| f.exists()) else {
+        return Ok(fresh);
+    };
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| CliError::Input(format!("cannot read checkpoint {}: {e}", file.display())))?;
+    let bad =
+        |e: &dyn std::fmt::Display| CliError::Input(format!("checkpoint {}: {e}", file.display()));
+    let saved = Checkpoint::from_json(&text).map_err(|e| bad(&e))?;
+    let sim = Simulation::from_checkpoint(saved).map_err(|e| bad(&e))?;
+    if sim.spec() != spec {
+        return Err(CliError::Input(format!(
+            "checkpoint {} was made from another simulation file or seed: remove it to start \
+             afresh, or give the file it was made from",
+            file.display()
+        )));
+    }
+    Ok(sim)
+}
+
+/// The files `simulate` writes into its output directory.
+const OUTPUT_FILES: [&str; 5] = [
+    "profile.csv",
+    "velocities.csv",
+    "nmr_z.csv",
+    "nmr_x.csv",
+    "summary.json",
+];
+
+/// The output directory: created if missing, refused if it is a file or if one of the output
+/// files would replace an input (the simulation file or the checkpoint).
+fn check_output_dir(dir: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::Input(format!(
+            "--output {}: not a directory (give a directory for the output files)",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::Input(format!(
+            "cannot create output directory {}: {e}",
+            dir.display()
+        ))
+    })?;
+    for name in OUTPUT_FILES {
+        let out = dir.join(name).canonicalize().ok();
+        for input in inputs {
+            if out.is_some() && out == input.canonicalize().ok() {
+                return Err(CliError::Input(format!(
+                    "--output {}: its {name} would replace the input {}",
+                    dir.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn save_checkpoint(sim: &Simulation, file: &Path) -> Result<(), CliError> {
+    let json = sim
+        .checkpoint()
+        .to_json()
+        .map_err(|e| CliError::Numerical(format!("cannot save the checkpoint: {e}")))?;
+    write_atomic(file, json.as_bytes())
+}
+
+/// Seconds per internal time unit, when the spec is a bed (the cube has no SI time).
+fn sim_units(spec: &SimSpec) -> Option<f64> {
+    let d_mm = spec.grain_diameter_mm?;
+    let g = spec
+        .gravity_m_s2
+        .unwrap_or(granhydro_sim::spec::DEFAULT_GRAVITY_M_S2);
+    Some((d_mm * 1e-3 / g).sqrt())
+}
+
+/// One progress line on stderr: simulated time, collision rate, events and the running error
+/// of the power balance (input against dissipation) once measuring has begun.
+fn progress_line(
+    seconds_per_unit: Option<f64>,
+    balance: Option<f64>,
+    p: &granhydro_sim::Progress,
+    since: Instant,
+) {
+    let rate = p.collisions as f64 / since.elapsed().as_secs_f64().max(1e-9);
+    let time = match seconds_per_unit {
+        Some(s) => format!("{:.2} of {:.2} s simulated", p.time * s, p.target * s),
+        None => format!("t = {:.2}", p.time),
+    };
+    let balance = balance.map_or(String::new(), |b| {
+        format!(", power balance {:+.2} %", 100.0 * b)
+    });
+    eprint!(
+        "\r  {time}, {} collisions ({rate:.2e}/s), {} events{balance}   ",
+        p.collisions, p.events
+    );
+}
+
+/// The summary object of `--format json` and summary.json.
+fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError> {
+    let s = &r.summary;
+    let mut v = serde_json::json!({
+        "simulated_time": s.simulated_time,
+        "measured_time": s.measured_time,
+        "collisions": s.collisions,
+        "events": s.events,
+        "collapse_rule": s.tc,
+        "dissipation": s.dissipation,
+        "wall_seconds": seconds,
+        "units": r.units,
+    });
+    if let Some(b) = &s.bed {
+        v["power_input"] = b.power_input.into();
+        v["heat_input"] = b.heat_input.into();
+        v["impact_velocity"] = serde_json::to_value(b.impact_velocity).unwrap_or_default();
+        v["impulse_rate"] = b.impulse_rate.into();
+        v["weight"] = b.weight.into();
+        v["impulse_balance_error"] = b.impulse_balance_error.into();
+        v["energy_balance_error"] =
+            serde_json::to_value(b.energy_balance_error).unwrap_or_default();
+        v["bed"] = serde_json::to_value(b).map_err(|e| CliError::Numerical(e.to_string()))?;
+    }
+    if let Some(g) = &s.gas {
+        v["gas"] = serde_json::to_value(g).map_err(|e| CliError::Numerical(e.to_string()))?;
+    }
+    Ok(v)
+}
+
+/// The text report.
+fn print_text(r: &Results) {
+    let s = &r.summary;
+    println!(
+        "simulated {:.4} time units ({:.4} measured), {} collisions ({} grain, {} floor, {} side \
+         wall, {} lid), {} events; collapse rule acted on {} grain and {} wall collisions",
+        s.simulated_time,
+        s.measured_time,
+        s.collisions.total,
+        s.collisions.grain,
+        s.collisions.floor,
+        s.collisions.side_wall,
+        s.collisions.lid,
+        s.events.total,
+        s.tc.grain,
+        s.tc.wall
+    );
+    if let Some(b) = &s.bed {
+        println!(
+            "power input P = {:.5} m g^(3/2) d^(1/2), dissipated {:.5} (grain {:.5}, side wall \
+             {:.5}, lid {:.5}, floor {:.5}); heat input q0* = {:.5} over {:.4} d²",
+            b.power_input,
+            s.dissipation.total,
+            s.dissipation.grain,
+            s.dissipation.side_wall,
+            s.dissipation.lid,
+            s.dissipation.floor,
+            b.heat_input,
+            b.area
+        );
+        println!(
+            "impulse rate {:.5} against N m g = {:.5} ({:+.3} %); energy balance {}",
+            b.impulse_rate,
+            b.weight,
+            100.0 * b.impulse_balance_error,
+            b.energy_balance_error
+                .map_or("undetermined".into(), |e| format!("{:+.3} %", 100.0 * e))
+        );
+        if let Some(v) = b.impact_velocity {
+            println!("impulse-weighted floor velocity at impact ⟨v_i⟩ = {v:.5} (g d)^(1/2)");
+        }
+    }
+    if let Some(g) = &s.gas {
+        println!(
+            "gas: φ = {:.4}, T = {:.5}, Z = p/(nT) = {:.5}, collision frequency {:.5} per grain",
+            g.packing_fraction, g.temperature, g.compressibility_factor, g.collision_frequency
+        );
+    }
+}
+
+/// Writes the output files into `dir`.
+fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result<(), CliError> {
+    if let Some(p) = &r.profiles {
+        write_atomic(&dir.join("profile.csv"), profile_csv(p).as_bytes())?;
+    }
+    if let Some(h) = &r.histograms {
+        write_atomic(&dir.join("velocities.csv"), velocities_csv(h).as_bytes())?;
+    }
+    if let (Some(nmr), Some(units)) = (&r.nmr, &r.units) {
+        let n_total = r.config.particles as f64;
+        let area = r.profiles.as_ref().map_or(1.0, |p| p.area);
+        for (name, axis) in [("nmr_z.csv", Axis::Z), ("nmr_x.csv", Axis::X)] {
+            let text = qspace_csv(nmr, axis, units.length_mm, n_total, area);
+            write_atomic(&dir.join(name), text.as_bytes())?;
+        }
+    }
+    let text =
+        serde_json::to_string_pretty(summary).map_err(|e| CliError::Numerical(e.to_string()))?;
+    write_atomic(&dir.join("summary.json"), text.as_bytes())
+}
+
+/// The profile in the fit's data format: z, n, T_z, T_x and their errors; bins without a
+/// temperature (no grain sampled) are left out.
+fn profile_csv(p: &granhydro_sim::Profiles) -> String {
+    let mut out = String::from("z,n,T_z,T_x,n_err,T_err\n");
+    for i in 0..p.z.len() {
+        let (Some(tz), Some(tx), Some(ne), Some(te)) = (p.t_z[i], p.t_x[i], p.n_err[i], p.t_err[i])
+        else {
+            continue;
+        };
+        if ne > 0.0 && te > 0.0 {
+            let _ = writeln!(
+                out,
+                "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e}",
+                p.z[i], p.n[i], tz, tx, ne, te
+            );
+        }
+    }
+    out
+}
+
+/// Velocity distributions per height slice, one row per (slice, velocity bin).
+fn velocities_csv(h: &granhydro_sim::VelocityHistograms) -> String {
+    let mut out = String::from(
+        "z_low [d],z_high [d],v [(g d)^(1/2)],pdf_v_z [(g d)^(-1/2)],pdf_v_x [(g d)^(-1/2)],samples\n",
+    );
+    for s in &h.slices {
+        for (k, v) in h.velocity.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "{:.4},{:.4},{:.6},{:.6e},{:.6e},{}",
+                s.z_low, s.z_high, v, s.v_z_pdf[k], s.v_x_pdf[k], s.samples
+            );
+        }
+    }
+    out
+}
+
+#[derive(Clone, Copy)]
+enum Axis {
+    Z,
+    X,
+}
+
+/// The virtual NMR signal in the q-space format of `nmr reduce` (`v [mm], q [rad/mm], h_re,
+/// h_im, h_err`): the signal per grain times the slice's number density (so h(0) = n*, the
+/// study's un-normalized signal), heights at the slice centres in mm, q in rad/mm, both signs of
+/// q (h(−q) = h(q)*). h_err is the block standard error times n* (at q = 0, where the signal
+/// per grain is exactly 1, that of the next q); slices without an error estimate at every q > 0
+/// are left out.
+fn qspace_csv(
+    nmr: &granhydro_sim::NmrSignal,
+    axis: Axis,
+    d_mm: f64,
+    particles: f64,
+    area: f64,
+) -> String {
+    let windows: u64 = nmr.slices.iter().map(|s| s.windows).sum();
+    let mut out = String::from("v [mm],q [rad/mm],h_re,h_im,h_err\n");
+    // slices without an error estimate for every q (too few windows) are left out
+    let usable = |s: &&granhydro_sim::observe::NmrSlice| {
+        let err = match axis {
+            Axis::Z => &s.h_z_err,
+            Axis::X => &s.h_x_err,
+        };
+        s.windows > 0 && err.len() > 1 && err[1..].iter().all(|e| e.is_some_and(|e| e > 0.0))
+    };
+    for s in nmr.slices.iter().filter(usable) {
+        // grains in the slice on average, over its volume: n* per d³
+        let n = particles * s.windows as f64 / windows as f64 / (area * (s.z_high - s.z_low));
+        let (re, im, err) = match axis {
+            Axis::Z => (&s.h_z_re, &s.h_z_im, &s.h_z_err),
+            Axis::X => (&s.h_x_re, &s.h_x_im, &s.h_x_err),
+        };
+        let v = 0.5 * (s.z_low + s.z_high) * d_mm;
+        let mut rows: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for k in 0..nmr.q.len() {
+            // at q = 0 the signal per grain is exactly 1: the error of the nearest q stands in
+            let e = err[k.max(1)].unwrap_or_default() * n;
+            rows.push((nmr.q[k] / d_mm, n * re[k], n * im[k], e));
+            if nmr.q[k] > 0.0 {
+                rows.push((-nmr.q[k] / d_mm, n * re[k], -n * im[k], e));
+            }
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (q, a, b, e) in rows {
+            let _ = writeln!(out, "{v:.4},{q:.6},{a:.8e},{b:.8e},{e:.3e}");
+        }
+    }
+    out
+}
