@@ -4,6 +4,28 @@ use crate::{InvalidInput, STANDARD_GRAVITY, positive};
 use serde::Serialize;
 use std::f64::consts::PI;
 
+/// The packing fraction of a bed at rest the study assumes, φ0 = 0.60 (loose random packing;
+/// Huan et al. 2004, Appendix A; docs/physics/model.md §3.1).
+pub const STUDY_PACKING_FRACTION: f64 = 0.60;
+
+/// The number of layers at rest N_ℓ = (π/(6 φ0)) n_A* (the resting height over d; Huan et al.
+/// 2004, Appendix A and Table II; docs/physics/model.md §3.2): n_A* grains per d² of base,
+/// packing fraction φ0 of the bed at rest. Dimensionless.
+pub fn layers(area_density: f64, packing_fraction: f64) -> f64 {
+    PI / (6.0 * packing_fraction) * area_density
+}
+
+/// The area density n_A* [grains per d²] of N_ℓ layers at rest: the inverse of [`layers`].
+pub fn area_density_of_layers(layers: f64, packing_fraction: f64) -> f64 {
+    6.0 * packing_fraction / PI * layers
+}
+
+/// The fluidization number X = N_ℓ (1 − ε) (Huan et al. 2004, §I and Table II;
+/// docs/physics/model.md §3.2): full fluidization needs X ≲ 1. Dimensionless.
+pub fn fluidization_number(layers: f64, restitution: f64) -> f64 {
+    layers * (1.0 - restitution)
+}
+
 /// The experiment, in laboratory units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
@@ -74,7 +96,7 @@ impl Experiment {
         let g = STANDARD_GRAVITY;
         let area = PI * tube * tube / 4.0;
         let area_density = n * d * d / area;
-        let layers = PI / (6.0 * phi0) * area_density;
+        let n_layers = layers(area_density, phi0);
         let omega = 2.0 * PI * f;
         let v0 = gamma * g / omega;
         let (power, vi) = match heat_input {
@@ -88,8 +110,8 @@ impl Experiment {
         };
         Ok(Derived {
             area_density,
-            layers,
-            fluidization_number: layers * (1.0 - e),
+            layers: n_layers,
+            fluidization_number: fluidization_number(n_layers, e),
             omega_star: omega * (d / g).sqrt(),
             peak_base_velocity_cm_s: v0 * 100.0,
             power_w: power,

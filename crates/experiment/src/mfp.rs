@@ -54,3 +54,19 @@ pub fn crossover_time_ms(
     let v_rms = (3.0 * t * STANDARD_GRAVITY * d).sqrt();
     Ok((32.0 / (3.0 * PI)).sqrt() * lambda_star * d / v_rms * 1e3)
 }
+
+/// The local Knudsen number Kn = λ*/H_p: the mean free path of eq. (B1) (Huan et al. 2004,
+/// Appendix B) over the pressure scale height H_p = p/|dp/dz| = p*/n* (in d; dp/dz = -n, Huan
+/// et al. 2004 eq. (5)), at reduced density n* and pressure p* (the column mass above the point,
+/// grains per d²), contact packing fraction φ0 (docs/physics/model.md §6). Dimensionless.
+///
+/// H_p is used rather than the density scale height n/|dn/dz| because it is defined at every
+/// height, the density peak included.
+pub fn knudsen_number(
+    density: f64,
+    pressure: f64,
+    packing_fraction: f64,
+) -> Result<f64, InvalidInput> {
+    let p = positive("pressure p*", pressure)?;
+    Ok(mean_free_path(density, packing_fraction)? * density / p)
+}

@@ -1,7 +1,7 @@
 //! The analysis toolkit against the study's tables and synthetic inputs of known answer.
 
 use granhydro_experiment::derived::Experiment;
-use granhydro_experiment::mfp::{coefficients, crossover_time_ms, mean_free_path};
+use granhydro_experiment::mfp::{coefficients, crossover_time_ms, knudsen_number, mean_free_path};
 use granhydro_experiment::nmr::{Slice, displacement_grid, propagator, reduce_slice};
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_experiment::shapes::{
@@ -124,6 +124,29 @@ fn mean_free_path_limits_and_the_papers_numbers() {
     assert_eq!(printed(l, 3), 0.413);
     assert_eq!(printed(crossover_time_ms(l, 0.5, 1.84).unwrap(), 1), 8.5);
     assert!(mean_free_path(n0, 0.6).is_err() && mean_free_path(-1.0, 0.6).is_err());
+}
+
+#[test]
+fn knudsen_number_is_the_mean_free_path_over_the_pressure_scale_height() {
+    // H_p = p/n: at n* = 0.41, p* = 2 it is 4.878 d, so Kn = 0.413/4.878 = 0.0847.
+    let kn = knudsen_number(0.41, 2.0, 0.6).unwrap();
+    assert!((kn - mean_free_path(0.41, 0.6).unwrap() * 0.41 / 2.0).abs() < 1e-15);
+    assert_eq!(printed(kn, 4), 0.0847);
+    // no scale height without pressure, no λ* at contact
+    assert!(knudsen_number(0.41, 0.0, 0.6).is_err());
+    assert!(knudsen_number(6.0 / PI * 0.6, 1.0, 0.6).is_err());
+}
+
+#[test]
+fn layers_and_fluidization_number_follow_table_ii() {
+    use granhydro_experiment::derived::{
+        STUDY_PACKING_FRACTION, area_density_of_layers, fluidization_number, layers,
+    };
+    // N60: n_A* = 3.42 is N_ℓ = 2.98 layers at φ0 = 0.60, X = 0.39 at ε = 0.87
+    let l = layers(3.42, STUDY_PACKING_FRACTION);
+    assert_eq!(printed(l, 2), 2.98);
+    assert_eq!(printed(fluidization_number(l, 0.87), 2), 0.39);
+    assert!((area_density_of_layers(l, STUDY_PACKING_FRACTION) - 3.42).abs() < 1e-14);
 }
 
 /// q-space slice of a propagator p(Δu) known in closed form through h(q) = ∫ p e^{iqΔu}.

@@ -182,6 +182,28 @@ pub enum ProfileError {
     },
 }
 
+impl ProfileError {
+    /// The error's kind as a short kebab-case name (`reaches-packing`, `no-free-surface`, …):
+    /// the `outcome` of a parameter study's row. One name per variant.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ProfileError::InvalidInput { .. } => "invalid-input",
+            ProfileError::Drive { .. } => "drive",
+            ProfileError::Closure(_) => "closure",
+            ProfileError::Scene(_) => "scene",
+            ProfileError::NoDissipation { .. } => "no-dissipation",
+            ProfileError::NoFreeSurface { .. } => "no-free-surface",
+            ProfileError::ReachesPacking { .. } => "reaches-packing",
+            ProfileError::Collapse { .. } => "collapse",
+            ProfileError::FluxUnderflow { .. } => "flux-underflow",
+            ProfileError::Integration { .. } => "integration",
+            ProfileError::NoConvergence { .. } => "no-convergence",
+            ProfileError::Unresolved { .. } => "unresolved",
+            ProfileError::NonFinite { .. } => "non-finite",
+        }
+    }
+}
+
 /// Why a profile is unresolved: heights of 1e8 diameters and more keep fewer than 8 digits for
 /// a layer of one diameter.
 fn unresolved_cause(top_height: f64) -> &'static str {
