@@ -9,6 +9,8 @@ pub enum CliError {
     Input(String),
     /// The computation failed; the message names the cause.
     Numerical(String),
+    /// The run was interrupted (SIGINT or SIGTERM, exit code 130); what it finished is kept.
+    Interrupted(String),
 }
 
 impl CliError {
@@ -17,6 +19,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Numerical(_) => 1,
+            CliError::Interrupted(_) => 130,
         }
     }
 }
@@ -24,13 +27,21 @@ impl CliError {
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Input(m) | CliError::Numerical(m) => f.write_str(m),
+            CliError::Input(m) | CliError::Numerical(m) | CliError::Interrupted(m) => {
+                f.write_str(m)
+            }
         }
     }
 }
 
 impl From<granhydro_closures::ClosureError> for CliError {
     fn from(e: granhydro_closures::ClosureError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+impl From<granhydro_sweep::SweepError> for CliError {
+    fn from(e: granhydro_sweep::SweepError) -> Self {
         CliError::Input(e.to_string())
     }
 }

@@ -26,6 +26,51 @@ pub struct SweepSeries {
     pub runs: usize,
 }
 
+/// An axis of a phase map.
+#[cfg_attr(not(feature = "plot"), allow(dead_code))]
+pub struct MapAxis {
+    /// Label with unit.
+    pub label: String,
+    /// Logarithmic (the sweep's axis is a log range).
+    pub log: bool,
+    /// The grid values, ascending (empty for a Latin-hypercube sample).
+    pub values: Vec<f64>,
+    /// The axis's range (lowest and highest value).
+    pub range: (f64, f64),
+}
+
+/// One bed on a phase map.
+#[cfg_attr(not(feature = "plot"), allow(dead_code))]
+pub struct MapPoint {
+    pub x: f64,
+    pub y: f64,
+    pub region: granhydro_sweep::Region,
+    /// The contoured quantity, where the bed has it.
+    pub value: Option<f64>,
+}
+
+/// One closure's panel of a phase map.
+#[cfg_attr(not(feature = "plot"), allow(dead_code))]
+pub struct MapPanel {
+    pub closure: String,
+    pub points: Vec<MapPoint>,
+}
+
+/// A phase map: outcome regions over two axes, contours of one quantity, a panel per closure.
+#[cfg_attr(not(feature = "plot"), allow(dead_code))]
+pub struct PhaseMap {
+    pub title: String,
+    pub x: MapAxis,
+    pub y: MapAxis,
+    /// Cells on a grid (else markers at scattered points, without contours).
+    pub grid: bool,
+    /// The contoured quantity's label, if any.
+    pub contour: Option<String>,
+    pub panels: Vec<MapPanel>,
+    /// Notes below the panels (the slice, the quantity's definition).
+    pub notes: Vec<String>,
+}
+
 /// The smallest and largest figure side in pixels.
 pub const PLOT_SIDE: (u32, u32) = (320, 8000);
 

@@ -21,6 +21,9 @@ mod plot;
 mod scene_args;
 mod solve_cmd;
 mod sweep;
+mod sweep_cmd;
+mod sweep_map;
+mod sweep_run;
 mod synth_cmd;
 
 use clap::{Parser, Subcommand};
@@ -52,6 +55,9 @@ enum Command {
     /// Fit measured profiles (study file): per data set a floor z0 and a heat input q0*, one
     /// restitution for all; several closures side by side.
     Fit(fit_cmd::FitArgs),
+    /// Parameter studies: sweep a scene's parameters and closures on all cores (grid or Latin
+    /// hypercube), one row per bed, resumable, in shards for a cluster; phase maps.
+    Sweep(sweep_cmd::SweepArgs),
     /// Synthetic profile data from the model, with noise, for twin experiments.
     Synth(synth_cmd::SynthArgs),
     /// Derived quantities of an experiment: n_A*, layers, fluidization number, ω*, v0, and
@@ -95,6 +101,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare_cmd::run(args),
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
+        Command::Sweep(args) => sweep_cmd::run_cmd(args),
         Command::Derive(args) => analysis_cmd::derive(args),
         Command::MeanFreePath(args) => analysis_cmd::mfp(args),
         Command::Nmr(cmd) => analysis_cmd::nmr(cmd),

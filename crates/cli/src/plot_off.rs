@@ -1,7 +1,7 @@
 //! Built without the `plot` feature: every plot is an input error that says how to get one.
 
 use crate::CliError;
-use crate::figure::{Curve, PlotSize, SweepSeries};
+use crate::figure::{Curve, PhaseMap, PlotSize, SweepSeries};
 use granhydro_fit::study::{Study, StudyFit};
 
 fn unavailable() -> CliError {
@@ -37,5 +37,9 @@ pub fn work_precision_svg(
     _series: &[SweepSeries],
     _size: Option<PlotSize>,
 ) -> Result<String, CliError> {
+    Err(unavailable())
+}
+
+pub fn phase_map_svg(_map: &PhaseMap, _size: Option<PlotSize>) -> Result<String, CliError> {
     Err(unavailable())
 }

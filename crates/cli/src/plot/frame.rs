@@ -169,6 +169,8 @@ pub enum Swatch {
     Data,
     /// A hollow marker with its error bar.
     HollowData(RGBColor),
+    /// A filled patch (a region of a map).
+    Patch(RGBColor),
 }
 
 /// One legend entry.
@@ -327,6 +329,16 @@ fn draw_entry(
         }
         Swatch::Marker(m, color) => {
             root.draw(&marker_element(m, mid, 4.5, color))
+                .map_err(err)?;
+        }
+        Swatch::Patch(color) => {
+            let corners = [
+                (px(x + 4.0), px(y - 7.0)),
+                (px(x + SWATCH - 4.0), px(y + 7.0)),
+            ];
+            root.draw(&Rectangle::new(corners, color.filled()))
+                .map_err(err)?;
+            root.draw(&Rectangle::new(corners, INK.stroke_width(upx(0.8))))
                 .map_err(err)?;
         }
         Swatch::Data | Swatch::HollowData(_) => {
