@@ -24,3 +24,9 @@ granhydro fit examples/study/study.toml --closures garzo-dufty,lun,elastic-ensko
 granhydro fit examples/study/study.toml \
   --closures garzo-dufty,lun,sela-goldhirsch,elastic-enskog,brey-dufty-kim-santos \
   --plot examples/output/study-fit-all-closures.svg
+# Phase maps of the two example sweeps (examples/sweeps/); the rows go to examples/output/*.csv
+# (not committed: 1.6 MB and 0.5 MB), the maps are committed.
+granhydro sweep examples/sweeps/n60-layers-heat.toml --output examples/output/sweep-n60-layers-heat.csv \
+  --plot examples/output/sweep-n60-layers-heat.svg --contour bottom_to_peak
+granhydro sweep examples/sweeps/restitution-heat.toml --output examples/output/sweep-restitution-heat.csv \
+  --plot examples/output/sweep-restitution-heat.svg --contour knudsen_floor

@@ -72,7 +72,7 @@ pub struct MapArgs {
 /// Arguments of a sweep run.
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// The sweep file (TOML: base scene, closures, [axes], optional sample).
+    /// The sweep file (TOML: base scene, closures, \[axes\], optional sample).
     #[arg(value_name = "SWEEP.toml", required = true)]
     pub sweep: Option<PathBuf>,
     /// The results file (default: SWEEP.csv, or SWEEP.shard-I-of-N.csv, in this directory).
@@ -133,7 +133,7 @@ pub fn run_cmd(args: SweepArgs) -> Result<(), CliError> {
         Some(SweepAction::Merge(m)) => merge_cmd(m),
         Some(SweepAction::Plot(p)) => {
             let sweep = Sweep::from_file(&p.sweep)?;
-            let inputs = inputs(&sweep, &[p.results.clone()]);
+            let inputs = inputs(&sweep, std::slice::from_ref(&p.results));
             refuse_input(&p.plot, &inputs)?;
             draw(&sweep, &p.results, &p.plot, &p.map)
         }

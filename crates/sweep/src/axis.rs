@@ -317,7 +317,7 @@ fn parse_range(axis: Axis, field: &str, table: &toml::Table) -> Result<Values, S
             )
         })?;
     let (low, high) = ends;
-    if !(low < high) {
+    if low >= high {
         return Err(SweepError::field(
             &ends_field,
             format!("= [{low}, {high}] is an empty range"),

@@ -84,23 +84,23 @@ impl Region {
 /// A number of a solved profile (dimensionless, m = d = g = 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    /// n*(0) [d^-3].
+    /// n*(0) \[d^-3\].
     BottomDensity,
-    /// T*(0) [m g d].
+    /// T*(0) \[m g d\].
     BottomTemperature,
-    /// The largest density [d^-3].
+    /// The largest density \[d^-3\].
     PeakDensity,
-    /// Its height [d].
+    /// Its height \[d\].
     PeakHeight,
     /// φ = (π/6) × the peak density.
     MaxSolidFraction,
     /// n*(0)/n*_peak: 1 when the density is largest at the floor.
     BottomToPeak,
-    /// The interior temperature minimum [m g d] (empty without an inversion).
+    /// The interior temperature minimum \[m g d\] (empty without an inversion).
     TemperatureMin,
-    /// Its height [d].
+    /// Its height \[d\].
     TemperatureMinHeight,
-    /// ⟨z*⟩ = (1/n_A) ∫ p dz [d] (empty where it diverges).
+    /// ⟨z*⟩ = (1/n_A) ∫ p dz \[d\] (empty where it diverges).
     CenterOfMass,
     /// Kn = λ*/H_p at the floor (mfp::knudsen_number: eq. (B1) over p/n).
     KnudsenFloor,
@@ -110,7 +110,7 @@ pub enum Quantity {
     MassResidual,
     /// |∫P_c dz + q_top − q0|/q0.
     EnergyResidual,
-    /// The height up to which the profile is resolved [d].
+    /// The height up to which the profile is resolved \[d\].
     ResolvedTopHeight,
 }
 
@@ -270,13 +270,13 @@ impl Counter {
 pub enum Param {
     /// ε.
     Restitution,
-    /// n_A* [d^-2].
+    /// n_A* \[d^-2\].
     AreaDensity,
     /// N_ℓ = (π/(6 φ0)) n_A*, φ0 = 0.60.
     Layers,
-    /// q0* [m (g/d)^(3/2)].
+    /// q0* \[m (g/d)^(3/2)\].
     HeatInput,
-    /// T* [m g d].
+    /// T* \[m g d\].
     Temperature,
     /// X = N_ℓ (1 − ε).
     FluidizationNumber,

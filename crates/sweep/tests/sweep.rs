@@ -16,8 +16,11 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
+/// A sweep of `text` in a directory of its own (tests run in parallel).
 fn sweep(text: &str) -> Result<Sweep, SweepError> {
-    Sweep::from_toml(text, &dir("t").join("sweep.toml"))
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    Sweep::from_toml(text, &dir(&format!("t{n}")).join("sweep.toml"))
 }
 
 fn error(axes: &str) -> String {
@@ -299,7 +302,7 @@ fn merge_refuses_a_missing_or_foreign_part() {
     let merged = String::from_utf8(out).unwrap();
     let whole = part(1, 1);
     assert_eq!(merged, std::fs::read_to_string(whole).unwrap());
-    let e = merge(&s, &[a.clone()], &mut Vec::new())
+    let e = merge(&s, std::slice::from_ref(&a), &mut Vec::new())
         .unwrap_err()
         .to_string();
     assert!(e.contains("not bed 1") || e.contains("no bed"), "{e}");

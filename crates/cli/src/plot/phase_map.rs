@@ -172,11 +172,11 @@ fn levels(values: &[f64]) -> Vec<f64> {
                 .collect()
         };
         let fine = with(&[1.0, 2.0, 5.0]);
-        return if fine.len() > 8 { with(&[1.0]) } else { fine };
+        return if fine.len() > 12 { with(&[1.0]) } else { fine };
     }
     let step = nice_step((hi - lo) / 5.0);
     ((lo / step).floor() as i64..=(hi / step).ceil() as i64)
-        .map(|k| k as f64 * step)
+        .map(|k| format!("{:.10e}", k as f64 * step).parse().unwrap_or(0.0))
         .filter(inside)
         .collect()
 }
@@ -291,8 +291,10 @@ fn draw_panel(
     if map.grid {
         draw_cells(canvas, &mut chart, map, panel)?;
         let grid = node_grid(map, panel);
-        for &level in levels {
-            draw_contour(canvas, &mut chart, map, &grid, level)?;
+        let mut placed = Vec::new();
+        for (k, &level) in levels.iter().enumerate() {
+            let along = (k as f64 + 1.0) / (levels.len() as f64 + 1.0);
+            draw_contour(canvas, &mut chart, map, &grid, level, along, &mut placed)?;
         }
     } else {
         draw_markers(canvas, &mut chart, map, panel)?;
@@ -430,12 +432,47 @@ fn segments(map: &PhaseMap, grid: &[Vec<Option<f64>>], level: f64) -> Vec<[(f64,
     out
 }
 
+/// Where to label a contour: the point of its segments nearest to the point a fraction `along`
+/// up the panel's diagonal, away from the labels already placed (in fractions of the panel).
+fn label_at(
+    segs: &[[(f64, f64); 2]],
+    (xr, yr): ((f64, f64), (f64, f64)),
+    along: f64,
+    placed: &mut Vec<(f64, f64)>,
+) -> Option<(f64, f64)> {
+    let unit = |p: (f64, f64)| ((p.0 - xr.0) / (xr.1 - xr.0), (p.1 - yr.0) / (yr.1 - yr.0));
+    let mut candidates: Vec<(f64, (f64, f64))> = segs
+        .iter()
+        .map(|s| ((s[0].0 + s[1].0) / 2.0, (s[0].1 + s[1].1) / 2.0))
+        .map(|m| {
+            let u = unit(m);
+            ((u.0 - along).hypot(u.1 - along), m)
+        })
+        .filter(|(_, m)| {
+            let u = unit(*m);
+            (0.06..0.94).contains(&u.0) && (0.05..0.95).contains(&u.1)
+        })
+        .collect();
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let free = |m: (f64, f64)| {
+        let u = unit(m);
+        placed
+            .iter()
+            .all(|p| ((p.0 - u.0) * 3.0).hypot((p.1 - u.1) * 8.0) > 1.0)
+    };
+    let (_, at) = *candidates.iter().find(|(_, m)| free(*m))?;
+    placed.push(unit(at));
+    Some(at)
+}
+
 fn draw_contour(
     canvas: &Canvas,
     chart: &mut MapChart,
     map: &PhaseMap,
     grid: &[Vec<Option<f64>>],
     level: f64,
+    along: f64,
+    placed: &mut Vec<(f64, f64)>,
 ) -> Result<(), CliError> {
     let segs = segments(map, grid, level);
     if segs.is_empty() {
@@ -447,20 +484,7 @@ fn draw_contour(
     let drawn = chart
         .draw_series(segs.iter().map(|s| PathElement::new(s.to_vec(), style)))
         .map(|_| ());
-    // the label at the segment nearest the panel's centre
-    let (xr, yr) = (extent(&map.x), extent(&map.y));
-    let centre = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
-    let scaled = |p: (f64, f64)| {
-        (
-            (p.0 - centre.0) / (xr.1 - xr.0),
-            (p.1 - centre.1) / (yr.1 - yr.0),
-        )
-    };
-    let mid = |s: &[(f64, f64); 2]| ((s[0].0 + s[1].0) / 2.0, (s[0].1 + s[1].1) / 2.0);
-    let nearest = segs.iter().map(mid).min_by(|a, b| {
-        let (da, db) = (scaled(*a), scaled(*b));
-        (da.0.hypot(da.1)).total_cmp(&db.0.hypot(db.1))
-    });
+    let nearest = label_at(&segs, (extent(&map.x), extent(&map.y)), along, placed);
     let labelled = drawn.and_then(|()| match nearest {
         Some(at) => {
             let half = (px(3.6 * text.chars().count() as f64 + 3.0), px(8.0));
@@ -490,10 +514,7 @@ mod tests {
 
     #[test]
     fn contour_levels_lie_inside_the_range_and_ticks_are_nice() {
-        assert_eq!(
-            levels(&[0.03, 0.95]),
-            vec![0.2, 0.4, 0.6000000000000001, 0.8]
-        );
+        assert_eq!(levels(&[0.05, 0.95]), vec![0.2, 0.4, 0.6, 0.8]);
         let log = levels(&[0.01, 50.0]);
         assert!(log.contains(&0.1) && log.contains(&10.0) && log.iter().all(|v| *v > 0.01));
         assert!(levels(&[1.0, 1.0]).is_empty());
