@@ -23,6 +23,9 @@ mod simulate_cmd;
 mod solve_cmd;
 mod spec_file;
 mod sweep;
+mod sweep_cmd;
+mod sweep_map;
+mod sweep_run;
 mod synth_cmd;
 
 use clap::{Parser, Subcommand};
@@ -54,6 +57,9 @@ enum Command {
     /// Fit measured profiles (study file): per data set a floor z0 and a heat input q0*, one
     /// restitution for all; several closures side by side.
     Fit(fit_cmd::FitArgs),
+    /// Parameter studies: sweep a scene's parameters and closures on all cores (grid or Latin
+    /// hypercube), one row per bed, resumable, in shards for a cluster; phase maps.
+    Sweep(sweep_cmd::SweepArgs),
     /// Synthetic profile data from the model, with noise, for twin experiments.
     Synth(synth_cmd::SynthArgs),
     /// Event-driven simulation of the vibrated bed (or a periodic gas): time-averaged
@@ -101,6 +107,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
+        Command::Sweep(args) => sweep_cmd::run_cmd(args),
         Command::Derive(args) => analysis_cmd::derive(args),
         Command::MeanFreePath(args) => analysis_cmd::mfp(args),
         Command::Nmr(cmd) => analysis_cmd::nmr(cmd),
