@@ -23,14 +23,7 @@ fn main() {
     let opts = ProfileOptions::default();
     println!(
         "{:<24} {:>8} {:>8} {:>9} {:>10} {:>11} {:>9} {:>9}",
-        "closure",
-        "valid",
-        "outside",
-        "packing",
-        "no surface",
-        "unresolved",
-        "median ms",
-        "max ms"
+        "closure", "valid", "outside", "packing", "no surface", "unresolved", "median ms", "max ms"
     );
     for info in registered() {
         let mut outcomes: BTreeMap<&str, usize> = BTreeMap::new();

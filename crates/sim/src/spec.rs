@@ -922,7 +922,10 @@ seed = 1
             }
         );
         assert!((c.run.duration - 60.0 / (1.84e-3f64 / 9.80665).sqrt()).abs() < 1e-9);
-        assert_eq!(c.run.collapse_time, Some(1e-5 / (1.84e-3f64 / 9.80665).sqrt()));
+        assert_eq!(
+            c.run.collapse_time,
+            Some(1e-5 / (1.84e-3f64 / 9.80665).sqrt())
+        );
     }
 
     fn error_of(text: &str) -> SpecError {
