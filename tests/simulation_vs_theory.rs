@@ -663,13 +663,13 @@ fn profile_difference(
 /// profiles must not notice it. The runs with different t_c decorrelate within the warm-up (the
 /// first TC decision that differs changes the trajectory), so their errors add in quadrature.
 ///
-/// Finding: the sim's default t_c = 10 µs is not short enough. Against t_c/4 = 2.5 µs its T(z)
+/// Finding: a t_c of 10 µs (the sim's first default) is not short enough. Against 2.5 µs its T(z)
 /// is 2–4 % higher from z ≈ 4 d up (χ² = 162 over 58 bins, p ≈ 1e-11; n(z): p ≈ 3e-4, the dilute
 /// top 10–20 % denser); 10 µs against 5 µs gave p = 5e-3 for T(z). From 2.5 µs down the profiles
 /// agree: 2.5 against 0.625 µs p = 0.55 (n) and 0.31 (T), 0.625 against 0.156 µs p = 0.48 and
 /// 0.89 — but shorter t_c costs collisions (1.1, 1.5, 2.9 and 8.5 million for 10, 2.5, 0.625,
-/// 0.156 µs), nearly all at the walls. What is asserted is the small pair 2.5 µs against 0.625 µs;
-/// the default against 2.5 µs is printed.
+/// 0.156 µs), nearly all at the walls. So the default is now 2.5 µs: what is asserted is the
+/// default against a quarter of it; 10 µs against the default is printed.
 ///
 /// Required: χ² of n(z) and of T(z) over the bins with n ≥ 0.01 in both runs, p ≥ 1e-3 each (χ²
 /// from t² rescaled to unit mean with Welch's degrees of freedom for the two 40-block errors; a
@@ -680,16 +680,16 @@ fn study_bed_profiles_do_not_depend_on_a_small_tc_time() {
     let tc = granhydro_sim::spec::DEFAULT_TC_S;
     let (default, _) = study_bed_profiles(tc);
     let (quarter, _) = study_bed_profiles(0.25 * tc);
-    let (sixteenth, _) = study_bed_profiles(0.0625 * tc);
+    let (first_default, _) = study_bed_profiles(1e-5);
     let density = |p: &Profiles, k: usize| Some((p.n[k], p.n_err[k]?));
     let temperature = |p: &Profiles, k: usize| Some((p.t[k]?, p.t_err[k]?));
     let small = [
-        profile_difference(&quarter, &sixteenth, density),
-        profile_difference(&quarter, &sixteenth, temperature),
-    ];
-    let large = [
         profile_difference(&default, &quarter, density),
         profile_difference(&default, &quarter, temperature),
+    ];
+    let large = [
+        profile_difference(&first_default, &default, density),
+        profile_difference(&first_default, &default, temperature),
     ];
     for (pair, results) in [("2.5 vs 0.625 µs", &small), ("10 vs 2.5 µs", &large)] {
         for (name, c) in ["n(z)", "T(z)"].iter().zip(results) {
@@ -707,7 +707,7 @@ fn study_bed_profiles_do_not_depend_on_a_small_tc_time() {
         assert!(c.bins > 40, "{name}: {c:?}");
         assert!(
             c.p_value(0) >= 1e-3,
-            "{name} depends on t_c ≤ 2.5 µs: {c:?}"
+            "{name} depends on t_c at or below the default {tc} s: {c:?}"
         );
     }
 }

@@ -44,10 +44,10 @@
 //! Inelastic hard spheres can collide infinitely often in finite time. Following Luding &
 //! McNamara (Granular Matter 1, 113 (1998)), a collision is elastic when either grain (for a
 //! wall collision: the grain) collided less than t_c before it. t_c is `run.tc_s` for the bed
-//! (default 10 µs, of the order of a real contact time; 0 turns the rule off) and `run.tc` for
-//! the cube (default off). Every activation is counted ([`sim::TcCounts`]). In the study's bed
-//! with the default t_c the rule acts on about 1 % of grain–grain collisions but on many wall
-//! collisions: a grain sliding along the curved tube wall, or resting on the floor between
+//! (default 2.5 µs, the largest at which the study bed's profiles no longer depend on it; 0
+//! turns the rule off) and `run.tc` for the cube (default off). Every activation is counted
+//! ([`sim::TcCounts`]). In the study's bed the rule acts on a small share of grain–grain
+//! collisions but on many wall collisions: a grain sliding along the curved tube wall, or resting on the floor between
 //! kicks, bounces ever faster with ε_sw, ε_w < 1, and the rule caps that sequence (those
 //! collisions are elastic and dissipate nothing). Should events still pile up without time
 //! advancing, the run stops with [`sim::SimError::Collapse`] instead of hanging.

@@ -35,9 +35,11 @@ use std::f64::consts::{PI, TAU};
 /// Standard gravity used when the spec gives none, m/s² (the CGPM's 9.80665, as everywhere in
 /// granhydro).
 pub const DEFAULT_GRAVITY_M_S2: f64 = 9.80665;
-/// Default TC time for the vibrated bed, s (of the order of a real contact duration;
-/// Luding & McNamara, Granular Matter 1, 113 (1998)).
-pub const DEFAULT_TC_S: f64 = 1e-5;
+/// Default TC time for the vibrated bed, s (Luding & McNamara, Granular Matter 1, 113 (1998)):
+/// small enough that the profiles of the study's beds do not depend on it within their errors
+/// (10 µs made T(z) of the N60 Γ = 15 bed 2–4 % too hot above z ≈ 4 d; 2.5 µs and 0.625 µs agree:
+/// `tests/simulation_vs_theory.rs` of the workspace).
+pub const DEFAULT_TC_S: f64 = 2.5e-6;
 /// Largest packing fraction at which the initial lattice placement is attempted.
 pub const MAX_INITIAL_PACKING: f64 = 0.5;
 /// Most samples a spec's schedule may take (each adds a point to the time series).
@@ -924,7 +926,7 @@ seed = 1
         assert!((c.run.duration - 60.0 / (1.84e-3f64 / 9.80665).sqrt()).abs() < 1e-9);
         assert_eq!(
             c.run.collapse_time,
-            Some(1e-5 / (1.84e-3f64 / 9.80665).sqrt())
+            Some(2.5e-6 / (1.84e-3f64 / 9.80665).sqrt())
         );
     }
 
