@@ -205,15 +205,7 @@ impl DrawingBackend for SvgBackend {
         if style.color().alpha == 0.0 {
             return Ok(());
         }
-        let (color, opacity) = paint(style.color());
-        let look = if fill {
-            format!("fill=\"{color}\"")
-        } else {
-            format!(
-                "fill=\"none\" stroke=\"{color}\" stroke-width=\"{}\"",
-                len(style.stroke_width().max(1))
-            )
-        };
+        let (look, opacity) = shape_look(style, fill, "none");
         self.push(format!(
             "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" {look}{opacity}/>\n",
             c(upper_left.0),
@@ -250,15 +242,8 @@ impl DrawingBackend for SvgBackend {
         if style.color().alpha == 0.0 {
             return Ok(());
         }
-        let (color, opacity) = paint(style.color());
-        let look = if fill {
-            format!("fill=\"{color}\"")
-        } else {
-            format!(
-                "fill=\"#FFFFFF\" stroke=\"{color}\" stroke-width=\"{}\"",
-                len(style.stroke_width().max(1))
-            )
-        };
+        // an open marker is hollow: white inside, so the line it sits on does not show through
+        let (look, opacity) = shape_look(style, fill, "#FFFFFF");
         self.push(format!(
             "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" {look}{opacity}/>\n",
             c(center.0),
@@ -373,4 +358,19 @@ mod tests {
         let close = svg.find("</g>");
         assert!(open < line && line < close && open.is_some(), "{svg}");
     }
+}
+
+/// The fill and stroke attributes of a rectangle or circle, and its opacity attribute: filled in
+/// the style's colour, or outlined in it over `inside` (a fill colour or `none`).
+fn shape_look<S: BackendStyle>(style: &S, fill: bool, inside: &str) -> (String, String) {
+    let (color, opacity) = paint(style.color());
+    let look = if fill {
+        format!("fill=\"{color}\"")
+    } else {
+        format!(
+            "fill=\"{inside}\" stroke=\"{color}\" stroke-width=\"{}\"",
+            len(style.stroke_width().max(1))
+        )
+    };
+    (look, opacity)
 }
