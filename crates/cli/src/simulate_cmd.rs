@@ -23,7 +23,7 @@ pub struct SimulateArgs {
     pub spec: PathBuf,
     /// Directory for the output files (created if missing): profile.csv (the fit's data
     /// format), velocities.csv, nmr_z.csv and nmr_x.csv (the q-space format of `nmr reduce`,
-    /// when the file has an [nmr] table) and summary.json.
+    /// when the file has an `[nmr]` table) and summary.json.
     #[arg(long, value_name = "DIR")]
     pub output: Option<PathBuf>,
     /// Seed of the initial conditions (overrides the file's run.seed).
