@@ -318,6 +318,21 @@ impl DrawingBackend for SvgBackend {
     }
 }
 
+/// The fill and stroke attributes of a rectangle or circle, and its opacity attribute: filled in
+/// the style's colour, or outlined in it over `inside` (a fill colour or `none`).
+fn shape_look<S: BackendStyle>(style: &S, fill: bool, inside: &str) -> (String, String) {
+    let (color, opacity) = paint(style.color());
+    let look = if fill {
+        format!("fill=\"{color}\"")
+    } else {
+        format!(
+            "fill=\"{inside}\" stroke=\"{color}\" stroke-width=\"{}\"",
+            len(style.stroke_width().max(1))
+        )
+    };
+    (look, opacity)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -358,19 +373,4 @@ mod tests {
         let close = svg.find("</g>");
         assert!(open < line && line < close && open.is_some(), "{svg}");
     }
-}
-
-/// The fill and stroke attributes of a rectangle or circle, and its opacity attribute: filled in
-/// the style's colour, or outlined in it over `inside` (a fill colour or `none`).
-fn shape_look<S: BackendStyle>(style: &S, fill: bool, inside: &str) -> (String, String) {
-    let (color, opacity) = paint(style.color());
-    let look = if fill {
-        format!("fill=\"{color}\"")
-    } else {
-        format!(
-            "fill=\"{inside}\" stroke=\"{color}\" stroke-width=\"{}\"",
-            len(style.stroke_width().max(1))
-        )
-    };
-    (look, opacity)
 }
