@@ -3,7 +3,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::plot::alpha_svg;
 use clap::{Args, Subcommand};
 use granhydro_experiment::derived::Experiment;
@@ -281,6 +281,7 @@ pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
 
 /// `granhydro nmr reduce`: n, Δu_rms (and T*) per slice.
 fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
+    check_outputs(&[("--output", a.output.as_deref())], &[&a.data])?;
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut rows = Vec::new();
     for s in &slices {
@@ -344,6 +345,7 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
 
 /// `granhydro nmr propagator`: p(Δu, v) by Fourier transform.
 fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
+    check_outputs(&[("--output", Some(&a.output))], &[&a.data])?;
     if a.points < 3 {
         return Err(CliError::Input(format!(
             "--points must be ≥ 3, got {}",
@@ -442,6 +444,7 @@ fn alpha_rows(t: &Table, scale: f64) -> Result<Vec<AlphaRow>, CliError> {
 
 /// `granhydro nmr alpha`: the stretched-exponential fit per slice.
 fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
+    check_outputs(&[("--plot", a.plot.as_deref())], &[&a.data])?;
     let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
     let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
     let rows = alpha_rows(&t, scale)?;

@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::figure::PlotSize;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, drive_text, label, solve};
 use crate::solve_cmd::{curve, plot_height, summary_json};
@@ -42,6 +42,7 @@ pub struct CompareArgs {
 
 /// Runs `granhydro compare`.
 pub fn run(args: CompareArgs) -> Result<(), CliError> {
+    check_outputs(&[("--plot", args.plot.as_deref())], &args.bed.inputs())?;
     let scene = args.bed.resolve()?;
     let names: Vec<String> = match &args.closures {
         Some(list) => list.iter().map(|s| s.trim().to_owned()).collect(),

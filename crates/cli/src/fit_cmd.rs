@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::figure::PlotSize;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::plot::fit_svg;
 use clap::Args;
 use granhydro_closures::closure_like;
@@ -88,6 +88,7 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
 
 /// Runs `granhydro fit`.
 pub fn run(args: FitArgs) -> Result<(), CliError> {
+    check_outputs(&[("--plot", args.plot.as_deref())], &[&args.study])?;
     let mut study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(s) = args.profile_intervals {
         if !(s.is_finite() && s > 0.0) {

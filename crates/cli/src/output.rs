@@ -1,46 +1,281 @@
-//! Files the CLI writes: written whole to a temporary file next to the target and renamed, so
-//! no half-written file is ever left behind; profile CSV with units in the header.
+//! Files the CLI writes, and the one place their rules are checked (README, "Reliability"):
+//!
+//! - a regular file is written whole to a temporary file next to it and renamed over it, so no
+//!   half-written file is ever left behind; the file's permission bits are kept;
+//! - a symbolic link is followed and its target written that way (the link stays a link);
+//! - a file with several hard links is rewritten in place, so every link sees the new content;
+//! - a character device (`/dev/null`) or a FIFO is written through, never replaced by a file;
+//! - a read-only file, a directory, a block device or a socket is refused (exit 2) untouched;
+//! - [`check_outputs`] checks every target of a command before any is written: its directory
+//!   exists and is writable, it is none of the command's inputs, no two targets are one file.
 
 use crate::CliError;
 use granhydro_integrator::Point;
 use std::fmt::Write as _;
-use std::fs::File;
+use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write as _};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
+/// How many symbolic links are followed before a path is refused as a loop.
+const MAX_LINKS: usize = 40;
+
+/// Where a command's bytes for one path go.
+#[derive(Debug)]
+enum Target {
+    /// A regular file (or none yet): a temporary file next to it renamed over it, with the
+    /// permission bits `mode` of the file it replaces.
+    Replace { path: PathBuf, mode: Option<u32> },
+    /// Written through in place: a character device, a FIFO, or a file with several hard links
+    /// (`truncate`).
+    Through { path: PathBuf, truncate: bool },
+}
+
+impl Target {
+    fn path(&self) -> &Path {
+        match self {
+            Target::Replace { path, .. } | Target::Through { path, .. } => path,
+        }
+    }
+}
+
+fn cannot(path: &Path, why: impl std::fmt::Display) -> CliError {
+    CliError::Input(format!("cannot write {}: {why}", path.display()))
+}
+
+/// The directory a path is in ("." for a bare name).
+fn dir_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// `path` with every symbolic link of its last component followed (the target need not exist).
+fn follow_links(path: &Path) -> Result<PathBuf, CliError> {
+    let mut path = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match std::fs::symlink_metadata(&path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&path).map_err(|e| cannot(&path, e))?;
+                path = dir_of(&path).join(link);
+            }
+            _ => return Ok(path),
+        }
+    }
+    Err(cannot(
+        &path,
+        format!("more than {MAX_LINKS} symbolic links"),
+    ))
+}
+
+#[cfg(unix)]
+fn dir_writable(dir: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+        return false;
+    };
+    // SAFETY: `c` is a valid NUL-terminated path for the duration of the call.
+    unsafe { libc::access(c.as_ptr(), libc::W_OK) == 0 }
+}
+
+#[cfg(not(unix))]
+fn dir_writable(_dir: &Path) -> bool {
+    true
+}
+
+/// The permission bits of a file, to give its replacement.
+#[cfg(unix)]
+fn mode_of(m: &std::fs::Metadata) -> Option<u32> {
+    use std::os::unix::fs::PermissionsExt;
+    Some(m.permissions().mode() & 0o7777)
+}
+
+#[cfg(not(unix))]
+fn mode_of(_m: &std::fs::Metadata) -> Option<u32> {
+    None
+}
+
+#[cfg(unix)]
+fn hard_links(m: &std::fs::Metadata) -> u64 {
+    std::os::unix::fs::MetadataExt::nlink(m)
+}
+
+#[cfg(not(unix))]
+fn hard_links(_m: &std::fs::Metadata) -> u64 {
+    1
+}
+
+/// Whether a file that is not regular is one written through (character device or FIFO).
+#[cfg(unix)]
+fn writes_through(ft: std::fs::FileType) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    ft.is_char_device() || ft.is_fifo()
+}
+
+#[cfg(not(unix))]
+fn writes_through(_ft: std::fs::FileType) -> bool {
+    false
+}
+
+/// How `path` is written, or why it is refused: the one place the output rules are decided.
+fn target(path: &Path) -> Result<Target, CliError> {
+    let path = follow_links(path)?;
+    let m = match std::fs::metadata(&path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let dir = dir_of(&path);
+            if !dir.is_dir() {
+                return Err(cannot(
+                    &path,
+                    format!("directory {} does not exist", dir.display()),
+                ));
+            }
+            if !dir_writable(dir) {
+                return Err(cannot(
+                    &path,
+                    format!("directory {} is not writable", dir.display()),
+                ));
+            }
+            if path.file_name().is_none() {
+                return Err(cannot(&path, "not a file path"));
+            }
+            return Ok(Target::Replace { path, mode: None });
+        }
+        Err(e) => return Err(cannot(&path, e)),
+    };
+    let ft = m.file_type();
+    if ft.is_dir() {
+        Err(cannot(&path, "it is a directory"))
+    } else if writes_through(ft) {
+        Ok(Target::Through {
+            path,
+            truncate: false,
+        })
+    } else if !ft.is_file() {
+        Err(cannot(
+            &path,
+            "not a regular file, character device or FIFO",
+        ))
+    } else if m.permissions().readonly() {
+        Err(cannot(
+            &path,
+            "the file is read-only (make it writable or choose another path)",
+        ))
+    } else if hard_links(&m) > 1 {
+        Ok(Target::Through {
+            path,
+            truncate: true,
+        })
+    } else if !dir_writable(dir_of(&path)) {
+        Err(cannot(
+            &path,
+            format!("directory {} is not writable", dir_of(&path).display()),
+        ))
+    } else {
+        let mode = mode_of(&m);
+        Ok(Target::Replace { path, mode })
+    }
+}
+
+/// What identifies a file: device and inode if it exists, else its resolved path.
+#[derive(PartialEq, Eq, Debug)]
+enum FileKey {
+    Inode(u64, u64),
+    Path(PathBuf),
+}
+
+fn file_key(path: &Path) -> Option<FileKey> {
+    #[cfg(unix)]
+    if let Ok(m) = std::fs::metadata(path) {
+        use std::os::unix::fs::MetadataExt;
+        return Some(FileKey::Inode(m.dev(), m.ino()));
+    }
+    let dir = dir_of(path).canonicalize().ok()?;
+    Some(FileKey::Path(dir.join(path.file_name()?)))
+}
+
+/// Checks every output of a command before any is written (see the module documentation):
+/// each is writable by [`write_atomic`]'s rules, none is one of `inputs`, no two regular files
+/// among them are the same file. `outputs` pairs each path with the option that named it.
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)], inputs: &[&Path]) -> Result<(), CliError> {
+    let mut seen: Vec<(&str, &Path, FileKey)> = Vec::new();
+    for &(flag, path) in outputs {
+        let Some(path) = path else { continue };
+        let target = target(path)?;
+        let Some(key) = file_key(target.path()) else {
+            continue;
+        };
+        if let Some(input) = inputs.iter().find(|i| file_key(i).as_ref() == Some(&key)) {
+            return Err(CliError::Input(format!(
+                "{flag} {} is an input of this command ({}): write the output to another file",
+                path.display(),
+                input.display()
+            )));
+        }
+        if matches!(
+            target,
+            Target::Through {
+                truncate: false,
+                ..
+            }
+        ) {
+            continue; // /dev/null twice is fine
+        }
+        if let Some((other, p, _)) = seen.iter().find(|(_, _, k)| *k == key) {
+            return Err(CliError::Input(format!(
+                "{flag} {} and {other} {} are the same file: give each output its own path",
+                path.display(),
+                p.display()
+            )));
+        }
+        seen.push((flag, path, key));
+    }
+    Ok(())
+}
+
+/// Writes `contents` to `path` by the rules of the module documentation.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
     write_atomic_with(path, |w| w.write_all(contents))
 }
 
-/// Writes to `path` atomically what `fill` streams into a temporary file in the same directory,
-/// then renames it over `path`; on any failure the temporary file is removed and `path` is
-/// left as it was.
+/// Writes to `path` what `fill` streams, by the rules of the module documentation: a regular
+/// file through a temporary file in its directory renamed over it (on any failure the
+/// temporary file is removed and `path` is left as it was), a device or FIFO written through.
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(CliError::Input(format!(
-            "cannot write {}: directory {} does not exist",
-            path.display(),
-            dir.display()
-        )));
+    match target(path)? {
+        Target::Through { path, truncate } => {
+            let file = OpenOptions::new()
+                .write(true)
+                .truncate(truncate)
+                .open(&path)
+                .map_err(|e| cannot(&path, e))?;
+            let mut w = BufWriter::new(file);
+            fill(&mut w)
+                .and_then(|()| w.flush())
+                .map_err(|e| cannot(&path, e))
+        }
+        Target::Replace { path, mode } => replace(&path, mode, fill),
     }
+}
+
+fn replace(
+    path: &Path,
+    mode: Option<u32>,
+    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), CliError> {
     let name = path
         .file_name()
-        .ok_or_else(|| CliError::Input(format!("{} is not a file path", path.display())))?;
-    let tmp = dir.join(format!(
+        .ok_or_else(|| cannot(path, "not a file path"))?;
+    let tmp = dir_of(path).join(format!(
         ".{}.tmp-{}",
         name.to_string_lossy(),
         std::process::id()
     ));
     let result = File::create(&tmp)
         .and_then(|file| {
+            set_mode(&file, mode)?;
             let mut w = BufWriter::new(file);
             fill(&mut w)?;
             w.into_inner().map_err(|e| e.into_error())?.sync_all()
@@ -48,11 +283,22 @@ pub fn write_atomic_with(
         .and_then(|()| std::fs::rename(&tmp, path));
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(CliError::Input(format!(
-            "cannot write {}: {e}",
-            path.display()
-        )));
+        return Err(cannot(path, e));
     }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn set_mode(file: &File, mode: Option<u32>) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    match mode {
+        Some(m) => file.set_permissions(std::fs::Permissions::from_mode(m)),
+        None => Ok(()),
+    }
+}
+
+#[cfg(not(unix))]
+fn set_mode(_file: &File, _mode: Option<u32>) -> std::io::Result<()> {
     Ok(())
 }
 

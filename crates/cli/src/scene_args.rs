@@ -128,6 +128,11 @@ impl SceneArgs {
         Ok(None)
     }
 
+    /// The files the scene is read from (the scene file, if one is given).
+    pub fn inputs(&self) -> Vec<&std::path::Path> {
+        self.scene.as_deref().into_iter().collect()
+    }
+
     /// Builds the scene: the file or example gives the defaults and every flag given
     /// overrides its field (the closure, its restitution or pair correlation, the bed, the
     /// solver), or from flags alone; every rule of a scene is checked once, by

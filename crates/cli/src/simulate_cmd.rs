@@ -5,7 +5,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::spec_file;
 use clap::Args;
 use granhydro_sim::{Checkpoint, Results, SimSpec, Simulation};
@@ -144,19 +144,13 @@ fn check_output_dir(dir: &Path, inputs: &[&Path]) -> Result<(), CliError> {
             dir.display()
         ))
     })?;
-    for name in OUTPUT_FILES {
-        let out = dir.join(name).canonicalize().ok();
-        for input in inputs {
-            if out.is_some() && out == input.canonicalize().ok() {
-                return Err(CliError::Input(format!(
-                    "--output {}: its {name} would replace the input {}",
-                    dir.display(),
-                    input.display()
-                )));
-            }
-        }
-    }
-    Ok(())
+    let paths: Vec<PathBuf> = OUTPUT_FILES.iter().map(|name| dir.join(name)).collect();
+    let outputs: Vec<(&str, Option<&Path>)> = OUTPUT_FILES
+        .iter()
+        .zip(&paths)
+        .map(|(name, path)| (*name, Some(path.as_path())))
+        .collect();
+    check_outputs(&outputs, inputs)
 }
 
 fn save_checkpoint(sim: &Simulation, file: &Path) -> Result<(), CliError> {

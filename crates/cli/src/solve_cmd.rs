@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::figure::{Curve, PlotSize};
-use crate::output::{profile_csv, write_atomic};
+use crate::output::{check_outputs, profile_csv, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, solve, title};
 use clap::Args;
@@ -201,6 +201,13 @@ fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
 
 /// Runs `granhydro solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    check_outputs(
+        &[
+            ("--output", args.output.as_deref()),
+            ("--plot", args.plot.as_deref()),
+        ],
+        &args.bed.inputs(),
+    )?;
     let scene = args.bed.resolve()?;
     let start = Instant::now();
     let profile = solve(&scene, None)?;

@@ -4,7 +4,7 @@
 
 use crate::CliError;
 use crate::figure::PlotSize;
-use crate::output::{write_atomic, write_atomic_with};
+use crate::output::{check_outputs, write_atomic, write_atomic_with};
 use crate::sweep_map::{MapChoice, phase_map};
 use crate::sweep_run::{Plan, Tally, partial_path, run};
 use clap::{Args, Subcommand, ValueEnum};
@@ -134,7 +134,7 @@ pub fn run_cmd(args: SweepArgs) -> Result<(), CliError> {
         Some(SweepAction::Plot(p)) => {
             let sweep = Sweep::from_file(&p.sweep)?;
             let inputs = inputs(&sweep, std::slice::from_ref(&p.results));
-            refuse_input(&p.plot, &inputs)?;
+            check_outputs(&[("--plot", Some(&p.plot))], &refs(&inputs))?;
             draw(&sweep, &p.results, &p.plot, &p.map)
         }
         None => sweep_cmd(args.run),
@@ -169,11 +169,15 @@ fn sweep_cmd(args: RunArgs) -> Result<(), CliError> {
         MapChoice::new(&sweep, &args.map)?;
     }
     let inputs = inputs(&sweep, &[]);
-    refuse_input(&output, &inputs)?;
-    refuse_input(&partial_path(&output), &inputs)?;
-    if let Some(plot) = &args.plot {
-        refuse_input(plot, &[inputs.clone(), vec![output.clone()]].concat())?;
-    }
+    let partial = partial_path(&output);
+    check_outputs(
+        &[
+            ("--output", Some(&output)),
+            ("the partial results of --output", Some(&partial)),
+            ("--plot", args.plot.as_deref()),
+        ],
+        &refs(&inputs),
+    )?;
     let plan = Plan {
         sweep: &sweep,
         shard,
@@ -215,27 +219,8 @@ fn inputs(sweep: &Sweep, more: &[PathBuf]) -> Vec<PathBuf> {
     all
 }
 
-/// The path with its directory resolved (the file itself need not exist).
-fn resolved(path: &Path) -> Option<PathBuf> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    Some(dir.canonicalize().ok()?.join(path.file_name()?))
-}
-
-/// An input error if `output` is one of `inputs`: no file the command reads is written over.
-fn refuse_input(output: &Path, inputs: &[PathBuf]) -> Result<(), CliError> {
-    let out = resolved(output);
-    for input in inputs {
-        if out.is_some() && out == resolved(input) {
-            return Err(CliError::Input(format!(
-                "{} is an input of this command: write the output to another file",
-                output.display()
-            )));
-        }
-    }
-    Ok(())
+fn refs(paths: &[PathBuf]) -> Vec<&Path> {
+    paths.iter().map(PathBuf::as_path).collect()
 }
 
 fn report(tally: &Tally, output: &Path, threads: usize) {
@@ -260,7 +245,10 @@ fn report(tally: &Tally, output: &Path, threads: usize) {
 
 fn merge_cmd(args: MergeArgs) -> Result<(), CliError> {
     let sweep = Sweep::from_file(&args.sweep)?;
-    refuse_input(&args.output, &inputs(&sweep, &args.parts))?;
+    check_outputs(
+        &[("--output", Some(&args.output))],
+        &refs(&inputs(&sweep, &args.parts)),
+    )?;
     let mut merged = Ok(0);
     write_atomic_with(&args.output, |w| {
         merged = merge(&sweep, &args.parts, w);

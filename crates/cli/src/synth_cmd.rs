@@ -1,7 +1,7 @@
 //! `granhydro synth`: synthetic profile data from the model, for twin experiments.
 
 use crate::CliError;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::scene_args::SceneArgs;
 use crate::scene_args::{drive_text, solve};
 use clap::Args;
@@ -68,6 +68,7 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
 
 /// Runs `granhydro synth`.
 pub fn run(args: SynthArgs) -> Result<(), CliError> {
+    check_outputs(&[("--output", Some(&args.output))], &args.bed.inputs())?;
     let heights = parse_heights(&args.heights)?;
     if !(args.noise.is_finite() && args.noise >= 0.0 && args.noise < 1.0) {
         return Err(CliError::Input(format!(

@@ -1,0 +1,155 @@
+//! Hostile targets and failing disks (README, "Reliability"): what the CLI does with a device,
+//! a symbolic link, a FIFO, a read-only file, an output that is an input, a full disk.
+
+mod common;
+
+use common::{granhydro, temp_path};
+use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+use std::path::Path;
+
+/// `solve --example n45g15 --output PATH`.
+fn solve_to(path: &Path) -> (i32, String, String) {
+    granhydro(&[
+        "solve",
+        "--example",
+        "n45g15",
+        "--output",
+        path.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn output_to_dev_null_leaves_the_device() {
+    let (code, _, err) = solve_to(Path::new("/dev/null"));
+    assert_eq!(code, 0, "{err}");
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(
+        m.file_type().is_char_device(),
+        "/dev/null is no longer a device"
+    );
+}
+
+#[test]
+fn output_through_a_symlink_writes_its_target() {
+    let target = temp_path("link-target.csv");
+    let link = temp_path("link.csv");
+    std::fs::write(&target, "old").unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (code, _, err) = solve_to(&link);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .starts_with("z [d]")
+    );
+}
+
+#[test]
+fn output_to_a_fifo_writes_through() {
+    let fifo = temp_path("out.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let (code, _, err) = solve_to(&fifo);
+    assert_eq!(code, 0, "{err}");
+    assert!(reader.join().unwrap().starts_with("z [d]"));
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+}
+
+#[test]
+fn output_keeps_the_mode_of_the_file_it_replaces() {
+    let path = temp_path("private.csv");
+    std::fs::write(&path, "old").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let (code, _, err) = solve_to(&path);
+    assert_eq!(code, 0, "{err}");
+    let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600);
+    assert!(std::fs::read_to_string(&path).unwrap().starts_with("z [d]"));
+}
+
+#[test]
+fn output_keeps_hard_links_together() {
+    let a = temp_path("hard-a.csv");
+    let b = temp_path("hard-b.csv");
+    let _ = std::fs::remove_file(&b);
+    std::fs::write(&a, "old").unwrap();
+    std::fs::hard_link(&a, &b).unwrap();
+    let (code, _, err) = solve_to(&a);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&b).unwrap().starts_with("z [d]"));
+}
+
+#[test]
+fn a_read_only_output_is_refused_untouched() {
+    let path = temp_path("readonly.csv");
+    let _ = std::fs::remove_file(&path);
+    std::fs::write(&path, "keep").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let (code, _, err) = solve_to(&path);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("read-only"), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "keep");
+}
+
+#[test]
+fn every_output_is_checked_before_any_is_written() {
+    let keep = temp_path("keep.csv");
+    std::fs::write(&keep, "keep").unwrap();
+    let plot = temp_path("no-such-dir/x.svg");
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--example",
+        "n45g15",
+        "--output",
+        keep.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "keep");
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let scene = temp_path("self.toml");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/n60g15.toml");
+    std::fs::copy(example, &scene).unwrap();
+    let before = std::fs::read_to_string(&scene).unwrap();
+    let s = scene.to_str().unwrap();
+    let (code, _, err) = granhydro(&["solve", s, "--output", s]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&scene).unwrap(), before);
+}
+
+#[test]
+fn two_outputs_on_one_path_are_refused() {
+    let both = temp_path("both.out");
+    let _ = std::fs::remove_file(&both);
+    let b = both.to_str().unwrap();
+    let (code, _, err) = granhydro(&["solve", "--example", "n45g15", "--output", b, "--plot", b]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("same file"), "{err}");
+    assert!(!both.exists());
+}
