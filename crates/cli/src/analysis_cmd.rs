@@ -83,7 +83,7 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
                 v["impact_velocity_cm_s"] = json!(vi);
                 v["impact_velocity_ratio"] = json!(r);
             }
-            println!("{v}");
+            out!("{v}");
         }
         Format::Text => {
             let mut lines = vec![
@@ -115,7 +115,7 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
                 ]);
             }
             for (label, value) in lines {
-                println!("{label:<40}{value}");
+                out!("{label:<40}{value}");
             }
         }
     }
@@ -157,12 +157,12 @@ pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
             if let Some(t) = t {
                 v["crossover_time_ms"] = json!(t);
             }
-            println!("{v}");
+            out!("{v}");
         }
         Format::Text => {
-            println!("λ* = λ/d = {l:.5} at n* = {}", a.density);
+            out!("λ* = λ/d = {l:.5} at n* = {}", a.density);
             if let Some(t) = t {
-                println!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
+                out!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
             }
         }
     }
@@ -313,14 +313,21 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
         write_atomic(path, out.as_bytes())?;
     }
     match a.format {
-        Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
+        Format::Json => out!("{}", serde_json::to_string(&rows).map_err(data_error)?),
         Format::Text => {
-            println!(
+            out!(
                 "{:>11} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
-                "height [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
+                "height [mm]",
+                "n",
+                "± n",
+                "Δu_rms [mm]",
+                "±",
+                "T*",
+                "± T*",
+                "points"
             );
             for r in &rows {
-                println!(
+                out!(
                     "{:>11.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
                     r.v,
                     r.density,
@@ -333,7 +340,7 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                 );
             }
             if rows.iter().any(|r| r.temperature.is_none()) {
-                println!(
+                out!(
                     "T*: - where not computed; give --dt-ms and --grain-diameter-mm for \
                      T_u* = (Δu_rms/Δt)²/(g d)"
                 );
@@ -361,7 +368,7 @@ fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
         }
     }
     write_atomic(&a.output, out.as_bytes())?;
-    eprintln!(
+    warn!(
         "wrote {} slices × {} displacements to {}",
         slices.len(),
         a.points,
@@ -453,10 +460,10 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
         write_atomic(path, alpha_svg(&json, a.plot_size)?.as_bytes())?;
     }
     match a.format {
-        Format::Json => println!("{}", serde_json::Value::Array(json)),
+        Format::Json => out!("{}", serde_json::Value::Array(json)),
         Format::Text => {
             let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
-            println!(
+            out!(
                 "{:>11} {:>12} {:>12} {:>12} {:>12}",
                 "height [mm]",
                 "α",
@@ -465,7 +472,7 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
                 "±"
             );
             for r in &rows {
-                println!(
+                out!(
                     "{:>11.3} {} {} {} {}",
                     r.v,
                     number_or_undetermined(r.alpha, 12, 4),
@@ -478,7 +485,7 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
                 .iter()
                 .any(|r| r.alpha_err.is_none() || r.sigma_err.is_none())
             {
-                println!("{UNDETERMINED}: the fit's covariance is singular there (null in JSON)");
+                out!("{UNDETERMINED}: the fit's covariance is singular there (null in JSON)");
             }
         }
     }
@@ -507,8 +514,8 @@ fn nmr_cylinder(a: CylinderArgs) -> Result<(), CliError> {
         "reduced_chi2": finite(Some(f.reduced_chi2)), "weighted": curve.err.is_some(),
     });
     match a.format {
-        Format::Json => println!("{v}"),
-        Format::Text => println!(
+        Format::Json => out!("{v}"),
+        Format::Text => out!(
             "effective tube diameter D = {} ± {} mm (δ = {} mm, centre {} mm, reduced χ² {}{})",
             number_or_undetermined(f.value("diameter"), 0, 4),
             number_or_undetermined(f.stderr("diameter"), 0, 4),

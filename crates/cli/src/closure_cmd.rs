@@ -145,7 +145,7 @@ pub fn run(cmd: ClosureCommand) -> Result<(), CliError> {
                         }
                     })
                     .collect();
-                println!(
+                out!(
                     "{:<22} {}  [{}]",
                     info.name,
                     info.paper,
@@ -173,20 +173,20 @@ fn eval(args: EvalArgs) -> Result<(), CliError> {
             let obj = serde_json::json!({
                 "f": c.f, "dfdn": c.dfdn, "pc": c.pc, "kappa": c.kappa, "mu": c.mu,
             });
-            println!("{obj}");
+            out!("{obj}");
         }
         Format::Text => {
-            println!(
+            out!(
                 "{} at n* = {}, T* = {} (dimensionless, m = d = g = 1)",
                 closure_text(closure.as_ref()),
                 args.density,
                 args.temperature
             );
-            println!("  f      = p/(nT)                 {:>24.16e}", c.f);
-            println!("  df/dn*                          {:>24.16e}", c.dfdn);
-            println!("  P_c    collisional loss         {:>24.16e}", c.pc);
-            println!("  kappa  heat conductivity        {:>24.16e}", c.kappa);
-            println!("  mu     density-gradient coeff.  {:>24.16e}", c.mu);
+            out!("  f      = p/(nT)                 {:>24.16e}", c.f);
+            out!("  df/dn*                          {:>24.16e}", c.dfdn);
+            out!("  P_c    collisional loss         {:>24.16e}", c.pc);
+            out!("  kappa  heat conductivity        {:>24.16e}", c.kappa);
+            out!("  mu     density-gradient coeff.  {:>24.16e}", c.mu);
         }
     }
     Ok(())

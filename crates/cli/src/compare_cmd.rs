@@ -122,9 +122,9 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
                     Err(e) => json!({"closure": r.name, "error": e.to_string()}),
                 })
                 .collect();
-            println!("{}", serde_json::Value::Array(items));
+            out!("{}", serde_json::Value::Array(items));
         }
-        Format::Text => print_table(&scene, &results),
+        Format::Text => print_table(&scene, &results)?,
     }
     Ok(())
 }
@@ -141,15 +141,15 @@ struct Outcome {
 }
 
 /// The text table: one row per closure.
-fn print_table(scene: &Scene, results: &[Outcome]) {
-    println!(
+fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
+    out!(
         "{}: n_A* = {}, {}, ε = {}",
         label(scene),
         scene.bed.area_density(),
         drive_text(scene),
         scene.closure.restitution()
     );
-    println!(
+    out!(
         "{:<24} {:>9} {:>9} {:>9} {:>13} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
         "closure",
         "n*(0)",
@@ -183,7 +183,7 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                 let opt = |v: Option<f64>, w: usize, missing: &str| {
                     v.map_or(format!("{missing:>w$}"), |x| format!("{x:>w$.4}"))
                 };
-                println!(
+                out!(
                     "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>13} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
                     n,
                     s.bottom_density,
@@ -198,7 +198,7 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
                     t * 1e3
                 );
             }
-            Err(e) => println!("{n:<24} error: {e}"),
+            Err(e) => out!("{n:<24} error: {e}"),
         }
     }
     let flagged: Vec<&String> = results
@@ -207,9 +207,10 @@ fn print_table(scene: &Scene, results: &[Outcome]) {
         .flat_map(|p| &p.warnings)
         .collect();
     if !flagged.is_empty() {
-        println!("(!) outside the closure's range of validity:");
+        out!("(!) outside the closure's range of validity:");
         for w in flagged {
-            println!("  {w}");
+            out!("  {w}");
         }
     }
+    Ok(())
 }

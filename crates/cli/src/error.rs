@@ -1,6 +1,7 @@
 //! The CLI's error: a message and the exit code it maps to.
 
 use std::fmt;
+use std::io::Write as _;
 
 /// A failure of a command: bad input (exit code 2) or a numerical failure (exit code 1).
 #[derive(Debug)]
@@ -9,6 +10,8 @@ pub enum CliError {
     Input(String),
     /// The computation failed; the message names the cause.
     Numerical(String),
+    /// Reading or writing a stream failed (a full disk, a closed descriptor; exit code 1).
+    Io(String),
     /// The run was interrupted (SIGINT or SIGTERM, exit code 130); what it finished is kept.
     Interrupted(String),
 }
@@ -18,7 +21,7 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Input(_) => 2,
-            CliError::Numerical(_) => 1,
+            CliError::Numerical(_) | CliError::Io(_) => 1,
             CliError::Interrupted(_) => 130,
         }
     }
@@ -27,9 +30,10 @@ impl CliError {
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Input(m) | CliError::Numerical(m) | CliError::Interrupted(m) => {
-                f.write_str(m)
-            }
+            CliError::Input(m)
+            | CliError::Numerical(m)
+            | CliError::Io(m)
+            | CliError::Interrupted(m) => f.write_str(m),
         }
     }
 }
@@ -44,4 +48,29 @@ impl From<granhydro_sweep::SweepError> for CliError {
     fn from(e: granhydro_sweep::SweepError) -> Self {
         CliError::Input(e.to_string())
     }
+}
+
+/// One line on stdout (the `out!` macro); a write failure is a [`CliError::Io`].
+pub fn stdout_line(args: fmt::Arguments) -> Result<(), CliError> {
+    writeln!(std::io::stdout().lock(), "{args}").map_err(stdout_error)
+}
+
+/// Flushes stdout at the end of a command, so that a failure of the last write is reported.
+pub fn flush_stdout() -> Result<(), CliError> {
+    std::io::stdout().lock().flush().map_err(stdout_error)
+}
+
+fn stdout_error(e: std::io::Error) -> CliError {
+    CliError::Io(format!("cannot write to standard output: {e}"))
+}
+
+/// One line on stderr (the `warn!` macro); a failing stderr is ignored.
+pub fn stderr_line(args: fmt::Arguments) {
+    let _ = writeln!(std::io::stderr().lock(), "{args}");
+}
+
+/// Text on stderr without a newline (the `warn_part!` macro); a failing stderr is ignored.
+pub fn stderr_part(args: fmt::Arguments) {
+    let mut e = std::io::stderr().lock();
+    let _ = e.write_fmt(args).and_then(|()| e.flush());
 }

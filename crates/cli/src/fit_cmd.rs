@@ -118,7 +118,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     let progress = |p: &FitProgress<'_>| {
         if terminal && p.elapsed.as_secs_f64() > 1.0 {
             shown.set(true);
-            eprint!(
+            warn_part!(
                 "\r  fitting {}: {} model evaluations, {} profiles, {:.1} s",
                 p.closure,
                 p.evaluations,
@@ -133,7 +133,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         let t = Instant::now();
         let f = fit_study(&study, name.as_deref(), Some(&progress));
         if shown.replace(false) {
-            eprintln!();
+            warn!();
         }
         let f = f.map_err(|e| {
             let message = format!(
@@ -154,12 +154,12 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     match args.format {
         Format::Json => {
             if outputs.len() == 1 {
-                println!("{}", outputs[0]);
+                out!("{}", outputs[0]);
             } else {
-                println!("{}", serde_json::Value::Array(outputs));
+                out!("{}", serde_json::Value::Array(outputs));
             }
         }
-        Format::Text => print_text(&study, &fits),
+        Format::Text => print_text(&study, &fits)?,
     }
     Ok(())
 }
@@ -169,10 +169,10 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
 const UNDETERMINED_ERROR: &str = "± undetermined (singular covariance, see the warning)";
 
 /// The text report: each fit with its parameters, and the comparison table for several.
-fn print_text(study: &Study, fits: &[StudyFit]) {
+fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
     for f in fits {
         let r = &f.result;
-        println!(
+        out!(
             "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {} ({} iterations, {} residual evaluations, {} profiles)",
             f.closure,
             r.chi2,
@@ -212,17 +212,17 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
                     iv.sigmas
                 )
             });
-            println!("  {:<26} {:>12.6} {se}{bound}{interval}", p.name, p.value);
+            out!("  {:<26} {:>12.6} {se}{bound}{interval}", p.name, p.value);
         }
         if let Some(p) = r.p_value {
-            println!("  χ² p-value {p:.3e}");
+            out!("  χ² p-value {p:.3e}");
         }
         for w in &f.warnings {
-            println!("  warning: {w}");
+            out!("  warning: {w}");
         }
     }
     if fits.len() > 1 {
-        println!(
+        out!(
             "\ntheory comparison (rank by AIC among the fits without warnings; flagged fits are \
              marked \"flagged\" and not ranked)"
         );
@@ -244,7 +244,7 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
         for d in &study.datasets {
             header += &format!(" {:>12}", format!("q0 {}", d.name));
         }
-        println!("{header}");
+        out!("{header}");
         for (k, f) in fits.iter().enumerate() {
             let r = &f.result;
             let mut line = format!(
@@ -259,7 +259,8 @@ fn print_text(study: &Study, fits: &[StudyFit]) {
             for i in 0..study.datasets.len() {
                 line += &format!(" {:>12.4}", f.heat_input(i));
             }
-            println!("{line}");
+            out!("{line}");
         }
     }
+    Ok(())
 }

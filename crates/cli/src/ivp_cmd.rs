@@ -119,10 +119,10 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                     "steps_rejected": r.stats.steps_rejected,
                 },
             });
-            println!("{obj}");
+            out!("{obj}");
         }
         Format::Text => {
-            println!(
+            out!(
                 "{} with {} at rtol {:e}, atol {:e}: t_end = {:e}",
                 problem.name(),
                 method.name(),
@@ -131,11 +131,11 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                 r.t_end
             );
             for (i, (y, yr)) in r.y.iter().zip(problem.reference()).enumerate() {
-                println!("  y{:<2} = {:>24.16e}   reference {:>24.16e}", i + 1, y, yr);
+                out!("  y{:<2} = {:>24.16e}   reference {:>24.16e}", i + 1, y, yr);
             }
-            println!("  mescd {:.2}, scd {:.2}", r.mescd, r.scd);
+            out!("  mescd {:.2}, scd {:.2}", r.mescd, r.scd);
             let s = r.stats;
-            println!(
+            out!(
                 "  f-evals {}, Jacobians {}, LU {}, steps {} accepted / {} rejected, Newton failures {}, {:.3} ms",
                 s.rhs_evals,
                 s.jacobian_evals,
@@ -146,7 +146,7 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
                 seconds * 1e3
             );
             for line in DIGITS_LEGEND {
-                println!("  {line}");
+                out!("  {line}");
             }
         }
     }

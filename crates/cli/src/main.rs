@@ -3,6 +3,36 @@
 //! Every failure prints one message on stderr and exits non-zero: 2 for bad input (unknown
 //! names, out-of-range numbers, malformed files), 1 for a numerical failure.
 
+/// `println!` that returns a write failure on stdout (a full disk, a closed descriptor) as a
+/// [`CliError::Io`] from the enclosing function (exit 1) instead of panicking. A closed pipe
+/// still ends the program quietly through SIGPIPE (see `default_sigpipe`).
+macro_rules! out {
+    () => {
+        out!("")
+    };
+    ($($arg:tt)*) => {
+        $crate::error::stdout_line(format_args!($($arg)*))?
+    };
+}
+
+/// `eprintln!` that ignores a failing stderr instead of panicking: there is nowhere left to
+/// report it.
+macro_rules! warn {
+    () => {
+        warn!("")
+    };
+    ($($arg:tt)*) => {
+        $crate::error::stderr_line(format_args!($($arg)*))
+    };
+}
+
+/// `eprint!` (no newline: a progress line) that ignores a failing stderr.
+macro_rules! warn_part {
+    ($($arg:tt)*) => {
+        $crate::error::stderr_part(format_args!($($arg)*))
+    };
+}
+
 mod analysis_cmd;
 mod closure_cmd;
 mod compare_cmd;
@@ -77,7 +107,7 @@ enum Command {
 }
 
 /// A closed output pipe (`granhydro ivp rober --sweep | head`) ends the program quietly, as it
-/// does other Unix tools, instead of a panic in `println!`: SIGPIPE gets its default action back
+/// does other Unix tools, instead of an error from `out!`: SIGPIPE gets its default action back
 /// (the Rust runtime ignores it).
 #[cfg(unix)]
 fn default_sigpipe() {
@@ -112,10 +142,10 @@ fn main() -> ExitCode {
         Command::MeanFreePath(args) => analysis_cmd::mfp(args),
         Command::Nmr(cmd) => analysis_cmd::nmr(cmd),
     };
-    match result {
+    match result.and_then(|()| error::flush_stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            warn!("error: {e}");
             ExitCode::from(e.exit_code())
         }
     }

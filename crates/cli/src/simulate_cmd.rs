@@ -82,7 +82,7 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
         }
     }
     if terminal {
-        eprintln!();
+        warn!();
     }
     let results = sim
         .results()
@@ -92,8 +92,8 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
         write_outputs(dir, &results, &summary)?;
     }
     match args.format {
-        Format::Json => println!("{summary}"),
-        Format::Text => print_text(&results),
+        Format::Json => out!("{summary}"),
+        Format::Text => print_text(&results)?,
     }
     Ok(())
 }
@@ -186,9 +186,10 @@ fn progress_line(
     let balance = balance.map_or(String::new(), |b| {
         format!(", power balance {:+.2} %", 100.0 * b)
     });
-    eprint!(
+    warn_part!(
         "\r  {time}, {} collisions ({rate:.2e}/s), {} events{balance}   ",
-        p.collisions, p.events
+        p.collisions,
+        p.events
     );
 }
 
@@ -223,9 +224,9 @@ fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError
 }
 
 /// The text report.
-fn print_text(r: &Results) {
+fn print_text(r: &Results) -> Result<(), CliError> {
     let s = &r.summary;
-    println!(
+    out!(
         "simulated {:.4} time units ({:.4} measured), {} collisions ({} grain, {} floor, {} side \
          wall, {} lid), {} events; collapse rule acted on {} grain and {} wall collisions",
         s.simulated_time,
@@ -240,7 +241,7 @@ fn print_text(r: &Results) {
         s.tc.wall
     );
     if let Some(b) = &s.bed {
-        println!(
+        out!(
             "power input P = {:.5} m g^(3/2) d^(1/2), dissipated {:.5} (grain {:.5}, side wall \
              {:.5}, lid {:.5}, floor {:.5}); heat input q0* = {:.5} over {:.4} d²",
             b.power_input,
@@ -252,7 +253,7 @@ fn print_text(r: &Results) {
             b.heat_input,
             b.area
         );
-        println!(
+        out!(
             "impulse rate {:.5} against N m g = {:.5} ({:+.3} %); energy balance {}",
             b.impulse_rate,
             b.weight,
@@ -261,15 +262,19 @@ fn print_text(r: &Results) {
                 .map_or("undetermined".into(), |e| format!("{:+.3} %", 100.0 * e))
         );
         if let Some(v) = b.impact_velocity {
-            println!("impulse-weighted floor velocity at impact ⟨v_i⟩ = {v:.5} (g d)^(1/2)");
+            out!("impulse-weighted floor velocity at impact ⟨v_i⟩ = {v:.5} (g d)^(1/2)");
         }
     }
     if let Some(g) = &s.gas {
-        println!(
+        out!(
             "gas: φ = {:.4}, T = {:.5}, Z = p/(nT) = {:.5}, collision frequency {:.5} per grain",
-            g.packing_fraction, g.temperature, g.compressibility_factor, g.collision_frequency
+            g.packing_fraction,
+            g.temperature,
+            g.compressibility_factor,
+            g.collision_frequency
         );
     }
+    Ok(())
 }
 
 /// Writes the output files into `dir`.

@@ -229,11 +229,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         }
     }
     match args.format {
-        Format::Json => println!(
+        Format::Json => out!(
             "{}",
             summary_json(&profile, &scene.closure.validity(), seconds)
         ),
-        Format::Text => print!("{}", text_summary(&scene, &profile, seconds)),
+        Format::Text => out!(
+            "{}",
+            text_summary(&scene, &profile, seconds).trim_end_matches('\n')
+        ),
     }
     Ok(())
 }

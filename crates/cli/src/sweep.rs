@@ -165,8 +165,8 @@ pub fn run(
         write_atomic(path, svg.as_bytes())?;
     }
     match format {
-        Format::Json => println!("{}", rows_json(&rows)),
-        Format::Text => print_text(problem, &rows),
+        Format::Json => out!("{}", rows_json(&rows)),
+        Format::Text => print_text(problem, &rows)?,
     }
     Ok(())
 }
@@ -193,19 +193,28 @@ fn rows_json(rows: &[Row]) -> serde_json::Value {
 }
 
 /// The text table: one row per method and tolerance, and what the scores mean.
-fn print_text(problem: Problem, rows: &[Row]) {
-    println!(
+fn print_text(problem: Problem, rows: &[Row]) -> Result<(), CliError> {
+    out!(
         "{}: rtol = 10^(-2-m/4), m = 0..32, customary atol; f-evals include those for \
          Jacobians",
         problem.name()
     );
-    println!(
+    out!(
         "{:<13} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11}",
-        "method", "rtol", "mescd", "scd", "f-evals", "jac", "LU", "steps", "rej", "median ms"
+        "method",
+        "rtol",
+        "mescd",
+        "scd",
+        "f-evals",
+        "jac",
+        "LU",
+        "steps",
+        "rej",
+        "median ms"
     );
     for r in rows {
         match &r.result {
-            Ok(w) => println!(
+            Ok(w) => out!(
                 "{:<13} {:>9.2e} {:>7.2} {:>7.2} {:>8} {:>6} {:>6} {:>7} {:>5} {:>11.4}",
                 r.method,
                 r.rtol,
@@ -221,11 +230,12 @@ fn print_text(problem: Problem, rows: &[Row]) {
             Err(e) => {
                 // the message without the state vector it ends with
                 let short = e.split("; y = ").next().unwrap_or(e);
-                println!("{:<13} {:>9.2e} failed: {short}", r.method, r.rtol)
+                out!("{:<13} {:>9.2e} failed: {short}", r.method, r.rtol)
             }
         }
     }
     for line in crate::ivp_cmd::DIGITS_LEGEND {
-        println!("{line}");
+        out!("{line}");
     }
+    Ok(())
 }

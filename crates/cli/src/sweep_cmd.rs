@@ -188,7 +188,7 @@ fn sweep_cmd(args: RunArgs) -> Result<(), CliError> {
     report(&tally, &output, threads);
     if let Some(plot) = &args.plot {
         if shard != Shard::WHOLE {
-            eprintln!(
+            warn!(
                 "sweep: note: the map of shard {}/{} shows its beds only",
                 shard.index(),
                 shard.count()
@@ -233,7 +233,7 @@ fn report(tally: &Tally, output: &Path, threads: usize) {
     } else {
         String::new()
     };
-    eprintln!(
+    warn!(
         "sweep: {} beds in {:.2} s ({:.0} beds/s on {threads} threads){resumed} -> {}: {}",
         tally.run,
         tally.seconds,
@@ -262,7 +262,7 @@ fn merge_cmd(args: MergeArgs) -> Result<(), CliError> {
         Ok(_) => e,
     })?;
     let rows = merged?;
-    eprintln!(
+    warn!(
         "sweep merge: {rows} beds from {} parts -> {}",
         args.parts.len(),
         args.output.display()

@@ -84,7 +84,7 @@ fn open_partial(plan: &Plan, partial: &Path, resume: bool) -> Result<(File, usiz
     }
     if !partial.exists() {
         if resume {
-            eprintln!(
+            warn!(
                 "sweep: nothing to resume at {}: starting from the first bed",
                 partial.display()
             );
@@ -314,19 +314,19 @@ impl Progress {
                 let width = 30;
                 let filled = done * width / self.total.max(1);
                 let bar = format!("{}{}", "#".repeat(filled), "-".repeat(width - filled));
-                eprint!("\r[{bar}] {}\x1b[K", self.line(done, failures));
+                warn_part!("\r[{bar}] {}\x1b[K", self.line(done, failures));
                 self.last = Instant::now();
             }
         } else if done * 10 / self.total.max(1) > self.tenth && self.last.elapsed() >= PLAIN_EVERY {
             self.tenth = done * 10 / self.total.max(1);
             self.last = Instant::now();
-            eprintln!("sweep: {}", self.line(done, failures));
+            warn!("sweep: {}", self.line(done, failures));
         }
     }
 
     fn finish(&mut self, done: usize, failures: usize) {
         if self.terminal {
-            eprintln!("\r{}\x1b[K", self.line(done, failures));
+            warn!("\r{}\x1b[K", self.line(done, failures));
         }
     }
 }

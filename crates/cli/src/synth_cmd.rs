@@ -87,7 +87,7 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
     let mut rng = SplitMix64::new(args.seed);
     let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng);
     write_atomic(&args.output, to_csv(&data).as_bytes())?;
-    eprintln!(
+    warn!(
         "wrote {} points of {} (n_A* = {}, {}) with {} % noise, seed {} to {}",
         data.z.len(),
         profile.closure,

@@ -153,3 +153,42 @@ fn two_outputs_on_one_path_are_refused() {
     assert!(err.contains("same file"), "{err}");
     assert!(!both.exists());
 }
+
+/// Runs `granhydro ARGS` with stdout (and, if `stderr_full`, stderr) on `/dev/full`.
+fn on_full_device(args: &[&str], stderr_full: bool) -> (i32, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"));
+    cmd.args(args)
+        .stdout(std::fs::File::create("/dev/full").unwrap());
+    if stderr_full {
+        cmd.stderr(std::fs::File::create("/dev/full").unwrap());
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    for args in [
+        &["closure", "list"][..],
+        &["solve", "--example", "n45g15"],
+        &["solve", "--example", "n45g15", "--format", "json"],
+    ] {
+        let (code, err) = on_full_device(args, false);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.contains("standard output"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_stderr_does_not_panic() {
+    let (code, _) = on_full_device(&["closure", "list"], true);
+    assert_eq!(code, 1);
+    let (code, _) = on_full_device(&["solve", "--no-such-flag"], true);
+    assert_eq!(code, 2);
+    let (code, _) = on_full_device(&["solve", "--example", "nope"], true);
+    assert_eq!(code, 2);
+}
