@@ -215,7 +215,7 @@ pub struct ReduceArgs {
 pub struct PropagatorArgs {
     /// q-space CSV (as for `reduce`).
     pub data: PathBuf,
-    /// Δu points per slice over the range ±π/Δq the q grid resolves.
+    /// Δu points per slice over the range ±π/Δq the q grid resolves (3 to 1 000 000).
     #[arg(long, default_value_t = 129)]
     pub points: usize,
     /// Output CSV: `v [mm], du [mm], p`.
@@ -353,12 +353,7 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
 /// `granhydro nmr propagator`: p(Δu, v) by Fourier transform.
 fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
     check_outputs(&[("--output", Some(&a.output))], &[&a.data])?;
-    if a.points < 3 {
-        return Err(CliError::Input(format!(
-            "--points must be ≥ 3, got {}",
-            a.points
-        )));
-    }
+    crate::limits::check_points("--points", a.points, 3)?;
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut out = String::from("v [mm],du [mm],p\n");
     for s in &slices {

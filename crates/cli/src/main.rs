@@ -40,6 +40,7 @@ mod error;
 mod figure;
 mod fit_cmd;
 mod ivp_cmd;
+mod limits;
 mod output;
 #[cfg(feature = "peer")]
 mod peer;

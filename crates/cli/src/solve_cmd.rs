@@ -21,8 +21,8 @@ pub struct SolveArgs {
     /// Write the profile as CSV (header with units).
     #[arg(long, value_name = "profile.csv")]
     pub output: Option<PathBuf>,
-    /// CSV rows: 0 (default) for the solver's mesh, N for N heights evenly spaced up to
-    /// --z-max.
+    /// CSV rows: 0 (default) for the solver's mesh, N (at most 1 000 000) for N heights evenly
+    /// spaced up to --z-max.
     #[arg(long, default_value_t = 0)]
     pub points: usize,
     /// Top of the evenly spaced CSV rows and of the plot (default: the height below which
@@ -208,6 +208,9 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         ],
         &args.bed.inputs(),
     )?;
+    if args.points != 0 {
+        crate::limits::check_points("--points", args.points, 1)?;
+    }
     let scene = args.bed.resolve()?;
     let start = Instant::now();
     let profile = solve(&scene, None)?;

@@ -14,7 +14,8 @@ use std::path::PathBuf;
 pub struct SynthArgs {
     #[command(flatten)]
     pub bed: SceneArgs,
-    /// Heights in the data's origin: `START:STEP:END` (inclusive) or a comma-separated list.
+    /// Heights in the data's origin: `START:STEP:END` (inclusive, at most 1 000 000 heights) or
+    /// a comma-separated list.
     #[arg(long, allow_negative_numbers = true)]
     pub heights: String,
     /// Relative one-sigma noise on n and T (e.g. 0.03), also written as n_err, T_err.
@@ -51,8 +52,11 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
             return Err(bad("need STEP > 0 and END ≥ START".into()));
         }
         let count = ((b - a) / h + 1e-9).floor() as usize + 1;
-        if count > 1_000_000 {
-            return Err(bad(format!("{count} heights is too many")));
+        if count > crate::limits::MAX_POINTS {
+            return Err(bad(format!(
+                "{count} heights is too many (at most {})",
+                crate::limits::MAX_POINTS
+            )));
         }
         (0..count).map(|k| a + h * k as f64).collect()
     } else if parts.len() == 1 {

@@ -192,3 +192,46 @@ fn a_full_stderr_does_not_panic() {
     let (code, _) = on_full_device(&["solve", "--example", "nope"], true);
     assert_eq!(code, 2);
 }
+
+#[test]
+fn size_options_have_an_upper_bound() {
+    let out = temp_path("sizes.csv");
+    let o = out.to_str().unwrap();
+    let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
+    let cases: [&[&str]; 3] = [
+        &[
+            "solve",
+            "--example",
+            "n45g15",
+            "--points",
+            "100000000",
+            "--output",
+            o,
+        ],
+        &[
+            "nmr",
+            "propagator",
+            qspace,
+            "--points",
+            "1000000000",
+            "--output",
+            o,
+        ],
+        &[
+            "synth",
+            "--example",
+            "n45g15",
+            "--heights",
+            "0:1e-9:10",
+            "--noise",
+            "0",
+            "--output",
+            o,
+        ],
+    ];
+    for args in cases {
+        let (code, _, err) = granhydro(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("1000000"), "{args:?}: {err}");
+    }
+}
