@@ -104,7 +104,7 @@ fn start(spec: &SimSpec, checkpoint: Option<&Path>) -> Result<Simulation, CliErr
     let Some(file) = checkpoint.filter(|f| f.exists()) else {
         return Ok(fresh);
     };
-    let text = std::fs::read_to_string(file)
+    let text = granhydro_experiment::table::read_input(file)
         .map_err(|e| CliError::Input(format!("cannot read checkpoint {}: {e}", file.display())))?;
     let bad =
         |e: &dyn std::fmt::Display| CliError::Input(format!("checkpoint {}: {e}", file.display()));

@@ -39,7 +39,7 @@ pub fn read<T, E: Display>(
     from_toml: impl FnOnce(&str) -> Result<T, E>,
     from_json: impl FnOnce(&str) -> Result<T, E>,
 ) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path)
+    let text = granhydro_experiment::table::read_input(path)
         .map_err(|e| CliError::Input(format!("cannot read {what} {}: {e}", path.display())))?;
     let format = SpecFormat::of(path);
     match format {

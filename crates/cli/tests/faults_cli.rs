@@ -235,3 +235,62 @@ fn size_options_have_an_upper_bound() {
         assert!(err.contains("1000000"), "{args:?}: {err}");
     }
 }
+
+/// Runs `granhydro ARGS`, killing it (and failing) if it has not ended within 20 s.
+fn granhydro_bounded(args: &[&str]) -> (i32, String) {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            child.kill().unwrap();
+            panic!("granhydro {args:?} still runs after 20 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn devices_and_fifos_are_not_read_as_inputs() {
+    let fifo = temp_path("in.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let f = fifo.to_str().unwrap();
+    let cases: [&[&str]; 6] = [
+        &["solve", "/dev/zero"],
+        &["solve", f],
+        &["fit", "/dev/zero"],
+        &["sweep", "/dev/zero"],
+        &["nmr", "reduce", "/dev/zero"],
+        &["nmr", "cylinder", f],
+    ];
+    for args in cases {
+        let (code, err) = granhydro_bounded(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("not a regular file"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_oversized_input_is_refused() {
+    let big = temp_path("big.toml");
+    let file = std::fs::File::create(&big).unwrap();
+    file.set_len((256 << 20) + 1).unwrap(); // sparse: no disk space used
+    let (code, err) = granhydro_bounded(&["solve", big.to_str().unwrap()]);
+    let _ = std::fs::remove_file(&big);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("256 MiB"), "{err}");
+}

@@ -33,10 +33,62 @@ impl fmt::Display for DataError {
 
 impl std::error::Error for DataError {}
 
-/// A file's text and its display name, or an error naming it.
+/// The largest input file read whole (scene, study, sweep, data and checkpoint files):
+/// 256 MiB, far above any real one.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+fn invalid(message: String) -> std::io::Error {
+    std::io::Error::new(std::io::ErrorKind::InvalidInput, message)
+}
+
+/// Opens an input file: the one place the rule for inputs is checked. It must be a regular
+/// file, not a device such as `/dev/zero`, a FIFO, a pipe, a terminal or a directory, which
+/// could be endless or block forever. (A file read line by line, such as a sweep's results,
+/// may be of any size; [`read_input`] caps a file read whole.)
+pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
+    let check = |m: std::fs::Metadata| {
+        if m.is_file() {
+            Ok(())
+        } else {
+            Err(invalid(
+                "not a regular file (devices, FIFOs, pipes and directories are not read): give \
+                 a file"
+                    .into(),
+            ))
+        }
+    };
+    check(std::fs::metadata(path)?)?; // before opening: opening a FIFO would block
+    let file = std::fs::File::open(path)?;
+    check(file.metadata()?)?; // the file opened is the one checked
+    Ok(file)
+}
+
+/// Reads an input file whole as UTF-8 text: opened by [`open_input`], at most
+/// [`MAX_INPUT_BYTES`] (also if it grows while it is read).
+pub fn read_input(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let too_large = || {
+        invalid(format!(
+            "larger than the {} MiB an input file may have",
+            MAX_INPUT_BYTES >> 20
+        ))
+    };
+    let file = open_input(path)?;
+    if file.metadata()?.len() > MAX_INPUT_BYTES {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    file.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_large());
+    }
+    Ok(text)
+}
+
+/// A file's text and its display name, or an error naming it (read by [`read_input`]).
 pub fn read_text(path: &Path) -> Result<(String, String), DataError> {
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
+    match read_input(path) {
         Ok(text) => Ok((text, file)),
         Err(e) => Err(DataError {
             file,

@@ -250,7 +250,8 @@ impl Study {
             file: file.clone(),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let text = granhydro_experiment::table::read_input(path)
+            .map_err(|e| bad(format!("cannot read: {e}")))?;
         let spec: StudyFile =
             toml::from_str(&text).map_err(|e| bad(e.to_string().trim_end().to_owned()))?;
         let mut fit_restitution = false;

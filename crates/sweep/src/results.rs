@@ -27,7 +27,7 @@ pub struct ResultsReader {
 impl ResultsReader {
     /// Opens a results file and checks that its header is the sweep's (in either format).
     pub fn open(sweep: &Sweep, path: &Path) -> Result<ResultsReader, SweepError> {
-        let file = File::open(path).map_err(|e| SweepError::Read {
+        let file = granhydro_experiment::table::open_input(path).map_err(|e| SweepError::Read {
             what: "results file",
             path: path.to_owned(),
             message: e.to_string(),

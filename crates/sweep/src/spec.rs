@@ -84,7 +84,7 @@ pub struct Sweep {
 }
 
 fn read(what: &'static str, path: &Path) -> Result<String, SweepError> {
-    std::fs::read_to_string(path).map_err(|e| SweepError::Read {
+    granhydro_experiment::table::read_input(path).map_err(|e| SweepError::Read {
         what,
         path: path.to_owned(),
         message: e.to_string(),
