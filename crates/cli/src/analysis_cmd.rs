@@ -67,6 +67,25 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
     let d = e
         .derive(a.heat_input)
         .map_err(|e| CliError::Input(e.to_string()))?;
+    crate::limits::check_finite(
+        "derive",
+        &[
+            ("area_density", d.area_density),
+            ("layers", d.layers),
+            ("fluidization_number", d.fluidization_number),
+            ("omega_star", d.omega_star),
+            ("peak_base_velocity_cm_s", d.peak_base_velocity_cm_s),
+            ("power_w", d.power_w.unwrap_or(0.0)),
+            (
+                "impact_velocity_cm_s",
+                d.impact_velocity_cm_s.unwrap_or(0.0),
+            ),
+            (
+                "impact_velocity_ratio",
+                d.impact_velocity_ratio.unwrap_or(0.0),
+            ),
+        ],
+    )?;
     match a.format {
         Format::Json => {
             let mut v = json!({
@@ -151,6 +170,10 @@ pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
         (Some(t), Some(d)) => Some(crossover_time_ms(l, t, d).map_err(input)?),
         _ => None,
     };
+    crate::limits::check_finite(
+        "mean-free-path",
+        &[("lambda", l), ("crossover_time_ms", t.unwrap_or(0.0))],
+    )?;
     match a.format {
         Format::Json => {
             let mut v = json!({ "lambda": l });
@@ -290,6 +313,17 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                 ReduceError::Input(_) => CliError::Input(e.to_string()),
                 _ => CliError::Numerical(e.to_string()),
             },
+        )?;
+        crate::limits::check_finite(
+            "nmr reduce",
+            &[
+                ("n", r.density),
+                ("n_err", r.density_err),
+                ("du_rms", r.du_rms_mm),
+                ("du_rms_err", r.du_rms_err_mm),
+                ("T", r.temperature.unwrap_or(0.0)),
+                ("T_err", r.temperature_err.unwrap_or(0.0)),
+            ],
         )?;
         rows.push(r);
     }

@@ -1,5 +1,6 @@
-//! Upper bounds of the CLI's size options: the one place they are set and checked, so that no
-//! flag can ask for more memory than a workstation has (README, "Reliability").
+//! Bounds of the CLI's numbers, each set and checked in one place (README, "Reliability"): the
+//! upper bound of the size options, so that no flag can ask for more memory than a workstation
+//! has, and finite results, so that no command prints NaN or infinity.
 
 use crate::CliError;
 
@@ -15,5 +16,17 @@ pub fn check_points(flag: &str, n: usize, min: usize) -> Result<(), CliError> {
         Err(CliError::Input(format!(
             "{flag} {n}: give between {min} and {MAX_POINTS} points"
         )))
+    }
+}
+
+/// An input error naming the first of `results` (name, value) that is not finite: the
+/// arguments of `command` lie outside the range its formulas can be evaluated in.
+pub fn check_finite(command: &str, results: &[(&str, f64)]) -> Result<(), CliError> {
+    match results.iter().find(|(_, v)| !v.is_finite()) {
+        None => Ok(()),
+        Some((name, v)) => Err(CliError::Input(format!(
+            "{command}: these arguments give {name} = {v}, not a finite number: give values of \
+             realistic magnitude"
+        ))),
     }
 }

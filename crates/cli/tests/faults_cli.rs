@@ -294,3 +294,46 @@ fn an_oversized_input_is_refused() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("256 MiB"), "{err}");
 }
+
+#[test]
+fn extreme_arguments_give_a_named_error_not_infinity() {
+    let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
+    let cases: [&[&str]; 3] = [
+        &[
+            "nmr",
+            "reduce",
+            qspace,
+            "--dt-ms",
+            "1e-300",
+            "--grain-diameter-mm",
+            "5",
+        ],
+        &["mean-free-path", "--density", "1e-320"],
+        &[
+            "derive",
+            "--particles",
+            "1000",
+            "--grain-diameter-mm",
+            "1e200",
+            "--grain-mass-mg",
+            "1",
+            "--tube-diameter-mm",
+            "1e-200",
+            "--frequency-hz",
+            "50",
+            "--gamma",
+            "2",
+            "--restitution",
+            "0.9",
+        ],
+    ];
+    for args in cases {
+        let (code, out, err) = granhydro(args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains("not a finite number"), "{args:?}: {err}");
+        assert!(
+            !out.contains("inf") && !out.contains("NaN"),
+            "{args:?}: {out}"
+        );
+    }
+}
