@@ -260,6 +260,29 @@ pub fn write_atomic_with(
     }
 }
 
+/// Puts the finished file `done` (a sweep's partial results) at `path` by the same rules: a
+/// regular target is replaced by renaming `done` over it (keeping the target's permission
+/// bits), a device, FIFO or hard-linked file gets `done`'s content written through; `done` is
+/// gone afterwards.
+pub fn install(done: &Path, path: &Path) -> Result<(), CliError> {
+    if let Target::Replace {
+        path: resolved,
+        mode,
+    } = target(path)?
+    {
+        let renamed = File::open(done)
+            .and_then(|f| set_mode(&f, mode))
+            .and_then(|()| std::fs::rename(done, &resolved));
+        if renamed.is_ok() {
+            return Ok(());
+        }
+    }
+    // through, or rename failed (e.g. a link to another file system): copy, then remove
+    let mut from = File::open(done).map_err(|e| cannot(path, e))?;
+    write_atomic_with(path, |w| std::io::copy(&mut from, w).map(|_| ()))?;
+    std::fs::remove_file(done).map_err(|e| cannot(done, e))
+}
+
 fn replace(
     path: &Path,
     mode: Option<u32>,

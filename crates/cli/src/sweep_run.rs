@@ -176,7 +176,7 @@ pub fn run(plan: &Plan, output: &Path, resume: bool) -> Result<Tally, CliError> 
             partial.display()
         )));
     }
-    std::fs::rename(&partial, output).map_err(io_error(output))?;
+    crate::output::install(&partial, output)?;
     Ok(tally)
 }
 

@@ -337,3 +337,49 @@ fn extreme_arguments_give_a_named_error_not_infinity() {
         );
     }
 }
+
+/// A sweep file of two beds in the test directory.
+fn small_sweep() -> std::path::PathBuf {
+    let path = temp_path("small-sweep.toml");
+    let base = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/n60g15.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "base = \"{base}\"\nclosures = [\"lun\"]\n[axes]\n\
+             heat_input = {{ linear = [1.0, 2.0], points = 2 }}\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn sweep_results_go_through_devices_and_links() {
+    let sweep = small_sweep();
+    let (code, _, err) = granhydro(&["sweep", sweep.to_str().unwrap(), "--output", "/dev/null"]);
+    assert_eq!(code, 0, "{err}");
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(
+        m.file_type().is_char_device(),
+        "/dev/null is no longer a device"
+    );
+    let target = temp_path("sweep-target.csv");
+    let link = temp_path("sweep-link.csv");
+    std::fs::write(&target, "old").unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (code, _, err) = granhydro(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--output",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap().lines().count(), 3);
+}
