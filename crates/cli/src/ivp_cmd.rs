@@ -60,6 +60,7 @@ pub struct IvpArgs {
 }
 
 pub fn run(args: IvpArgs) -> Result<(), CliError> {
+    crate::output::check_outputs(&[("--plot", args.plot.as_deref())], &[])?;
     let unknown = |e: UnknownName| CliError::Input(e.to_string());
     let problem: Problem = args.problem.parse().map_err(unknown)?;
     if args.sweep {

@@ -128,9 +128,13 @@ impl SceneArgs {
         Ok(None)
     }
 
-    /// The files the scene is read from (the scene file, if one is given).
+    /// The files the scene is read from (the scene file and the closure file, if given).
     pub fn inputs(&self) -> Vec<&std::path::Path> {
-        self.scene.as_deref().into_iter().collect()
+        self.scene
+            .as_deref()
+            .into_iter()
+            .chain(self.closure.closure_file.as_deref())
+            .collect()
     }
 
     /// Builds the scene: the file or example gives the defaults and every flag given

@@ -383,3 +383,36 @@ fn sweep_results_go_through_devices_and_links() {
     );
     assert_eq!(std::fs::read_to_string(&target).unwrap().lines().count(), 3);
 }
+
+#[test]
+fn a_closure_file_is_an_input_too() {
+    let closure = temp_path("closure-in.toml");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/closures/lun.toml"
+    );
+    std::fs::copy(example, &closure).unwrap();
+    let before = std::fs::read_to_string(&closure).unwrap();
+    let c = closure.to_str().unwrap();
+    let args = [
+        "solve",
+        "--example",
+        "n45g15",
+        "--closure-file",
+        c,
+        "--output",
+        c,
+    ];
+    let (code, _, err) = granhydro(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is an input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&closure).unwrap(), before);
+}
+
+#[test]
+fn ivp_checks_its_plot_before_solving() {
+    let plot = temp_path("no-such-dir/wp.svg");
+    let (code, _, err) = granhydro(&["ivp", "rober", "--sweep", "--plot", plot.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+}
