@@ -3,7 +3,7 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::plot::alpha_svg;
 use clap::{Args, Subcommand};
 use granhydro_experiment::derived::Experiment;
@@ -67,6 +67,25 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
     let d = e
         .derive(a.heat_input)
         .map_err(|e| CliError::Input(e.to_string()))?;
+    crate::limits::check_finite(
+        "derive",
+        &[
+            ("area_density", d.area_density),
+            ("layers", d.layers),
+            ("fluidization_number", d.fluidization_number),
+            ("omega_star", d.omega_star),
+            ("peak_base_velocity_cm_s", d.peak_base_velocity_cm_s),
+            ("power_w", d.power_w.unwrap_or(0.0)),
+            (
+                "impact_velocity_cm_s",
+                d.impact_velocity_cm_s.unwrap_or(0.0),
+            ),
+            (
+                "impact_velocity_ratio",
+                d.impact_velocity_ratio.unwrap_or(0.0),
+            ),
+        ],
+    )?;
     match a.format {
         Format::Json => {
             let mut v = json!({
@@ -83,7 +102,7 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
                 v["impact_velocity_cm_s"] = json!(vi);
                 v["impact_velocity_ratio"] = json!(r);
             }
-            println!("{v}");
+            out!("{v}");
         }
         Format::Text => {
             let mut lines = vec![
@@ -115,7 +134,7 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
                 ]);
             }
             for (label, value) in lines {
-                println!("{label:<40}{value}");
+                out!("{label:<40}{value}");
             }
         }
     }
@@ -151,18 +170,22 @@ pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
         (Some(t), Some(d)) => Some(crossover_time_ms(l, t, d).map_err(input)?),
         _ => None,
     };
+    crate::limits::check_finite(
+        "mean-free-path",
+        &[("lambda", l), ("crossover_time_ms", t.unwrap_or(0.0))],
+    )?;
     match a.format {
         Format::Json => {
             let mut v = json!({ "lambda": l });
             if let Some(t) = t {
                 v["crossover_time_ms"] = json!(t);
             }
-            println!("{v}");
+            out!("{v}");
         }
         Format::Text => {
-            println!("λ* = λ/d = {l:.5} at n* = {}", a.density);
+            out!("λ* = λ/d = {l:.5} at n* = {}", a.density);
             if let Some(t) = t {
-                println!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
+                out!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
             }
         }
     }
@@ -215,7 +238,7 @@ pub struct ReduceArgs {
 pub struct PropagatorArgs {
     /// q-space CSV (as for `reduce`).
     pub data: PathBuf,
-    /// Δu points per slice over the range ±π/Δq the q grid resolves.
+    /// Δu points per slice over the range ±π/Δq the q grid resolves (3 to 1 000 000).
     #[arg(long, default_value_t = 129)]
     pub points: usize,
     /// Output CSV: `v [mm], du [mm], p`.
@@ -281,6 +304,7 @@ pub fn nmr(cmd: NmrCommand) -> Result<(), CliError> {
 
 /// `granhydro nmr reduce`: n, Δu_rms (and T*) per slice.
 fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
+    check_outputs(&[("--output", a.output.as_deref())], &[&a.data])?;
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut rows = Vec::new();
     for s in &slices {
@@ -289,6 +313,17 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                 ReduceError::Input(_) => CliError::Input(e.to_string()),
                 _ => CliError::Numerical(e.to_string()),
             },
+        )?;
+        crate::limits::check_finite(
+            "nmr reduce",
+            &[
+                ("n", r.density),
+                ("n_err", r.density_err),
+                ("du_rms", r.du_rms_mm),
+                ("du_rms_err", r.du_rms_err_mm),
+                ("T", r.temperature.unwrap_or(0.0)),
+                ("T_err", r.temperature_err.unwrap_or(0.0)),
+            ],
         )?;
         rows.push(r);
     }
@@ -312,14 +347,21 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
         write_atomic(path, out.as_bytes())?;
     }
     match a.format {
-        Format::Json => println!("{}", serde_json::to_string(&rows).map_err(data_error)?),
+        Format::Json => out!("{}", serde_json::to_string(&rows).map_err(data_error)?),
         Format::Text => {
-            println!(
+            out!(
                 "{:>11} {:>12} {:>10} {:>12} {:>10} {:>10} {:>9} {:>6}",
-                "height [mm]", "n", "± n", "Δu_rms [mm]", "±", "T*", "± T*", "points"
+                "height [mm]",
+                "n",
+                "± n",
+                "Δu_rms [mm]",
+                "±",
+                "T*",
+                "± T*",
+                "points"
             );
             for r in &rows {
-                println!(
+                out!(
                     "{:>11.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
                     r.v,
                     r.density,
@@ -332,7 +374,7 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                 );
             }
             if rows.iter().any(|r| r.temperature.is_none()) {
-                println!(
+                out!(
                     "T*: - where not computed; give --dt-ms and --grain-diameter-mm for \
                      T_u* = (Δu_rms/Δt)²/(g d)"
                 );
@@ -344,12 +386,8 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
 
 /// `granhydro nmr propagator`: p(Δu, v) by Fourier transform.
 fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
-    if a.points < 3 {
-        return Err(CliError::Input(format!(
-            "--points must be ≥ 3, got {}",
-            a.points
-        )));
-    }
+    check_outputs(&[("--output", Some(&a.output))], &[&a.data])?;
+    crate::limits::check_points("--points", a.points, 3)?;
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut out = String::from("v [mm],du [mm],p\n");
     for s in &slices {
@@ -359,7 +397,7 @@ fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
         }
     }
     write_atomic(&a.output, out.as_bytes())?;
-    eprintln!(
+    warn!(
         "wrote {} slices × {} displacements to {}",
         slices.len(),
         a.points,
@@ -442,6 +480,7 @@ fn alpha_rows(t: &Table, scale: f64) -> Result<Vec<AlphaRow>, CliError> {
 
 /// `granhydro nmr alpha`: the stretched-exponential fit per slice.
 fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
+    check_outputs(&[("--plot", a.plot.as_deref())], &[&a.data])?;
     let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
     let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
     let rows = alpha_rows(&t, scale)?;
@@ -450,10 +489,10 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
         write_atomic(path, alpha_svg(&json, a.plot_size)?.as_bytes())?;
     }
     match a.format {
-        Format::Json => println!("{}", serde_json::Value::Array(json)),
+        Format::Json => out!("{}", serde_json::Value::Array(json)),
         Format::Text => {
             let unit = if a.dt_ms.is_some() { "cm/s" } else { "mm" };
-            println!(
+            out!(
                 "{:>11} {:>12} {:>12} {:>12} {:>12}",
                 "height [mm]",
                 "α",
@@ -462,7 +501,7 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
                 "±"
             );
             for r in &rows {
-                println!(
+                out!(
                     "{:>11.3} {} {} {} {}",
                     r.v,
                     number_or_undetermined(r.alpha, 12, 4),
@@ -475,7 +514,7 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
                 .iter()
                 .any(|r| r.alpha_err.is_none() || r.sigma_err.is_none())
             {
-                println!("{UNDETERMINED}: the fit's covariance is singular there (null in JSON)");
+                out!("{UNDETERMINED}: the fit's covariance is singular there (null in JSON)");
             }
         }
     }
@@ -504,8 +543,8 @@ fn nmr_cylinder(a: CylinderArgs) -> Result<(), CliError> {
         "reduced_chi2": finite(Some(f.reduced_chi2)), "weighted": curve.err.is_some(),
     });
     match a.format {
-        Format::Json => println!("{v}"),
-        Format::Text => println!(
+        Format::Json => out!("{v}"),
+        Format::Text => out!(
             "effective tube diameter D = {} ± {} mm (δ = {} mm, centre {} mm, reduced χ² {}{})",
             number_or_undetermined(f.value("diameter"), 0, 4),
             number_or_undetermined(f.stderr("diameter"), 0, 4),

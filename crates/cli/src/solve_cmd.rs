@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::figure::{Curve, PlotSize};
-use crate::output::{profile_csv, write_atomic};
+use crate::output::{check_outputs, profile_csv, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, solve, title};
 use clap::Args;
@@ -21,8 +21,8 @@ pub struct SolveArgs {
     /// Write the profile as CSV (header with units).
     #[arg(long, value_name = "profile.csv")]
     pub output: Option<PathBuf>,
-    /// CSV rows: 0 (default) for the solver's mesh, N for N heights evenly spaced up to
-    /// --z-max.
+    /// CSV rows: 0 (default) for the solver's mesh, N (at most 1 000 000) for N heights evenly
+    /// spaced up to --z-max.
     #[arg(long, default_value_t = 0)]
     pub points: usize,
     /// Top of the evenly spaced CSV rows and of the plot (default: the height below which
@@ -201,6 +201,16 @@ fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
 
 /// Runs `granhydro solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    check_outputs(
+        &[
+            ("--output", args.output.as_deref()),
+            ("--plot", args.plot.as_deref()),
+        ],
+        &args.bed.inputs(),
+    )?;
+    if args.points != 0 {
+        crate::limits::check_points("--points", args.points, 1)?;
+    }
     let scene = args.bed.resolve()?;
     let start = Instant::now();
     let profile = solve(&scene, None)?;
@@ -222,11 +232,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         }
     }
     match args.format {
-        Format::Json => println!(
+        Format::Json => out!(
             "{}",
             summary_json(&profile, &scene.closure.validity(), seconds)
         ),
-        Format::Text => print!("{}", text_summary(&scene, &profile, seconds)),
+        Format::Text => out!(
+            "{}",
+            text_summary(&scene, &profile, seconds).trim_end_matches('\n')
+        ),
     }
     Ok(())
 }

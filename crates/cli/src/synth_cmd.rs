@@ -1,7 +1,7 @@
 //! `granhydro synth`: synthetic profile data from the model, for twin experiments.
 
 use crate::CliError;
-use crate::output::write_atomic;
+use crate::output::{check_outputs, write_atomic};
 use crate::scene_args::SceneArgs;
 use crate::scene_args::{drive_text, solve};
 use clap::Args;
@@ -14,7 +14,8 @@ use std::path::PathBuf;
 pub struct SynthArgs {
     #[command(flatten)]
     pub bed: SceneArgs,
-    /// Heights in the data's origin: `START:STEP:END` (inclusive) or a comma-separated list.
+    /// Heights in the data's origin: `START:STEP:END` (inclusive, at most 1 000 000 heights) or
+    /// a comma-separated list.
     #[arg(long, allow_negative_numbers = true)]
     pub heights: String,
     /// Relative one-sigma noise on n and T (e.g. 0.03), also written as n_err, T_err.
@@ -51,8 +52,11 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
             return Err(bad("need STEP > 0 and END ≥ START".into()));
         }
         let count = ((b - a) / h + 1e-9).floor() as usize + 1;
-        if count > 1_000_000 {
-            return Err(bad(format!("{count} heights is too many")));
+        if count > crate::limits::MAX_POINTS {
+            return Err(bad(format!(
+                "{count} heights is too many (at most {})",
+                crate::limits::MAX_POINTS
+            )));
         }
         (0..count).map(|k| a + h * k as f64).collect()
     } else if parts.len() == 1 {
@@ -68,6 +72,7 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
 
 /// Runs `granhydro synth`.
 pub fn run(args: SynthArgs) -> Result<(), CliError> {
+    check_outputs(&[("--output", Some(&args.output))], &args.bed.inputs())?;
     let heights = parse_heights(&args.heights)?;
     if !(args.noise.is_finite() && args.noise >= 0.0 && args.noise < 1.0) {
         return Err(CliError::Input(format!(
@@ -86,7 +91,7 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
     let mut rng = SplitMix64::new(args.seed);
     let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng);
     write_atomic(&args.output, to_csv(&data).as_bytes())?;
-    eprintln!(
+    warn!(
         "wrote {} points of {} (n_A* = {}, {}) with {} % noise, seed {} to {}",
         data.z.len(),
         profile.closure,

@@ -1,0 +1,418 @@
+//! Hostile targets and failing disks (README, "Reliability"): what the CLI does with a device,
+//! a symbolic link, a FIFO, a read-only file, an output that is an input, a full disk.
+
+mod common;
+
+use common::{granhydro, temp_path};
+use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+use std::path::Path;
+
+/// `solve --example n45g15 --output PATH`.
+fn solve_to(path: &Path) -> (i32, String, String) {
+    granhydro(&[
+        "solve",
+        "--example",
+        "n45g15",
+        "--output",
+        path.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn output_to_dev_null_leaves_the_device() {
+    let (code, _, err) = solve_to(Path::new("/dev/null"));
+    assert_eq!(code, 0, "{err}");
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(
+        m.file_type().is_char_device(),
+        "/dev/null is no longer a device"
+    );
+}
+
+#[test]
+fn output_through_a_symlink_writes_its_target() {
+    let target = temp_path("link-target.csv");
+    let link = temp_path("link.csv");
+    std::fs::write(&target, "old").unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (code, _, err) = solve_to(&link);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .starts_with("z [d]")
+    );
+}
+
+#[test]
+fn output_to_a_fifo_writes_through() {
+    let fifo = temp_path("out.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let (code, _, err) = solve_to(&fifo);
+    assert_eq!(code, 0, "{err}");
+    assert!(reader.join().unwrap().starts_with("z [d]"));
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+}
+
+#[test]
+fn output_keeps_the_mode_of_the_file_it_replaces() {
+    let path = temp_path("private.csv");
+    std::fs::write(&path, "old").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let (code, _, err) = solve_to(&path);
+    assert_eq!(code, 0, "{err}");
+    let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600);
+    assert!(std::fs::read_to_string(&path).unwrap().starts_with("z [d]"));
+}
+
+#[test]
+fn output_keeps_hard_links_together() {
+    let a = temp_path("hard-a.csv");
+    let b = temp_path("hard-b.csv");
+    let _ = std::fs::remove_file(&b);
+    std::fs::write(&a, "old").unwrap();
+    std::fs::hard_link(&a, &b).unwrap();
+    let (code, _, err) = solve_to(&a);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&b).unwrap().starts_with("z [d]"));
+}
+
+#[test]
+fn a_read_only_output_is_refused_untouched() {
+    let path = temp_path("readonly.csv");
+    let _ = std::fs::remove_file(&path);
+    std::fs::write(&path, "keep").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let (code, _, err) = solve_to(&path);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("read-only"), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "keep");
+}
+
+#[test]
+fn every_output_is_checked_before_any_is_written() {
+    let keep = temp_path("keep.csv");
+    std::fs::write(&keep, "keep").unwrap();
+    let plot = temp_path("no-such-dir/x.svg");
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--example",
+        "n45g15",
+        "--output",
+        keep.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "keep");
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let scene = temp_path("self.toml");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/n60g15.toml");
+    std::fs::copy(example, &scene).unwrap();
+    let before = std::fs::read_to_string(&scene).unwrap();
+    let s = scene.to_str().unwrap();
+    let (code, _, err) = granhydro(&["solve", s, "--output", s]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&scene).unwrap(), before);
+}
+
+#[test]
+fn two_outputs_on_one_path_are_refused() {
+    let both = temp_path("both.out");
+    let _ = std::fs::remove_file(&both);
+    let b = both.to_str().unwrap();
+    let (code, _, err) = granhydro(&["solve", "--example", "n45g15", "--output", b, "--plot", b]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("same file"), "{err}");
+    assert!(!both.exists());
+}
+
+/// Runs `granhydro ARGS` with stdout (and, if `stderr_full`, stderr) on `/dev/full`.
+fn on_full_device(args: &[&str], stderr_full: bool) -> (i32, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"));
+    cmd.args(args)
+        .stdout(std::fs::File::create("/dev/full").unwrap());
+    if stderr_full {
+        cmd.stderr(std::fs::File::create("/dev/full").unwrap());
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    for args in [
+        &["closure", "list"][..],
+        &["solve", "--example", "n45g15"],
+        &["solve", "--example", "n45g15", "--format", "json"],
+    ] {
+        let (code, err) = on_full_device(args, false);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.contains("standard output"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_stderr_does_not_panic() {
+    let (code, _) = on_full_device(&["closure", "list"], true);
+    assert_eq!(code, 1);
+    let (code, _) = on_full_device(&["solve", "--no-such-flag"], true);
+    assert_eq!(code, 2);
+    let (code, _) = on_full_device(&["solve", "--example", "nope"], true);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn size_options_have_an_upper_bound() {
+    let out = temp_path("sizes.csv");
+    let o = out.to_str().unwrap();
+    let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
+    let cases: [&[&str]; 3] = [
+        &[
+            "solve",
+            "--example",
+            "n45g15",
+            "--points",
+            "100000000",
+            "--output",
+            o,
+        ],
+        &[
+            "nmr",
+            "propagator",
+            qspace,
+            "--points",
+            "1000000000",
+            "--output",
+            o,
+        ],
+        &[
+            "synth",
+            "--example",
+            "n45g15",
+            "--heights",
+            "0:1e-9:10",
+            "--noise",
+            "0",
+            "--output",
+            o,
+        ],
+    ];
+    for args in cases {
+        let (code, _, err) = granhydro(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("1000000"), "{args:?}: {err}");
+    }
+}
+
+/// Runs `granhydro ARGS`, killing it (and failing) if it has not ended within 20 s.
+fn granhydro_bounded(args: &[&str]) -> (i32, String) {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            child.kill().unwrap();
+            panic!("granhydro {args:?} still runs after 20 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn devices_and_fifos_are_not_read_as_inputs() {
+    let fifo = temp_path("in.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let f = fifo.to_str().unwrap();
+    let cases: [&[&str]; 6] = [
+        &["solve", "/dev/zero"],
+        &["solve", f],
+        &["fit", "/dev/zero"],
+        &["sweep", "/dev/zero"],
+        &["nmr", "reduce", "/dev/zero"],
+        &["nmr", "cylinder", f],
+    ];
+    for args in cases {
+        let (code, err) = granhydro_bounded(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("not a regular file"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_oversized_input_is_refused() {
+    let big = temp_path("big.toml");
+    let file = std::fs::File::create(&big).unwrap();
+    file.set_len((256 << 20) + 1).unwrap(); // sparse: no disk space used
+    let (code, err) = granhydro_bounded(&["solve", big.to_str().unwrap()]);
+    let _ = std::fs::remove_file(&big);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("256 MiB"), "{err}");
+}
+
+#[test]
+fn extreme_arguments_give_a_named_error_not_infinity() {
+    let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
+    let cases: [&[&str]; 3] = [
+        &[
+            "nmr",
+            "reduce",
+            qspace,
+            "--dt-ms",
+            "1e-300",
+            "--grain-diameter-mm",
+            "5",
+        ],
+        &["mean-free-path", "--density", "1e-320"],
+        &[
+            "derive",
+            "--particles",
+            "1000",
+            "--grain-diameter-mm",
+            "1e200",
+            "--grain-mass-mg",
+            "1",
+            "--tube-diameter-mm",
+            "1e-200",
+            "--frequency-hz",
+            "50",
+            "--gamma",
+            "2",
+            "--restitution",
+            "0.9",
+        ],
+    ];
+    for args in cases {
+        let (code, out, err) = granhydro(args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains("not a finite number"), "{args:?}: {err}");
+        assert!(
+            !out.contains("inf") && !out.contains("NaN"),
+            "{args:?}: {out}"
+        );
+    }
+}
+
+/// A sweep file of two beds in the test directory.
+fn small_sweep() -> std::path::PathBuf {
+    let path = temp_path("small-sweep.toml");
+    let base = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/n60g15.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "base = \"{base}\"\nclosures = [\"lun\"]\n[axes]\n\
+             heat_input = {{ linear = [1.0, 2.0], points = 2 }}\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn sweep_results_go_through_devices_and_links() {
+    let sweep = small_sweep();
+    let (code, _, err) = granhydro(&["sweep", sweep.to_str().unwrap(), "--output", "/dev/null"]);
+    assert_eq!(code, 0, "{err}");
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(
+        m.file_type().is_char_device(),
+        "/dev/null is no longer a device"
+    );
+    let target = temp_path("sweep-target.csv");
+    let link = temp_path("sweep-link.csv");
+    std::fs::write(&target, "old").unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (code, _, err) = granhydro(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--output",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap().lines().count(), 3);
+}
+
+#[test]
+fn a_closure_file_is_an_input_too() {
+    let closure = temp_path("closure-in.toml");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/closures/lun.toml"
+    );
+    std::fs::copy(example, &closure).unwrap();
+    let before = std::fs::read_to_string(&closure).unwrap();
+    let c = closure.to_str().unwrap();
+    let args = [
+        "solve",
+        "--example",
+        "n45g15",
+        "--closure-file",
+        c,
+        "--output",
+        c,
+    ];
+    let (code, _, err) = granhydro(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is an input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&closure).unwrap(), before);
+}
+
+#[test]
+fn ivp_checks_its_plot_before_solving() {
+    let plot = temp_path("no-such-dir/wp.svg");
+    let (code, _, err) = granhydro(&["ivp", "rober", "--sweep", "--plot", plot.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+}
