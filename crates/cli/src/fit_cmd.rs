@@ -7,7 +7,9 @@ use crate::output::{check_outputs, write_atomic};
 use crate::plot::fit_svg;
 use clap::Args;
 use granhydro_closures::closure_like;
-use granhydro_fit::study::{FitProgress, Study, StudyFit, StudyFitError, fit_study};
+use granhydro_fit::study::{
+    FitProgress, Study, StudyFit, StudyFitError, check_interval_width, fit_study,
+};
 use granhydro_lsq::profile::Limit;
 use serde_json::json;
 use std::io::IsTerminal;
@@ -42,21 +44,6 @@ pub struct FitArgs {
     pub plot_size: Option<PlotSize>,
 }
 
-/// A parameter's profile-likelihood interval as JSON: its width in σ and the two ends, each
-/// with whether the profile closed there.
-fn interval_json(iv: &granhydro_lsq::profile::Interval) -> serde_json::Value {
-    let end = |l: &Limit| {
-        let kind = match l {
-            Limit::Found(_) => "found",
-            Limit::Bound(_) => "bound",
-            Limit::ModelFails(_) => "model_fails",
-            Limit::Unreached(_) => "unreached",
-        };
-        json!({ "value": l.value(), "kind": kind })
-    };
-    json!({ "sigmas": iv.sigmas, "lower": end(&iv.lower), "upper": end(&iv.upper) })
-}
-
 fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
     let r = &f.result;
     json!({
@@ -64,7 +51,7 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
         "weighted": f.weighted,
         "parameters": r.parameters.iter().map(|p| json!({
             "name": p.name, "value": p.value, "stderr": p.stderr, "fixed": p.fixed,
-            "at_bound": p.at_bound, "interval": p.interval.as_ref().map(interval_json),
+            "at_bound": p.at_bound, "interval": p.interval,
         })).collect::<Vec<_>>(),
         "chi2": r.chi2,
         "reduced_chi2": r.reduced_chi2,
@@ -91,12 +78,8 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     check_outputs(&[("--plot", args.plot.as_deref())], &[&args.study])?;
     let mut study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(s) = args.profile_intervals {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(CliError::Input(format!(
-                "--profile-intervals {s}: give the interval's width in standard deviations, a \
-                 positive number (1 for 68 %, 2 for 95 %)"
-            )));
-        }
+        check_interval_width(s)
+            .map_err(|why| CliError::Input(format!("--profile-intervals {s}: {why}")))?;
         study.profile_intervals = Some(s);
     }
     let names: Vec<Option<String>> = match &args.closures {

@@ -60,7 +60,8 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let chunks = 10;
     let step = end / chunks as f64;
     let terminal = std::io::stderr().is_terminal();
-    let seconds_per_unit = sim_units(&spec);
+    // seconds per internal time unit, for a bed (the cube has no SI time)
+    let seconds_per_unit = sim.config().units.map(|u| u.time_s);
     let mut balance: Option<f64> = None;
     while sim.time() < end * (1.0 - 1e-12) {
         let todo = (step * (1.0 + (sim.time() / step).floor()) - sim.time()).min(end - sim.time());
@@ -159,15 +160,6 @@ fn save_checkpoint(sim: &Simulation, file: &Path) -> Result<(), CliError> {
         .to_json()
         .map_err(|e| CliError::Numerical(format!("cannot save the checkpoint: {e}")))?;
     write_atomic(file, json.as_bytes())
-}
-
-/// Seconds per internal time unit, when the spec is a bed (the cube has no SI time).
-fn sim_units(spec: &SimSpec) -> Option<f64> {
-    let d_mm = spec.grain_diameter_mm?;
-    let g = spec
-        .gravity_m_s2
-        .unwrap_or(granhydro_sim::spec::DEFAULT_GRAVITY_M_S2);
-    Some((d_mm * 1e-3 / g).sqrt())
 }
 
 /// One progress line on stderr: simulated time, collision rate, events and the running error

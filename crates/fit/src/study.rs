@@ -268,13 +268,9 @@ impl Study {
         if spec.dataset.is_empty() {
             return Err(bad("no [[dataset]] given".into()));
         }
-        if let Some(s) = spec.profile_intervals
-            && !(s.is_finite() && s > 0.0)
-        {
-            return Err(bad(format!(
-                "profile_intervals = {s}: give the interval's width in standard deviations, a \
-                 positive number (1 for 68 %, 2 for 95 %)"
-            )));
+        if let Some(s) = spec.profile_intervals {
+            check_interval_width(s)
+                .map_err(|why| bad(format!("profile_intervals = {s}: {why}")))?;
         }
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
@@ -382,6 +378,19 @@ impl Study {
             }
         }
         Ok(p)
+    }
+}
+
+/// Checks the width of profile-likelihood intervals in standard deviations (`profile_intervals`
+/// of a study file, `--profile-intervals` of the CLI): what is valid, when it is not.
+pub fn check_interval_width(sigmas: f64) -> Result<(), &'static str> {
+    if sigmas.is_finite() && sigmas > 0.0 {
+        Ok(())
+    } else {
+        Err(
+            "give the interval's width in standard deviations, a positive number (1 for 68 %, 2 \
+             for 95 %)",
+        )
     }
 }
 
