@@ -18,8 +18,15 @@
 //! ```
 //!
 //! Residuals: (model − data)/σ for n* and T* at every measured height, the model evaluated at
-//! z − z0 (clamped to the floor below it). σ are the data's one-sigma columns; without them the
-//! fit is unweighted (σ = 1) and says so.
+//! z − z0 ([`crate::synth::model_at`]). Heights below a fitted floor see the column continued
+//! smoothly below it ([`granhydro_integrator::Profile::below_floor`], at most
+//! [`granhydro_integrator::CONTINUATION_DEPTH`] deep): measured heights start near the floor and
+//! the floor is fitted, so trial floors pass data heights all the time, and a model clamped to
+//! its floor value there has a kink in z0 on which Levenberg–Marquardt stops in spurious minima,
+//! the floor parked at a data height (in twin experiments on the lower two thirds of each bed,
+//! fits from 20 % off and from the truth reached different χ² in half of the draws; with the
+//! continuation they agree in every draw tried). σ are the data's one-sigma columns; without
+//! them the fit is unweighted (σ = 1) and says so.
 //!
 //! # Normalization
 //!
@@ -40,21 +47,18 @@
 //! # Uncertainties
 //!
 //! Every fit reports standard errors from the curvature of χ² at its minimum (covariance
-//! (JᵀJ)⁻¹). They are exact only where χ² is a quadratic over the whole uncertainty, and a
-//! profile fit is far from linear: in twin experiments whose data cover only the lower two
-//! thirds of each bed's mass, q0* and z0 of a bed are so correlated that χ² is skewed and in
-//! some draws has a second minimum within Δχ² = 4, and the ±2σ intervals held the truth in only
-//! 51–93 % of the draws, depending on the parameter (`examples/twin_normalize.rs`, densities in
-//! exact units). `profile_intervals = s` (or `granhydro
-//! fit --profile-intervals s`) adds to every fitted parameter its s-σ profile-likelihood
-//! interval: the range where χ², minimized over all other parameters, stays within s² of its
-//! minimum (Wilks' theorem; the MINOS errors of MINUIT), found by
-//! [`granhydro_lsq::profile`]. With them the same twin experiments cover the truth in 90–97 %
-//! of the draws at 2σ and the mean pull of ε drops from +0.46 to +0.07. The search also restarts
-//! the fit when it meets a lower χ² (a fit stopped in a local minimum; much of the gain is
-//! there, for from a start 20 % off some of those fits stop in one) and warns when an
-//! interval stays open or differs from ±s σ by more than [`NON_QUADRATIC_RATIO`]. Cost: about ten
-//! constrained fits per parameter, so it is asked for, not done by default.
+//! (JᵀJ)⁻¹). They are exact only where χ² is a quadratic over the whole uncertainty. In twin
+//! experiments of the study's four beds (`tests/normalize.rs`, `examples/twin_normalize.rs`)
+//! they cover the truth as they should, also on data covering only the lower two thirds of each
+//! bed's mass with fitted density scales: 2σ coverage 94–99 % per parameter and a mean pull of
+//! ε of +0.11 (Garzó–Dufty), 90–95 % and +0.12 (elastic Enskog), 94–98 % and +0.12 (Lun).
+//! Where χ² is not quadratic, `profile_intervals = s` (or `granhydro fit --profile-intervals
+//! s`) adds to every fitted parameter its s-σ profile-likelihood interval: the range where χ²,
+//! minimized over all other parameters, stays within s² of its minimum (Wilks' theorem; the
+//! MINOS errors of MINUIT), found by [`granhydro_lsq::profile`]. The search also restarts the fit
+//! when it meets a lower χ² (a fit stopped in a local minimum) and warns when an interval stays
+//! open or differs from ±s σ by more than [`NON_QUADRATIC_RATIO`]. Cost: about ten constrained
+//! fits per parameter, so it is asked for, not done by default.
 //!
 //! Jacobian: central finite differences with step 1e-4 |x| (`FD_STEP`). The profile is computed
 //! to relative accuracy `tolerance` (1e-10 by default), so the difference quotient carries an

@@ -4,14 +4,23 @@
 
 use crate::data::ProfileData;
 use granhydro_experiment::rng::SplitMix64;
-use granhydro_integrator::Profile;
+use granhydro_integrator::{CONTINUATION_DEPTH, Profile};
 
-/// Model n*, T* at data height z for floor z0: the profile at z - z0, clamped to the floor
-/// below it and to the resolved top above it.
+/// Model n*, T* at data height z for floor z0: the profile at z − z0; below the floor its
+/// smooth continuation ([`Profile::below_floor`], clamped at [`CONTINUATION_DEPTH`] below the
+/// floor), above the resolved top the top's state. The continuation keeps the model smooth in
+/// z0 when a fitted floor rises above the lowest data points: a hard clamp there puts a kink
+/// in every such residual, and least squares stalls on it in spurious minima with the floor
+/// parked at a data height.
 pub fn model_at(profile: &Profile, z: f64, floor: f64) -> Option<(f64, f64)> {
     let top = profile.summary.resolved_top_height;
-    let zz = (z - floor).clamp(0.0, top);
-    profile.at_height(zz).map(|p| (p.density, p.temperature))
+    let zz = (z - floor).clamp(-CONTINUATION_DEPTH, top);
+    let point = if zz < 0.0 {
+        profile.below_floor(zz)
+    } else {
+        profile.at_height(zz)
+    };
+    point.map(|p| (p.density, p.temperature))
 }
 
 /// Noisy data at `heights` (data origin) from a profile with floor `floor`: n and T each
@@ -93,5 +102,38 @@ mod tests {
             assert_eq!(back.n_err.is_some(), errors);
             assert_eq!(back.t_err.is_some(), errors);
         }
+    }
+
+    /// The model is smooth in the floor z0 where z0 passes a data height: the one-sided
+    /// derivatives of n* and T* with respect to z0 agree there (a clamp at the floor made them
+    /// jump from −dn/dz to 0, and least squares stalled on that kink).
+    #[test]
+    fn the_model_is_smooth_in_the_floor_across_a_data_height() {
+        let gd = granhydro_closures::closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+        let p = granhydro_integrator::solve(
+            gd.as_ref(),
+            3.42,
+            3.4,
+            &granhydro_integrator::ProfileOptions::with_tolerance(1e-10),
+        )
+        .unwrap();
+        let (z, h) = (0.7, 1e-4);
+        let at = |floor: f64| model_at(&p, z, floor).unwrap();
+        let (below, mid, above) = (at(z - h), at(z), at(z + h));
+        let left = [(mid.0 - below.0) / h, (mid.1 - below.1) / h];
+        let right = [(above.0 - mid.0) / h, (above.1 - mid.1) / h];
+        for k in 0..2 {
+            let scale = left[k].abs().max(1e-3);
+            assert!(
+                (left[k] - right[k]).abs() < 1e-2 * scale,
+                "component {k}: left {} right {}",
+                left[k],
+                right[k]
+            );
+        }
+        assert!(
+            left[0] < 0.0,
+            "raising the floor lowers n* at a height below the peak"
+        );
     }
 }

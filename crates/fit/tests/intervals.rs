@@ -1,9 +1,11 @@
 //! Profile-likelihood intervals of a study fit, end to end, on one twin-experiment draw whose data
 //! cover only the lower two thirds of each bed's mass (densities in exact units; see
-//! `tests/normalize.rs` for the setup). From the start 20 % off, the fit of draw 1002 stops in a
-//! local minimum (χ² ≈ 136.44 where a fit from the truth reaches ≈ 135.70); the profile search
-//! must find the lower χ², restart there and say so, and return closed intervals that hold the
-//! fitted value.
+//! `tests/normalize.rs` for the setup). With the model clamped at its floor, the fit of draw 1002
+//! from the start 20 % off stopped in a spurious minimum on the kink (χ² ≈ 136.44 where a fit
+//! from the truth reached ≈ 135.70); with the model continued below the floor both fits must
+//! reach one minimum, and the profile search must return closed intervals that hold the fitted
+//! value, with no restart (the search restarting from a lower χ² is tested on a model with two
+//! true minima in `granhydro-lsq`'s `tests/profile.rs`).
 
 mod common;
 
@@ -25,7 +27,7 @@ fn truth_profiles() -> Vec<Profile> {
 }
 
 #[test]
-fn the_profile_search_leaves_a_local_minimum_and_brackets_every_parameter() {
+fn one_minimum_from_any_start_and_closed_intervals_for_every_parameter() {
     let truth = truth_profiles();
     let mut study = study_of("garzo-dufty", &truth, 1002, 0.667, Normalization::Exact);
     let plain = fit_study(&study, None, None).unwrap();
@@ -37,26 +39,16 @@ fn the_profile_search_leaves_a_local_minimum_and_brackets_every_parameter() {
     }
     let from_truth = fit(&model, &start, &study.fit_options()).unwrap();
     assert!(
-        plain.result.chi2 > from_truth.chi2 + 0.5,
-        "the draw no longer stops in a local minimum: {} vs {}",
+        (plain.result.chi2 - from_truth.chi2).abs() < 1e-3,
+        "two minima: {} from 20 % off, {} from the truth",
         plain.result.chi2,
         from_truth.chi2
     );
     study.profile_intervals = Some(2.0);
     let profiled = fit_study(&study, None, None).unwrap();
     let r = &profiled.result;
-    assert!(r.stats.restarts >= 1);
-    assert!(
-        r.chi2 <= from_truth.chi2 + 1e-3,
-        "{} vs {}",
-        r.chi2,
-        from_truth.chi2
-    );
-    assert!(
-        profiled.warnings.iter().any(|w| w.contains("restarted")),
-        "{:?}",
-        profiled.warnings
-    );
+    assert_eq!(r.stats.restarts, 0, "{:?}", profiled.warnings);
+    assert!((r.chi2 - from_truth.chi2).abs() < 1e-3);
     for p in &r.parameters {
         let iv = p.interval.as_ref().unwrap();
         assert!(

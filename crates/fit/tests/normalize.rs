@@ -9,8 +9,10 @@
 //! (ε − 0.87)/σ_ε must lie within ±0.2 and every parameter must be within 2σ of its truth in at
 //! least 90 % of the draws, for Garzó–Dufty and for elastic Enskog. The old normalization (data
 //! rescaled so that their trapezoid integral is n_A) is run on the same draws and must show its
-//! bias. (Partial coverage of the bed is measured by `examples/twin_normalize.rs`: there the
-//! fit's standard errors undercover even for densities in exact units.)
+//! bias. The same holds when the data cover only the lower two thirds of each bed's mass, where
+//! some fitted floors rise above the lowest data points (the model continues smoothly below
+//! the floor there; `granhydro_fit::synth::model_at`). `examples/twin_normalize.rs` measures
+//! any closure, coverage and normalization.
 //!
 //! `cargo test --release -p granhydro-fit --test normalize -- --nocapture` prints the tables.
 
@@ -38,6 +40,20 @@ fn a_fitted_density_scale_is_unbiased_for_a_second_closure() {
     let r = campaign("elastic-enskog", 0.999, Normalization::Fitted);
     report("elastic-enskog, whole bed, fitted scale", &r);
     assert_unbiased("elastic-enskog whole bed", &r);
+}
+
+#[test]
+fn a_fitted_density_scale_is_unbiased_on_the_lower_two_thirds_of_the_bed() {
+    let r = campaign("garzo-dufty", 0.667, Normalization::Fitted);
+    report("garzo-dufty, lower two thirds, fitted scale", &r);
+    assert_unbiased("garzo-dufty lower two thirds", &r);
+}
+
+#[test]
+fn a_fitted_density_scale_is_unbiased_on_part_of_the_bed_for_a_second_closure() {
+    let r = campaign("elastic-enskog", 0.667, Normalization::Fitted);
+    report("elastic-enskog, lower two thirds, fitted scale", &r);
+    assert_unbiased("elastic-enskog lower two thirds", &r);
 }
 
 #[test]

@@ -66,6 +66,6 @@ mod solve;
 pub use dilute::DiluteSolution;
 pub use error::ProfileError;
 pub use granhydro_ode::Method;
-pub use profile::{InvalidMesh, Point, Profile, ProfileStats, Summary};
+pub use profile::{CONTINUATION_DEPTH, InvalidMesh, Point, Profile, ProfileStats, Summary};
 pub use scene::{Bed, Drive, Scene, SceneSpec};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve};

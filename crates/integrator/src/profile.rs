@@ -20,6 +20,9 @@ const GAUSS_W: [f64; 5] = [
     0.236_926_885_056_189_1,
 ];
 
+/// How far below the floor [`Profile::below_floor`] continues a profile, in grain diameters.
+pub const CONTINUATION_DEPTH: f64 = 2.0;
+
 /// One mesh point in σ = ln s: values, first and second σ-derivatives of (ln n*, ln q*, ln T*).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Node {
@@ -126,6 +129,18 @@ impl Profile {
     /// The profile at height z* (0 ≤ z* ≤ resolved top), by the dense output.
     pub fn at_height(&self, z: f64) -> Option<Point> {
         self.mesh.at_height(z)
+    }
+
+    /// The profile continued below the floor, at height z* < 0 down to
+    /// [`CONTINUATION_DEPTH`] below it: the second-order Taylor expansion of the state
+    /// (ln n*, ln q*, ln T*) in σ = ln s at the floor, with z*(σ) from dz*/dσ = −s/n*
+    /// (dp/dz = −n, Huan et al. 2004 eq. (7), with p* = s). It joins the profile with
+    /// continuous first and second derivatives, so a fit whose floor rises above a data point
+    /// sees a smooth model instead of a kink; it is the column's smooth extension, not a
+    /// solution of the bed (no grains lie below the floor). `None` for z* ≥ 0 (use
+    /// [`Profile::at_height`]), below the depth, or where the expansion cannot reach z*.
+    pub fn below_floor(&self, z: f64) -> Option<Point> {
+        self.mesh.below_floor(z)
     }
 
     /// The profile at column mass s (mass above the point, s_top ≤ s ≤ n_A*).
@@ -352,6 +367,61 @@ impl Mesh {
         let j = k.saturating_sub(1).min(self.nodes.len() - 2);
         let sigma = self.invert_in_step(j, z);
         Some(self.point(sigma, self.interp(j, sigma), z))
+    }
+
+    /// See [`Profile::below_floor`]. Δ = σ − σ_floor solves Z(Δ) = −z with
+    /// Z(Δ) = ∫_0^Δ e^{σ_f + u − ℓ(u)} du (ℓ = ln n*, quadratic in u) by safeguarded Newton on
+    /// [0, 1] (up to e times the floor's column mass); Z by a fixed 4 × 5-point Gauss–Legendre
+    /// rule, so the continued state is a smooth function of z.
+    pub(crate) fn below_floor(&self, z: f64) -> Option<Point> {
+        if !(-CONTINUATION_DEPTH..0.0).contains(&z) {
+            return None;
+        }
+        let f = self.nodes.last()?;
+        let taylor = |u: f64| [0, 1, 2].map(|k| f.y[k] + u * (f.d[k] + 0.5 * u * f.dd[k]));
+        let rate = |u: f64| (f.sigma + u - taylor(u)[0]).exp();
+        let depth = |u: f64| {
+            let h = u / 4.0;
+            let mut sum = 0.0;
+            for p in 0..4 {
+                let mid = (p as f64 + 0.5) * h;
+                for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
+                    sum += w * rate(mid + 0.5 * h * x);
+                }
+            }
+            0.5 * h * sum
+        };
+        let target = -z;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        if depth(hi).is_nan() || depth(hi) < target {
+            return None;
+        }
+        let mut u = target * (-f.y[0] + f.sigma).exp().recip().min(1.0);
+        for _ in 0..100 {
+            let g = depth(u) - target;
+            if g > 0.0 {
+                hi = u;
+            } else {
+                lo = u;
+            }
+            let mut next = u - g / rate(u);
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            let done = (next - u).abs() <= 4.0 * f64::EPSILON * (1.0 + u);
+            u = next;
+            if done || hi - lo <= 4.0 * f64::EPSILON {
+                break;
+            }
+        }
+        let point = self.point(f.sigma + u, taylor(u), z);
+        let finite = [
+            point.column_mass,
+            point.density,
+            point.temperature,
+            point.heat_flux,
+        ];
+        finite.iter().all(|v| v.is_finite()).then_some(point)
     }
 
     /// The state at column mass s (s_top ≤ s ≤ n_A*).

@@ -573,3 +573,44 @@ fn mesh_interpolation_between_nodes_is_within_the_tolerance() {
         assert!(worst < 5.0 * tol, "{name}: {worst}");
     }
 }
+
+/// The continuation below the floor against the column it extends. The equations are
+/// autonomous in z, so the bed whose floor sits at the continued point — area density the
+/// continued column mass s, heat input the continued q* — is the exact extension; the
+/// second-order expansion must match its floor state with an error of third order in
+/// Δσ = ln(s/n_A*) (error/Δσ³ the same at every depth), and join the profile at z* = 0.
+#[test]
+fn continuation_below_the_floor_extends_the_column() {
+    let gd = closure("garzo-dufty", 0.87);
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let p = solve(gd.as_ref(), 3.42, 3.4, &options).unwrap();
+    let floor = p.at_height(0.0).unwrap();
+    let just_below = p.below_floor(-1e-9).unwrap();
+    assert!(rel(just_below.density, floor.density) < 1e-8);
+    assert!(rel(just_below.temperature, floor.temperature) < 1e-8);
+    assert!(p.below_floor(0.0).is_none() && p.below_floor(-1.5).is_none());
+    let mut orders = Vec::new();
+    for z in [-0.05, -0.2, -0.5] {
+        let c = p.below_floor(z).unwrap();
+        let delta = (c.column_mass / 3.42).ln();
+        let exact = solve(gd.as_ref(), c.column_mass, c.heat_flux, &options).unwrap();
+        let bottom = exact.at_height(0.0).unwrap();
+        let (en, et) = (
+            rel(c.density, bottom.density),
+            rel(c.temperature, bottom.temperature),
+        );
+        println!("z* = {z}: Δσ = {delta:.4}, n* error {en:.2e}, T* error {et:.2e}");
+        assert!(
+            en < 2.0 * delta.powi(3) && et < 2.0 * delta.powi(3),
+            "z* = {z}: {en:e} {et:e}"
+        );
+        orders.push(en / delta.powi(3));
+        // above the continued point the extended bed is the original column
+        let up = exact.at_height(1.0 - z).unwrap().density;
+        assert!(rel(up, p.at_height(1.0).unwrap().density) < 2.0 * delta.powi(3));
+    }
+    let (lo, hi) = orders
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &o| (a.min(o), b.max(o)));
+    assert!(hi / lo < 1.2, "not third order: error/Δσ³ = {orders:?}");
+}
