@@ -56,9 +56,14 @@ fn run<S: OdeSystem<Const<N>>, const N: usize>(
     let mut y0 = [0.0; N];
     y0.copy_from_slice(&problem.y0());
     let model = Peer(system);
+    // Tolerances as per-component arrays, never scalars: the peer maps its tolerances as
+    // RADAU5 does (rtol → 0.1 rtol^{2/3}, atol scaled alike) in a loop over the components,
+    // and a scalar tolerance is one shared value that the loop maps N times, so its effective
+    // rtol tends to about 1e-3 whatever is asked (HIRES then gave 4.0–4.5 digits and POLLU
+    // 2.2–2.9 at every rtol).
     let method = ImplicitRungeKutta::radau5()
-        .rtol(rtol)
-        .atol(atol)
+        .rtol([rtol; N])
+        .atol([atol; N])
         .max_steps(1_000_000);
     let sol = IVP::ode(&model, t0, t1, y0)
         .t_eval([t1])

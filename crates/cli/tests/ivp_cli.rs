@@ -203,6 +203,40 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     let _ = std::fs::remove_file(&svg);
 }
 
+/// The peer's accuracy falls with its tolerance (with scalar tolerances it applied its
+/// tolerance mapping once per component to one shared value and stayed at 4.0–4.5 digits on
+/// HIRES whatever rtol was asked).
+#[cfg(feature = "peer")]
+#[test]
+fn the_peer_delivers_the_accuracy_asked_for() {
+    let v = granhydro_json(&["ivp", "hires", "--sweep", "--format", "json"]);
+    let peer: Vec<(f64, f64)> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["method"] == "peer-radau5")
+        .map(|r| (r["rtol"].as_f64().unwrap(), r["mescd"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(peer.len(), 33);
+    let at = |rtol: f64| {
+        peer.iter()
+            .find(|(r, _)| (r / rtol - 1.0).abs() < 1e-6)
+            .map(|&(_, m)| m)
+            .unwrap_or_else(|| panic!("no run at rtol {rtol}: {peer:?}"))
+    };
+    // RADAU5's mapping gives about −log10(0.1 rtol^{2/3}) − 1 digits or more
+    for rtol in [1e-6_f64, 1e-8, 1e-10] {
+        let floor = -(0.1 * rtol.powf(2.0 / 3.0)).log10() - 1.0;
+        assert!(
+            at(rtol) >= floor,
+            "rtol {rtol}: mescd {} < {floor}",
+            at(rtol)
+        );
+    }
+    // over the sweep, 1e-2 … 1e-10, the mapped tolerance falls by 5.3 decades
+    assert!(at(1e-10) > at(1e-2) + 3.0, "{peer:?}");
+}
+
 /// `granhydro ... | head`: a reader that closes the pipe early ends the program without a panic.
 #[cfg(unix)]
 #[test]

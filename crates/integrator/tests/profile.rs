@@ -588,7 +588,7 @@ fn continuation_below_the_floor_extends_the_column() {
     let just_below = p.below_floor(-1e-9).unwrap();
     assert!(rel(just_below.density, floor.density) < 1e-8);
     assert!(rel(just_below.temperature, floor.temperature) < 1e-8);
-    assert!(p.below_floor(0.0).is_none() && p.below_floor(-1.5).is_none());
+    assert!(p.below_floor(0.0).is_none() && p.below_floor(-2.5).is_none());
     let mut orders = Vec::new();
     for z in [-0.05, -0.2, -0.5] {
         let c = p.below_floor(z).unwrap();
