@@ -29,9 +29,21 @@ pub fn contact_time(dr: [f64; 3], dv: [f64; 3]) -> Option<f64> {
 /// every public result is an `Option`.
 #[inline(always)]
 pub(crate) fn contact_time_or_never(dr: [f64; 3], dv: [f64; 3]) -> f64 {
-    let b = dot(dr, dv);
-    let c = dot(dr, dr) - 1.0;
-    let v2 = dot(dv, dv);
+    let (b, c, v2) = contact_terms(dr, dv);
+    time_from_terms(b, c, v2)
+}
+
+/// The coefficients of the contact quadratic of [`contact_time`]: b = Δr·Δv, c = |Δr|² − 1,
+/// |Δv|².
+#[inline(always)]
+pub(crate) fn contact_terms(dr: [f64; 3], dv: [f64; 3]) -> (f64, f64, f64) {
+    (dot(dr, dv), dot(dr, dr) - 1.0, dot(dv, dv))
+}
+
+/// The contact time from the coefficients of [`contact_terms`], +∞ for "never"; free of
+/// branches, so that a loop over candidates vectorizes.
+#[inline(always)]
+pub(crate) fn time_from_terms(b: f64, c: f64, v2: f64) -> f64 {
     let disc = b * b - v2 * c;
     let root = c / (disc.max(0.0).sqrt() - b);
     let touching = c <= 0.0;

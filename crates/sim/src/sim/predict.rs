@@ -28,6 +28,19 @@ fn consider(best: &mut Option<Scheduled>, time: f64, kind: EventKind) {
 /// `GRAVITY = false` drops the gravity terms (g = 0), which gives bit-identical results.
 #[inline(always)]
 fn contact<const GRAVITY: bool>(rp: [f64; 3], p: &Particle, q: &Particle, now: f64, g: f64) -> f64 {
+    let (dr, dv) = relative::<GRAVITY>(rp, p, q, now, g);
+    pair::contact_time_or_never(dr, dv)
+}
+
+/// Relative position and velocity of p (seen from `rp`) and q (lazily advanced to `now`).
+#[inline(always)]
+fn relative<const GRAVITY: bool>(
+    rp: [f64; 3],
+    p: &Particle,
+    q: &Particle,
+    now: f64,
+    g: f64,
+) -> ([f64; 3], [f64; 3]) {
     let s = now - q.time;
     let (z, vz) = if GRAVITY {
         (
@@ -47,7 +60,7 @@ fn contact<const GRAVITY: bool>(rp: [f64; 3], p: &Particle, q: &Particle, now: f
         p.velocity[1] - q.velocity[1],
         p.velocity[2] - vz,
     ];
-    pair::contact_time_or_never(dr, dv)
+    (dr, dv)
 }
 
 /// Room for the gathered inline members of 27 cells (3 each).
@@ -230,11 +243,22 @@ impl Simulation {
         }
         // grain i meets itself at its own image with Δr = Δv = 0, which never approaches (+∞),
         // so it needs no test of its own
-        for (&k, &e) in ids[..n].iter().zip(&from[..n]) {
-            let k = k as usize;
-            let t = contact::<GRAVITY>(seen[e as usize], p, &particles[k], now, g);
-            if t <= best.time {
-                best.offer(t, k);
+        // In three passes, so that the middle one, with the square root and the division,
+        // runs over plain arrays and vectorizes: the quadratic's coefficients per member
+        // (gathers), the contact times, the earliest.
+        let (mut b, mut c, mut v2) = ([0.0; GATHER], [0.0; GATHER], [0.0; GATHER]);
+        for m in 0..n {
+            let q = &particles[ids[m] as usize];
+            let (dr, dv) = relative::<GRAVITY>(seen[from[m] as usize], p, q, now, g);
+            (b[m], c[m], v2[m]) = pair::contact_terms(dr, dv);
+        }
+        let mut t = [0.0; GATHER];
+        for m in 0..n {
+            t[m] = pair::time_from_terms(b[m], c[m], v2[m]);
+        }
+        for m in 0..n {
+            if t[m] <= best.time {
+                best.offer(t[m], ids[m] as usize);
             }
         }
         best.partner.map(|k| Scheduled {
