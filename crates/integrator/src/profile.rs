@@ -460,7 +460,13 @@ impl Mesh {
     /// integrating dz/dσ = -e^{σ-ℓ} from there (cheap when the points are close).
     fn invert_from(&self, j: usize, z: f64, sigma0: f64, z0: f64) -> f64 {
         let (lo0, hi0) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
-        let mut sigma = sigma0;
+        // first-order start: dσ/dz = −e^{ℓ−σ} at the anchor (one Newton iteration fewer)
+        let predicted = sigma0 - (z - z0) * (self.interp_l(j, sigma0) - sigma0).exp();
+        let mut sigma = if predicted >= lo0 && predicted <= hi0 {
+            predicted
+        } else {
+            sigma0
+        };
         for _ in 0..30 {
             let zs = z0 - self.height_integral(j, sigma0, sigma);
             let f = zs - z;

@@ -336,17 +336,17 @@ impl Shooter<'_> {
     /// negative miss of unknown size, a hot one by its bound.
     fn refine(&mut self, lo: (f64, f64), hi: (f64, f64), tol: f64) -> Result<RootShot, NoRoot> {
         let gtol = 0.1 * tol;
-        let mut best: Option<RootShot> = None;
+        // every reached shot is kept, so that the root Brent returns (always one of the points
+        // it evaluated) needs no second integration
+        let mut reached: Vec<RootShot> = Vec::new();
         let max_shots = self.max_shots;
         let root = brent_with_ftol(
             |x| match self.shoot(x)? {
                 Shot::Reached { miss, solution } => {
-                    if miss.abs() <= gtol {
-                        best = Some(RootShot {
-                            ln_amplitude: x,
-                            solution,
-                        });
-                    }
+                    reached.push(RootShot {
+                        ln_amplitude: x,
+                        solution,
+                    });
                     Ok::<_, ProfileError>(Sample::Value(miss))
                 }
                 Shot::Cold(_) => Ok(Sample::Sign(-1.0)),
@@ -365,9 +365,9 @@ impl Shooter<'_> {
                 reason: "Brent's method failed",
             }));
         };
-        match best {
-            Some(shot) if shot.ln_amplitude == root.x => Ok(shot),
-            _ => self.final_shot(root.x),
+        match reached.into_iter().rev().find(|s| s.ln_amplitude == root.x) {
+            Some(shot) => Ok(shot),
+            None => self.final_shot(root.x),
         }
     }
 
