@@ -460,8 +460,15 @@ impl Mesh {
     /// integrating dz/dσ = -e^{σ-ℓ} from there (cheap when the points are close).
     fn invert_from(&self, j: usize, z: f64, sigma0: f64, z0: f64) -> f64 {
         let (lo0, hi0) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
-        // first-order start: dσ/dz = −e^{ℓ−σ} at the anchor (one Newton iteration fewer)
-        let predicted = sigma0 - (z - z0) * (self.interp_l(j, sigma0) - sigma0).exp();
+        // Second-order start from the anchor: σ' = dσ/dz = −e^u and σ'' = e^{2u}(ℓ_σ − 1) with
+        // u = ℓ − σ (from dz/dσ = −e^{σ−ℓ}), ℓ_σ interpolated linearly between the nodes; two
+        // Newton iterations fewer than starting at the anchor itself.
+        let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+        let t = (sigma0 - a.sigma) / (b.sigma - a.sigma);
+        let l_sigma = (1.0 - t) * a.d[0] + t * b.d[0];
+        let rate = (self.interp_l(j, sigma0) - sigma0).exp();
+        let dz = z - z0;
+        let predicted = sigma0 - dz * rate + 0.5 * dz * dz * rate * rate * (l_sigma - 1.0);
         let mut sigma = if predicted >= lo0 && predicted <= hi0 {
             predicted
         } else {
