@@ -6,7 +6,7 @@ use crate::figure::PlotSize;
 use crate::output::{check_outputs, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, drive_text, label, solve};
-use crate::solve_cmd::{curve, plot_height, summary_json};
+use crate::solve_cmd::{curve, plot_height};
 use clap::Args;
 use granhydro_closures::{Validity, closure_like, registered};
 use granhydro_integrator::{Profile, Scene};
@@ -118,7 +118,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             let items: Vec<_> = results
                 .iter()
                 .map(|r| match &r.profile {
-                    Ok(p) => summary_json(p, &r.validity, r.seconds),
+                    Ok(p) => p.summary_json(&r.validity, r.seconds),
                     Err(e) => json!({"closure": r.name, "error": e.to_string()}),
                 })
                 .collect();

@@ -51,13 +51,10 @@ pub struct SceneArgs {
 
 /// The CLI's exit code for a profile error: 2 for bad input, 1 for a numerical outcome.
 pub fn profile_error(e: ProfileError) -> CliError {
-    match e {
-        ProfileError::InvalidInput { .. }
-        | ProfileError::Drive { .. }
-        | ProfileError::Scene(_)
-        | ProfileError::Closure(_)
-        | ProfileError::NoDissipation { .. } => CliError::Input(e.to_string()),
-        _ => CliError::Numerical(e.to_string()),
+    if e.is_input() {
+        CliError::Input(e.to_string())
+    } else {
+        CliError::Numerical(e.to_string())
     }
 }
 

@@ -7,9 +7,7 @@ use crate::output::{check_outputs, profile_csv, write_atomic};
 use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, solve, title};
 use clap::Args;
-use granhydro_closures::Validity;
 use granhydro_integrator::{Drive, Profile, Scene};
-use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -79,56 +77,6 @@ pub fn curve(label: String, p: &Profile, z_max: f64) -> Curve {
             .collect(),
         outside_validity: p.warnings.clone(),
     }
-}
-
-/// The closure's range of validity and whether the profile stays in it, for JSON.
-pub fn validity_json(v: &Validity, p: &Profile) -> serde_json::Value {
-    json!({
-        "max_solid_fraction": v.max_solid_fraction,
-        "min_restitution": v.min_restitution,
-        "basis": v.basis,
-        "within": p.warnings.is_empty(),
-    })
-}
-
-/// The summary JSON object of a profile (the keys of issue 4), with its closure's range of
-/// validity.
-pub fn summary_json(p: &Profile, validity: &Validity, seconds: f64) -> serde_json::Value {
-    let s = &p.summary;
-    let st = &p.stats;
-    json!({
-        "validity": validity_json(validity, p),
-        "closure": p.closure,
-        "restitution": p.restitution,
-        "area_density": p.area_density,
-        "heat_input": p.heat_input,
-        "bottom_density": s.bottom_density,
-        "bottom_temperature": s.bottom_temperature,
-        "peak_density": s.peak_density,
-        "max_solid_fraction": s.max_solid_fraction,
-        "warnings": p.warnings,
-        "peak_height": s.peak_height,
-        "temperature_min": s.temperature_min,
-        "temperature_min_height": s.temperature_min_height,
-        "center_of_mass": s.center_of_mass,
-        "resolved_top_height": s.resolved_top_height,
-        "mass_above_top": s.mass_above_top,
-        "mass_residual": s.mass_residual,
-        "energy_residual": s.energy_residual,
-        "stats": {
-            "ivp_solves": st.ivp_solves,
-            "shooting_iterations": st.shooting_iterations,
-            "rhs_evals": st.integrator.rhs_evals,
-            "rhs_evals_jacobian": st.integrator.rhs_evals_jacobian,
-            "jacobian_evals": st.integrator.jacobian_evals,
-            "lu_decompositions": st.integrator.lu_decompositions,
-            "steps_accepted": st.integrator.steps_accepted,
-            "steps_rejected": st.integrator.steps_rejected,
-            "extra_rhs_evals": st.extra_rhs_evals,
-            "mesh_points": p.len(),
-            "seconds": seconds,
-        },
-    })
 }
 
 /// The temperature-minimum line of the summary: where the minimum is, or why there is none.
@@ -234,7 +182,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     match args.format {
         Format::Json => out!(
             "{}",
-            summary_json(&profile, &scene.closure.validity(), seconds)
+            profile.summary_json(&scene.closure.validity(), seconds)
         ),
         Format::Text => out!(
             "{}",

@@ -5,32 +5,7 @@ use crate::CliError;
 use std::fmt::Display;
 use std::path::Path;
 
-/// The format of a specification file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SpecFormat {
-    /// TOML (any name not ending in `.json`).
-    Toml,
-    /// JSON (a name ending in `.json`, any case).
-    Json,
-}
-
-impl SpecFormat {
-    /// The format of the file at `path`, by its extension.
-    pub fn of(path: &Path) -> SpecFormat {
-        match path.extension() {
-            Some(ext) if ext.eq_ignore_ascii_case("json") => SpecFormat::Json,
-            _ => SpecFormat::Toml,
-        }
-    }
-
-    /// "TOML" or "JSON".
-    pub fn name(self) -> &'static str {
-        match self {
-            SpecFormat::Toml => "TOML",
-            SpecFormat::Json => "JSON",
-        }
-    }
-}
+use granhydro_experiment::table::SpecFormat;
 
 /// Reads the `what` (e.g. "scene file") at `path` and parses it with the parser of its format.
 pub fn read<T, E: Display>(

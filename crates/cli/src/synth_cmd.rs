@@ -6,7 +6,7 @@ use crate::scene_args::SceneArgs;
 use crate::scene_args::{drive_text, solve};
 use clap::Args;
 use granhydro_experiment::rng::SplitMix64;
-use granhydro_fit::synth::{synthesize, to_csv};
+use granhydro_fit::synth::{check_floor, check_noise, synthesize, to_csv};
 use std::path::PathBuf;
 
 /// Arguments of `granhydro synth`.
@@ -74,18 +74,10 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
 pub fn run(args: SynthArgs) -> Result<(), CliError> {
     check_outputs(&[("--output", Some(&args.output))], &args.bed.inputs())?;
     let heights = parse_heights(&args.heights)?;
-    if !(args.noise.is_finite() && args.noise >= 0.0 && args.noise < 1.0) {
-        return Err(CliError::Input(format!(
-            "--noise must be in [0, 1) (relative one-sigma), got {}",
-            args.noise
-        )));
-    }
-    if !args.floor.is_finite() {
-        return Err(CliError::Input(format!(
-            "--floor must be finite, got {}",
-            args.floor
-        )));
-    }
+    check_noise(args.noise)
+        .map_err(|why| CliError::Input(format!("--noise {why}, got {}", args.noise)))?;
+    check_floor(args.floor)
+        .map_err(|why| CliError::Input(format!("--floor {why}, got {}", args.floor)))?;
     let scene = args.bed.resolve()?;
     let profile = solve(&scene, None)?;
     let mut rng = SplitMix64::new(args.seed);

@@ -105,7 +105,8 @@ pub use pair_correlation::PairCorrelation;
 #[doc(hidden)]
 pub use registry::Registration;
 pub use registry::{
-    ClosureInfo, closure_by_name, closure_from_json, closure_from_toml, closure_like, registered,
+    ClosureInfo, closure_by_name, closure_from_json, closure_from_parameters, closure_from_toml,
+    closure_like, registered,
 };
 
 /// Re-exported for the registration macros.

@@ -146,6 +146,18 @@ fn from_value(name: &str, spec: Map<String, Value>) -> Result<Box<dyn Closure>, 
     })
 }
 
+/// Any registered closure by name and any of its parameters by name (the keys of its
+/// specification, e.g. from Python keyword arguments); an unknown name gives an error listing
+/// the registered names, an unknown parameter one listing the closure's.
+pub fn closure_from_parameters(
+    name: &str,
+    parameters: Map<String, Value>,
+) -> Result<Box<dyn Closure>, ClosureError> {
+    let mut spec = parameters;
+    spec.insert("type".into(), name.into());
+    from_value(name, spec)
+}
+
 /// Any registered closure (built-in or from a linked crate) by name and parameters.
 ///
 /// An unknown name gives an error listing the registered names; a parameter the closure does not

@@ -99,9 +99,39 @@ pub fn read_text(path: &Path) -> Result<(String, String), DataError> {
     }
 }
 
+/// The format of a specification file (scene, closure): JSON for a name ending in `.json`, TOML
+/// otherwise; the one place the rule lives (the CLI and the Python module read by it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpecFormat {
+    /// TOML (any name not ending in `.json`).
+    Toml,
+    /// JSON (a name ending in `.json`, any case).
+    Json,
+}
+
+impl SpecFormat {
+    /// The format of the file at `path`, by its extension.
+    pub fn of(path: &Path) -> SpecFormat {
+        match path.extension() {
+            Some(ext) if ext.eq_ignore_ascii_case("json") => SpecFormat::Json,
+            _ => SpecFormat::Toml,
+        }
+    }
+
+    /// "TOML" or "JSON".
+    pub fn name(self) -> &'static str {
+        match self {
+            SpecFormat::Toml => "TOML",
+            SpecFormat::Json => "JSON",
+        }
+    }
+}
+
 /// A numeric CSV table with named columns: a header row (names up to an optional `[unit]`),
 /// then rows of numbers; `#` lines and blank lines skipped. Only the requested columns are
-/// read, and every cell read must be a finite number; errors name file, line and column.
+/// read, and every cell read must be a finite number; errors name file, line and column. A
+/// table of columns held in memory ([`Table::from_columns`], e.g. arrays from Python) obeys
+/// the same rules; its errors name the source, the column and the element's index.
 #[derive(Clone, Debug)]
 pub struct Table {
     file: String,
@@ -109,6 +139,8 @@ pub struct Table {
     names: Vec<String>,
     columns: Vec<(String, Vec<f64>)>,
     lines: Vec<usize>,
+    /// Whether the rows are lines of a file (else elements of arrays, counted from 0).
+    from_file: bool,
 }
 
 impl Table {
@@ -187,6 +219,73 @@ impl Table {
             names,
             columns,
             lines,
+            from_file: true,
+        })
+    }
+
+    /// A table of named columns held in memory, checked by the rules of a file: every
+    /// `required` column present, every cell a finite number, at least one row; moreover all
+    /// columns of one length and none but the `required` and `optional` ones (a misspelt
+    /// name is an error, not a column ignored). `source` names the table in errors.
+    pub fn from_columns(
+        source: &str,
+        columns: Vec<(String, Vec<f64>)>,
+        required: &[&str],
+        optional: &[&str],
+    ) -> Result<Table, DataError> {
+        let err = |column: Option<&str>, message: String| DataError {
+            file: source.to_owned(),
+            line: 0,
+            column: column.map(str::to_owned),
+            message,
+        };
+        let names: Vec<String> = columns.iter().map(|(n, _)| n.clone()).collect();
+        let valid = || [required, optional].concat().join(", ");
+        for (name, _) in &columns {
+            if !required.contains(&name.as_str()) && !optional.contains(&name.as_str()) {
+                return Err(err(
+                    Some(name),
+                    format!("unknown column; valid are: {}", valid()),
+                ));
+            }
+        }
+        for r in required {
+            if !names.iter().any(|n| n == r) {
+                return Err(err(
+                    Some(r),
+                    format!("missing column; given are: {}", names.join(", ")),
+                ));
+            }
+        }
+        let rows = columns.first().map_or(0, |(_, v)| v.len());
+        if rows == 0 {
+            return Err(err(None, "no data rows".into()));
+        }
+        for (name, values) in &columns {
+            if values.len() != rows {
+                return Err(err(
+                    Some(name),
+                    format!(
+                        "has {} elements, column `{}` {rows}: give every column the same length",
+                        values.len(),
+                        names[0]
+                    ),
+                ));
+            }
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(err(
+                    Some(name),
+                    format!("element {i}: {} is not finite", values[i]),
+                ));
+            }
+        }
+        Ok(Table {
+            file: source.to_owned(),
+            header_line: 0,
+            names,
+            columns,
+            lines: (0..rows).collect(),
+            from_file: false,
         })
     }
 
@@ -211,9 +310,14 @@ impl Table {
 
     /// An error at row `r`, column `name`.
     pub fn error(&self, r: usize, name: &str, message: String) -> DataError {
+        let (line, message) = if self.from_file {
+            (self.lines[r], message)
+        } else {
+            (0, format!("element {r}: {message}"))
+        };
         DataError {
             file: self.file.clone(),
-            line: self.lines[r],
+            line,
             column: Some(name.to_owned()),
             message,
         }

@@ -9,6 +9,11 @@
 use granhydro_experiment::table::{DataError, Table, read_text};
 use std::path::Path;
 
+/// The columns a measured profile must have.
+const REQUIRED: [&str; 2] = ["z", "n"];
+/// The columns it may have.
+const OPTIONAL: [&str; 7] = ["T", "T_z", "T_x", "n_err", "T_err", "T_z_err", "T_x_err"];
+
 /// A measured profile.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProfileData {
@@ -33,12 +38,21 @@ impl ProfileData {
 
     /// Parses CSV text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<ProfileData, DataError> {
-        let t = Table::parse(
-            text,
-            file,
-            &["z", "n"],
-            &["T", "T_z", "T_x", "n_err", "T_err", "T_z_err", "T_x_err"],
-        )?;
+        ProfileData::from_table(&Table::parse(text, file, &REQUIRED, &OPTIONAL)?)
+    }
+
+    /// A measured profile from named columns held in memory (the names of a data file's
+    /// header: `z`, `n`, `T` or `T_z` and `T_x`, optional errors), checked by the same rules
+    /// as a file; `source` names it in errors.
+    pub fn from_columns(
+        source: &str,
+        columns: Vec<(String, Vec<f64>)>,
+    ) -> Result<ProfileData, DataError> {
+        ProfileData::from_table(&Table::from_columns(source, columns, &REQUIRED, &OPTIONAL)?)
+    }
+
+    /// The profile of a table read by the rules of [`ProfileData::parse`].
+    fn from_table(t: &Table) -> Result<ProfileData, DataError> {
         let split = t.has("T_z") && t.has("T_x");
         if !t.has("T") && !split {
             return Err(t.header_error(

@@ -211,6 +211,38 @@ pub struct Dataset {
     pub data: ProfileData,
 }
 
+impl Dataset {
+    /// A data set, checked by the rules of a study file: its bed (n_A* and the start value of
+    /// q0*) by `Bed::new`, a finite floor; `source` names the study in errors.
+    pub fn new(
+        source: &str,
+        name: String,
+        area_density: f64,
+        heat_input: f64,
+        floor: f64,
+        normalize: bool,
+        data: ProfileData,
+    ) -> Result<Dataset, StudyError> {
+        let bed =
+            Bed::new(area_density, Drive::HeatInput(heat_input)).map_err(|e| StudyError::Bed {
+                file: source.to_owned(),
+                dataset: name.clone(),
+                source: Box::new(e),
+            })?;
+        crate::synth::check_floor(floor).map_err(|why| StudyError::File {
+            file: source.to_owned(),
+            message: format!("dataset `{name}`: floor {why}"),
+        })?;
+        Ok(Dataset {
+            name,
+            bed,
+            floor,
+            normalize,
+            data,
+        })
+    }
+}
+
 /// The smallest fraction of a bed's mass (in the start model) that the measured heights of a
 /// normalized data set must hold for its density scale to be determined.
 pub const MIN_NORMALIZABLE_MASS: f64 = 0.1;
@@ -265,46 +297,66 @@ impl Study {
                 }
             }
         }
-        if spec.dataset.is_empty() {
-            return Err(bad("no [[dataset]] given".into()));
-        }
-        if let Some(s) = spec.profile_intervals {
-            check_interval_width(s)
-                .map_err(|why| bad(format!("profile_intervals = {s}: {why}")))?;
-        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
         for d in spec.dataset {
-            let bed =
-                Bed::new(d.area_density, Drive::HeatInput(d.heat_input)).map_err(|source| {
-                    StudyError::Bed {
-                        file: file.clone(),
-                        dataset: d.name.clone(),
-                        source: Box::new(source),
-                    }
-                })?;
-            if !d.floor.is_finite() {
-                return Err(bad(format!("dataset `{}`: floor must be finite", d.name)));
-            }
             let data_path = if d.file.is_absolute() {
                 d.file.clone()
             } else {
                 dir.join(&d.file)
             };
             let data = ProfileData::read(&data_path)?;
-            datasets.push(Dataset {
-                name: d.name,
-                bed,
-                floor: d.floor,
-                normalize: d.normalize,
+            datasets.push(Dataset::new(
+                &file,
+                d.name,
+                d.area_density,
+                d.heat_input,
+                d.floor,
+                d.normalize,
                 data,
-            });
+            )?);
         }
-        Ok(Study {
-            closure: spec.closure,
+        Study::new(
+            &file,
+            spec.closure,
             fit_restitution,
-            tolerance: spec.tolerance.unwrap_or(1e-10),
-            profile_intervals: spec.profile_intervals,
+            spec.tolerance,
+            spec.profile_intervals,
+            datasets,
+        )
+    }
+
+    /// A study from its parts, checked by the rules of a study file: at least one data set,
+    /// a valid interval width; `source` names the study in errors. The profile tolerance
+    /// defaults to 1e-10.
+    pub fn new(
+        source: &str,
+        closure: Box<dyn Closure>,
+        fit_restitution: bool,
+        tolerance: Option<f64>,
+        profile_intervals: Option<f64>,
+        datasets: Vec<Dataset>,
+    ) -> Result<Study, StudyError> {
+        let bad = |message: String| StudyError::File {
+            file: source.to_owned(),
+            message,
+        };
+        if datasets.is_empty() {
+            return Err(bad("no [[dataset]] given".into()));
+        }
+        if let Some(s) = profile_intervals {
+            check_interval_width(s)
+                .map_err(|why| bad(format!("profile_intervals = {s}: {why}")))?;
+        }
+        let tolerance = tolerance.unwrap_or(1e-10);
+        ProfileOptions::with_tolerance(tolerance)
+            .validate()
+            .map_err(|e| bad(format!("tolerance: {e}")))?;
+        Ok(Study {
+            closure,
+            fit_restitution,
+            tolerance,
+            profile_intervals,
             datasets,
         })
     }

@@ -6,6 +6,25 @@ use crate::data::ProfileData;
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_integrator::Profile;
 
+/// Checks the relative one-sigma noise of synthetic data: what is valid, when it is not.
+pub fn check_noise(noise: f64) -> Result<(), &'static str> {
+    if noise.is_finite() && (0.0..1.0).contains(&noise) {
+        Ok(())
+    } else {
+        Err("must be in [0, 1) (relative one-sigma)")
+    }
+}
+
+/// Checks a floor height z0 in the data's origin (of synthetic data, or the start value of a
+/// fit's): what is valid, when it is not.
+pub fn check_floor(floor: f64) -> Result<(), &'static str> {
+    if floor.is_finite() {
+        Ok(())
+    } else {
+        Err("must be finite")
+    }
+}
+
 /// Model n*, T* at data height z for floor z0: the profile at z - z0, clamped to the floor
 /// below it and to the resolved top above it.
 pub fn model_at(profile: &Profile, z: f64, floor: f64) -> Option<(f64, f64)> {

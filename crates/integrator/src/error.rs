@@ -184,6 +184,22 @@ pub enum ProfileError {
 }
 
 impl ProfileError {
+    /// Whether the error is bad input (a number out of range, a scene without its drive or with
+    /// both, an unreadable scene, a closure that refuses its parameters, ε = 1 with a heat
+    /// input) rather than a numerical outcome of a valid bed. The one place this rule lives: the
+    /// CLI's exit code (2 against 1) and the Python exception (`InputError` against
+    /// `SolveError`) both follow it.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            ProfileError::InvalidInput { .. }
+                | ProfileError::Drive { .. }
+                | ProfileError::Scene(_)
+                | ProfileError::Closure(_)
+                | ProfileError::NoDissipation { .. }
+        )
+    }
+
     /// The error's kind as a short kebab-case name (`reaches-packing`, `no-free-surface`, …):
     /// the `outcome` of a parameter study's row. One name per variant.
     pub fn kind(&self) -> &'static str {

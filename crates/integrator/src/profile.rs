@@ -1,8 +1,10 @@
 //! A computed steady profile: mesh, dense evaluation at any height or column mass, derived
 //! quantities and the residuals of the exact identities.
 
+use granhydro_closures::Validity;
 use granhydro_ode::{Sample, Stats, brent_with_ftol, hermite5};
 use serde::{Deserialize, Serialize};
+use serde_json::json;
 
 /// 5-point Gauss–Legendre nodes and weights on [-1, 1] (Abramowitz & Stegun table 25.4).
 const GAUSS_X: [f64; 5] = [
@@ -148,6 +150,53 @@ impl Profile {
     /// Number of mesh points.
     pub fn len(&self) -> usize {
         self.mesh.nodes.len()
+    }
+
+    /// The summary as one JSON object, with the closure's range of validity and whether the
+    /// profile stays in it, the work counts and the wall time `seconds` of the solve: the keys
+    /// of `granhydro solve --format json` (and of `compare`, and of `Profile.summary` in
+    /// Python), written here once. Units as in [`Summary`] and [`Point`].
+    pub fn summary_json(&self, validity: &Validity, seconds: f64) -> serde_json::Value {
+        let s = &self.summary;
+        let st = &self.stats;
+        json!({
+            "validity": {
+                "max_solid_fraction": validity.max_solid_fraction,
+                "min_restitution": validity.min_restitution,
+                "basis": validity.basis,
+                "within": self.warnings.is_empty(),
+            },
+            "closure": self.closure,
+            "restitution": self.restitution,
+            "area_density": self.area_density,
+            "heat_input": self.heat_input,
+            "bottom_density": s.bottom_density,
+            "bottom_temperature": s.bottom_temperature,
+            "peak_density": s.peak_density,
+            "max_solid_fraction": s.max_solid_fraction,
+            "warnings": self.warnings,
+            "peak_height": s.peak_height,
+            "temperature_min": s.temperature_min,
+            "temperature_min_height": s.temperature_min_height,
+            "center_of_mass": s.center_of_mass,
+            "resolved_top_height": s.resolved_top_height,
+            "mass_above_top": s.mass_above_top,
+            "mass_residual": s.mass_residual,
+            "energy_residual": s.energy_residual,
+            "stats": {
+                "ivp_solves": st.ivp_solves,
+                "shooting_iterations": st.shooting_iterations,
+                "rhs_evals": st.integrator.rhs_evals,
+                "rhs_evals_jacobian": st.integrator.rhs_evals_jacobian,
+                "jacobian_evals": st.integrator.jacobian_evals,
+                "lu_decompositions": st.integrator.lu_decompositions,
+                "steps_accepted": st.integrator.steps_accepted,
+                "steps_rejected": st.integrator.steps_rejected,
+                "extra_rhs_evals": st.extra_rhs_evals,
+                "mesh_points": self.len(),
+                "seconds": seconds,
+            },
+        })
     }
 
     /// Whether the mesh is empty (never for a returned or deserialized profile).

@@ -45,7 +45,7 @@ pub enum Sampling {
 #[serde(deny_unknown_fields)]
 struct SweepFile {
     name: Option<String>,
-    base: String,
+    base: Option<String>,
     closures: Option<Vec<String>>,
     sample: Option<SampleKeys>,
     #[serde(default)]
@@ -100,13 +100,45 @@ impl Sweep {
 
     /// Checks a sweep file's text; `path` is where it lives (the base scene is relative to it).
     pub fn from_toml(text: &str, path: &Path) -> Result<Sweep, SweepError> {
-        let file: SweepFile = toml::from_str(text).map_err(|e| SweepError::Parse {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
-        let dir = path.parent().unwrap_or(Path::new(""));
-        let base_path = dir.join(&file.base);
+        let file = parse(text, path)?;
+        let Some(base) = &file.base else {
+            return Err(SweepError::field(
+                "base",
+                "is missing",
+                "name the base scene file, e.g. base = \"../n60g15.toml\"",
+            ));
+        };
+        let base_path = path.parent().unwrap_or(Path::new("")).join(base);
         let base = base_scene(&base_path)?;
+        Sweep::checked(file, path, base_path, base)
+    }
+
+    /// Checks the text of a sweep over a scene held in memory (e.g. from Python): the keys of
+    /// a sweep file without `base`; `source` names the sweep in errors and stands for the
+    /// base scene's file.
+    pub fn from_toml_with_base(
+        text: &str,
+        source: &Path,
+        base: Scene,
+    ) -> Result<Sweep, SweepError> {
+        let file = parse(text, source)?;
+        if file.base.is_some() {
+            return Err(SweepError::field(
+                "base",
+                "is given beside a base scene",
+                "leave `base` out: the scene is given",
+            ));
+        }
+        Sweep::checked(file, source, source.to_owned(), base)
+    }
+
+    /// The checks of every sweep, on its keys and its base scene.
+    fn checked(
+        file: SweepFile,
+        path: &Path,
+        base_path: PathBuf,
+        base: Scene,
+    ) -> Result<Sweep, SweepError> {
         let closures = build_closures(file.closures.as_deref(), &base)?;
         let mut axes = file
             .axes
@@ -194,6 +226,14 @@ impl Sweep {
     pub fn axis_index(&self, axis: Axis) -> Option<usize> {
         self.axes.iter().position(|a| a.axis == axis)
     }
+}
+
+/// The keys of a sweep file's text.
+fn parse(text: &str, path: &Path) -> Result<SweepFile, SweepError> {
+    toml::from_str(text).map_err(|e| SweepError::Parse {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })
 }
 
 fn base_scene(path: &Path) -> Result<Scene, SweepError> {
