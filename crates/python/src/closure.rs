@@ -1,0 +1,374 @@
+//! `granhydro.Closure` and `granhydro.closures()`: the registered kinetic-theory closures,
+//! built by name with their parameters, evaluated over numpy arrays.
+
+use crate::convert::{contiguous, to_json, to_py};
+use crate::errors::{closure_error, closure_error_in};
+use granhydro_closures::{Closure, State, closure_from_json, closure_from_parameters, registered};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use serde_json::{Map, Value};
+use std::sync::Arc;
+
+/// A kinetic-theory closure: the equation of state p = n T f(n), the collisional cooling
+/// rate P_c, the thermal conductivity κ, the viscosity μ and the density-gradient heat-flux
+/// coefficient n μ (dimensionless: m = d = g = 1; the constitutive law q = -κ dT/dz - μ dn/dz,
+/// Huan et al., Phys. Rev. E 69, 041302 (2004), eqs. (1)-(5)).
+///
+/// `Closure(name, **parameters)`, e.g. `Closure("garzo-dufty", restitution=0.87,
+/// pair_correlation="carnahan-starling")`; `granhydro.closures()` lists the names, papers and
+/// parameters. Immutable and thread-safe; pickles.
+#[pyclass(name = "Closure", module = "granhydro", frozen)]
+pub struct PyClosure {
+    pub inner: Arc<dyn Closure>,
+}
+
+impl PyClosure {
+    pub fn new(inner: Box<dyn Closure>) -> PyClosure {
+        PyClosure {
+            inner: inner.into(),
+        }
+    }
+
+    /// A registered closure by name, with its default parameters.
+    pub fn from_name(name: &str) -> PyResult<PyClosure> {
+        closure_from_parameters(name, Map::new())
+            .map(PyClosure::new)
+            .map_err(|e| closure_error(&e))
+    }
+
+    /// The closure as its JSON specification (`{"type": name, ...parameters}`).
+    pub fn spec(&self) -> String {
+        serde_json::to_string(self.inner.as_ref()).unwrap_or_default()
+    }
+
+    /// An owned copy of the closure (through its specification).
+    pub fn boxed(&self) -> PyResult<Box<dyn Closure>> {
+        self.inner.try_clone().map_err(|e| closure_error(&e))
+    }
+}
+
+/// The six coefficients of a closure at each state, as arrays of the states' shape (units of
+/// the dimensionless model, m = d = g = 1 and k_B = 1; `granhydro_closures::Coefficients`).
+#[pyclass(name = "Coefficients", module = "granhydro", frozen)]
+pub struct Coefficients {
+    /// The equation of state f = p/(n T), dimensionless.
+    #[pyo3(get)]
+    f: Py<PyAny>,
+    /// df/dn*, in d³.
+    #[pyo3(get)]
+    dfdn: Py<PyAny>,
+    /// P_c, the collisional energy loss per volume and time, in m g^{3/2} d^{-5/2}.
+    #[pyo3(get)]
+    pc: Py<PyAny>,
+    /// κ, the thermal conductivity (coefficient of -dT/dz in q), in g^{1/2} d^{-3/2}.
+    #[pyo3(get)]
+    kappa: Py<PyAny>,
+    /// μ, the coefficient of -dn/dz in q, in m g^{3/2} d^{5/2}: a masked array where it is
+    /// infinite (n* = 0 for theories with μ ∝ 1/n*; use `n_mu` there).
+    #[pyo3(get)]
+    mu: Py<PyAny>,
+    /// n* μ, in m g^{3/2} d^{-1/2}, finite as n* → 0.
+    #[pyo3(get)]
+    n_mu: Py<PyAny>,
+}
+
+#[pymethods]
+impl Coefficients {
+    /// The arrays as a dict `{"f": ..., "dfdn": ..., ...}`.
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in self.items(py) {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let values: Vec<Py<PyAny>> = self.items(py).into_iter().map(|(_, v)| v).collect();
+        PyTuple::new(py, values)?
+            .into_any()
+            .try_iter()
+            .map(Bound::into_any)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let mut parts = Vec::new();
+        for (k, v) in self.items(py) {
+            parts.push(format!("{k}={}", v.bind(py).repr()?));
+        }
+        Ok(format!("Coefficients({})", parts.join(", ")))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("granhydro")?.getattr("_restore_coefficients")?;
+        let values: Vec<Py<PyAny>> = self.items(py).into_iter().map(|(_, v)| v).collect();
+        PyTuple::new(
+            py,
+            [
+                restore.unbind(),
+                PyTuple::new(py, values)?.into_any().unbind(),
+            ],
+        )
+    }
+}
+
+impl Coefficients {
+    fn items(&self, py: Python<'_>) -> [(&'static str, Py<PyAny>); 6] {
+        [
+            ("f", self.f.clone_ref(py)),
+            ("dfdn", self.dfdn.clone_ref(py)),
+            ("pc", self.pc.clone_ref(py)),
+            ("kappa", self.kappa.clone_ref(py)),
+            ("mu", self.mu.clone_ref(py)),
+            ("n_mu", self.n_mu.clone_ref(py)),
+        ]
+    }
+}
+
+/// Rebuilds coefficients from their six arrays (pickling).
+#[pyfunction]
+pub fn _coefficients(
+    f: Py<PyAny>,
+    dfdn: Py<PyAny>,
+    pc: Py<PyAny>,
+    kappa: Py<PyAny>,
+    mu: Py<PyAny>,
+    n_mu: Py<PyAny>,
+) -> Coefficients {
+    Coefficients {
+        f,
+        dfdn,
+        pc,
+        kappa,
+        mu,
+        n_mu,
+    }
+}
+
+/// Evaluates `closure` at every state (n[i], T[i]) into six vectors, checked: the first state
+/// the closure refuses is an error naming its index.
+fn evaluate_all(
+    closure: &dyn Closure,
+    n: &[f64],
+    t: &[f64],
+) -> Result<[Vec<f64>; 6], (usize, granhydro_closures::ClosureError)> {
+    let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n.len()));
+    for (i, (&d, &temp)) in n.iter().zip(t).enumerate() {
+        let c = closure
+            .coefficients(State::new(d, temp))
+            .map_err(|e| (i, e))?;
+        for (o, v) in out
+            .iter_mut()
+            .zip([c.f, c.dfdn, c.pc, c.kappa, c.mu, c.n_mu])
+        {
+            o.push(v);
+        }
+    }
+    Ok(out)
+}
+
+#[pymethods]
+impl PyClosure {
+    #[new]
+    #[pyo3(signature = (name, /, **parameters))]
+    fn py_new(name: &str, parameters: Option<&Bound<'_, PyDict>>) -> PyResult<PyClosure> {
+        let map = match parameters {
+            Some(p) => match to_json(p.as_any(), "closure parameters")? {
+                Value::Object(m) => m,
+                _ => Map::new(),
+            },
+            None => Map::new(),
+        };
+        closure_from_parameters(name, map)
+            .map(PyClosure::new)
+            .map_err(|e| closure_error(&e))
+    }
+
+    /// A closure from its JSON specification (`{"type": "lun", "restitution": 0.9}`).
+    #[staticmethod]
+    pub fn from_json(text: &str) -> PyResult<PyClosure> {
+        closure_from_json(text)
+            .map(PyClosure::new)
+            .map_err(|e| closure_error(&e))
+    }
+
+    /// The registry name.
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+
+    /// The paper, with journal reference.
+    #[getter]
+    fn paper(&self) -> &'static str {
+        self.inner.paper()
+    }
+
+    /// The normal restitution coefficient ε.
+    #[getter]
+    fn restitution(&self) -> f64 {
+        self.inner.restitution()
+    }
+
+    /// The pair correlation at contact χ(φ) (dense theories), else None.
+    #[getter]
+    fn pair_correlation(&self) -> Option<&'static str> {
+        self.inner.pair_correlation().map(|m| m.name())
+    }
+
+    /// The densest fluid state n* (random close packing, or the pair correlation's pole below
+    /// it), in d⁻³; infinite for a dilute theory.
+    #[getter]
+    fn packing_density(&self) -> f64 {
+        self.inner.packing_density()
+    }
+
+    /// The parameters as a dict (the keys of a closure file).
+    #[getter]
+    fn parameters(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        to_py(py, &Value::Object(self.inner.parameters()))
+    }
+
+    /// The range the theory is meant for: `max_solid_fraction`, `min_restitution`, `basis`.
+    #[getter]
+    fn validity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let v = self.inner.validity();
+        let d = PyDict::new(py);
+        d.set_item("max_solid_fraction", v.max_solid_fraction)?;
+        d.set_item("min_restitution", v.min_restitution)?;
+        d.set_item("basis", v.basis)?;
+        Ok(d)
+    }
+
+    /// The same closure at another ε, every other parameter kept.
+    fn with_restitution(&self, restitution: f64) -> PyResult<PyClosure> {
+        self.inner
+            .with_restitution(restitution)
+            .map(PyClosure::new)
+            .map_err(|e| closure_error(&e))
+    }
+
+    /// The same closure with one parameter changed.
+    fn with_parameter(&self, parameter: &str, value: &Bound<'_, PyAny>) -> PyResult<PyClosure> {
+        let v = to_json(value, parameter)?;
+        self.inner
+            .with_parameter(parameter, v)
+            .map(PyClosure::new)
+            .map_err(|e| closure_error(&e))
+    }
+
+    /// The JSON specification, `{"type": name, ...parameters}`.
+    fn to_json(&self) -> String {
+        self.spec()
+    }
+
+    /// The coefficients at densities `n` (n* = n d³ ≥ 0, below the packing density) and
+    /// temperatures `T` (T* = T/(m g d) > 0), broadcast together as numpy broadcasts: six
+    /// arrays of the broadcast shape (`f`, `dfdn`, `pc`, `kappa`, `mu`, `n_mu`). The GIL is
+    /// released while they are computed. A state outside the closure's domain raises
+    /// `InputError` naming its index (in the flattened broadcast arrays).
+    #[pyo3(name = "evaluate", signature = (n, T))]
+    #[allow(non_snake_case)]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        n: &Bound<'_, PyAny>,
+        T: &Bound<'_, PyAny>,
+    ) -> PyResult<Coefficients> {
+        let np = py.import("numpy")?;
+        let pair = np.call_method1(
+            "broadcast_arrays",
+            (
+                np.call_method1("asarray", (n, "float64"))?,
+                np.call_method1("asarray", (T, "float64"))?,
+            ),
+        )?;
+        let (a, b): (Bound<'_, PyAny>, Bound<'_, PyAny>) = pair.extract()?;
+        let (a, b) = (contiguous(py, &a)?, contiguous(py, &b)?);
+        let shape = a.shape().to_vec();
+        let (ns, ts) = (a.as_slice()?, b.as_slice()?);
+        let closure = self.inner.as_ref();
+        let out = py
+            .detach(|| evaluate_all(closure, ns, ts))
+            .map_err(|(i, e)| {
+                closure_error_in(&format!("state {i} (n* = {}, T* = {})", ns[i], ts[i]), &e)
+            })?;
+        let mu_infinite = out[4].iter().any(|x| !x.is_finite());
+        let [f, dfdn, pc, kappa, mu, n_mu] = out.map(|v| -> PyResult<Py<PyAny>> {
+            Ok(PyArray1::from_vec(py, v)
+                .reshape(shape.clone())?
+                .into_any()
+                .unbind())
+        });
+        let mu = if mu_infinite {
+            np.getattr("ma")?
+                .call_method1("masked_invalid", (mu?,))?
+                .unbind()
+        } else {
+            mu?
+        };
+        Ok(Coefficients {
+            f: f?,
+            dfdn: dfdn?,
+            pc: pc?,
+            kappa: kappa?,
+            mu,
+            n_mu: n_mu?,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("granhydro.Closure.from_json('{}')", self.spec())
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyClosure>()
+            .is_ok_and(|o| o.get().spec() == self.spec())
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.spec().hash(&mut h);
+        h.finish()
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(py, "closure", self.spec())
+    }
+}
+
+/// `(granhydro._restore, (kind, state))`: how every granhydro object pickles (its state is its
+/// JSON form, rebuilt and checked by the library on unpickling).
+pub fn reduce<'py>(py: Python<'py>, kind: &str, state: String) -> PyResult<Bound<'py, PyTuple>> {
+    let restore = py.import("granhydro")?.getattr("_restore")?;
+    let args = PyTuple::new(py, [kind.to_owned(), state])?;
+    PyTuple::new(py, [restore.unbind(), args.into_any().unbind()])
+}
+
+/// The registered closures: one dict each with `name`, `paper`, `dense` (takes a
+/// `pair_correlation`), `parameters` (the defaults of the example instance), `required` (the
+/// parameters a specification must give) and `validity`.
+#[pyfunction]
+pub fn closures(py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+    registered()
+        .into_iter()
+        .map(|info| {
+            let d = PyDict::new(py);
+            d.set_item("name", info.name)?;
+            d.set_item("paper", info.paper)?;
+            d.set_item("dense", info.dense)?;
+            d.set_item(
+                "parameters",
+                to_py(py, &Value::Object(info.parameters.clone()))?,
+            )?;
+            d.set_item("required", info.required.clone())?;
+            let closure = closure_from_parameters(info.name, info.parameters)
+                .map_err(|e| closure_error(&e))?;
+            d.set_item("validity", PyClosure::new(closure).validity(py)?)?;
+            Ok(d.into_any().unbind())
+        })
+        .collect()
+}

@@ -1,0 +1,68 @@
+//! # granhydro-python
+//!
+//! The Python module `granhydro._granhydro` (PyO3), re-exported by the pure-Python package
+//! `granhydro` (`python/granhydro/__init__.py`): closures evaluated over numpy arrays, steady
+//! profiles as arrays, the study fit from files or arrays, parameter sweeps on all cores.
+//! Everything is computed by the library crates; this crate converts at the boundary, maps
+//! the typed errors to `granhydro.InputError` (a `ValueError`) and `granhydro.SolveError` (a
+//! `RuntimeError`), releases the GIL around every solve, fit and sweep, and pickles every
+//! object through its JSON form. Built by maturin (`pip install ./crates/python`); the feature
+//! `extension-module` is maturin's. Tests: `crates/python/tests` (pytest).
+
+use pyo3::prelude::*;
+
+mod closure;
+mod convert;
+mod errors;
+mod fit;
+mod profile;
+mod sweep;
+
+/// Rebuilds a pickled object of `kind` from its JSON state.
+#[pyfunction]
+fn _from_state(py: Python<'_>, kind: &str, state: &str) -> PyResult<Py<PyAny>> {
+    Ok(match kind {
+        "closure" => closure::PyClosure::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        "scene" => profile::PyScene::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        "profile" => profile::PyProfile::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        "fit" => fit::PyFitResult::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        "sweep" => sweep::PySweep::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        other => return Err(errors::input(format!("unknown pickled kind `{other}`"))),
+    })
+}
+
+#[pymodule]
+fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("InputError", py.get_type::<errors::InputError>())?;
+    m.add("SolveError", py.get_type::<errors::SolveError>())?;
+    m.add_class::<closure::PyClosure>()?;
+    m.add_class::<closure::Coefficients>()?;
+    m.add_class::<profile::PyScene>()?;
+    m.add_class::<profile::PyProfile>()?;
+    m.add_class::<fit::PyDataset>()?;
+    m.add_class::<fit::PyFitResult>()?;
+    m.add_class::<sweep::PySweep>()?;
+    m.add_function(wrap_pyfunction!(closure::closures, m)?)?;
+    m.add_function(wrap_pyfunction!(closure::_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::synth, m)?)?;
+    m.add_function(wrap_pyfunction!(_from_state, m)?)?;
+    Ok(())
+}
