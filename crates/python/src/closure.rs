@@ -4,7 +4,7 @@
 use crate::convert::{contiguous, to_json, to_py};
 use crate::errors::{closure_error, closure_error_in};
 use granhydro_closures::{Closure, State, closure_from_json, closure_from_parameters, registered};
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use serde_json::{Map, Value};
@@ -285,8 +285,8 @@ impl PyClosure {
             ),
         )?;
         let (a, b): (Bound<'_, PyAny>, Bound<'_, PyAny>) = pair.extract()?;
+        let shape: Vec<usize> = a.getattr("shape")?.extract()?;
         let (a, b) = (contiguous(py, &a)?, contiguous(py, &b)?);
-        let shape = a.shape().to_vec();
         let (ns, ts) = (a.as_slice()?, b.as_slice()?);
         let closure = self.inner.as_ref();
         let out = py
