@@ -340,6 +340,29 @@ impl PyClosure {
     }
 }
 
+/// Benchmark hook (`bench/bench.py`): the seconds the Rust core takes for the loop of
+/// `Closure.evaluate` over two equal-length float64 arrays, without the conversions around
+/// it, so that the Python call can be set beside it.
+#[pyfunction]
+#[pyo3(signature = (closure, n, T))]
+#[allow(non_snake_case)]
+pub fn _evaluate_seconds(
+    py: Python<'_>,
+    closure: &PyClosure,
+    n: numpy::PyReadonlyArray1<'_, f64>,
+    T: numpy::PyReadonlyArray1<'_, f64>,
+) -> PyResult<f64> {
+    let (ns, ts) = (n.as_slice()?, T.as_slice()?);
+    let c = closure.inner.as_ref();
+    let (result, seconds) = py.detach(|| {
+        let start = std::time::Instant::now();
+        let r = evaluate_all(c, ns, ts);
+        (r, start.elapsed().as_secs_f64())
+    });
+    result.map_err(|(i, e)| closure_error_in(&format!("state {i}"), &e))?;
+    Ok(seconds)
+}
+
 /// `(granhydro._restore, (kind, state))`: how every granhydro object pickles (its state is its
 /// JSON form, rebuilt and checked by the library on unpickling).
 pub fn reduce<'py>(py: Python<'py>, kind: &str, state: String) -> PyResult<Bound<'py, PyTuple>> {

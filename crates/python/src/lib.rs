@@ -60,6 +60,7 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::PySweep>()?;
     m.add_function(wrap_pyfunction!(closure::closures, m)?)?;
     m.add_function(wrap_pyfunction!(closure::_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(closure::_evaluate_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::synth, m)?)?;
