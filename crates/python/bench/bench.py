@@ -6,10 +6,11 @@
 2. `Closure.evaluate` on 10⁶ states against the Rust loop it runs (timed in Rust on the same
    arrays, `granhydro._granhydro._evaluate_seconds`) (target: at least 70 % of the Rust
    throughput);
-3. for reference, a hand-written scipy solve of the N60 G15 bed: `scipy.integrate.solve_bvp`
-   on the equations in z (dp/dz = -n, dq/dz = -P_c, q = -κ dT/dz - μ dn/dz, p = n T f(n)) on
-   [0, L] with p(0) = n_A, q(0) = q0, q(L) = 0, the coefficients from granhydro's closure
-   (vectorized over the mesh, so the scipy time is a lower bound of a fully hand-written one).
+3. for reference, a hand-written scipy solve of the N60 G15 bed: shooting upward in z with
+   `scipy.integrate.solve_ivp` on dp/dz = -n, dq/dz = -P_c, q = -κ dT/dz - μ dn/dz,
+   p = n T f(n) from p(0) = n_A, q(0) = q0, bisecting on n*(0) (docs/physics/model.md §5), the
+   coefficients from granhydro's closure (so the scipy time is a lower bound of a fully
+   hand-written one).
 
     python crates/python/bench/bench.py [--quick]
 
@@ -31,20 +32,29 @@ QUICK = "--quick" in sys.argv
 
 
 def solve_overhead(repeats):
+    """Per bed: medians of the Rust solve, of the overhead of `solve(scene)` and of
+    `solve(closure, area_density=..., heat_input=...)` around it, and of reading the six
+    mesh arrays of the profile."""
     rows = []
     for bed in ("n45g15", "n60g15", "n80g15", "n60g18"):
         scene = gh.Scene(REPO / "examples" / f"{bed}.toml")
+        closure, area = scene.closure, scene.area_density
+        heat = scene.to_dict()["heat_input"]
         for _ in range(20):
             gh.solve(scene)
-        walls, rusts = [], []
+        rusts, over_scene, over_keys, arrays = [], [], [], []
         for _ in range(repeats):
             start = time.perf_counter()
             p = gh.solve(scene)
-            walls.append(time.perf_counter() - start)
+            over_scene.append(time.perf_counter() - start - p.stats["seconds"])
             rusts.append(p.stats["seconds"])
-        over = [w - r for w, r in zip(walls, rusts)]
-        rows.append((bed, statistics.median(rusts), statistics.median(walls),
-                     statistics.median(over)))
+            start = time.perf_counter()
+            p = gh.solve(closure, area_density=area, heat_input=heat)
+            over_keys.append(time.perf_counter() - start - p.stats["seconds"])
+            start = time.perf_counter()
+            _ = (p.z, p.n, p.T, p.p, p.q, p.column_mass)
+            arrays.append(time.perf_counter() - start)
+        rows.append((bed, *(statistics.median(x) for x in (rusts, over_scene, over_keys, arrays))))
     return rows
 
 
@@ -118,10 +128,11 @@ def scipy_solve(z_max=40.0, rtol=1e-8, bisections=45):
 def main():
     repeats = 50 if QUICK else 300
     print(f"1. granhydro.solve: Python overhead per profile (median of {repeats})")
-    print(f"{'bed':<8} {'Rust solve ms':>14} {'Python call ms':>15} {'overhead µs':>12} {'overhead %':>11}")
-    for bed, rust, wall, over in solve_overhead(repeats):
-        print(f"{bed:<8} {rust * 1e3:14.3f} {wall * 1e3:15.3f} {over * 1e6:12.1f} "
-              f"{100 * over / rust:10.1f} %")
+    print(f"{'bed':<8} {'Rust solve ms':>14} {'solve(scene) µs':>16} {'%':>6} "
+          f"{'solve(closure, ...) µs':>23} {'%':>6} {'six arrays µs':>14}")
+    for bed, rust, scene, keys, arrays in solve_overhead(repeats):
+        print(f"{bed:<8} {rust * 1e3:14.3f} {scene * 1e6:16.1f} {100 * scene / rust:5.1f}% "
+              f"{keys * 1e6:23.1f} {100 * keys / rust:5.1f}% {arrays * 1e6:14.1f}")
     count = 10**6
     rust, py = evaluate_throughput(count, 5 if QUICK else 11)
     print(f"\n2. Closure.evaluate on {count:.0e} states (Garzó–Dufty; median)")
@@ -130,15 +141,18 @@ def main():
     print(f"{'Closure.evaluate':<22} {py:8.4f} {count / py:12.3e}")
     print(f"Python throughput = {100 * rust / py:.1f} % of Rust")
     try:
-        seconds, n0, T0 = scipy_solve()
+        runs = [scipy_solve() for _ in range(1 if QUICK else 3)]
+        seconds = statistics.median(r[0] for r in runs)
+        n0, T0 = runs[0][1], runs[0][2]
     except ImportError:
         print("\n3. scipy not installed: no reference solve")
         return
     p = gh.solve(REPO / "examples" / "n60g15.toml")
     print("\n3. The N60 G15 bed by hand: scipy solve_ivp (LSODA, rtol 1e-8) shooting upward, "
           "45 bisections on n*(0)")
-    print(f"scipy: {seconds:.3f} s, n*(0) = {n0:.6f}, T*(0) = {T0:.6f}")
-    print(f"granhydro: {p.stats['seconds'] * 1e3:.3f} ms, n*(0) = {p.n[0]:.6f}, T*(0) = {p.T[0]:.6f}")
+    print(f"scipy: {seconds:.3f} s (median of {len(runs)}), n*(0) = {n0:.9f}, T*(0) = {T0:.9f}")
+    print(f"granhydro: {p.stats['seconds'] * 1e3:.3f} ms, n*(0) = {p.n[0]:.9f}, T*(0) = {p.T[0]:.9f} "
+          f"(the scipy solve takes {seconds / p.stats['seconds']:.0f} times as long)")
 
 
 if __name__ == "__main__":

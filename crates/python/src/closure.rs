@@ -2,7 +2,7 @@
 //! built by name with their parameters, evaluated over numpy arrays.
 
 use crate::convert::{contiguous, to_json, to_py};
-use crate::errors::{closure_error, closure_error_in};
+use crate::errors::{closure_error, closure_error_in, guarded, internal};
 use granhydro_closures::{Closure, State, closure_from_json, closure_from_parameters, registered};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -12,8 +12,9 @@ use std::sync::Arc;
 
 /// A kinetic-theory closure: the equation of state p = n T f(n), the collisional cooling
 /// rate P_c, the thermal conductivity κ, the viscosity μ and the density-gradient heat-flux
-/// coefficient n μ (dimensionless: m = d = g = 1; the constitutive law q = -κ dT/dz - μ dn/dz,
-/// Huan et al., Phys. Rev. E 69, 041302 (2004), eqs. (1)-(5)).
+/// coefficient n μ (dimensionless: m = d = g = 1) of the profile equations dp/dz = -n,
+/// dq/dz = -P_c, q = -κ dT/dz - μ dn/dz and p = n T f(n) (Huan et al., Phys. Rev. E 69, 041302
+/// (2004), eqs. (5)-(7) and (9); docs/physics/model.md §1).
 ///
 /// `Closure(name, **parameters)`, e.g. `Closure("garzo-dufty", restitution=0.87,
 /// pair_correlation="carnahan-starling")`; `granhydro.closures()` lists the names, papers and
@@ -290,7 +291,8 @@ impl PyClosure {
         let (ns, ts) = (a.as_slice()?, b.as_slice()?);
         let closure = self.inner.as_ref();
         let out = py
-            .detach(|| evaluate_all(closure, ns, ts))
+            .detach(|| guarded(|| evaluate_all(closure, ns, ts)))
+            .map_err(internal)?
             .map_err(|(i, e)| {
                 closure_error_in(&format!("state {i} (n* = {}, T* = {})", ns[i], ts[i]), &e)
             })?;

@@ -92,6 +92,28 @@ fn raise(is_input: bool, message: String, kind: &str, fields: Vec<(&str, Field)>
     })
 }
 
+/// Runs `work` and turns a panic inside it (a bug: the library returns typed errors) into a
+/// `SolveError` of kind `internal`, so that no panic crosses into Python.
+pub fn guarded<T>(work: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_owned())
+    })
+}
+
+/// The error of a panic caught by [`guarded`].
+pub fn internal(message: String) -> PyErr {
+    raise(
+        false,
+        format!("internal error in granhydro (please report it): {message}"),
+        "internal",
+        Vec::new(),
+    )
+}
+
 /// The fields of a closure error.
 fn closure_fields(e: &ClosureError) -> Vec<(&'static str, Field)> {
     match e {

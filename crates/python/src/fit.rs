@@ -4,7 +4,7 @@
 
 use crate::closure::{PyClosure, reduce};
 use crate::convert::{array, finite_vector, to_py};
-use crate::errors::{fit_error, input, profile_error};
+use crate::errors::{fit_error, guarded, input, internal, profile_error};
 use crate::profile::{PyProfile, SceneKeys, Stored, build_scene, closure_arg};
 use granhydro_closures::Closure;
 use granhydro_experiment::rng::SplitMix64;
@@ -500,11 +500,15 @@ pub fn fit(
     let mut results = Vec::new();
     for name in names {
         let s = Arc::clone(&study);
-        let (fitted, seconds) = py.detach(move || {
-            let t = Instant::now();
-            let f = fit_study(&s, name.as_deref(), None);
-            (f, t.elapsed().as_secs_f64())
-        });
+        let (fitted, seconds) = py
+            .detach(move || {
+                guarded(|| {
+                    let t = Instant::now();
+                    let f = fit_study(&s, name.as_deref(), None);
+                    (f, t.elapsed().as_secs_f64())
+                })
+            })
+            .map_err(internal)?;
         let label = fitted
             .as_ref()
             .map_or_else(|_| String::new(), |f| f.closure.clone());
@@ -559,7 +563,10 @@ pub fn synth<'py>(
                 ..SceneKeys::default()
             };
             let scene = build_scene(source, keys)?;
-            let p = py.detach(|| scene.solve()).map_err(|e| profile_error(&e))?;
+            let p = py
+                .detach(|| guarded(|| scene.solve()))
+                .map_err(internal)?
+                .map_err(|e| profile_error(&e))?;
             Arc::new(Stored {
                 profile: p,
                 closure: scene.closure,

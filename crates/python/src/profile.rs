@@ -3,7 +3,7 @@
 
 use crate::closure::{PyClosure, reduce};
 use crate::convert::{array, finite_vector, to_json, to_py};
-use crate::errors::{input, profile_error};
+use crate::errors::{guarded, input, internal, profile_error};
 use granhydro_closures::Closure;
 use granhydro_experiment::table::{SpecFormat, read_input};
 use granhydro_integrator::{Point, Profile, Scene, SceneSpec};
@@ -239,11 +239,15 @@ impl PyScene {
 /// Solves a scene with the GIL released, timing the solve.
 pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
     let s = Arc::clone(scene);
-    let (result, seconds) = py.detach(move || {
-        let start = Instant::now();
-        let r = s.solve();
-        (r, start.elapsed().as_secs_f64())
-    });
+    let (result, seconds) = py
+        .detach(move || {
+            guarded(|| {
+                let start = Instant::now();
+                let r = s.solve();
+                (r, start.elapsed().as_secs_f64())
+            })
+        })
+        .map_err(internal)?;
     let profile = result.map_err(|e| profile_error(&e))?;
     let closure = scene
         .closure
@@ -271,7 +275,10 @@ pub struct Stored {
 /// `T` (T* = T/(m g d)), `p` (p* = p d²/(m g), equal to the column mass above), `q` (the
 /// upward heat flux q* = q (d/g)^{3/2}/m) and `column_mass` (grains per d² above the point),
 /// from the floor up; `.at(z)` at any heights by the dense output; `.summary` with the keys
-/// of `granhydro solve --format json`. Immutable and thread-safe; pickles.
+/// of `granhydro solve --format json`. It solves dp/dz = -n, dq/dz = -P_c, q = -κ dT/dz -
+/// μ dn/dz, p = n T f(n) with p(0) = n_A, q(0) = q0, q(∞) = 0 (Huan et al. 2004, eqs. (5)-(7),
+/// (9) and (10)); its identities ∫n dz = n_A and ∫P_c dz = q0 are checked (`mass_residual`,
+/// `energy_residual`). Immutable and thread-safe; pickles.
 #[pyclass(name = "Profile", module = "granhydro", frozen)]
 pub struct PyProfile {
     pub inner: Arc<Stored>,
