@@ -216,6 +216,14 @@ fn profile_fields(e: &ProfileError) -> Vec<(&'static str, Field)> {
             ("ratio", Some(*ratio).filter(|x| x.is_finite()).into()),
             ("nu", Some(*nu).filter(|x| x.is_finite()).into()),
         ],
+        _ => outcome_fields(e),
+    }
+}
+
+/// The fields of a profile error that is a numerical outcome (where the bed fails and why).
+fn outcome_fields(e: &ProfileError) -> Vec<(&'static str, Field)> {
+    use ProfileError as P;
+    match e {
         P::ReachesPacking {
             model,
             limit,

@@ -356,8 +356,8 @@ impl PyProfile {
 
     /// The profile at heights `z` (any array-like, 0 ≤ z* ≤ the resolved top, in d), by the
     /// solver's dense output: a dict of arrays `z`, `n`, `T`, `p`, `q`, `column_mass` of z's
-    /// shape (flattened to 1-D for a scalar's 0-d). A height outside the profile raises
-    /// `InputError`.
+    /// shape (0-d for a scalar). A height outside the profile raises `InputError`. The GIL is
+    /// released while they are evaluated.
     fn at<'py>(&self, py: Python<'py>, z: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let np = py.import("numpy")?;
         let shape = np.call_method1("shape", (z,))?;
