@@ -11,6 +11,7 @@ use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, fit_study};
 use granhydro_fit::synth::{check_floor, check_noise, synthesize};
+use granhydro_integrator::Drive;
 use granhydro_lsq::FitResult;
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
@@ -109,6 +110,26 @@ impl PyDataset {
         array(py, self.inner.data.t.clone()).unbind()
     }
 
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let d = &self.inner;
+        let Drive::HeatInput(heat_input) = d.bed.drive() else {
+            return Err(input("a data set is driven by a heat input"));
+        };
+        let state = DatasetState {
+            name: d.name.clone(),
+            area_density: d.bed.area_density(),
+            heat_input,
+            floor: d.floor,
+            normalize: d.normalize,
+            z: d.data.z.clone(),
+            n: d.data.n.clone(),
+            t: d.data.t.clone(),
+            n_err: d.data.n_err.clone(),
+            t_err: d.data.t_err.clone(),
+        };
+        reduce(py, "dataset", serde_json::to_string(&state).map_err(input)?)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<granhydro.Dataset `{}`: {} heights, n_A* = {}>",
@@ -116,6 +137,48 @@ impl PyDataset {
             self.inner.data.z.len(),
             self.inner.bed.area_density()
         )
+    }
+}
+
+/// What a data set pickles as: its bed, start values and columns (T combined, as read).
+#[derive(Serialize, Deserialize)]
+struct DatasetState {
+    name: String,
+    area_density: f64,
+    heat_input: f64,
+    floor: f64,
+    normalize: bool,
+    z: Vec<f64>,
+    n: Vec<f64>,
+    t: Vec<f64>,
+    n_err: Option<Vec<f64>>,
+    t_err: Option<Vec<f64>>,
+}
+
+impl PyDataset {
+    /// A data set from its pickled state, checked again as a new one.
+    pub fn from_json(text: &str) -> PyResult<PyDataset> {
+        let s: DatasetState = serde_json::from_str(text).map_err(input)?;
+        let source = format!("dataset `{}`", s.name);
+        let mut columns = vec![
+            ("z".to_owned(), s.z),
+            ("n".to_owned(), s.n),
+            ("T".to_owned(), s.t),
+        ];
+        columns.extend(s.n_err.map(|v| ("n_err".to_owned(), v)));
+        columns.extend(s.t_err.map(|v| ("T_err".to_owned(), v)));
+        let data = ProfileData::from_columns(&source, columns).map_err(input)?;
+        let inner = Dataset::new(
+            "granhydro.Dataset",
+            s.name,
+            s.area_density,
+            s.heat_input,
+            s.floor,
+            s.normalize,
+            data,
+        )
+        .map_err(input)?;
+        Ok(PyDataset { inner })
     }
 }
 

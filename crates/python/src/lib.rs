@@ -34,6 +34,10 @@ fn _from_state(py: Python<'_>, kind: &str, state: &str) -> PyResult<Py<PyAny>> {
             .into_pyobject(py)?
             .into_any()
             .unbind(),
+        "dataset" => fit::PyDataset::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
         "fit" => fit::PyFitResult::from_json(state)?
             .into_pyobject(py)?
             .into_any()

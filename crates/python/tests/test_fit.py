@@ -23,6 +23,8 @@ def test_twin_experiment_recovers_the_truth(twin):
     truth, data = twin
     ds = gh.Dataset("N60 G15", z=data["z"], n=data["n"], T=data["T"], n_err=data["n_err"],
                     T_err=data["T_err"], area_density=3.42, heat_input=3.0, floor=0.5)
+    again = pickle.loads(pickle.dumps(ds))
+    assert np.array_equal(again.z, ds.z) and np.array_equal(again.T, ds.T)
     r = gh.fit(datasets=[ds], closure=truth.with_restitution(0.8))
     assert r.converged and r.weighted and r.warnings == []
     assert r.names == ["restitution", "N60 G15/heat_input", "N60 G15/floor"]
