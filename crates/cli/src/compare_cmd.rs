@@ -118,7 +118,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             let items: Vec<_> = results
                 .iter()
                 .map(|r| match &r.profile {
-                    Ok(p) => p.summary_json(&r.validity, r.seconds),
+                    Ok(p) => p.summary_json(&r.validity, Some(r.seconds)),
                     Err(e) => json!({"closure": r.name, "error": e.to_string()}),
                 })
                 .collect();

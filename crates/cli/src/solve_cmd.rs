@@ -182,7 +182,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     match args.format {
         Format::Json => out!(
             "{}",
-            profile.summary_json(&scene.closure.validity(), seconds)
+            profile.summary_json(&scene.closure.validity(), Some(seconds))
         ),
         Format::Text => out!(
             "{}",

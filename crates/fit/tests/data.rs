@@ -26,3 +26,60 @@ fn malformed_rows_are_located() {
     let e = ProfileData::parse("", "f.csv").unwrap_err();
     assert!(e.to_string().contains("empty file"), "{e}");
 }
+
+#[test]
+fn columns_in_memory_follow_the_rules_of_a_file() {
+    let col = |name: &str, v: &[f64]| (name.to_owned(), v.to_vec());
+    let text = "z,n,T_z,T_x,n_err,T_z_err,T_x_err\n0,1.0,3.0,1.5,0.1,0.3,0.15\n1,3.0,6.0,3.0,0.2,0.6,0.3\n";
+    let from_file = ProfileData::parse(text, "mem.csv").unwrap();
+    let from_columns = ProfileData::from_columns(
+        "arrays",
+        vec![
+            col("z", &[0.0, 1.0]),
+            col("n", &[1.0, 3.0]),
+            col("T_z", &[3.0, 6.0]),
+            col("T_x", &[1.5, 3.0]),
+            col("n_err", &[0.1, 0.2]),
+            col("T_z_err", &[0.3, 0.6]),
+            col("T_x_err", &[0.15, 0.3]),
+        ],
+    )
+    .unwrap();
+    assert_eq!(from_columns, from_file);
+    let err = |columns| {
+        ProfileData::from_columns("arrays", columns)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(vec![
+        col("z", &[0.0, 1.0]),
+        col("n", &[1.0]),
+        col("T", &[1.0, 1.0]),
+    ]);
+    assert!(e.contains("column `n`") && e.contains("same length"), "{e}");
+    let e = err(vec![
+        col("z", &[0.0]),
+        col("n", &[1.0]),
+        col("T", &[1.0]),
+        col("Tz", &[1.0]),
+    ]);
+    assert!(e.contains("unknown column") && e.contains("T_z"), "{e}");
+    let e = err(vec![
+        col("z", &[0.0, 1.0]),
+        col("n", &[1.0, 2.0]),
+        col("T", &[1.0, 1.0]),
+        col("n_err", &[0.1, -0.1]),
+    ]);
+    assert!(
+        e.contains("element 1") && e.contains("error bar must be > 0"),
+        "{e}"
+    );
+    let e = err(vec![
+        col("z", &[0.0]),
+        col("n", &[f64::NAN]),
+        col("T", &[1.0]),
+    ]);
+    assert!(e.contains("not finite"), "{e}");
+    let e = err(vec![col("z", &[0.0]), col("n", &[1.0])]);
+    assert!(e.contains("give `T`, or both `T_z` and `T_x`"), "{e}");
+}

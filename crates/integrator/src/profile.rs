@@ -153,10 +153,11 @@ impl Profile {
     }
 
     /// The summary as one JSON object, with the closure's range of validity and whether the
-    /// profile stays in it, the work counts and the wall time `seconds` of the solve: the keys
+    /// profile stays in it, the work counts and the wall time `seconds` of the solve (null where
+    /// it was not timed, e.g. a fit's best profile): the keys
     /// of `granhydro solve --format json` (and of `compare`, and of `Profile.summary` in
     /// Python), written here once. Units as in [`Summary`] and [`Point`].
-    pub fn summary_json(&self, validity: &Validity, seconds: f64) -> serde_json::Value {
+    pub fn summary_json(&self, validity: &Validity, seconds: Option<f64>) -> serde_json::Value {
         let s = &self.summary;
         let st = &self.stats;
         json!({

@@ -402,7 +402,7 @@ impl PyFitResult {
                 Ok(PyProfile::from_stored(Stored {
                     profile: p.clone(),
                     closure,
-                    seconds: 0.0,
+                    seconds: None,
                 }))
             })
             .collect()
@@ -633,7 +633,7 @@ pub fn synth<'py>(
             Arc::new(Stored {
                 profile: p,
                 closure: scene.closure,
-                seconds: 0.0,
+                seconds: None,
             })
         }
     };

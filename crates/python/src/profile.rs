@@ -257,7 +257,7 @@ pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
         inner: Arc::new(Stored {
             profile,
             closure,
-            seconds,
+            seconds: Some(seconds),
         }),
     })
 }
@@ -268,7 +268,8 @@ pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
 pub struct Stored {
     pub profile: Profile,
     pub closure: Box<dyn Closure>,
-    pub seconds: f64,
+    /// None for a profile that was not timed (a fit's best profile).
+    pub seconds: Option<f64>,
 }
 
 /// A steady profile: the solver's mesh as numpy arrays `z` (height z*, in d), `n` (n* = n d³),

@@ -314,3 +314,29 @@ fn merge_refuses_a_missing_or_foreign_part() {
         vec!["a", "b,\"c\"", "", "d"]
     );
 }
+
+#[test]
+fn a_sweep_over_a_scene_in_memory_has_the_rows_of_its_file() {
+    let axes = "closures = [\"garzo-dufty\", \"lun\"]\n[axes]\nheat_input = { log = [1.0, 10.0], points = 3 }\n";
+    let from_file = sweep(&format!("base = \"bed.toml\"\n{axes}")).unwrap();
+    let base = granhydro_integrator::Scene::from_toml(BED).unwrap();
+    let in_memory =
+        Sweep::from_toml_with_base(axes, std::path::Path::new("in memory"), base).unwrap();
+    assert_eq!(in_memory.len(), from_file.len());
+    for k in 0..from_file.len() {
+        assert_eq!(
+            Format::Csv.render(&in_memory, &in_memory.run(k)),
+            Format::Csv.render(&from_file, &from_file.run(k))
+        );
+    }
+    let base = granhydro_integrator::Scene::from_toml(BED).unwrap();
+    let e = Sweep::from_toml_with_base(
+        &format!("base = \"bed.toml\"\n{axes}"),
+        std::path::Path::new("in memory"),
+        base,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("leave `base` out"), "{e}");
+    let e = sweep(axes).unwrap_err();
+    assert!(e.to_string().contains("`base` is missing"), "{e}");
+}
