@@ -58,13 +58,19 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let started = Instant::now();
     let end = sim.config().run.warmup + sim.config().run.duration;
     let chunks = 10;
-    let step = end / chunks as f64;
     let terminal = std::io::stderr().is_terminal();
     // seconds per internal time unit, for a bed (the cube has no SI time)
     let seconds_per_unit = sim.config().units.map(|u| u.time_s);
     let mut balance: Option<f64> = None;
-    while sim.time() < end * (1.0 - 1e-12) {
-        let todo = (step * (1.0 + (sim.time() / step).floor()) - sim.time()).min(end - sim.time());
+    // Chunk boundaries by index: a boundary computed from the current time can round to a step
+    // below the time's resolution, which `run_for` cannot advance (an endless loop at 3.0 s of
+    // examples/sim/n60g15.toml with warmup + duration = 3 s).
+    for chunk in 1..=chunks {
+        let target = end * chunk as f64 / chunks as f64;
+        if sim.time() >= target {
+            continue;
+        }
+        let todo = target - sim.time();
         let mut line = |p: &granhydro_sim::Progress| {
             if terminal {
                 progress_line(seconds_per_unit, balance, p, started);
