@@ -157,3 +157,35 @@ mod tests {
         }
     }
 }
+
+/// One series of an [`XyFigure`]: points (x, y, optional ±1σ of y), drawn as markers with their
+/// error bars, or as a line through them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct XySeries {
+    /// Legend label.
+    pub label: String,
+    /// The points.
+    pub points: Vec<(f64, f64, Option<f64>)>,
+    /// A line through the points instead of markers.
+    pub line: bool,
+}
+
+/// A figure of series against one x axis, with horizontal reference lines (the report's
+/// anisotropy, α, Knudsen-number and NMR figures).
+#[derive(Clone, Debug, PartialEq)]
+pub struct XyFigure {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<XySeries>,
+    /// Horizontal reference lines: (y, legend label).
+    pub references: Vec<(f64, String)>,
+    /// The y range; `None`: the data's, references included. Points outside are not drawn.
+    pub y_range: Option<(f64, f64)>,
+    /// Notes below the panel.
+    pub notes: Vec<String>,
+}

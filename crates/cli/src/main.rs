@@ -49,6 +49,10 @@ mod plot;
 #[cfg(not(feature = "plot"))]
 #[path = "plot_off.rs"]
 mod plot;
+mod report_bed;
+mod report_cmd;
+mod report_fit;
+mod report_md;
 mod scene_args;
 mod simulate_cmd;
 mod solve_cmd;
@@ -96,6 +100,10 @@ enum Command {
     /// Event-driven simulation of the vibrated bed (or a periodic gas): time-averaged
     /// profiles, the floor's power input, velocity distributions and virtual NMR data.
     Simulate(simulate_cmd::SimulateArgs),
+    /// The theory comparison against simulated beds (report file): the fit's heights, joint
+    /// fits of every closure (ε free and fixed), predictions from the simulated heat input, the
+    /// impact velocity, anisotropy, α and the virtual NMR chain, as REPORT.md with figures.
+    Report(report_cmd::ReportArgs),
     /// Derived quantities of an experiment: n_A*, layers, fluidization number, ω*, v0, and
     /// with a heat input the power and mean impact velocity.
     Derive(analysis_cmd::DeriveArgs),
@@ -138,6 +146,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
+        Command::Report(args) => report_cmd::run(args),
         Command::Sweep(args) => sweep_cmd::run_cmd(args),
         Command::Derive(args) => analysis_cmd::derive(args),
         Command::MeanFreePath(args) => analysis_cmd::mfp(args),

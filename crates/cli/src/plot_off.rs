@@ -1,7 +1,7 @@
 //! Built without the `plot` feature: every plot is an input error that says how to get one.
 
 use crate::CliError;
-use crate::figure::{Curve, PhaseMap, PlotSize, SweepSeries};
+use crate::figure::{Curve, PhaseMap, PlotSize, SweepSeries, XyFigure};
 use granhydro_fit::study::{Study, StudyFit};
 
 fn unavailable() -> CliError {
@@ -41,5 +41,9 @@ pub fn work_precision_svg(
 }
 
 pub fn phase_map_svg(_map: &PhaseMap, _size: Option<PlotSize>) -> Result<String, CliError> {
+    Err(unavailable())
+}
+
+pub fn xy_svg(_fig: &XyFigure, _size: Option<PlotSize>) -> Result<String, CliError> {
     Err(unavailable())
 }

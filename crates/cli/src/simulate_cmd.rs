@@ -296,20 +296,27 @@ fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result
     write_atomic(&dir.join("summary.json"), text.as_bytes())
 }
 
-/// The profile in the fit's data format: z, n, T_z, T_x and their errors; bins without a
-/// temperature (no grain sampled) are left out.
+/// The profile in the fit's data format: z, n, T_z, T_x and their errors (`T_err` of T, which
+/// the fit uses; `T_z_err` and `T_x_err` of the components); bins without a temperature (no
+/// grain sampled) or without an error are left out.
 fn profile_csv(p: &granhydro_sim::Profiles) -> String {
-    let mut out = String::from("z,n,T_z,T_x,n_err,T_err\n");
+    let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err\n");
     for i in 0..p.z.len() {
-        let (Some(tz), Some(tx), Some(ne), Some(te)) = (p.t_z[i], p.t_x[i], p.n_err[i], p.t_err[i])
-        else {
+        let (Some(tz), Some(tx), Some(ne), Some(te), Some(tze), Some(txe)) = (
+            p.t_z[i],
+            p.t_x[i],
+            p.n_err[i],
+            p.t_err[i],
+            p.t_z_err[i],
+            p.t_x_err[i],
+        ) else {
             continue;
         };
         if ne > 0.0 && te > 0.0 {
             let _ = writeln!(
                 out,
-                "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e}",
-                p.z[i], p.n[i], tz, tx, ne, te
+                "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e},{:.3e},{:.3e}",
+                p.z[i], p.n[i], tz, tx, ne, te, tze, txe
             );
         }
     }

@@ -10,12 +10,14 @@ mod alpha;
 mod fit;
 mod frame;
 mod phase_map;
+mod series;
 mod svg;
 mod work_precision;
 
 pub use alpha::alpha_svg;
 pub use fit::fit_svg;
 pub use phase_map::phase_map_svg;
+pub use series::xy_svg;
 pub use work_precision::work_precision_svg;
 
 use crate::CliError;

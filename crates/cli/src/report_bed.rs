@@ -1,0 +1,316 @@
+//! One simulated bed as `granhydro report` reads it: the simulation file (the truth: N, ε, the
+//! floor's waveform), the cached outputs of `granhydro simulate` (`summary.json`,
+//! `profile.csv`, `velocities.csv`, `nmr_z.csv`), and the rule that picks the heights a
+//! hydrodynamic fit may take.
+//!
+//! # Which heights a fit takes
+//!
+//! The hydrodynamic model is a continuum above a boundary that supplies heat; the simulated
+//! bed is neither of those everywhere. A bin enters the fit when
+//!
+//! 1. its lower edge lies above the floor's reach: z − w/2 ≥ A* + 1/2 (heights are grain
+//!    centres above the floor's mean surface, the floor rises to A* = Γ/ω*², and a grain touching
+//!    it has its centre half a diameter higher). Below, the time average mixes grains in
+//!    contact with the moving floor with the fluid above it, which the model's boundary
+//!    condition at z0 does not describe;
+//! 2. the local Knudsen number Kn = λ*/H_p (`granhydro_experiment::mfp::knudsen_number`: the
+//!    mean free path of Huan et al. 2004 eq. (B1) over the pressure scale height, the pressure
+//!    p* being the simulated column mass above the bin centre) stays at or below the bound
+//!    `knudsen_max` in this bin and every bin below it down to the floor's reach: the bins
+//!    from the bottom up to the first that is too rarefied. Above it grains fly ballistically
+//!    over many scale heights, the hydrodynamic closure's gradient expansion fails, and the top
+//!    is hot (the temperature rises with height instead of settling), which no closure of the
+//!    registry models;
+//! 3. its error bars are positive (every block saw grains there).
+//!
+//! The contact packing fraction of eq. (B1) is the study's φ0 = 0.60.
+
+use crate::CliError;
+use granhydro_experiment::mfp::knudsen_number;
+use granhydro_experiment::table::{Table, read_text};
+use granhydro_sim::spec::{Config, Geometry, SimSpec};
+use granhydro_sim::walls::Waveform;
+use std::path::Path;
+
+/// The contact packing fraction φ0 of the mean free path (Huan et al. 2004, Appendix B).
+pub const PACKING_FRACTION: f64 = 0.60;
+
+/// One height bin of a simulated profile (hydrodynamic units: d, per d³, m g d).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bin {
+    /// Bin centre, d.
+    pub z: f64,
+    /// Number density, per d³.
+    pub n: f64,
+    /// T_z = m⟨v_z²⟩.
+    pub t_z: f64,
+    /// T_x = m⟨v_x² + v_y²⟩/2.
+    pub t_x: f64,
+    /// Block standard errors of n, T = T_z/3 + 2T_x/3, T_z and T_x.
+    pub n_err: f64,
+    pub t_err: f64,
+    pub t_z_err: f64,
+    pub t_x_err: f64,
+    /// Column mass above the bin centre, grains per d² (the pressure p* of eq. (5)).
+    pub column_mass: f64,
+    /// Local Knudsen number (`None` where eq. (B1) is undefined: n* at or above n0*).
+    pub knudsen: Option<f64>,
+}
+
+impl Bin {
+    /// T = T_z/3 + 2T_x/3 (Huan et al. 2004 §IV.B).
+    pub fn temperature(&self) -> f64 {
+        self.t_z / 3.0 + 2.0 * self.t_x / 3.0
+    }
+}
+
+/// What `summary.json` says about the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorState {
+    /// q0* = (P − floor loss)/area, the heat input into the grains, in m (g/d)^{3/2}.
+    pub heat_input: f64,
+    /// P, the floor's power input, m g^{3/2} d^{1/2}.
+    pub power_input: f64,
+    /// Impulse-weighted mean floor velocity at impact ⟨V⟩_Δp, (g d)^{1/2}.
+    pub impact_velocity: f64,
+    /// Relative error of the impulse balance (impulse rate against N m g).
+    pub impulse_balance_error: f64,
+    /// Relative error of the power balance (input against dissipation).
+    pub energy_balance_error: f64,
+    /// Averaged time, (d/g)^{1/2}.
+    pub measured_time: f64,
+}
+
+/// A simulated bed: its truth and its measured profile.
+#[derive(Clone, Debug)]
+pub struct SimBed {
+    /// The bed's name (its file stem).
+    pub name: String,
+    /// N.
+    pub particles: usize,
+    /// Grain–grain restitution ε.
+    pub restitution: f64,
+    /// Floor amplitude A*, d.
+    pub amplitude: f64,
+    /// ω* = ω (d/g)^{1/2}.
+    pub omega: f64,
+    /// Cross-section of n(z) and q0*, d².
+    pub area: f64,
+    /// d in mm.
+    pub grain_diameter_mm: f64,
+    /// Bin width, d.
+    pub bin_width: f64,
+    /// NMR observation interval Δt, ms (when the file has an `[nmr]` table).
+    pub nmr_interval_ms: Option<f64>,
+    /// The floor's state.
+    pub floor: FloorState,
+    /// The profile, bottom to top.
+    pub bins: Vec<Bin>,
+}
+
+fn input(what: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Input(format!("{}: {e}", what.display()))
+}
+
+/// The simulation file's validated configuration.
+pub fn read_config(path: &Path) -> Result<Config, CliError> {
+    let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
+    let spec = SimSpec::from_toml_str(&text).map_err(|e| input(path, e))?;
+    spec.validate().map_err(|e| input(path, e))
+}
+
+impl SimBed {
+    /// Reads the bed `name`: simulation file `spec`, outputs in `dir`.
+    pub fn read(name: &str, spec: &Path, dir: &Path) -> Result<SimBed, CliError> {
+        let config = read_config(spec)?;
+        let Geometry::Bed {
+            waveform:
+                Waveform::Sine {
+                    amplitude,
+                    angular_frequency,
+                },
+            density_area,
+            ..
+        } = config.geometry
+        else {
+            return Err(input(
+                spec,
+                "the report compares vibrated beds on a sine floor: give [container] and a \
+                 [floor] with waveform = \"sine\"",
+            ));
+        };
+        let units = config
+            .units
+            .ok_or_else(|| input(spec, "a bed has SI units"))?;
+        let bins = read_profile(&dir.join("profile.csv"))?;
+        Ok(SimBed {
+            name: name.to_owned(),
+            particles: config.particles,
+            restitution: config.restitution,
+            amplitude,
+            omega: angular_frequency,
+            area: density_area,
+            grain_diameter_mm: units.length_mm,
+            bin_width: config.run.bin_width,
+            nmr_interval_ms: config.nmr.map(|n| n.interval * units.time_s * 1e3),
+            floor: read_floor(&dir.join("summary.json"))?,
+            bins,
+        })
+    }
+
+    /// n_A* = N/area, grains per d².
+    pub fn area_density(&self) -> f64 {
+        self.particles as f64 / self.area
+    }
+
+    /// Γ = A* ω*².
+    pub fn gamma(&self) -> f64 {
+        self.amplitude * self.omega * self.omega
+    }
+
+    /// The peak floor velocity v0 = A ω = Γ g/ω, (g d)^{1/2}.
+    pub fn peak_floor_velocity(&self) -> f64 {
+        self.amplitude * self.omega
+    }
+
+    /// The lowest height a fit takes: the floor's reach for grain centres, A* + 1/2.
+    pub fn floor_reach(&self) -> f64 {
+        self.amplitude + 0.5
+    }
+
+    /// Indices of the bins a fit takes (the module's rule), bottom to top.
+    pub fn fitted_bins(&self, knudsen_max: f64) -> Vec<usize> {
+        let reach = self.floor_reach();
+        let mut out = Vec::new();
+        for (i, b) in self.bins.iter().enumerate() {
+            if b.z - 0.5 * self.bin_width < reach {
+                continue;
+            }
+            if b.knudsen.is_some_and(|k| k > knudsen_max) {
+                break;
+            }
+            if b.n_err > 0.0 && b.t_err > 0.0 {
+                out.push(i);
+            }
+        }
+        out
+    }
+
+    /// The fitted bins as a data file in the format `granhydro fit` reads.
+    pub fn fit_csv(&self, bins: &[usize]) -> String {
+        let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err\n");
+        for &i in bins {
+            let b = &self.bins[i];
+            out.push_str(&format!(
+                "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e},{:.3e},{:.3e}\n",
+                b.z, b.n, b.t_z, b.t_x, b.n_err, b.t_err, b.t_z_err, b.t_x_err
+            ));
+        }
+        out
+    }
+}
+
+/// The profile of `profile.csv`, with the column mass above each bin centre (the sum of n w
+/// over the bins above plus half the bin's own) and the local Knudsen number.
+fn read_profile(path: &Path) -> Result<Vec<Bin>, CliError> {
+    let (text, file) = read_text(path).map_err(|e| CliError::Input(e.to_string()))?;
+    let names = [
+        "z", "n", "T_z", "T_x", "n_err", "T_err", "T_z_err", "T_x_err",
+    ];
+    let t = Table::parse(&text, &file, &names, &[]).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut bins: Vec<Bin> = (0..t.rows())
+        .map(|r| Bin {
+            z: t.get(r, "z"),
+            n: t.get(r, "n"),
+            t_z: t.get(r, "T_z"),
+            t_x: t.get(r, "T_x"),
+            n_err: t.get(r, "n_err"),
+            t_err: t.get(r, "T_err"),
+            t_z_err: t.get(r, "T_z_err"),
+            t_x_err: t.get(r, "T_x_err"),
+            column_mass: 0.0,
+            knudsen: None,
+        })
+        .collect();
+    if bins.len() < 2 || bins.windows(2).any(|w| !(w[1].z > w[0].z)) {
+        return Err(input(path, "needs at least two bins in increasing height"));
+    }
+    // bins without grains are not written, so the width is the smallest spacing
+    let width = bins
+        .windows(2)
+        .map(|w| w[1].z - w[0].z)
+        .fold(f64::INFINITY, f64::min);
+    let mut above = 0.0;
+    for b in bins.iter_mut().rev() {
+        b.column_mass = above + 0.5 * b.n * width;
+        above += b.n * width;
+        b.knudsen = knudsen_number(b.n, b.column_mass, PACKING_FRACTION).ok();
+    }
+    Ok(bins)
+}
+
+/// The floor's state from `summary.json`.
+fn read_floor(path: &Path) -> Result<FloorState, CliError> {
+    let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| input(path, e))?;
+    let get = |key: &str| {
+        v["bed"][key]
+            .as_f64()
+            .or_else(|| v[key].as_f64())
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                input(
+                    path,
+                    format!("no finite `{key}` (a vibrated bed's summary)"),
+                )
+            })
+    };
+    Ok(FloorState {
+        heat_input: get("heat_input")?,
+        power_input: get("power_input")?,
+        impact_velocity: get("impact_velocity")?,
+        impulse_balance_error: get("impulse_balance_error")?,
+        energy_balance_error: get("energy_balance_error")?,
+        measured_time: get("measured_time")?,
+    })
+}
+
+/// One velocity distribution of `velocities.csv`: a height slice and its pdfs of v_z and v_x.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocitySlice {
+    /// Slice centre, d.
+    pub z: f64,
+    /// Velocity bin centres, (g d)^{1/2}.
+    pub v: Vec<f64>,
+    /// pdf of v_z and of v_x.
+    pub pdf_z: Vec<f64>,
+    pub pdf_x: Vec<f64>,
+    /// Grain-samples in the slice.
+    pub samples: f64,
+}
+
+/// The velocity distributions of `velocities.csv`, by slice.
+pub fn read_velocities(path: &Path) -> Result<Vec<VelocitySlice>, CliError> {
+    let (text, file) = read_text(path).map_err(|e| CliError::Input(e.to_string()))?;
+    let names = ["z_low", "z_high", "v", "pdf_v_z", "pdf_v_x", "samples"];
+    let t = Table::parse(&text, &file, &names, &[]).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut out: Vec<VelocitySlice> = Vec::new();
+    for r in 0..t.rows() {
+        let z = 0.5 * (t.get(r, names[0]) + t.get(r, names[1]));
+        if out.last().is_none_or(|s| s.z != z) {
+            out.push(VelocitySlice {
+                z,
+                v: Vec::new(),
+                pdf_z: Vec::new(),
+                pdf_x: Vec::new(),
+                samples: t.get(r, "samples"),
+            });
+        }
+        if let Some(s) = out.last_mut() {
+            s.v.push(t.get(r, names[2]));
+            s.pdf_z.push(t.get(r, names[3]));
+            s.pdf_x.push(t.get(r, names[4]));
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,155 @@
+//! The fits and predictions of `granhydro report`, all through the study fit of
+//! `granhydro_fit::study` (the same residuals `granhydro fit` minimizes):
+//!
+//! - a group's joint fit per closure: per bed z0 and q0*, one shared ε (free, or fixed at the
+//!   simulation's value);
+//! - each bed's share of χ² at the fitted parameters (the residuals of its own heights), so
+//!   closures can be ranked bed by bed: with the same two parameters per bed, the per-bed AIC
+//!   χ²_b + 2·2 orders closures as χ²_b does;
+//! - the prediction: the profile at the true ε and the simulated heat input q0* (summary.json),
+//!   no parameter fitted, with the model's floor z0 = 1/2 (a grain centre on the floor's mean
+//!   surface), and again with z0 alone chosen to minimize the bed's χ² (one parameter).
+
+use crate::report_bed::SimBed;
+use granhydro_fit::study::{Study, StudyFit, StudyModel, fit_study};
+use granhydro_lsq::Model;
+
+/// The predicted floor height of the model, d above the floor's mean surface (grain centres).
+pub const PREDICTED_FLOOR: f64 = 0.5;
+
+/// One closure's joint fit of a group.
+pub struct ClosureFit {
+    /// The closure's registry name.
+    pub closure: String,
+    /// The fit, or why it failed.
+    pub outcome: Result<FittedGroup, String>,
+}
+
+/// A successful joint fit.
+pub struct FittedGroup {
+    /// The study fit.
+    pub fit: StudyFit,
+    /// χ² of each bed's residuals at the fitted parameters.
+    pub bed_chi2: Vec<f64>,
+}
+
+/// The residual count of each data set of `study` (n and T at every height).
+pub fn residual_counts(study: &Study) -> Vec<usize> {
+    study.datasets.iter().map(|d| 2 * d.data.z.len()).collect()
+}
+
+/// χ² of each data set at parameters `x` (the study's layout) for closure `name`.
+pub fn bed_chi2(study: &Study, name: &str, x: &[f64]) -> Result<Vec<f64>, String> {
+    let model = StudyModel::new(study, Some(name)).map_err(|e| e.to_string())?;
+    let mut r = vec![0.0; model.residual_count()];
+    model.residuals(x, &mut r).map_err(|e| e.to_string())?;
+    let mut out = Vec::new();
+    let mut at = 0;
+    for n in residual_counts(study) {
+        out.push(r[at..at + n].iter().map(|v| v * v).sum());
+        at += n;
+    }
+    Ok(out)
+}
+
+/// Fits `study` with every closure of `closures`.
+pub fn fit_closures(study: &Study, closures: &[String]) -> Vec<ClosureFit> {
+    closures
+        .iter()
+        .map(|name| {
+            let outcome = fit_study(study, Some(name), None)
+                .map_err(|e| e.to_string())
+                .and_then(|fit| {
+                    let x: Vec<f64> = fit.result.parameters.iter().map(|p| p.value).collect();
+                    let bed_chi2 = bed_chi2(study, name, &x)?;
+                    Ok(FittedGroup { fit, bed_chi2 })
+                });
+            ClosureFit {
+                closure: name.clone(),
+                outcome,
+            }
+        })
+        .collect()
+}
+
+/// One bed's prediction by one closure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Predicted {
+    /// χ² with z0 = [`PREDICTED_FLOOR`].
+    pub chi2: f64,
+    /// The z0 that minimizes the bed's χ², d.
+    pub best_floor: f64,
+    /// χ² there.
+    pub best_chi2: f64,
+}
+
+/// The predictions of closure `name` for every bed of `study` (whose ε must be the true one and
+/// whose start heat inputs the simulated q0*): per bed, or why it failed.
+pub fn predict(study: &Study, name: &str, beds: &[SimBed]) -> Vec<Result<Predicted, String>> {
+    let layout = study.layout();
+    let mut x: Vec<f64> = match study.parameters() {
+        Ok(p) => p.iter().map(|p| p.value).collect(),
+        Err(e) => return vec![Err(e.to_string()); beds.len()],
+    };
+    for at in &layout {
+        x[at.floor] = PREDICTED_FLOOR;
+    }
+    let at_floor = match bed_chi2(study, name, &x) {
+        Ok(c) => c,
+        Err(e) => return vec![Err(e); beds.len()],
+    };
+    layout
+        .iter()
+        .zip(beds)
+        .enumerate()
+        .map(|(i, (at, bed))| {
+            let mut y = x.clone();
+            let mut chi2 = |z0: f64| {
+                y[at.floor] = z0;
+                bed_chi2(study, name, &y).map(|c| c[i])
+            };
+            let (best_floor, best_chi2) = golden_minimum(&mut chi2, -1.0, bed.floor_reach() + 1.0)?;
+            Ok(Predicted {
+                chi2: at_floor[i],
+                best_floor,
+                best_chi2,
+            })
+        })
+        .collect()
+}
+
+/// The minimum of f on [a, b] by golden-section search to 1e-4 (f unimodal there; a bed's χ²
+/// against its floor height is, near its minimum).
+fn golden_minimum(
+    f: &mut dyn FnMut(f64) -> Result<f64, String>,
+    mut a: f64,
+    mut b: f64,
+) -> Result<(f64, f64), String> {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    while b - a > 1e-4 {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - r * (b - a);
+            fc = f(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + r * (b - a);
+            fd = f(d)?;
+        }
+    }
+    Ok(if fc < fd { (c, fc) } else { (d, fd) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn golden_section_finds_a_parabolas_minimum() {
+        let mut f = |x: f64| Ok((x - 0.3).powi(2) + 2.0);
+        let (x, y) = golden_minimum(&mut f, -1.0, 2.0).expect("finite");
+        assert!((x - 0.3).abs() < 1e-4 && (y - 2.0).abs() < 1e-8);
+    }
+}

@@ -1,0 +1,742 @@
+//! `REPORT.md`, its figures (`figures/*.svg`) and `report.json`: the numbers of a
+//! [`Report`], each with its statistical uncertainty, and the figures the issue asks for.
+
+use crate::CliError;
+use crate::figure::{XyFigure, XySeries};
+use crate::output::write_atomic;
+use crate::plot::{fit_svg, xy_svg};
+use crate::report_bed::{SimBed, read_velocities};
+use crate::report_cmd::{Group, Report};
+use crate::report_fit::{FittedGroup, PREDICTED_FLOOR, residual_counts};
+use granhydro_experiment::nmr::{read_qspace, reduce_slice};
+use granhydro_experiment::shapes::{Curve, fit_stretched_exponential};
+use granhydro_fit::synth::model_at;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The study's ⟨v_i⟩/v0 (Huan et al. 2004, Table I) by (N, Γ).
+const STUDY_RATIOS: [(usize, f64, f64); 4] = [
+    (45, 15.0, 0.185),
+    (60, 15.0, 0.143),
+    (80, 15.0, 0.110),
+    (60, 18.0, 0.168),
+];
+
+/// Velocity slices with fewer grain-samples are not fitted for α.
+const MIN_ALPHA_SAMPLES: f64 = 1e4;
+/// Bins above this height scale are left out of the anisotropy and pull figures: n below.
+const MIN_FIGURE_DENSITY: f64 = 1e-3;
+
+/// `value ± err` with the error to two significant digits and the value to match.
+pub fn pm(value: f64, err: Option<f64>) -> String {
+    match err.filter(|e| e.is_finite() && *e > 0.0) {
+        Some(e) => {
+            let digits = (1 - e.log10().floor() as i32).clamp(0, 8) as usize;
+            format!("{value:.digits$} ± {e:.digits$}")
+        }
+        None => format!("{value:.4}"),
+    }
+}
+
+fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Io(format!("cannot write {}: {e}", path.display()))
+}
+
+/// Writes the report under `out`.
+pub fn write(report: &Report, out: &Path) -> Result<(), CliError> {
+    let figures = out.join("figures");
+    std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# granhydro against the event-driven simulation\n\n\
+         Written by `granhydro report` (regenerate with `bash examples/report/run.sh`; the \
+         simulations behind it with `bash examples/report/simulate.sh --force`). Every number \
+         below is computed from the cached simulation outputs in `data/`; ± is one standard \
+         error (fits: the curvature of χ² at its minimum; simulated profiles: block averages).\n"
+    );
+    section_beds(&mut md, report);
+    section_errors(&mut md, report);
+    let mut groups_json = Vec::new();
+    for g in &report.groups {
+        section_group(&mut md, report, g, &figures)?;
+        groups_json.push(group_json(report, g));
+    }
+    section_impact(&mut md, report);
+    section_profiles(&mut md, report, &figures)?;
+    section_alpha(&mut md, report, &figures)?;
+    section_nmr(&mut md, report, &figures)?;
+    section_findings(&mut md, report);
+    write_atomic(&out.join("REPORT.md"), md.as_bytes())?;
+    let j = json!({ "knudsen_max": report.knudsen_max, "groups": groups_json });
+    let text = serde_json::to_string_pretty(&j).map_err(|e| CliError::Numerical(e.to_string()))?;
+    write_atomic(&out.join("report.json"), text.as_bytes())
+}
+
+fn all_beds(report: &Report) -> impl Iterator<Item = (&Group, usize, &SimBed)> {
+    report
+        .groups
+        .iter()
+        .flat_map(|g| g.beds.iter().enumerate().map(move |(i, b)| (g, i, b)))
+}
+
+fn section_beds(md: &mut String, report: &Report) {
+    let _ = writeln!(
+        md,
+        "## The beds and the heights a fit takes\n\n\
+         A fit takes the bins whose lower edge lies above the floor's reach A* + 1/2 (grain \
+         centres above the floor's mean surface) and whose local Knudsen number \
+         Kn = λ*/H_p (mean free path of eq. (B1) over the pressure scale height, from the \
+         simulated column mass) stays at or below {} from there up: the continuum region. \
+         The rule and its reasons are in `crates/cli/src/report_bed.rs`.\n\n\
+         | bed | N | ε | Γ | n_A* | A* [d] | fitted z [d] | bins | mass fitted | Kn at top | impulse balance | power balance |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|",
+        report.knudsen_max
+    );
+    for (g, i, b) in all_beds(report) {
+        let f = &g.fitted[i];
+        let (lo, hi) = (&b.bins[f[0]], &b.bins[f[f.len() - 1]]);
+        let mass: f64 = f.iter().map(|&k| b.bins[k].n * b.bin_width).sum();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1} | {:.3} | {:.3} | {:.2}–{:.2} | {} | {:.1} % | {:.2} | {:+.1e} | {:+.1e} |",
+            b.name,
+            b.particles,
+            b.restitution,
+            b.gamma(),
+            b.area_density(),
+            b.amplitude,
+            lo.z,
+            hi.z,
+            f.len(),
+            100.0 * mass / b.area_density(),
+            hi.knudsen.unwrap_or(f64::NAN),
+            b.floor.impulse_balance_error,
+            b.floor.energy_balance_error,
+        );
+    }
+    md.push('\n');
+}
+
+/// Standardized differences of two runs' profiles: (count, RMS) for n and for T over the bins
+/// both resolve with n above [`MIN_FIGURE_DENSITY`].
+fn seed_pulls(a: &SimBed, b: &SimBed) -> ((usize, f64), (usize, f64)) {
+    let mut dn = Vec::new();
+    let mut dt = Vec::new();
+    for x in &a.bins {
+        let Some(y) = b.bins.iter().find(|y| (y.z - x.z).abs() < 1e-6) else {
+            continue;
+        };
+        if x.n < MIN_FIGURE_DENSITY || y.n < MIN_FIGURE_DENSITY {
+            continue;
+        }
+        dn.push((x.n - y.n) / x.n_err.hypot(y.n_err));
+        dt.push((x.temperature() - y.temperature()) / x.t_err.hypot(y.t_err));
+    }
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    ((dn.len(), rms(&dn)), (dt.len(), rms(&dt)))
+}
+
+fn section_errors(md: &mut String, report: &Report) {
+    let Some((a, b)) = &report.seeds else { return };
+    let ((nn, rn), (nt, rt)) = seed_pulls(a, b);
+    let _ = writeln!(
+        md,
+        "## Are the simulated error bars honest?\n\n\
+         The profiles' errors are standard errors of block means (40 blocks of 15 s; the bed \
+         forgets its state within a few vibration periods, 0.02 s each, so the block means are \
+         independent). Two runs of `{}` with different seeds test them: the difference of the \
+         two runs in a bin over the combined error is a standard normal variable if the errors \
+         are right. Over the {nn} bins with n* > {MIN_FIGURE_DENSITY} its RMS is **{rn:.2}** for n \
+         and **{rt:.2}** for T (over {nt} bins; expected 1, with a sampling spread of about \
+         {:.2}). An error estimated from 40 blocks is itself uncertain by 1/√78 ≈ 11 %, which \
+         the fits' χ² statistics ignore; neighbouring bins and n and T of one bin are correlated \
+         (the same grains), which the fits also ignore, so the quoted fit errors are somewhat \
+         optimistic.\n",
+        a.name,
+        (0.5 / nn.max(1) as f64).sqrt()
+    );
+}
+
+fn group_json(report: &Report, g: &Group) -> serde_json::Value {
+    let fits = |v: &[crate::report_fit::ClosureFit]| {
+        v.iter()
+            .map(|c| match &c.outcome {
+                Ok(f) => json!({
+                    "closure": c.closure,
+                    "chi2": f.fit.result.chi2, "dof": f.fit.result.dof,
+                    "reduced_chi2": f.fit.result.reduced_chi2,
+                    "aic": f.fit.result.aic, "bic": f.fit.result.bic,
+                    "bed_chi2": f.bed_chi2,
+                    "parameters": f.fit.result.parameters.iter().map(|p| json!({
+                        "name": p.name, "value": p.value, "stderr": p.stderr,
+                    })).collect::<Vec<_>>(),
+                    "warnings": f.fit.warnings,
+                }),
+                Err(e) => json!({ "closure": c.closure, "error": e }),
+            })
+            .collect::<Vec<_>>()
+    };
+    let predictions: Vec<_> = report
+        .closures
+        .iter()
+        .zip(&g.predictions)
+        .map(|(c, p)| {
+            json!({ "closure": c, "beds": p.iter().map(|r| match r {
+                Ok(p) => json!({ "chi2": p.chi2, "best_floor": p.best_floor, "best_chi2": p.best_chi2 }),
+                Err(e) => json!({ "error": e }),
+            }).collect::<Vec<_>>() })
+        })
+        .collect();
+    json!({
+        "name": g.name,
+        "true_restitution": g.beds[0].restitution,
+        "beds": g.beds.iter().map(|b| json!({
+            "name": b.name, "heat_input": b.floor.heat_input, "power_input": b.floor.power_input,
+            "impact_velocity": b.floor.impact_velocity, "area_density": b.area_density(),
+        })).collect::<Vec<_>>(),
+        "residuals": residual_counts(&g.free),
+        "fits_free": fits(&g.fits_free),
+        "fits_fixed": fits(&g.fits_fixed),
+        "predictions": predictions,
+    })
+}
+
+fn section_group(
+    md: &mut String,
+    report: &Report,
+    g: &Group,
+    figures: &Path,
+) -> Result<(), CliError> {
+    let truth = g.beds[0].restitution;
+    let _ = writeln!(
+        md,
+        "## {}: joint fits (true ε = {truth})\n\n\
+         Every closure fitted to the beds {} at once: per bed z0 and q0*, one shared ε. \
+         Study files: `fits/{}/study.toml` (ε free) and `study-fixed.toml` (ε fixed). σ is the \
+         fit's standard error from the simulated error bars; where χ²/dof ≫ 1 the model is \
+         wrong beyond the statistics and σ·√(χ²/dof) (the error inflated until χ²/dof = 1) is \
+         the more honest scale of ε's uncertainty, though a bias of that size is no statistical \
+         error at all.\n\n\
+         | closure | χ² (ε free) | dof | χ²/dof | AIC | BIC | fitted ε | (ε − ε_true)/σ | σ·√(χ²/dof) | χ² (ε fixed) | χ²/dof | AIC | BIC |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        g.title,
+        g.beds
+            .iter()
+            .map(|b| format!("`{}`", b.name))
+            .collect::<Vec<_>>()
+            .join(", "),
+        g.name
+    );
+    for (free, fixed) in g.fits_free.iter().zip(&g.fits_fixed) {
+        let eps = match &free.outcome {
+            Ok(f) => {
+                let p = &f.fit.result.parameters[0];
+                let pull = p.stderr.map_or(f64::NAN, |s| (p.value - truth) / s);
+                let scaled = p
+                    .stderr
+                    .map_or(f64::NAN, |s| s * f.fit.result.reduced_chi2.sqrt());
+                format!("{} | {pull:+.1} | {scaled:.1e}", pm(p.value, p.stderr))
+            }
+            Err(_) => " | | ".into(),
+        };
+        let [c2, dof, red, aic, bic] = fit_columns(&free.outcome);
+        let [f2, _, fred, faic, fbic] = fit_columns(&fixed.outcome);
+        let _ = writeln!(
+            md,
+            "| {} | {c2} | {dof} | {red} | {aic} | {bic} | {eps} | {f2} | {fred} | {faic} | {fbic} |",
+            free.closure
+        );
+    }
+    for c in g.fits_free.iter().chain(&g.fits_fixed) {
+        match &c.outcome {
+            Err(e) => {
+                let _ = writeln!(md, "\n- `{}` failed: {e}", c.closure);
+            }
+            Ok(f) if !f.fit.warnings.is_empty() => {
+                let _ = writeln!(
+                    md,
+                    "\n- `{}`{}: {}",
+                    c.closure,
+                    if f.fit.result.parameters[0].fixed {
+                        " (ε fixed)"
+                    } else {
+                        ""
+                    },
+                    f.fit.warnings.join("; ")
+                );
+            }
+            Ok(_) => {}
+        }
+    }
+    md.push('\n');
+    for (i, b) in g.beds.iter().enumerate() {
+        bed_table(md, report, g, i, b);
+    }
+    let ok: Vec<_> = g
+        .fits_free
+        .iter()
+        .filter_map(|c| c.outcome.as_ref().ok().map(|f| f.fit.clone()))
+        .collect();
+    if !ok.is_empty() {
+        let name = format!("fit-{}.svg", g.name);
+        write_atomic(
+            &figures.join(&name),
+            fit_svg(&g.free, &ok, None)?.as_bytes(),
+        )?;
+        let _ = writeln!(
+            md,
+            "![the fitted heights of {} with every closure (ε free)](figures/{name})\n",
+            g.title
+        );
+    }
+    Ok(())
+}
+
+/// χ², dof, χ²/dof, AIC and BIC of a fit as table cells.
+fn fit_columns(f: &Result<FittedGroup, String>) -> [String; 5] {
+    match f {
+        Ok(f) => {
+            let r = &f.fit.result;
+            [
+                format!("{:.1}", r.chi2),
+                r.dof.to_string(),
+                format!("{:.2}", r.reduced_chi2),
+                format!("{:.1}", r.aic),
+                format!("{:.1}", r.bic),
+            ]
+        }
+        Err(_) => [
+            "failed".into(),
+            String::new(),
+            String::new(),
+            String::new(),
+            String::new(),
+        ],
+    }
+}
+
+fn bed_table(md: &mut String, report: &Report, g: &Group, i: usize, b: &SimBed) {
+    let points = residual_counts(&g.free)[i];
+    let _ = writeln!(
+        md,
+        "**{}** — simulated q0* = {:.4} ({} residuals). χ²_b is the bed's share of χ² (per \
+         residual); the per-bed AIC χ²_b + 4 ranks closures as χ²_b does. The prediction takes \
+         the true ε and the simulated q0*, nothing fitted, with z0 = {PREDICTED_FLOOR} (and with \
+         the best z0 alone).\n\n\
+         | closure | fitted q0* | q0*/q0*_sim | z0 [d] | χ²_b/res (ε free) | χ²_b/res (ε fixed) | predicted χ²_b/res | best z0 | χ²_b/res there |\n\
+         |---|---|---|---|---|---|---|---|---|",
+        b.name, b.floor.heat_input, points
+    );
+    let at = g.free.layout()[i];
+    for (k, c) in report.closures.iter().enumerate() {
+        let free = g.fits_free[k].outcome.as_ref().ok();
+        let fixed = g.fits_fixed[k].outcome.as_ref().ok();
+        let q = free.map_or(" | ".into(), |f| {
+            let p = &f.fit.result.parameters[at.heat_input];
+            format!(
+                "{} | {}",
+                pm(p.value, p.stderr),
+                pm(
+                    p.value / b.floor.heat_input,
+                    p.stderr.map(|s| s / b.floor.heat_input)
+                )
+            )
+        });
+        let z = free.map_or(String::new(), |f| {
+            let p = &f.fit.result.parameters[at.floor];
+            pm(p.value, p.stderr)
+        });
+        let per = |f: Option<&FittedGroup>| {
+            f.map_or("failed".into(), |f| {
+                format!("{:.2}", f.bed_chi2[i] / points as f64)
+            })
+        };
+        let pred = match &g.predictions[k][i] {
+            Ok(p) => format!(
+                "{:.1} | {:.2} | {:.2}",
+                p.chi2 / points as f64,
+                p.best_floor,
+                p.best_chi2 / points as f64
+            ),
+            Err(_) => "failed | | ".into(),
+        };
+        let _ = writeln!(
+            md,
+            "| {c} | {q} | {z} | {} | {} | {pred} |",
+            per(free),
+            per(fixed)
+        );
+    }
+    md.push('\n');
+}
+
+fn section_impact(md: &mut String, report: &Report) {
+    let _ = writeln!(
+        md,
+        "## The floor's power and the impact velocity\n\n\
+         P is the simulated floor power input (units m g^{{3/2}} d^{{1/2}}), q0*_sim = (P − floor \
+         loss)/area the heat the grains receive. The study infers ⟨v_i⟩ = P/(2 N m g) from its \
+         fitted q0* (⟨v_i⟩* = q0*/(2 n_A*)); the simulation measures the impulse-weighted floor \
+         velocity at impact ⟨V⟩_Δp = Σ V Δp / Σ Δp directly. The floor's work is Σ V Δp, so \
+         P = (impulse rate) ⟨V⟩_Δp = N m g ⟨V⟩_Δp in a steady state for any floor restitution \
+         (docs/physics/model.md §3.4): the columns P/(2Nmg) and ⟨V⟩_Δp/2 agree up to the \
+         impulse balance, and the study's ⟨v_i⟩ is half the impulse-weighted floor velocity. \
+         The test of the study's inference is its last columns: the ⟨v_i⟩ a fitted q0* implies \
+         against the simulated one. Velocities in (g d)^{{1/2}}; v0 = A ω the peak floor velocity. The fitted q0* \
+         is Garzó–Dufty's (ε free).\n\n\
+         | bed | P | q0*_sim | fitted q0* | ⟨V⟩_Δp (direct) | P/(2Nmg) | ⟨V⟩_Δp/2 | fitted q0*/(2n_A*) | v0 | ⟨V⟩_Δp/(2v0) | fitted ⟨v_i⟩/v0 | study's ⟨v_i⟩/v0 |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (g, i, b) in all_beds(report) {
+        let at = g.free.layout()[i];
+        let gd = report.closures.iter().position(|c| c == "garzo-dufty");
+        let fitted = gd
+            .and_then(|k| g.fits_free[k].outcome.as_ref().ok())
+            .map(|f| &f.fit.result.parameters[at.heat_input]);
+        let na = b.area_density();
+        let v0 = b.peak_floor_velocity();
+        let study = STUDY_RATIOS
+            .iter()
+            .find(|s| s.0 == b.particles && (s.1 - b.gamma()).abs() < 0.05 && b.restitution == 0.87)
+            .map_or("—".into(), |s| format!("{}", s.2));
+        let _ = writeln!(
+            md,
+            "| {} | {:.2} | {:.3} | {} | {:.3} | {:.3} | {:.3} | {} | {:.3} | {:.3} | {} | {study} |",
+            b.name,
+            b.floor.power_input,
+            b.floor.heat_input,
+            fitted.map_or("—".into(), |p| pm(p.value, p.stderr)),
+            b.floor.impact_velocity,
+            b.floor.power_input / (2.0 * b.particles as f64),
+            b.floor.impact_velocity / 2.0,
+            fitted.map_or("—".into(), |p| pm(
+                p.value / (2.0 * na),
+                p.stderr.map(|s| s / (2.0 * na))
+            )),
+            v0,
+            b.floor.impact_velocity / (2.0 * v0),
+            fitted.map_or("—".into(), |p| pm(
+                p.value / (2.0 * na * v0),
+                p.stderr.map(|s| s / (2.0 * na * v0))
+            )),
+        );
+    }
+    md.push('\n');
+}
+
+/// Figures of the simulated profiles: T_z/T_x, the local Knudsen number and the pulls of the
+/// best closure's fit against height.
+fn section_profiles(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+    let mut aniso = Vec::new();
+    let mut kn = Vec::new();
+    let mut pulls = Vec::new();
+    for (g, i, b) in all_beds(report) {
+        let shown: Vec<_> = b
+            .bins
+            .iter()
+            .filter(|x| x.n >= MIN_FIGURE_DENSITY && x.z - 0.5 * b.bin_width >= b.floor_reach())
+            .collect();
+        aniso.push(XySeries {
+            label: b.name.clone(),
+            points: shown
+                .iter()
+                .map(|x| {
+                    let r = x.t_z / x.t_x;
+                    (
+                        x.z,
+                        r,
+                        Some(r * (x.t_z_err / x.t_z).hypot(x.t_x_err / x.t_x)),
+                    )
+                })
+                .collect(),
+            line: false,
+        });
+        kn.push(XySeries {
+            label: b.name.clone(),
+            points: shown
+                .iter()
+                .filter_map(|x| Some((x.z, x.knudsen?, None)))
+                .collect(),
+            line: true,
+        });
+        let best = best_closure(g, i);
+        if let Some((k, f)) = best {
+            let (profile, z0) = (&f.fit.profiles[i], f.fit.floor(i));
+            pulls.push(XySeries {
+                label: format!("{} ({})", b.name, report.closures[k]),
+                points: shown
+                    .iter()
+                    .filter_map(|x| {
+                        let (_, t) = model_at(profile, x.z, z0)?;
+                        Some((x.z, (t - x.temperature()) / x.t_err, None))
+                    })
+                    .collect(),
+                line: true,
+            });
+        }
+    }
+    let fig =
+        |title: &str, y: &str, series: Vec<XySeries>, refs: Vec<(f64, String)>, range| XyFigure {
+            title: title.into(),
+            x_label: "height z [d]".into(),
+            y_label: y.into(),
+            series,
+            references: refs,
+            y_range: range,
+            notes: Vec::new(),
+        };
+    let list = [
+        (
+            "anisotropy.svg",
+            fig(
+                "temperature anisotropy T_z/T_x against height",
+                "T_z / T_x",
+                aniso,
+                vec![(1.0, "isotropic".into())],
+                None,
+            ),
+        ),
+        (
+            "knudsen.svg",
+            fig(
+                "local Knudsen number λ*/H_p against height",
+                "Kn",
+                kn,
+                vec![(report.knudsen_max, "the fit's bound".into())],
+                Some((0.0, 3.0 * report.knudsen_max)),
+            ),
+        ),
+        (
+            "pulls.svg",
+            fig(
+                "temperature pulls (model − simulation)/σ of each bed's best closure",
+                "pull of T",
+                pulls,
+                vec![(0.0, "perfect".into())],
+                Some((-30.0, 30.0)),
+            ),
+        ),
+    ];
+    for (name, f) in &list {
+        write_atomic(&figures.join(name), xy_svg(f, None)?.as_bytes())?;
+    }
+    let _ = writeln!(
+        md,
+        "## Profiles: anisotropy, rarefaction, where the fits fail\n\n\
+         Above the floor's reach, bins with n* ≥ {MIN_FIGURE_DENSITY}. The pulls are those of \
+         each bed's best closure (smallest χ²_b, ε free) over every shown height, fitted or \
+         not: where the fit's heights end (Kn = {}), the model's T departs from the simulation's.\n\n\
+         ![T_z/T_x against height](figures/anisotropy.svg)\n\n\
+         ![local Knudsen number](figures/knudsen.svg)\n\n\
+         ![temperature pulls](figures/pulls.svg)\n",
+        report.knudsen_max
+    );
+    Ok(())
+}
+
+/// The closure with the smallest χ²_b of bed `i` (ε free): (index, fit).
+fn best_closure(g: &Group, i: usize) -> Option<(usize, &FittedGroup)> {
+    g.fits_free
+        .iter()
+        .enumerate()
+        .filter_map(|(k, c)| c.outcome.as_ref().ok().map(|f| (k, f)))
+        .min_by(|a, b| a.1.bed_chi2[i].total_cmp(&b.1.bed_chi2[i]))
+}
+
+fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+    let Some(g) = report.groups.first() else {
+        return Ok(());
+    };
+    let mut series = Vec::new();
+    for b in &g.beds {
+        let slices = read_velocities(&report.data.join(&b.name).join("velocities.csv"))?;
+        for (label, vertical) in [("v_z", true), ("v_x", false)] {
+            let points = slices
+                .iter()
+                .filter(|s| s.samples >= MIN_ALPHA_SAMPLES && s.z - 0.5 >= b.floor_reach())
+                .filter_map(|s| {
+                    let y = if vertical { &s.pdf_z } else { &s.pdf_x };
+                    let curve = Curve {
+                        x: s.v.clone(),
+                        y: y.clone(),
+                        err: None,
+                    };
+                    let fit = fit_stretched_exponential(&curve).ok()?;
+                    let a = &fit.parameters[3];
+                    Some((s.z, a.value, a.stderr))
+                })
+                .collect();
+            series.push(XySeries {
+                label: format!("{} {label}", b.name),
+                points,
+                line: false,
+            });
+        }
+    }
+    let fig = XyFigure {
+        title: format!(
+            "stretching exponent α of the velocity distributions, {}",
+            g.title
+        ),
+        x_label: "height z [d] (slice centre)".into(),
+        y_label: "α".into(),
+        series,
+        references: vec![(2.0, "Gaussian".into()), (1.5, "α = 3/2".into())],
+        y_range: None,
+        notes: Vec::new(),
+    };
+    write_atomic(&figures.join("alpha.svg"), xy_svg(&fig, None)?.as_bytes())?;
+    let _ = writeln!(
+        md,
+        "## Velocity distributions\n\n\
+         p(v) ∝ exp(−|v/σ_α|^α) (Huan et al. 2004 eq. (4)) fitted to the simulated distributions \
+         of v_z and v_x per 1 d slice (slices above the floor's reach with at least {MIN_ALPHA_SAMPLES:.0} \
+         grain-samples; unweighted fits, so the bars are from the scatter about the fit).\n\n\
+         ![α against height](figures/alpha.svg)\n"
+    );
+    Ok(())
+}
+
+/// The NMR start slices' height, d (the simulation's default).
+const NMR_SLICE: f64 = 0.5;
+
+/// The mean density and the density-weighted mean T_z of the profile bins whose centres lie in
+/// the slice of width `w` centred at `z` (the grains an NMR slice sees).
+fn slice_mean(b: &SimBed, z: f64, w: f64) -> Option<(f64, f64)> {
+    let inside: Vec<_> = b
+        .bins
+        .iter()
+        .filter(|x| (x.z - z).abs() < 0.5 * w)
+        .collect();
+    let n: f64 = inside.iter().map(|x| x.n).sum();
+    (n > 0.0).then(|| {
+        (
+            n / inside.len() as f64,
+            inside.iter().map(|x| x.n * x.t_z).sum::<f64>() / n,
+        )
+    })
+}
+
+/// The virtual NMR chain: `nmr reduce` on each bed's q-space data against the simulated T_z.
+fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+    if report.nmr.is_empty() {
+        return Ok(());
+    }
+    let _ = writeln!(
+        md,
+        "## The virtual NMR chain\n\n\
+         The simulation records, per start slice (0.5 d), the PFG signal h(q) of the vertical \
+         displacements over Δt; `nmr reduce` (order 3, central region) turns it into T_z,NMR = \
+         (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (the bin nearest the \
+         slice, density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
+         Δt bias it.\n\n\
+         | Δt [ms] | slices | T_NMR/T_z, 1–3 d | T_NMR/T_z, 3–6 d |\n|---|---|---|---|"
+    );
+    let mut series = Vec::new();
+    for (b, dir) in &report.nmr {
+        let dt = b
+            .nmr_interval_ms
+            .ok_or_else(|| CliError::Input(format!("bed `{}` has no [nmr] table", b.name)))?;
+        let slices =
+            read_qspace(&dir.join("nmr_z.csv")).map_err(|e| CliError::Input(e.to_string()))?;
+        let mut points = Vec::new();
+        for s in &slices {
+            let z = s.v / b.grain_diameter_mm;
+            let Some((n, t_z)) = slice_mean(b, z, NMR_SLICE) else {
+                continue;
+            };
+            if n < 0.01 || z - 0.5 * NMR_SLICE < b.floor_reach() {
+                continue;
+            }
+            let Ok(r) = reduce_slice(s, None, 3, Some(dt), Some(b.grain_diameter_mm)) else {
+                continue;
+            };
+            if let (Some(t), Some(e)) = (r.temperature, r.temperature_err) {
+                points.push((z, t / t_z, Some(e / t_z)));
+            }
+        }
+        let mean_in = |lo: f64, hi: f64| {
+            let v: Vec<f64> = points
+                .iter()
+                .filter(|p| p.0 >= lo && p.0 < hi)
+                .map(|p| p.1)
+                .collect();
+            let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
+            let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64)
+                .sqrt();
+            pm(m, Some(sd / (v.len().max(1) as f64).sqrt()))
+        };
+        let _ = writeln!(
+            md,
+            "| {dt:.3} | {} | {} | {} |",
+            points.len(),
+            mean_in(1.0, 3.0),
+            mean_in(3.0, 6.0)
+        );
+        series.push(XySeries {
+            label: format!("Δt = {dt:.3} ms"),
+            points,
+            line: false,
+        });
+    }
+    let fig = XyFigure {
+        title: "virtual NMR: T_z from nmr reduce over the simulated T_z".into(),
+        x_label: "height z [d]".into(),
+        y_label: "T_z,NMR / T_z".into(),
+        series,
+        references: vec![(1.0, "unbiased".into())],
+        y_range: None,
+        notes: Vec::new(),
+    };
+    write_atomic(&figures.join("nmr.svg"), xy_svg(&fig, None)?.as_bytes())?;
+    let _ = writeln!(
+        md,
+        "\n![NMR temperature over the true one](figures/nmr.svg)\n"
+    );
+    Ok(())
+}
+
+fn section_findings(md: &mut String, report: &Report) {
+    let _ = writeln!(md, "## Findings (computed)\n");
+    for g in &report.groups {
+        let truth = g.beds[0].restitution;
+        let best = g
+            .fits_free
+            .iter()
+            .filter_map(|c| c.outcome.as_ref().ok().map(|f| (c, f)))
+            .min_by(|a, b| a.1.fit.result.aic.total_cmp(&b.1.fit.result.aic));
+        if let Some((c, f)) = best {
+            let e = &f.fit.result.parameters[0];
+            let _ = writeln!(
+                md,
+                "- {}: best joint fit by AIC `{}` (χ²/dof = {:.2}); its ε = {} against the true \
+                 {truth} (bias {:+.4}).",
+                g.title,
+                c.closure,
+                f.fit.result.reduced_chi2,
+                pm(e.value, e.stderr),
+                e.value - truth
+            );
+        }
+        for (i, b) in g.beds.iter().enumerate() {
+            if let Some((k, f)) = best_closure(g, i) {
+                let p = &f.fit.result.parameters[g.free.layout()[i].heat_input];
+                let _ = writeln!(
+                    md,
+                    "  - `{}`: best by per-bed AIC `{}` (χ²_b/residual {:.2}); fitted/simulated \
+                     q0* = {}.",
+                    b.name,
+                    report.closures[k],
+                    f.bed_chi2[i] / residual_counts(&g.free)[i] as f64,
+                    pm(
+                        p.value / b.floor.heat_input,
+                        p.stderr.map(|s| s / b.floor.heat_input)
+                    )
+                );
+            }
+        }
+    }
+    md.push('\n');
+}
