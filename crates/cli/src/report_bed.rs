@@ -251,6 +251,12 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CliError> {
 
 /// The floor's state from `summary.json`.
 fn read_floor(path: &Path) -> Result<FloorState, CliError> {
+    read_summary(path).map(|s| s.1)
+}
+
+/// The area density n_A* = N/area (the weight N m g over the density area, in the model's
+/// units) and the floor's state from the `summary.json` of a vibrated bed.
+pub fn read_summary(path: &Path) -> Result<(f64, FloorState), CliError> {
     let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| input(path, e))?;
     let get = |key: &str| {
@@ -265,14 +271,22 @@ fn read_floor(path: &Path) -> Result<FloorState, CliError> {
                 )
             })
     };
-    Ok(FloorState {
+    let (weight, area) = (get("weight")?, get("area")?);
+    if !(weight > 0.0 && area > 0.0) {
+        return Err(input(
+            path,
+            "needs a positive weight and area (a vibrated bed)",
+        ));
+    }
+    let floor = FloorState {
         heat_input: get("heat_input")?,
         power_input: get("power_input")?,
         impact_velocity: get("impact_velocity")?,
         impulse_balance_error: get("impulse_balance_error")?,
         energy_balance_error: get("energy_balance_error")?,
         measured_time: get("measured_time")?,
-    })
+    };
+    Ok((weight / area, floor))
 }
 
 /// One velocity distribution of `velocities.csv`: a height slice and its pdfs of v_z and v_x.

@@ -10,6 +10,7 @@ use crate::report_cmd::{Group, Report};
 use crate::report_fit::{FittedGroup, PREDICTED_FLOOR, residual_counts};
 use granhydro_experiment::nmr::{read_qspace, reduce_slice};
 use granhydro_experiment::shapes::{Curve, fit_stretched_exponential};
+use granhydro_fit::study::StudyModel;
 use granhydro_fit::synth::model_at;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -274,6 +275,7 @@ fn section_group(
     for (i, b) in g.beds.iter().enumerate() {
         bed_table(md, report, g, i, b);
     }
+    prediction_figure(md, report, g, figures)?;
     let ok: Vec<_> = g
         .fits_free
         .iter()
@@ -289,6 +291,94 @@ fn section_group(
             md,
             "![the fitted heights of {} with every closure (ε free)](figures/{name})\n",
             g.title
+        );
+    }
+    Ok(())
+}
+
+/// The simulated n and T of the group's first bed (every height above the floor's reach with
+/// n* ≥ [`MIN_FIGURE_DENSITY`]) with each closure's prediction (true ε, simulated q0*, z0 =
+/// [`PREDICTED_FLOOR`]).
+fn prediction_figure(
+    md: &mut String,
+    report: &Report,
+    g: &Group,
+    figures: &Path,
+) -> Result<(), CliError> {
+    let b = &g.beds[0];
+    let shown: Vec<_> = b
+        .bins
+        .iter()
+        .filter(|x| x.n >= MIN_FIGURE_DENSITY && x.z - 0.5 * b.bin_width >= b.floor_reach())
+        .collect();
+    let mut n_series = vec![XySeries {
+        label: "simulation".into(),
+        points: shown.iter().map(|x| (x.z, x.n, Some(x.n_err))).collect(),
+        line: false,
+    }];
+    let mut t_series = vec![XySeries {
+        label: "simulation".into(),
+        points: shown
+            .iter()
+            .map(|x| (x.z, x.temperature(), Some(x.t_err)))
+            .collect(),
+        line: false,
+    }];
+    for name in &report.closures {
+        let Ok(model) = StudyModel::new(&g.fixed, Some(name)) else {
+            continue;
+        };
+        let Ok(profile) = model.profile(0, b.restitution, b.floor.heat_input) else {
+            continue;
+        };
+        let at = |k: usize| -> Vec<(f64, f64, Option<f64>)> {
+            shown
+                .iter()
+                .filter_map(|x| {
+                    let m = model_at(&profile, x.z, PREDICTED_FLOOR)?;
+                    Some((x.z, if k == 0 { m.0 } else { m.1 }, None))
+                })
+                .collect()
+        };
+        n_series.push(XySeries {
+            label: name.clone(),
+            points: at(0),
+            line: true,
+        });
+        t_series.push(XySeries {
+            label: name.clone(),
+            points: at(1),
+            line: true,
+        });
+    }
+    let t_max = shown.iter().map(|x| x.temperature()).fold(0.0, f64::max);
+    for (quantity, series, range, y) in [
+        ("density", n_series, None, "n* [grains per d³]"),
+        (
+            "temperature",
+            t_series,
+            Some((0.0, 1.5 * t_max)),
+            "T* [m g d]",
+        ),
+    ] {
+        let fig = XyFigure {
+            title: format!(
+                "{}: predicted {quantity} (true ε, simulated q0*, nothing fitted)",
+                b.name
+            ),
+            x_label: "height z [d]".into(),
+            y_label: y.into(),
+            series,
+            references: Vec::new(),
+            y_range: range,
+            notes: Vec::new(),
+        };
+        let name = format!("predicted-{}-{quantity}.svg", b.name);
+        write_atomic(&figures.join(&name), xy_svg(&fig, None)?.as_bytes())?;
+        let _ = writeln!(
+            md,
+            "![predicted {quantity} of {}](figures/{name})\n",
+            b.name
         );
     }
     Ok(())

@@ -37,6 +37,16 @@ pub struct SceneArgs {
     /// Heat input at the floor q0* (dimensionless, in units of m (g/d)^(3/2)).
     #[arg(long, allow_negative_numbers = true, conflicts_with = "temperature")]
     pub heat_input: Option<f64>,
+    /// Predictive mode: take n_A* (N over the density area) and the heat input q0* from the
+    /// summary.json of `granhydro simulate` (the heat the floor delivered to the grains), so
+    /// no q0* is fitted. Give the simulation's ε with --restitution; the model's floor z = 0
+    /// corresponds to the simulation's z = 1/2 (a grain centre on the floor's mean surface).
+    #[arg(
+        long,
+        value_name = "SUMMARY.json",
+        conflicts_with_all = ["heat_input", "temperature", "area_density"]
+    )]
+    pub from_simulation: Option<PathBuf>,
     /// Temperature T* of the isothermal atmosphere (elastic closures, ε = 1, instead of a
     /// heat input).
     #[arg(long, allow_negative_numbers = true)]
@@ -134,6 +144,7 @@ impl SceneArgs {
             .as_deref()
             .into_iter()
             .chain(self.closure.closure_file.as_deref())
+            .chain(self.from_simulation.as_deref())
             .collect()
     }
 
@@ -153,13 +164,16 @@ impl SceneArgs {
                 if !self.closure.names_a_closure() {
                     return Err(CliError::Input(
                         "give a scene file, --example NAME, or --closure NAME with \
-                         --restitution, --area-density and --heat-input"
+                         --restitution, --area-density and --heat-input (or \
+                         --from-simulation SUMMARY.json)"
                             .into(),
                     ));
                 }
                 let closure = self.closure.build()?;
+                // with --from-simulation the override below sets n_A*
                 let area_density = self
                     .area_density
+                    .or(self.from_simulation.as_ref().map(|_| 1.0))
                     .ok_or_else(|| CliError::Input("missing --area-density (n_A* > 0)".into()))?;
                 SceneSpec::new(closure, area_density)
             }
@@ -172,6 +186,12 @@ impl SceneArgs {
     fn override_bed_and_solver(&self, spec: &mut SceneSpec) -> Result<(), CliError> {
         if let Some(a) = self.area_density {
             spec.area_density = a;
+        }
+        if let Some(path) = &self.from_simulation {
+            let (area_density, floor) = crate::report_bed::read_summary(path)?;
+            spec.area_density = area_density;
+            spec.heat_input = Some(floor.heat_input);
+            spec.temperature = None;
         }
         if self.heat_input.is_some() {
             spec.heat_input = self.heat_input;
