@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the model curves of the study's Figs. 10, 9, 11 and
 # 12 of Huan et al. 2004 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, the closure
-# comparison on the N60 G15 bed, and the joint fits of examples/study.
+# comparison on the N60 G15 bed, the joint fits of examples/study, the phase maps of the example
+# sweeps and the theory comparison against the simulation (examples/report/).
 #
 # Runs from any directory; the binary is run through cargo, so a CARGO_TARGET_DIR (or a
 # configured target directory) is honoured.
@@ -30,3 +31,7 @@ granhydro sweep examples/sweeps/n60-layers-heat.toml --output examples/output/sw
   --plot examples/output/sweep-n60-layers-heat.svg --contour bottom_to_peak
 granhydro sweep examples/sweeps/restitution-heat.toml --output examples/output/sweep-restitution-heat.csv \
   --plot examples/output/sweep-restitution-heat.svg --contour knudsen_floor
+# The theory comparison against the event-driven simulation (examples/report/REPORT.md, its
+# figures, study files and report.json), regenerated from the simulation outputs cached in
+# examples/report/data/; rerunning the simulations themselves is examples/report/simulate.sh.
+granhydro report examples/report/report.toml

@@ -180,7 +180,13 @@ impl SimBed {
 
     /// Indices of the bins a fit takes (the module's rule), bottom to top.
     pub fn fitted_bins(&self, knudsen_max: f64) -> Vec<usize> {
-        let reach = self.floor_reach();
+        self.bins_between(0.0, knudsen_max)
+    }
+
+    /// The module's rule with the lower cut raised by `margin` d above the floor's reach (the
+    /// report's test of how the fit depends on the rule).
+    pub fn bins_between(&self, margin: f64, knudsen_max: f64) -> Vec<usize> {
+        let reach = self.floor_reach() + margin;
         let mut out = Vec::new();
         for (i, b) in self.bins.iter().enumerate() {
             if b.z - 0.5 * self.bin_width < reach {

@@ -26,7 +26,7 @@
 use crate::CliError;
 use crate::output::write_atomic;
 use crate::report_bed::SimBed;
-use crate::report_fit::{ClosureFit, Predicted, fit_closures, predict};
+use crate::report_fit::{ClosureFit, Predicted, VariantFit, fit_closures, predict, rule_variants};
 use crate::report_md;
 use clap::Args;
 use granhydro_fit::study::Study;
@@ -111,6 +111,8 @@ pub struct Group {
     pub fits_fixed: Vec<ClosureFit>,
     /// Per closure, per bed: the prediction from the simulated heat input.
     pub predictions: Vec<Vec<Result<Predicted, String>>>,
+    /// The joint fits under other height rules.
+    pub variants: Vec<VariantFit>,
 }
 
 /// Everything the report says.
@@ -283,6 +285,7 @@ fn fit_group(
     let fits_free = fit_closures(&free, closures);
     let fits_fixed = fit_closures(&fixed, closures);
     let predictions = closures.iter().map(|c| predict(&fixed, c, &beds)).collect();
+    let variants = rule_variants(&beds, closures, file.start_restitution);
     Ok(Group {
         name: g.name.clone(),
         title: g.title.clone().unwrap_or_else(|| g.name.clone()),
@@ -293,5 +296,6 @@ fn fit_group(
         fits_free,
         fits_fixed,
         predictions,
+        variants,
     })
 }

@@ -11,8 +11,93 @@
 //!   surface), and again with z0 alone chosen to minimize the bed's χ² (one parameter).
 
 use crate::report_bed::SimBed;
-use granhydro_fit::study::{Study, StudyFit, StudyModel, fit_study};
+use granhydro_closures::closure_by_name;
+use granhydro_fit::data::ProfileData;
+use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
+use granhydro_integrator::{Bed, Drive};
 use granhydro_lsq::Model;
+
+/// The variants of the height rule the report tries: (lower cut above the floor's reach in d,
+/// bound on the local Knudsen number).
+pub const RULE_VARIANTS: [(f64, f64); 7] = [
+    (0.0, 0.1),
+    (0.0, 0.2),
+    (0.0, 0.5),
+    (0.0, 1.0),
+    (0.0, 2.0),
+    (1.0, 0.5),
+    (2.0, 0.5),
+];
+
+/// One closure's joint fit (ε free) of `beds` with the heights of one rule variant.
+pub struct VariantFit {
+    /// (margin, Kn bound).
+    pub rule: (f64, f64),
+    /// Per closure: (fitted ε, its σ, χ²/dof, residuals), or why it failed.
+    pub fits: Vec<Result<(f64, Option<f64>, f64, usize), String>>,
+}
+
+/// The study of `beds` with the heights of rule (`margin`, `knudsen_max`), ε free from `start`.
+fn variant_study(
+    beds: &[SimBed],
+    margin: f64,
+    knudsen_max: f64,
+    start: f64,
+) -> Result<Study, String> {
+    let mut datasets = Vec::new();
+    for b in beds {
+        let text = b.fit_csv(&b.bins_between(margin, knudsen_max));
+        let data = ProfileData::parse(&text, &b.name).map_err(|e| e.to_string())?;
+        if data.z.len() < 3 {
+            return Err(format!("{}: fewer than 3 heights", b.name));
+        }
+        let bed = Bed::new(b.area_density(), Drive::HeatInput(b.floor.heat_input))
+            .map_err(|e| e.to_string())?;
+        datasets.push(Dataset {
+            name: b.name.clone(),
+            bed,
+            floor: PREDICTED_FLOOR,
+            normalize: false,
+            data,
+        });
+    }
+    Ok(Study {
+        closure: closure_by_name("garzo-dufty", Some(start), None).map_err(|e| e.to_string())?,
+        fit_restitution: true,
+        tolerance: 1e-10,
+        profile_intervals: None,
+        datasets,
+    })
+}
+
+/// The joint fits (ε free) of every closure under every rule of [`RULE_VARIANTS`].
+pub fn rule_variants(beds: &[SimBed], closures: &[String], start: f64) -> Vec<VariantFit> {
+    RULE_VARIANTS
+        .iter()
+        .map(|&(margin, kn)| {
+            let fits = match variant_study(beds, margin, kn, start) {
+                Ok(study) => closures
+                    .iter()
+                    .map(|c| {
+                        let f = fit_study(&study, Some(c), None).map_err(|e| e.to_string())?;
+                        let e = &f.result.parameters[0];
+                        Ok((
+                            e.value,
+                            e.stderr,
+                            f.result.reduced_chi2,
+                            f.result.dof + f.result.parameters.len(),
+                        ))
+                    })
+                    .collect(),
+                Err(e) => vec![Err(e); closures.len()],
+            };
+            VariantFit {
+                rule: (margin, kn),
+                fits,
+            }
+        })
+        .collect()
+}
 
 /// The predicted floor height of the model, d above the floor's mean surface (grain centres).
 pub const PREDICTED_FLOOR: f64 = 0.5;

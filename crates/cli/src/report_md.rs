@@ -272,6 +272,7 @@ fn section_group(
         }
     }
     md.push('\n');
+    variants_table(md, report, g);
     for (i, b) in g.beds.iter().enumerate() {
         bed_table(md, report, g, i, b);
     }
@@ -382,6 +383,41 @@ fn prediction_figure(
         );
     }
     Ok(())
+}
+
+/// How the joint fit (ε free) depends on the height rule.
+fn variants_table(md: &mut String, report: &Report, g: &Group) {
+    let _ = writeln!(
+        md,
+        "How the fitted ε (χ²/dof in brackets) depends on the rule for the fitted heights: the \
+         lower cut raised by a margin above the floor's reach, the bound on Kn varied.\n\n\
+         | lower cut | Kn ≤ | residuals | {} |\n|---|---|---|{}",
+        report.closures.join(" | "),
+        "---|".repeat(report.closures.len())
+    );
+    for v in &g.variants {
+        let residuals = v
+            .fits
+            .iter()
+            .find_map(|f| f.as_ref().ok().map(|f| f.3.to_string()))
+            .unwrap_or_default();
+        let cells: Vec<String> = v
+            .fits
+            .iter()
+            .map(|f| match f {
+                Ok((e, s, red, _)) => format!("{} ({red:.0})", pm(*e, *s)),
+                Err(_) => "failed".into(),
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "| A* + 1/2 + {} | {} | {residuals} | {} |",
+            v.rule.0,
+            v.rule.1,
+            cells.join(" | ")
+        );
+    }
+    md.push('\n');
 }
 
 /// χ², dof, χ²/dof, AIC and BIC of a fit as table cells.
@@ -719,8 +755,8 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
         "## The virtual NMR chain\n\n\
          The simulation records, per start slice (0.5 d), the PFG signal h(q) of the vertical \
          displacements over Δt; `nmr reduce` (order 3, central region) turns it into T_z,NMR = \
-         (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (the bin nearest the \
-         slice, density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
+         (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (its profile bins \
+         inside the slice, density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
          Δt bias it.\n\n\
          | Δt [ms] | slices | T_NMR/T_z, 1–3 d | T_NMR/T_z, 3–6 d |\n|---|---|---|---|"
     );
