@@ -3,7 +3,7 @@
 # fits/) from the cached simulation outputs in examples/report/data/: `granhydro report` picks
 # the fitted heights, writes a study file per group of beds, fits every closure and draws the
 # figures (about ten seconds). With --simulate the simulations are run afresh first
-# (examples/report/simulate.sh --force, about a quarter of an hour).
+# (examples/report/simulate.sh --force, about ten minutes).
 #
 # Runs from any directory; the binary is run through cargo, so a CARGO_TARGET_DIR (or a
 # configured target directory) is honoured.

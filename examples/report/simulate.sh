@@ -2,7 +2,7 @@
 # Runs the report's simulations (examples/report/sim/*.toml) into examples/report/data/NAME/,
 # skipping any whose summary.json exists unless --force is given; plus a second seed of the
 # N60 Γ15 bed (data/n60g15-seed2), the check of the block-averaged error bars.
-# Takes about a quarter of an hour on one core; the outputs are committed, so the report
+# Takes about ten minutes; the outputs are committed, so the report
 # (examples/report/run.sh) regenerates from them without simulating.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
