@@ -238,7 +238,8 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CliError> {
             knudsen: None,
         })
         .collect();
-    if bins.len() < 2 || bins.windows(2).any(|w| !(w[1].z > w[0].z)) {
+    let increasing = |w: &[Bin]| w[1].z.partial_cmp(&w[0].z) == Some(std::cmp::Ordering::Greater);
+    if bins.len() < 2 || !bins.windows(2).all(increasing) {
         return Err(input(path, "needs at least two bins in increasing height"));
     }
     // bins without grains are not written, so the width is the smallest spacing

@@ -33,8 +33,20 @@ pub const RULE_VARIANTS: [(f64, f64); 7] = [
 pub struct VariantFit {
     /// (margin, Kn bound).
     pub rule: (f64, f64),
-    /// Per closure: (fitted ε, its σ, χ²/dof, residuals), or why it failed.
-    pub fits: Vec<Result<(f64, Option<f64>, f64, usize), String>>,
+    /// Per closure: the fit, or why it failed.
+    pub fits: Vec<Result<VariantResult, String>>,
+}
+
+/// What the report shows of a rule variant's fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VariantResult {
+    /// The fitted ε and its standard error.
+    pub restitution: f64,
+    pub stderr: Option<f64>,
+    /// χ²/dof.
+    pub reduced_chi2: f64,
+    /// Residuals (two per height).
+    pub residuals: usize,
 }
 
 /// The study of `beds` with the heights of rule (`margin`, `knudsen_max`), ε free from `start`.
@@ -81,12 +93,12 @@ pub fn rule_variants(beds: &[SimBed], closures: &[String], start: f64) -> Vec<Va
                     .map(|c| {
                         let f = fit_study(&study, Some(c), None).map_err(|e| e.to_string())?;
                         let e = &f.result.parameters[0];
-                        Ok((
-                            e.value,
-                            e.stderr,
-                            f.result.reduced_chi2,
-                            f.result.dof + f.result.parameters.len(),
-                        ))
+                        Ok(VariantResult {
+                            restitution: e.value,
+                            stderr: e.stderr,
+                            reduced_chi2: f.result.reduced_chi2,
+                            residuals: f.result.dof + f.result.parameters.len(),
+                        })
                     })
                     .collect(),
                 Err(e) => vec![Err(e); closures.len()],

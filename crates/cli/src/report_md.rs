@@ -5,9 +5,11 @@ use crate::CliError;
 use crate::figure::{XyFigure, XySeries};
 use crate::output::write_atomic;
 use crate::plot::{fit_svg, xy_svg};
+use crate::report_bed::PACKING_FRACTION;
 use crate::report_bed::{SimBed, read_velocities};
 use crate::report_cmd::{Group, Report};
 use crate::report_fit::{FittedGroup, PREDICTED_FLOOR, residual_counts};
+use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
 use granhydro_experiment::nmr::{read_qspace, reduce_slice};
 use granhydro_experiment::shapes::{Curve, fit_stretched_exponential};
 use granhydro_fit::study::StudyModel;
@@ -399,13 +401,13 @@ fn variants_table(md: &mut String, report: &Report, g: &Group) {
         let residuals = v
             .fits
             .iter()
-            .find_map(|f| f.as_ref().ok().map(|f| f.3.to_string()))
+            .find_map(|f| f.as_ref().ok().map(|f| f.residuals.to_string()))
             .unwrap_or_default();
         let cells: Vec<String> = v
             .fits
             .iter()
             .map(|f| match f {
-                Ok((e, s, red, _)) => format!("{} ({red:.0})", pm(*e, *s)),
+                Ok(f) => format!("{} ({:.0})", pm(f.restitution, f.stderr), f.reduced_chi2),
                 Err(_) => "failed".into(),
             })
             .collect();
@@ -728,21 +730,19 @@ fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(),
 /// The NMR start slices' height, d (the simulation's default).
 const NMR_SLICE: f64 = 0.5;
 
-/// The mean density and the density-weighted mean T_z of the profile bins whose centres lie in
-/// the slice of width `w` centred at `z` (the grains an NMR slice sees).
+/// The mean density and the density-weighted mean T_z over the slice of width `w` centred at
+/// `z` (the grains an NMR slice sees): each profile bin weighted by its overlap with the slice.
 fn slice_mean(b: &SimBed, z: f64, w: f64) -> Option<(f64, f64)> {
-    let inside: Vec<_> = b
-        .bins
-        .iter()
-        .filter(|x| (x.z - z).abs() < 0.5 * w)
-        .collect();
-    let n: f64 = inside.iter().map(|x| x.n).sum();
-    (n > 0.0).then(|| {
-        (
-            n / inside.len() as f64,
-            inside.iter().map(|x| x.n * x.t_z).sum::<f64>() / n,
-        )
-    })
+    let half = 0.5 * b.bin_width;
+    let overlap = |x: f64| ((x + half).min(z + 0.5 * w) - (x - half).max(z - 0.5 * w)).max(0.0);
+    let (mut length, mut mass, mut energy) = (0.0, 0.0, 0.0);
+    for x in &b.bins {
+        let o = overlap(x.z);
+        length += o;
+        mass += o * x.n;
+        energy += o * x.n * x.t_z;
+    }
+    (mass > 0.0).then(|| (mass / length, energy / mass))
 }
 
 /// The virtual NMR chain: `nmr reduce` on each bed's q-space data against the simulated T_z.
@@ -755,8 +755,8 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
         "## The virtual NMR chain\n\n\
          The simulation records, per start slice (0.5 d), the PFG signal h(q) of the vertical \
          displacements over Δt; `nmr reduce` (order 3, central region) turns it into T_z,NMR = \
-         (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (its profile bins \
-         inside the slice, density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
+         (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (over the slice, \
+         density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
          Δt bias it.\n\n\
          | Δt [ms] | slices | T_NMR/T_z, 1–3 d | T_NMR/T_z, 3–6 d |\n|---|---|---|---|"
     );
@@ -819,9 +819,49 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
     write_atomic(&figures.join("nmr.svg"), xy_svg(&fig, None)?.as_bytes())?;
     let _ = writeln!(
         md,
-        "\n![NMR temperature over the true one](figures/nmr.svg)\n"
+        "\n![NMR temperature over the true one](figures/nmr.svg)\n\n{}\n",
+        crossover_text(study_interval(&report.nmr))
     );
     Ok(())
+}
+
+/// The study's NMR observation interval Δt, ms (Huan et al. 2004 §II).
+const STUDY_INTERVAL_MS: f64 = 1.38;
+
+/// The bed of the NMR series observed at the Δt nearest the study's.
+fn study_interval(nmr: &[(SimBed, std::path::PathBuf)]) -> &SimBed {
+    let off = |b: &SimBed| {
+        b.nmr_interval_ms
+            .map_or(f64::INFINITY, |t| (t - STUDY_INTERVAL_MS).abs())
+    };
+    &nmr.iter()
+        .min_by(|a, b| off(&a.0).total_cmp(&off(&b.0)))
+        .unwrap_or(&nmr[0])
+        .0
+}
+
+/// The ballistic/diffusive crossover time t_cr of Huan et al. 2004 Appendix B at a few heights
+/// of bed `b`, from the simulated n and T.
+fn crossover_text(b: &SimBed) -> String {
+    let at: Vec<String> = [2.0, 4.0, 6.0, 8.0]
+        .iter()
+        .filter_map(|&z| {
+            let x = b
+                .bins
+                .iter()
+                .min_by(|p, q| (p.z - z).abs().total_cmp(&(q.z - z).abs()))?;
+            let lambda = mean_free_path(x.n, PACKING_FRACTION).ok()?;
+            let t = crossover_time_ms(lambda, x.temperature(), b.grain_diameter_mm).ok()?;
+            Some(format!("{t:.2} ms at z = {z} d (λ* = {lambda:.2})"))
+        })
+        .collect();
+    format!(
+        "The crossover from ballistic to diffusive displacement, t_cr = (32/(3π))^{{1/2}} λ/v_rms \
+         (Huan et al. 2004 Appendix B) with the simulated n and T of `{}`: {}. Where Δt \
+         approaches t_cr the displacement over Δt is no longer v Δt, and T_NMR falls below T.",
+        b.name,
+        at.join(", ")
+    )
 }
 
 fn section_findings(md: &mut String, report: &Report) {
