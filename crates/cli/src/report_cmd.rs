@@ -22,6 +22,9 @@
 //! [seeds]                    # two runs of one bed with different seeds (optional)
 //! beds = ["n60g15", "n60g15-seed2"]   # the second needs no simulation file
 //! ```
+//!
+//! A top-level `notes = "FILE.md"` (before the tables) is appended to REPORT.md as written: a
+//! discussion by hand of the committed numbers.
 
 use crate::CliError;
 use crate::output::write_atomic;
@@ -62,6 +65,8 @@ struct ReportFile {
     nmr: Option<BedList>,
     #[serde(default)]
     seeds: Option<BedList>,
+    #[serde(default)]
+    notes: Option<PathBuf>,
 }
 
 fn default_simulations() -> PathBuf {
@@ -129,6 +134,8 @@ pub struct Report {
     pub seeds: Option<(SimBed, SimBed)>,
     /// Where each bed's cached outputs are.
     pub data: PathBuf,
+    /// Text appended to REPORT.md as written (the `notes` file: a discussion by hand).
+    pub notes: Option<String>,
 }
 
 fn bad(spec: &Path, message: impl std::fmt::Display) -> CliError {
@@ -194,7 +201,18 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
         Some(_) => return Err(bad(&args.spec, "[seeds] beds: give two runs of one bed")),
         None => None,
     };
+    let notes = match &file.notes {
+        Some(path) => {
+            let path = base.join(path);
+            Some(
+                granhydro_experiment::table::read_input(&path)
+                    .map_err(|e| bad(&args.spec, format!("notes {}: {e}", path.display())))?,
+            )
+        }
+        None => None,
+    };
     let report = Report {
+        notes,
         knudsen_max: file.knudsen_max,
         closures,
         groups,

@@ -114,6 +114,10 @@ pub fn rule_variants(beds: &[SimBed], closures: &[String], start: f64) -> Vec<Va
 /// The predicted floor height of the model, d above the floor's mean surface (grain centres).
 pub const PREDICTED_FLOOR: f64 = 0.5;
 
+/// Where the best z0 of a prediction is searched: from the first (d) to the floor's reach plus
+/// the second. A best z0 at the lower end means the data want the model's floor lower still.
+pub const BEST_FLOOR_RANGE: (f64, f64) = (-5.0, 1.0);
+
 /// One closure's joint fit of a group.
 pub struct ClosureFit {
     /// The closure's registry name.
@@ -205,7 +209,11 @@ pub fn predict(study: &Study, name: &str, beds: &[SimBed]) -> Vec<Result<Predict
                 y[at.floor] = z0;
                 bed_chi2(study, name, &y).map(|c| c[i])
             };
-            let (best_floor, best_chi2) = golden_minimum(&mut chi2, -1.0, bed.floor_reach() + 1.0)?;
+            let (best_floor, best_chi2) = golden_minimum(
+                &mut chi2,
+                BEST_FLOOR_RANGE.0,
+                bed.floor_reach() + BEST_FLOOR_RANGE.1,
+            )?;
             Ok(Predicted {
                 chi2: at_floor[i],
                 best_floor,

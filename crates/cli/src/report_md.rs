@@ -8,7 +8,7 @@ use crate::plot::{fit_svg, xy_svg};
 use crate::report_bed::PACKING_FRACTION;
 use crate::report_bed::{SimBed, read_velocities};
 use crate::report_cmd::{Group, Report};
-use crate::report_fit::{FittedGroup, PREDICTED_FLOOR, residual_counts};
+use crate::report_fit::{BEST_FLOOR_RANGE, FittedGroup, PREDICTED_FLOOR, residual_counts};
 use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
 use granhydro_experiment::nmr::{read_qspace, reduce_slice};
 use granhydro_experiment::shapes::{Curve, fit_stretched_exponential};
@@ -71,6 +71,9 @@ pub fn write(report: &Report, out: &Path) -> Result<(), CliError> {
     section_alpha(&mut md, report, &figures)?;
     section_nmr(&mut md, report, &figures)?;
     section_findings(&mut md, report);
+    if let Some(notes) = &report.notes {
+        md.push_str(notes);
+    }
     write_atomic(&out.join("REPORT.md"), md.as_bytes())?;
     let j = json!({ "knudsen_max": report.knudsen_max, "groups": groups_json });
     let text = serde_json::to_string_pretty(&j).map_err(|e| CliError::Numerical(e.to_string()))?;
@@ -452,10 +455,10 @@ fn bed_table(md: &mut String, report: &Report, g: &Group, i: usize, b: &SimBed) 
         "**{}** — simulated q0* = {:.4} ({} residuals). χ²_b is the bed's share of χ² (per \
          residual); the per-bed AIC χ²_b + 4 ranks closures as χ²_b does. The prediction takes \
          the true ε and the simulated q0*, nothing fitted, with z0 = {PREDICTED_FLOOR} (and with \
-         the best z0 alone).\n\n\
+         the best z0 alone, searched from {} d to A* + 1/2 + {} d).\n\n\
          | closure | fitted q0* | q0*/q0*_sim | z0 [d] | χ²_b/res (ε free) | χ²_b/res (ε fixed) | predicted χ²_b/res | best z0 | χ²_b/res there |\n\
          |---|---|---|---|---|---|---|---|---|",
-        b.name, b.floor.heat_input, points
+        b.name, b.floor.heat_input, points, BEST_FLOOR_RANGE.0, BEST_FLOOR_RANGE.1
     );
     let at = g.free.layout()[i];
     for (k, c) in report.closures.iter().enumerate() {
@@ -662,6 +665,39 @@ fn section_profiles(md: &mut String, report: &Report, figures: &Path) -> Result<
         report.knudsen_max
     );
     Ok(())
+}
+
+/// The study's closure (Garzó–Dufty, ε free) in group `g`: its ε and q0* ratios.
+fn study_closure_finding(md: &mut String, report: &Report, g: &Group) {
+    let Some(k) = report.closures.iter().position(|c| c == "garzo-dufty") else {
+        return;
+    };
+    let Ok(f) = &g.fits_free[k].outcome else {
+        return;
+    };
+    let e = &f.fit.result.parameters[0];
+    let ratios: Vec<String> = g
+        .beds
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let p = &f.fit.result.parameters[g.free.layout()[i].heat_input];
+            let r = pm(
+                p.value / b.floor.heat_input,
+                p.stderr.map(|s| s / b.floor.heat_input),
+            );
+            format!("{} {r}", b.name)
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "  - the study's closure `garzo-dufty`: ε = {} (bias {:+.4}, χ²/dof = {:.0}); fitted over \
+         simulated q0*: {}.",
+        pm(e.value, e.stderr),
+        e.value - g.beds[0].restitution,
+        f.fit.result.reduced_chi2,
+        ratios.join(", ")
+    );
 }
 
 /// The closure with the smallest χ²_b of bed `i` (ε free): (index, fit).
@@ -886,6 +922,7 @@ fn section_findings(md: &mut String, report: &Report) {
                 e.value - truth
             );
         }
+        study_closure_finding(md, report, g);
         for (i, b) in g.beds.iter().enumerate() {
             if let Some((k, f)) = best_closure(g, i) {
                 let p = &f.fit.result.parameters[g.free.layout()[i].heat_input];
@@ -900,6 +937,24 @@ fn section_findings(md: &mut String, report: &Report) {
                         p.value / b.floor.heat_input,
                         p.stderr.map(|s| s / b.floor.heat_input)
                     )
+                );
+            }
+            let predicted = g
+                .predictions
+                .iter()
+                .enumerate()
+                .filter_map(|(k, p)| p[i].as_ref().ok().map(|p| (k, p)))
+                .min_by(|a, b| a.1.chi2.total_cmp(&b.1.chi2));
+            if let Some((k, p)) = predicted {
+                let res = residual_counts(&g.free)[i] as f64;
+                let _ = writeln!(
+                    md,
+                    "    best prediction (true ε, simulated q0*, z0 = {PREDICTED_FLOOR}) `{}`: \
+                     χ²_b/residual {:.1}, {:.1} with its best z0 = {:.2} d.",
+                    report.closures[k],
+                    p.chi2 / res,
+                    p.best_chi2 / res,
+                    p.best_floor
                 );
             }
         }
