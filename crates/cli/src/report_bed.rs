@@ -46,10 +46,13 @@ pub struct Bin {
     pub t_z: f64,
     /// T_x = m⟨v_x² + v_y²⟩/2.
     pub t_x: f64,
-    /// Block standard errors of n, T = T_z/3 + 2T_x/3, T_z and T_x.
+    /// Block standard error of n.
     pub n_err: f64,
+    /// Block standard error of T = T_z/3 + 2T_x/3.
     pub t_err: f64,
+    /// Block standard error of T_z.
     pub t_z_err: f64,
+    /// Block standard error of T_x.
     pub t_x_err: f64,
     /// Column mass above the bin centre, grains per d² (the pressure p* of eq. (5)).
     pub column_mass: f64,
@@ -265,7 +268,12 @@ fn read_floor(path: &Path) -> Result<FloorState, CliError> {
 /// units) and the floor's state from the `summary.json` of a vibrated bed.
 pub fn read_summary(path: &Path) -> Result<(f64, FloorState), CliError> {
     let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| input(path, e))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        input(
+            path,
+            format!("not the summary.json of `granhydro simulate` ({e})"),
+        )
+    })?;
     let get = |key: &str| {
         v["bed"][key]
             .as_f64()

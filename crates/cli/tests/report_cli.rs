@@ -115,6 +115,32 @@ fn a_short_simulation_goes_through_the_whole_report() {
     ]);
     let chi2 = g["fits_free"][0]["chi2"].as_f64().unwrap();
     assert!((fit["chi2"].as_f64().unwrap() - chi2).abs() < 1e-9 * chi2);
+    // the predictive mode solves the bed from the simulation's summary, nothing fitted
+    let solved = granhydro_json(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.87",
+        "--from-simulation",
+        data.join("summary.json").to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(solved["heat_input"], summary["heat_input"]);
+    let area_density = solved["area_density"].as_f64().unwrap();
+    assert!((area_density - 60.0 / summary["bed"]["area"].as_f64().unwrap()).abs() < 1e-12);
+    let (code, _, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.87",
+        "--from-simulation",
+        data.join("profile.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not the summary.json"), "{err}");
     let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for section in [
         "## The beds",
