@@ -452,13 +452,18 @@ fn bed_table(md: &mut String, report: &Report, g: &Group, i: usize, b: &SimBed) 
     let points = residual_counts(&g.free)[i];
     let _ = writeln!(
         md,
-        "**{}** — simulated q0* = {:.4} ({} residuals). χ²_b is the bed's share of χ² (per \
+        "**{}** — simulated q0* = (P − floor loss)/area = {:.4} (P/area = {:.4}; {} residuals). χ²_b is the bed's share of χ² (per \
          residual); the per-bed AIC χ²_b + 4 ranks closures as χ²_b does. The prediction takes \
          the true ε and the simulated q0*, nothing fitted, with z0 = {PREDICTED_FLOOR} (and with \
          the best z0 alone, searched from {} d to A* + 1/2 + {} d).\n\n\
          | closure | fitted q0* | q0*/q0*_sim | z0 [d] | χ²_b/res (ε free) | χ²_b/res (ε fixed) | predicted χ²_b/res | best z0 | χ²_b/res there |\n\
          |---|---|---|---|---|---|---|---|---|",
-        b.name, b.floor.heat_input, points, BEST_FLOOR_RANGE.0, BEST_FLOOR_RANGE.1
+        b.name,
+        b.floor.heat_input,
+        b.floor.power_input / b.area,
+        points,
+        BEST_FLOOR_RANGE.0,
+        BEST_FLOOR_RANGE.1
     );
     let at = g.free.layout()[i];
     for (k, c) in report.closures.iter().enumerate() {
