@@ -105,6 +105,8 @@ pub struct SimBed {
     pub bin_width: f64,
     /// NMR observation interval Δt, ms (when the file has an `[nmr]` table).
     pub nmr_interval_ms: Option<f64>,
+    /// Height of an NMR start slice, d.
+    pub nmr_slice: Option<f64>,
     /// The floor's state.
     pub floor: FloorState,
     /// The profile, bottom to top.
@@ -156,6 +158,7 @@ impl SimBed {
             grain_diameter_mm: units.length_mm,
             bin_width: config.run.bin_width,
             nmr_interval_ms: config.nmr.map(|n| n.interval * units.time_s * 1e3),
+            nmr_slice: config.nmr.map(|n| n.slice_width),
             floor: read_floor(&dir.join("summary.json"))?,
             bins,
         })
@@ -309,6 +312,8 @@ pub fn read_summary(path: &Path) -> Result<(f64, FloorState), CliError> {
 pub struct VelocitySlice {
     /// Slice centre, d.
     pub z: f64,
+    /// Lower edge of the slice, d.
+    pub z_low: f64,
     /// Velocity bin centres, (g d)^{1/2}.
     pub v: Vec<f64>,
     /// pdf of v_z and of v_x.
@@ -325,10 +330,12 @@ pub fn read_velocities(path: &Path) -> Result<Vec<VelocitySlice>, CliError> {
     let t = Table::parse(&text, &file, &names, &[]).map_err(|e| CliError::Input(e.to_string()))?;
     let mut out: Vec<VelocitySlice> = Vec::new();
     for r in 0..t.rows() {
-        let z = 0.5 * (t.get(r, names[0]) + t.get(r, names[1]));
+        let z_low = t.get(r, names[0]);
+        let z = 0.5 * (z_low + t.get(r, names[1]));
         if out.last().is_none_or(|s| s.z != z) {
             out.push(VelocitySlice {
                 z,
+                z_low,
                 v: Vec::new(),
                 pdf_z: Vec::new(),
                 pdf_x: Vec::new(),

@@ -724,7 +724,7 @@ fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(),
         for (label, vertical) in [("v_z", true), ("v_x", false)] {
             let points = slices
                 .iter()
-                .filter(|s| s.samples >= MIN_ALPHA_SAMPLES && s.z - 0.5 >= b.floor_reach())
+                .filter(|s| s.samples >= MIN_ALPHA_SAMPLES && s.z_low >= b.floor_reach())
                 .filter_map(|s| {
                     let y = if vertical { &s.pdf_z } else { &s.pdf_x };
                     let curve = Curve {
@@ -768,9 +768,6 @@ fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(),
     Ok(())
 }
 
-/// The NMR start slices' height, d (the simulation's default).
-const NMR_SLICE: f64 = 0.5;
-
 /// The mean density and the density-weighted mean T_z over the slice of width `w` centred at
 /// `z` (the grains an NMR slice sees): each profile bin weighted by its overlap with the slice.
 fn slice_mean(b: &SimBed, z: f64, w: f64) -> Option<(f64, f64)> {
@@ -794,7 +791,7 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
     let _ = writeln!(
         md,
         "## The virtual NMR chain\n\n\
-         The simulation records, per start slice (0.5 d), the PFG signal h(q) of the vertical \
+         The simulation records, per start slice (0.5 d in these files), the PFG signal h(q) of the vertical \
          displacements over Δt; `nmr reduce` (order 3, central region) turns it into T_z,NMR = \
          (Δz_rms/Δt)²/(g d), which the table compares with the simulated T_z (over the slice, \
          density-weighted). Ballistic motion over Δt gives the true T; collisions and gravity within \
@@ -803,18 +800,21 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
     );
     let mut series = Vec::new();
     for (b, dir) in &report.nmr {
-        let dt = b
-            .nmr_interval_ms
-            .ok_or_else(|| CliError::Input(format!("bed `{}` has no [nmr] table", b.name)))?;
+        let (Some(dt), Some(width)) = (b.nmr_interval_ms, b.nmr_slice) else {
+            return Err(CliError::Input(format!(
+                "bed `{}` has no [nmr] table",
+                b.name
+            )));
+        };
         let slices =
             read_qspace(&dir.join("nmr_z.csv")).map_err(|e| CliError::Input(e.to_string()))?;
         let mut points = Vec::new();
         for s in &slices {
             let z = s.v / b.grain_diameter_mm;
-            let Some((n, t_z)) = slice_mean(b, z, NMR_SLICE) else {
+            let Some((n, t_z)) = slice_mean(b, z, width) else {
                 continue;
             };
-            if n < 0.01 || z - 0.5 * NMR_SLICE < b.floor_reach() {
+            if n < 0.01 || z - 0.5 * width < b.floor_reach() {
                 continue;
             }
             let Ok(r) = reduce_slice(s, None, 3, Some(dt), Some(b.grain_diameter_mm)) else {
