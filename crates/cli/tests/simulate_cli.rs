@@ -137,3 +137,42 @@ fn bad_input_exits_2_naming_what_is_wrong() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("not a directory"), "{err}");
 }
+
+/// A run whose end, warm-up 1 s + 2 s averaged of examples/sim/n60g15.toml, once made a chunk
+/// boundary round below the time's resolution: `simulate` looped forever at 3.0 s. It ends
+/// now, in a fraction of a second; the test gives it a minute before it fails.
+#[test]
+fn a_run_ending_at_three_seconds_finishes() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/sim/n60g15.toml"
+    );
+    let text: String = std::fs::read_to_string(file)
+        .unwrap()
+        .lines()
+        .map(|l| match l.split(' ').next() {
+            Some("warmup_s") => "warmup_s = 1.0".to_owned(),
+            Some("duration_s") => "duration_s = 2.0".to_owned(),
+            _ => l.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let spec = spec_file("three-seconds.toml", &text);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(["simulate", &spec, "--format", "json"])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("simulate did not finish a 3 s run within a minute");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert!(status.success());
+}
