@@ -542,10 +542,14 @@ impl<'a> StudyModel<'a> {
         let closure = at.as_ref().map(|(_, c)| c.as_ref()).ok_or_else(|| {
             ModelError::new(format!("{}: no closure at this restitution", context()))
         })?;
+        // warm start from this data set's last profile (a fit's evaluations move little)
+        let hint = self.cache.borrow()[i]
+            .as_ref()
+            .and_then(|(_, _, p)| p.root_hint());
         let p = d
             .bed
             .with_drive(Drive::HeatInput(q0))
-            .and_then(|bed| bed.solve(closure, &self.options))
+            .and_then(|bed| bed.solve_from(closure, &self.options, hint))
             .map_err(|err| ModelError::with_source(context(), err))?;
         self.profiles_solved.set(self.profiles_solved.get() + 1);
         self.cache.borrow_mut()[i] = Some((key.0, key.1, p.clone()));

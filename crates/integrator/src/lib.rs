@@ -68,4 +68,5 @@ pub use error::ProfileError;
 pub use granhydro_ode::Method;
 pub use profile::{CONTINUATION_DEPTH, InvalidMesh, Point, Profile, ProfileStats, Summary};
 pub use scene::{Bed, Drive, Scene, SceneSpec};
-pub use solve::{ProfileOptions, isothermal_atmosphere, solve};
+pub use shooting::RootHint;
+pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from};

@@ -117,6 +117,9 @@ pub struct Profile {
     pub warnings: Vec<String>,
     /// Work counters.
     pub stats: ProfileStats,
+    /// Where the shooting found its root (not stored: a warm start for a nearby solve).
+    #[serde(skip)]
+    pub(crate) root: Option<crate::RootHint>,
     /// The solver's mesh and its dense output.
     #[serde(flatten)]
     pub(crate) mesh: Mesh,
@@ -126,6 +129,13 @@ impl Profile {
     /// The mesh of the solver, from the floor up (z* ascending).
     pub fn mesh(&self) -> Vec<Point> {
         self.mesh.points()
+    }
+
+    /// Where this solve's shooting found its root, as a warm start for the solve of a nearby
+    /// bed ([`crate::solve_from`]); `None` for a profile without shooting (the isothermal
+    /// atmosphere) or read back from a file.
+    pub fn root_hint(&self) -> Option<crate::RootHint> {
+        self.root
     }
 
     /// The profile at height z* (0 ≤ z* ≤ resolved top), by the dense output.

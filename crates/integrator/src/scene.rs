@@ -112,8 +112,21 @@ impl Bed {
         closure: &dyn Closure,
         options: &ProfileOptions,
     ) -> Result<Profile, ProfileError> {
+        self.solve_from(closure, options, None)
+    }
+
+    /// [`Bed::solve`] from a warm start ([`crate::solve_from`]; a temperature-driven bed has
+    /// no shooting and ignores the hint).
+    pub fn solve_from(
+        &self,
+        closure: &dyn Closure,
+        options: &ProfileOptions,
+        hint: Option<crate::RootHint>,
+    ) -> Result<Profile, ProfileError> {
         match self.drive {
-            Drive::HeatInput(q0) => crate::solve(closure, self.area_density, q0, options),
+            Drive::HeatInput(q0) => {
+                crate::solve_from(closure, self.area_density, q0, options, hint)
+            }
             Drive::Temperature(t) => {
                 crate::isothermal_atmosphere(closure, self.area_density, t, options)
             }

@@ -274,7 +274,23 @@ impl Bracket {
 pub(crate) struct RootShot {
     pub ln_amplitude: f64,
     pub solution: Solution<Const<2>>,
+    /// d miss/d ln a near the root, from the last two shots that reached the floor (1 when
+    /// fewer reached it).
+    pub slope: f64,
 }
+
+/// Where a solve found its root, as a warm start for the solve of a nearby bed (a fit's next
+/// evaluation): the top amplitude ln a of the root's shot and d miss/d ln a there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootHint {
+    /// ln a of the root's shot.
+    pub ln_amplitude: f64,
+    /// d ln(q(n_A)/q0) / d ln a near the root (positive).
+    pub slope: f64,
+}
+
+/// Secant shots a warm start tries before it falls back to the bracket search.
+const WARM_SHOTS: usize = 4;
 
 /// Why no root was found.
 pub(crate) enum NoRoot {
@@ -308,6 +324,7 @@ impl Shooter<'_> {
                         return Ok(RootShot {
                             ln_amplitude: x,
                             solution,
+                            slope: bracket.slope,
                         });
                     }
                     bracket.record_reached(x, miss);
@@ -332,21 +349,67 @@ impl Shooter<'_> {
         }
     }
 
+    /// The root from a warm start: secant shots from the hint's amplitude with its slope,
+    /// Brent's method as soon as two shots bracket the root, and the bracket search of
+    /// [`Shooter::find_root`] from the hint when the secant shots neither converge nor bracket
+    /// within [`WARM_SHOTS`] (or one does not reach the floor).
+    pub fn find_root_warm(&mut self, hint: RootHint, tol: f64) -> Result<RootShot, NoRoot> {
+        let gtol = 0.1 * tol;
+        let (mut x, mut slope) = (hint.ln_amplitude, hint.slope);
+        let mut prev: Option<(f64, f64)> = None;
+        for _ in 0..WARM_SHOTS {
+            let Shot::Reached { miss, solution } = self.shoot(x)? else {
+                break;
+            };
+            if miss.abs() <= gtol {
+                return Ok(RootShot {
+                    ln_amplitude: x,
+                    solution,
+                    slope,
+                });
+            }
+            if let Some((xp, mp)) = prev {
+                if (mp < 0.0) != (miss < 0.0) {
+                    let (lo, hi) = if miss < 0.0 {
+                        ((x, miss), (xp, mp))
+                    } else {
+                        ((xp, mp), (x, miss))
+                    };
+                    return self.refine(lo, hi, tol);
+                }
+                let s = (miss - mp) / (x - xp);
+                if s.is_finite() && s > 0.0 {
+                    slope = s;
+                }
+            }
+            prev = Some((x, miss));
+            x -= miss / slope;
+            if !x.is_finite() {
+                break;
+            }
+        }
+        self.find_root(hint.ln_amplitude, tol)
+    }
+
     /// Brent's method on the bracket [lo, hi] of the miss; a cold shot inside counts as a
     /// negative miss of unknown size, a hot one by its bound.
     fn refine(&mut self, lo: (f64, f64), hi: (f64, f64), tol: f64) -> Result<RootShot, NoRoot> {
         let gtol = 0.1 * tol;
         // every reached shot is kept, so that the root Brent returns (always one of the points
         // it evaluated) needs no second integration
-        let mut reached: Vec<RootShot> = Vec::new();
+        let mut reached: Vec<(f64, RootShot)> = Vec::new();
         let max_shots = self.max_shots;
         let root = brent_with_ftol(
             |x| match self.shoot(x)? {
                 Shot::Reached { miss, solution } => {
-                    reached.push(RootShot {
-                        ln_amplitude: x,
-                        solution,
-                    });
+                    reached.push((
+                        miss,
+                        RootShot {
+                            ln_amplitude: x,
+                            solution,
+                            slope: 1.0,
+                        },
+                    ));
                     Ok::<_, ProfileError>(Sample::Value(miss))
                 }
                 Shot::Cold(_) => Ok(Sample::Sign(-1.0)),
@@ -365,10 +428,16 @@ impl Shooter<'_> {
                 reason: "Brent's method failed",
             }));
         };
-        match reached.into_iter().rev().find(|s| s.ln_amplitude == root.x) {
-            Some(shot) => Ok(shot),
+        let slope = secant_slope(&reached, lo, hi);
+        let shot = match reached
+            .into_iter()
+            .rev()
+            .find(|s| s.1.ln_amplitude == root.x)
+        {
+            Some((_, shot)) => Ok(shot),
             None => self.final_shot(root.x),
-        }
+        }?;
+        Ok(RootShot { slope, ..shot })
     }
 
     /// The shot at the root found by Brent when its own evaluation was not kept.
@@ -377,6 +446,7 @@ impl Shooter<'_> {
             Shot::Reached { solution, .. } => Ok(RootShot {
                 ln_amplitude: x,
                 solution,
+                slope: 1.0,
             }),
             Shot::Cold(cold) => Err(NoRoot::Cold(cold)),
             Shot::Hot { miss } => Err(NoRoot::Error(ProfileError::NoConvergence {
@@ -386,4 +456,17 @@ impl Shooter<'_> {
             })),
         }
     }
+}
+
+/// d miss/d ln a from the two reached shots of a refinement nearest the root (by |miss|), or
+/// the bracket's secant when fewer than two reached the floor.
+fn secant_slope(reached: &[(f64, RootShot)], lo: (f64, f64), hi: (f64, f64)) -> f64 {
+    let mut by_miss: Vec<(f64, f64)> = reached.iter().map(|(m, s)| (*m, s.ln_amplitude)).collect();
+    by_miss.sort_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+    let (a, b) = match by_miss.as_slice() {
+        [a, b, ..] => (*a, *b),
+        _ => ((lo.1, lo.0), (hi.1, hi.0)),
+    };
+    let s = (a.0 - b.0) / (a.1 - b.1);
+    if s.is_finite() && s > 0.0 { s } else { 1.0 }
 }

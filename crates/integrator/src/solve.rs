@@ -5,7 +5,7 @@
 use crate::dilute::{self, DiluteTop, Shape};
 use crate::equations::{AtmosphereOde, ProfileOde};
 use crate::profile::{Mesh, Node};
-use crate::shooting::{Cold, Integrate, NoRoot, Run, Shooter};
+use crate::shooting::{Cold, Integrate, NoRoot, RootHint, Run, Shooter};
 use crate::{Profile, ProfileError, ProfileStats, Summary};
 use granhydro_closures::{Closure, State};
 use granhydro_ode::nalgebra::SVector;
@@ -242,6 +242,21 @@ pub fn solve(
     heat_input: f64,
     options: &ProfileOptions,
 ) -> Result<Profile, ProfileError> {
+    solve_from(closure, area_density, heat_input, options, None)
+}
+
+/// [`solve`] from a warm start: the root of a nearby bed's solve ([`Profile::root_hint`]),
+/// for a sequence of solves that change little (a fit's evaluations). The shooting then
+/// starts with secant shots from the hint instead of the bracket search from the dilute
+/// estimate; the profile is the same to the tolerance (the same convergence test), and the
+/// bracket search takes over where the secant shots neither converge nor bracket.
+pub fn solve_from(
+    closure: &dyn Closure,
+    area_density: f64,
+    heat_input: f64,
+    options: &ProfileOptions,
+    hint: Option<RootHint>,
+) -> Result<Profile, ProfileError> {
     options.validate()?;
     check_positive("area density n_A*", area_density)?;
     if !(heat_input.is_finite() && heat_input >= 0.0) {
@@ -292,12 +307,14 @@ pub fn solve(
         max_shots: options.max_shots,
     };
     let x0 = shape.amplitude_for_heat_input(area_density, heat_input);
-    let root = shooter
-        .find_root(x0, options.tolerance)
-        .map_err(|no_root| match no_root {
-            NoRoot::Cold(cold) => cold_error(closure, options, cold, area_density, heat_input),
-            NoRoot::Error(e) => e,
-        })?;
+    let found = match hint {
+        Some(h) => shooter.find_root_warm(h, options.tolerance),
+        None => shooter.find_root(x0, options.tolerance),
+    };
+    let root = found.map_err(|no_root| match no_root {
+        NoRoot::Cold(cold) => cold_error(closure, options, cold, area_density, heat_input),
+        NoRoot::Error(e) => e,
+    })?;
     let ode = &shooter.ode;
     let deriv = |sigma: f64, l: f64, lam: f64| ode.local(sigma, l, lam).map(|p| (p.d, p.t.ln()));
     let mut extra = 0;
@@ -317,6 +334,10 @@ pub fn solve(
         isothermal: false,
     };
     let mut profile = bed.profile(mesh, &d, Some(&loss), &mut extra)?;
+    profile.root = Some(RootHint {
+        ln_amplitude: root.ln_amplitude,
+        slope: root.slope,
+    });
     profile.stats = ProfileStats {
         ivp_solves: shooter.integrate.solves,
         shooting_iterations: shooter.shots,
@@ -453,6 +474,7 @@ impl Built<'_> {
             summary,
             warnings,
             stats: ProfileStats::default(),
+            root: None,
             mesh,
         })
     }

@@ -614,3 +614,33 @@ fn continuation_below_the_floor_extends_the_column() {
         .fold((f64::INFINITY, 0.0_f64), |(a, b), &o| (a.min(o), b.max(o)));
     assert!(hi / lo < 1.2, "not third order: error/Δσ³ = {orders:?}");
 }
+
+/// A warm start from a nearby bed's root gives the same profile (to the tolerance) in fewer
+/// integrations; a hint far off still converges, through the bracket search.
+#[test]
+fn a_warm_start_gives_the_same_profile_in_fewer_integrations() {
+    use granhydro_integrator::{RootHint, solve_from};
+    let gd = closure("garzo-dufty", 0.87);
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let near = solve(gd.as_ref(), 3.42, 3.4 * (1.0 + 1e-4), &options).unwrap();
+    let cold = solve(gd.as_ref(), 3.42, 3.4, &options).unwrap();
+    let hint = near.root_hint().expect("a shooting solve has a root");
+    assert!(hint.slope > 0.0);
+    let warm = solve_from(gd.as_ref(), 3.42, 3.4, &options, Some(hint)).unwrap();
+    println!(
+        "integrations: cold {}, warm {}",
+        cold.stats.ivp_solves, warm.stats.ivp_solves
+    );
+    assert!(warm.stats.ivp_solves < cold.stats.ivp_solves);
+    for z in [0.0, 1.0, 3.0, 6.0, 10.0] {
+        let (a, b) = (warm.at_height(z).unwrap(), cold.at_height(z).unwrap());
+        assert!(rel(a.density, b.density) < 1e-8, "z* = {z}");
+        assert!(rel(a.temperature, b.temperature) < 1e-8, "z* = {z}");
+    }
+    let far = RootHint {
+        ln_amplitude: hint.ln_amplitude + 5.0,
+        slope: 100.0 * hint.slope,
+    };
+    let rescued = solve_from(gd.as_ref(), 3.42, 3.4, &options, Some(far)).unwrap();
+    assert!(rel(rescued.summary.bottom_density, cold.summary.bottom_density) < 1e-8);
+}
