@@ -2,10 +2,9 @@
 
 use super::err;
 use super::frame::{
-    Entry, Frame, LineLook, LinearChart, PALETTE, Swatch, data_marker, draw_line, error_bar_paths,
-    max_finite, mesh, min_finite,
+    Entry, Frame, LineLook, PALETTE, Swatch, draw_line, draw_points, max_finite, mesh, min_finite,
 };
-use super::svg::{Canvas, px, upx};
+use super::svg::{Canvas, px};
 use crate::CliError;
 use crate::figure::PlotSize;
 use plotters::prelude::*;
@@ -115,32 +114,4 @@ pub fn alpha_svg(rows: &[serde_json::Value], size: Option<PlotSize>) -> Result<S
     canvas.end_group();
     drawn?;
     Ok(canvas.finish())
-}
-
-/// Hollow markers with the ±1σ bar and its caps drawn over them: a bar shorter than the marker
-/// still shows inside it, and the caps are wider than the marker.
-fn draw_points(
-    chart: &mut LinearChart<'_>,
-    pts: &[(f64, f64, Option<f64>)],
-    color: RGBColor,
-) -> Result<(), CliError> {
-    chart
-        .draw_series(
-            pts.iter()
-                .map(|&(v, a, _)| EmptyElement::at((v, a)) + data_marker((0, 0), color, true)),
-        )
-        .map_err(err)?;
-    let style = color.stroke_width(upx(1.4));
-    for &(v, a, e) in pts {
-        let Some(e) = e else { continue };
-        let half = (chart.backend_coord(&(v, a - e)).1 - chart.backend_coord(&(v, a + e)).1) / 2;
-        chart
-            .draw_series(
-                error_bar_paths((0, 0), half)
-                    .into_iter()
-                    .map(|path| EmptyElement::at((v, a)) + PathElement::new(path, style)),
-            )
-            .map_err(err)?;
-    }
-    Ok(())
 }

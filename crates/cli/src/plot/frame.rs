@@ -365,6 +365,37 @@ fn draw_entry(
     Ok(())
 }
 
+/// Hollow markers with their ±1σ bars and caps drawn over them (a bar shorter than the marker
+/// still shows inside it; the caps are wider than the marker); points without a finite
+/// positive error get the marker alone.
+pub fn draw_points(
+    chart: &mut LinearChart<'_>,
+    pts: &[(f64, f64, Option<f64>)],
+    color: RGBColor,
+) -> Result<(), CliError> {
+    chart
+        .draw_series(
+            pts.iter()
+                .map(|&(x, y, _)| EmptyElement::at((x, y)) + data_marker((0, 0), color, true)),
+        )
+        .map_err(err)?;
+    let style = color.stroke_width(upx(1.4));
+    for &(x, y, e) in pts {
+        let Some(e) = e.filter(|e| e.is_finite() && *e > 0.0) else {
+            continue;
+        };
+        let half = (chart.backend_coord(&(x, y - e)).1 - chart.backend_coord(&(x, y + e)).1) / 2;
+        chart
+            .draw_series(
+                error_bar_paths((0, 0), half)
+                    .into_iter()
+                    .map(|path| EmptyElement::at((x, y)) + PathElement::new(path, style)),
+            )
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
 /// The bar and two caps of an error bar from `at.1 - half` to `at.1 + half` (backend units).
 pub fn error_bar_paths(at: (i32, i32), half: i32) -> [Vec<(i32, i32)>; 3] {
     let (x, y) = at;

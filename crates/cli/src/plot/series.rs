@@ -3,10 +3,9 @@
 
 use super::err;
 use super::frame::{
-    Entry, Frame, LineLook, PALETTE, Swatch, data_marker, draw_line, error_bar_paths, max_finite,
-    mesh, min_finite,
+    Entry, Frame, LineLook, PALETTE, Swatch, draw_line, draw_points, max_finite, mesh, min_finite,
 };
-use super::svg::{Canvas, px, upx};
+use super::svg::{Canvas, px};
 use crate::CliError;
 use crate::figure::{PlotSize, XyFigure};
 use plotters::prelude::*;
@@ -135,33 +134,4 @@ pub fn xy_svg(fig: &XyFigure, size: Option<PlotSize>) -> Result<String, CliError
         drawn?;
     }
     Ok(canvas.finish())
-}
-
-/// Hollow markers with their ±1σ bars (clipped to the axes).
-fn draw_points(
-    chart: &mut super::frame::LinearChart<'_>,
-    pts: &[(f64, f64, Option<f64>)],
-    color: RGBColor,
-) -> Result<(), CliError> {
-    chart
-        .draw_series(
-            pts.iter()
-                .map(|&(x, y, _)| EmptyElement::at((x, y)) + data_marker((0, 0), color, true)),
-        )
-        .map_err(err)?;
-    let style = color.stroke_width(upx(1.4));
-    for &(x, y, e) in pts {
-        let Some(e) = e.filter(|e| e.is_finite() && *e > 0.0) else {
-            continue;
-        };
-        let half = (chart.backend_coord(&(x, y - e)).1 - chart.backend_coord(&(x, y + e)).1) / 2;
-        chart
-            .draw_series(
-                error_bar_paths((0, 0), half)
-                    .into_iter()
-                    .map(|path| EmptyElement::at((x, y)) + PathElement::new(path, style)),
-            )
-            .map_err(err)?;
-    }
-    Ok(())
 }
