@@ -110,7 +110,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
     let heights: Vec<f64> = (0..30)
         .map(|k| 0.3 + (top - 0.3) * k as f64 / 29.0)
         .collect();
-    let data = synthesize(&profile, &heights, 0.2, 0.02, &mut SplitMix64::new(7));
+    let data = synthesize(&profile, &heights, 0.2, 0.02, &mut SplitMix64::new(7)).unwrap();
     let start = truth.with_restitution(0.7).unwrap();
     assert_eq!(start.parameters()["loss_factor"], 1.5);
     let study = Study {
@@ -225,4 +225,63 @@ fn an_external_pair_correlation_plugs_in_by_name() {
     // and it survives a JSON round trip and a rebuild at another ε
     let back = gd.with_restitution(0.8).unwrap();
     assert_eq!(back.pair_correlation(), Some(m));
+}
+
+/// A deliberately broken theory (issue 13, item 12): the toy's κ made negative above n* = 0.2.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BrokenToy {
+    restitution: Restitution,
+}
+
+#[typetag::serde(name = "broken-toy")]
+impl Closure for BrokenToy {
+    fn paper(&self) -> &'static str {
+        "a broken toy theory of this test"
+    }
+    fn restitution(&self) -> f64 {
+        self.restitution.get()
+    }
+    fn evaluate(&self, s: State) -> Coefficients {
+        let k0 = kappa0(s.temperature);
+        Coefficients {
+            f: 1.0,
+            dfdn: 0.0,
+            pc: haff_loss(self.restitution(), 1.0, s.density, s.temperature),
+            kappa: k0 * (1.0 - 5.0 * s.density),
+            mu: 0.0,
+            n_mu: 0.0,
+        }
+    }
+}
+
+#[test]
+fn a_non_physical_conductivity_is_a_typed_error_naming_closure_value_and_state() {
+    let c = closure_from_toml("type = \"broken-toy\"\nrestitution = 0.8").unwrap();
+    assert!(c.coefficients(State::new(0.1, 2.0)).is_ok());
+    let e = c.coefficients(State::new(0.3, 2.0)).unwrap_err();
+    let granhydro_closures::ClosureError::NonPhysical {
+        closure,
+        quantity,
+        value,
+        density,
+        temperature,
+        ..
+    } = &e
+    else {
+        panic!("not NonPhysical: {e}");
+    };
+    assert_eq!(
+        (*closure, *quantity, *density, *temperature),
+        ("broken-toy", "kappa", 0.3, 2.0)
+    );
+    assert!(
+        (*value - kappa0(2.0) * (1.0 - 1.5)).abs() < 1e-12,
+        "{value}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("broken-toy") && text.contains("kappa") && text.contains("n* = 0.3"),
+        "{text}"
+    );
 }

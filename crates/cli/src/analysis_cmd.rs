@@ -13,6 +13,7 @@ use granhydro_experiment::nmr::{
 };
 use granhydro_experiment::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
 use granhydro_experiment::table::Table;
+use granhydro_lsq::FitError;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -311,7 +312,7 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
         let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(
             |e| match e {
                 ReduceError::Input(_) => CliError::Input(e.to_string()),
-                _ => CliError::Numerical(e.to_string()),
+                _ => CliError::Numerical(format!("{}: {e}", a.data.display())),
             },
         )?;
         crate::limits::check_finite(
@@ -481,6 +482,9 @@ fn alpha_rows(t: &Table, scale: f64) -> Result<Vec<AlphaRow>, CliError> {
 /// `granhydro nmr alpha`: the stretched-exponential fit per slice.
 fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
     check_outputs(&[("--plot", a.plot.as_deref())], &[&a.data])?;
+    if let Some(dt) = a.dt_ms {
+        granhydro_experiment::positive("dt-ms", dt).map_err(data_error)?;
+    }
     let t = read_table(&a.data, &["v", "du", "p"], &["p_err"])?;
     let scale = a.dt_ms.map_or(1.0, |dt| 100.0 / dt); // mm/ms = m/s → cm/s
     let rows = alpha_rows(&t, scale)?;
@@ -532,8 +536,10 @@ fn nmr_cylinder(a: CylinderArgs) -> Result<(), CliError> {
             .has("p_err")
             .then(|| rows.clone().map(|r| t.get(r, "p_err")).collect()),
     };
-    let f = fit_cylinder(&curve, a.sphere_diameter_mm)
-        .map_err(|e| CliError::Numerical(e.to_string()))?;
+    let f = fit_cylinder(&curve, a.sphere_diameter_mm).map_err(|e| match e {
+        FitError::Invalid(_) => CliError::Input(format!("{}: {e}", a.data.display())),
+        _ => CliError::Numerical(format!("{}: {e}", a.data.display())),
+    })?;
     let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
     let v = json!({
         "diameter_mm": finite(f.value("diameter")),

@@ -103,6 +103,23 @@ impl ClosureSpec {
     }
 }
 
+/// Checks that a `--closures` list names each closure once (by the registered names the
+/// closures were built with): a closure given twice would be solved or fitted twice.
+pub fn check_distinct_closures<'a>(
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<(), CliError> {
+    let mut seen: Vec<&str> = Vec::new();
+    for name in names {
+        if seen.contains(&name) {
+            return Err(CliError::Input(format!(
+                "--closures names `{name}` twice: give each closure once"
+            )));
+        }
+        seen.push(name);
+    }
+    Ok(())
+}
+
 /// A closure with its parameters in words: "garzo-dufty (ε = 0.87, pair correlation
 /// carnahan-starling)", the pair correlation named for dense closures.
 pub fn closure_text(closure: &dyn Closure) -> String {

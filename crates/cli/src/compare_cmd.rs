@@ -55,6 +55,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         .iter()
         .map(|n| closure_like(n, scene.closure.as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
+    crate::closure_cmd::check_distinct_closures(closures.iter().map(|c| c.name()))?;
     let mut results = Vec::new();
     for c in &closures {
         let start = Instant::now();
@@ -104,7 +105,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         let title = format!(
             "{}: n_A* = {}, {}, ε = {}",
             label(&scene),
-            scene.bed.area_density(),
+            granhydro_integrator::short_number(scene.bed.area_density()),
             drive_text(&scene),
             scene.closure.restitution()
         );
@@ -145,7 +146,7 @@ fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
     out!(
         "{}: n_A* = {}, {}, ε = {}",
         label(scene),
-        scene.bed.area_density(),
+        granhydro_integrator::short_number(scene.bed.area_density()),
         drive_text(scene),
         scene.closure.restitution()
     );

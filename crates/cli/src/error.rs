@@ -74,3 +74,51 @@ pub fn stderr_part(args: fmt::Arguments) {
     let mut e = std::io::stderr().lock();
     let _ = e.write_fmt(args).and_then(|()| e.flush());
 }
+
+/// The longest line of an error message printed whole; a longer one (a huge offending line of
+/// an input file) is cut there, with the count of characters left out.
+pub const MAX_MESSAGE_LINE: usize = 500;
+
+/// An error message as it is printed: control characters (NUL, the ESC of terminal escape
+/// sequences, carriage returns) escaped as `\u{1b}` and the like, so that no input can drive
+/// the terminal, and every line cut at [`MAX_MESSAGE_LINE`] characters.
+pub fn printable(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(4 * MAX_MESSAGE_LINE));
+    for (i, line) in message.split('\n').enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let mut shown = 0;
+        for c in line.chars() {
+            if shown == MAX_MESSAGE_LINE {
+                let rest = line.chars().count() - shown;
+                out.push_str(&format!("… ({rest} more characters)"));
+                break;
+            }
+            if c.is_control() && c != '\t' {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+            shown += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn printable_escapes_control_characters_and_cuts_long_lines() {
+        assert_eq!(
+            printable("a\u{0}b\u{1b}[31mc\nd"),
+            "a\\u{0}b\\u{1b}[31mc\nd"
+        );
+        let long = "x".repeat(MAX_MESSAGE_LINE + 7);
+        let p = printable(&long);
+        assert!(p.ends_with("… (7 more characters)"), "{p}");
+        assert_eq!(p.chars().filter(|&c| c == 'x').count(), MAX_MESSAGE_LINE);
+    }
+}

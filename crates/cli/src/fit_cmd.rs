@@ -75,7 +75,10 @@ fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
 
 /// Runs `granhydro fit`.
 pub fn run(args: FitArgs) -> Result<(), CliError> {
-    check_outputs(&[("--plot", args.plot.as_deref())], &[&args.study])?;
+    let data = granhydro_fit::study::data_files(&args.study).unwrap_or_default();
+    let mut inputs: Vec<&std::path::Path> = vec![&args.study];
+    inputs.extend(data.iter().map(PathBuf::as_path));
+    check_outputs(&[("--plot", args.plot.as_deref())], &inputs)?;
     let mut study = Study::load(&args.study).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(s) = args.profile_intervals {
         check_interval_width(s)
@@ -86,12 +89,14 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         None => vec![None],
         Some(list) => {
             let mut v = Vec::new();
+            let mut built = Vec::new();
             for n in list {
                 let n = n.trim();
                 // Built exactly as the fit will build it; the registry's error names the valid ones.
-                closure_like(n, study.closure.as_ref())?;
+                built.push(closure_like(n, study.closure.as_ref())?);
                 v.push(Some(n.to_owned()));
             }
+            crate::closure_cmd::check_distinct_closures(built.iter().map(|c| c.name()))?;
             v
         }
     };

@@ -146,7 +146,7 @@ fn main() -> ExitCode {
     match result.and_then(|()| error::flush_stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            warn!("error: {e}");
+            warn!("error: {}", error::printable(&e.to_string()));
             ExitCode::from(e.exit_code())
         }
     }

@@ -87,7 +87,7 @@ pub fn title(scene: &Scene) -> String {
     let bed = format!(
         "{}, n_A* = {}, {}",
         closure_text(scene.closure.as_ref()),
-        scene.bed.area_density(),
+        granhydro_integrator::short_number(scene.bed.area_density()),
         drive_text(scene)
     );
     match &scene.name {

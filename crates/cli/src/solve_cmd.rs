@@ -210,6 +210,16 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     )?;
     if args.points != 0 {
         crate::limits::check_points("--points", args.points, 1)?;
+        if args.output.is_none() {
+            return Err(CliError::Input(
+                "--points sets the rows of the CSV: give --output".into(),
+            ));
+        }
+    }
+    if args.z_max.is_some() && args.output.is_none() && args.plot.is_none() {
+        return Err(CliError::Input(
+            "--z-max sets the top of the CSV rows and of the plot: give --output or --plot".into(),
+        ));
     }
     let scene = args.bed.resolve()?;
     let start = Instant::now();

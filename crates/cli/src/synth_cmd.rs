@@ -16,7 +16,7 @@ pub struct SynthArgs {
     pub bed: SceneArgs,
     /// Heights in the data's origin: `START:STEP:END` (inclusive, at most 1 000 000 heights) or
     /// a comma-separated list.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub heights: String,
     /// Relative one-sigma noise on n and T (e.g. 0.03), also written as n_err, T_err.
     #[arg(long, allow_negative_numbers = true)]
@@ -74,12 +74,6 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
 pub fn run(args: SynthArgs) -> Result<(), CliError> {
     check_outputs(&[("--output", Some(&args.output))], &args.bed.inputs())?;
     let heights = parse_heights(&args.heights)?;
-    if !(args.noise.is_finite() && args.noise >= 0.0 && args.noise < 1.0) {
-        return Err(CliError::Input(format!(
-            "--noise must be in [0, 1) (relative one-sigma), got {}",
-            args.noise
-        )));
-    }
     if !args.floor.is_finite() {
         return Err(CliError::Input(format!(
             "--floor must be finite, got {}",
@@ -89,7 +83,8 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
     let scene = args.bed.resolve()?;
     let profile = solve(&scene, None)?;
     let mut rng = SplitMix64::new(args.seed);
-    let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng);
+    let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng)
+        .map_err(|e| CliError::Input(format!("synth: {e}")))?;
     write_atomic(&args.output, to_csv(&data).as_bytes())?;
     warn!(
         "wrote {} points of {} (n_A* = {}, {}) with {} % noise, seed {} to {}",

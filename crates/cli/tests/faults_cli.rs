@@ -416,3 +416,132 @@ fn ivp_checks_its_plot_before_solving() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("does not exist"), "{err}");
 }
+
+/// Runs `granhydro ARGS` and fails the test if it does not end within `seconds` (killing it):
+/// a hang is a failure, not a slow test. Returns (exit code, stderr).
+fn bounded(args: &[&str], seconds: u64) -> (i32, String) {
+    use std::io::Read as _;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(seconds);
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            return (status.code().unwrap_or(-1), err);
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("granhydro {args:?} did not end within {seconds} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Issue 13, item 5: a plot of data at ±1.7e308 is an error, not an endless loop.
+#[test]
+fn plots_of_absurd_values_are_refused_instead_of_hanging() {
+    let examples = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
+    let prop = temp_path("huge-prop.csv");
+    let (code, _, err) = granhydro(&[
+        "nmr",
+        "propagator",
+        &format!("{examples}/nmr/qspace.csv"),
+        "--output",
+        prop.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&prop).unwrap();
+    for v in ["1.7e308", "-1.7e308"] {
+        let huge: String = text
+            .lines()
+            .map(|l| match l.split_once(',') {
+                Some(("1", rest)) => format!("{v},{rest}\n"),
+                _ => format!("{l}\n"),
+            })
+            .collect();
+        let data = temp_path("huge-v.csv");
+        std::fs::write(&data, huge).unwrap();
+        let svg = temp_path("huge-alpha.svg");
+        let (code, err) = bounded(
+            &[
+                "nmr",
+                "alpha",
+                data.to_str().unwrap(),
+                "--plot",
+                svg.to_str().unwrap(),
+            ],
+            20,
+        );
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("cannot plot"), "{err}");
+    }
+    // fit --plot with a height at 1.7e308.
+    let dir = temp_path("huge-fit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = std::fs::read_to_string(format!("{examples}/study/n45g15.csv")).unwrap();
+    let last = data.lines().count() - 1;
+    let huge: String = data
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match (i == last, l.split_once(',')) {
+            (true, Some((_, rest))) => format!("1.7e308,{rest}\n"),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    std::fs::write(dir.join("d.csv"), huge).unwrap();
+    std::fs::write(
+        dir.join("s.toml"),
+        "closure = { type = \"garzo-dufty\", restitution = 0.87 }\n[[dataset]]\nname = \"A\"\n\
+         file = \"d.csv\"\narea_density = 2.56\nheat_input = 3.3\nfloor = 0.5\n",
+    )
+    .unwrap();
+    let svg = dir.join("fit.svg");
+    let (code, err) = bounded(
+        &[
+            "fit",
+            dir.join("s.toml").to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        60,
+    );
+    assert_ne!(code, 0, "{err}");
+    assert!(!svg.exists(), "a plot was written: {err}");
+}
+
+/// Issue 13, the brief's item 4: `fit --plot` onto one of the study's data files is refused
+/// before anything is computed or written.
+#[test]
+fn fit_refuses_to_plot_over_its_data_file() {
+    let dir = temp_path("fit-over-data");
+    std::fs::create_dir_all(&dir).unwrap();
+    let examples = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
+    let data = std::fs::read_to_string(format!("{examples}/study/n45g15.csv")).unwrap();
+    std::fs::write(dir.join("d.csv"), &data).unwrap();
+    std::fs::write(
+        dir.join("s.toml"),
+        "closure = { type = \"garzo-dufty\", restitution = 0.87 }\n[[dataset]]\nname = \"A\"\n\
+         file = \"d.csv\"\narea_density = 2.56\nheat_input = 3.3\nfloor = 0.5\n",
+    )
+    .unwrap();
+    let (code, _, err) = granhydro(&[
+        "fit",
+        dir.join("s.toml").to_str().unwrap(),
+        "--plot",
+        dir.join("d.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is an input of this command"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("d.csv")).unwrap(), data);
+}

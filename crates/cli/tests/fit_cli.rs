@@ -213,18 +213,17 @@ fn a_profile_interval_width_that_is_not_positive_is_refused() {
     assert!(err.contains("positive number"), "{err}");
 }
 
-/// A data set of one repeated height cannot determine three parameters: the text says
-/// "undetermined" (not "-"), the JSON has null, and the stopping reason is in words.
+/// A data set of four heights far above the bed's top (data may not repeat a height; up there
+/// the model is the top's state, whatever the floor) cannot determine three parameters: the
+/// text says "undetermined" (not "-"), the JSON has null, and the stopping reason is in words.
 #[test]
 fn undetermined_errors_and_the_stopping_reason_are_said_in_words() {
     let dir = tmp_dir().join("one-height");
     std::fs::create_dir_all(&dir).unwrap();
-    let row = "2.0,0.5,1.5,0.02,0.05\n";
-    std::fs::write(
-        dir.join("d.csv"),
-        format!("z,n,T,n_err,T_err\n{}", row.repeat(4)),
-    )
-    .unwrap();
+    let rows: String = (0..4)
+        .map(|k| format!("{},0.5,1.5,0.02,0.05\n", 500.0 + f64::from(k)))
+        .collect();
+    std::fs::write(dir.join("d.csv"), format!("z,n,T,n_err,T_err\n{rows}")).unwrap();
     let study = dir.join("study.toml");
     std::fs::write(
         &study,

@@ -44,6 +44,26 @@ pub enum ClosureError {
         /// State at which it happened.
         temperature: f64,
     },
+    /// A closure returned a finite but non-physical coefficient (a heat conductivity κ ≤ 0, or
+    /// a compressibility factor f ≤ 0 or a collisional loss P_c < 0).
+    #[error(
+        "closure `{closure}` gives {quantity} = {value:?} at n* = {density:?}, T* = \
+         {temperature:?}, which is not physical: {expected}"
+    )]
+    NonPhysical {
+        /// Registry name of the closure.
+        closure: &'static str,
+        /// Which coefficient.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+        /// State at which it happened.
+        density: f64,
+        /// State at which it happened.
+        temperature: f64,
+        /// What a physical value is.
+        expected: &'static str,
+    },
     /// A closure has no parameter of that name.
     #[error("closure `{closure}` has no parameter `{parameter}`; its parameters: {valid}")]
     UnknownParameter {

@@ -105,7 +105,8 @@ pub use pair_correlation::PairCorrelation;
 #[doc(hidden)]
 pub use registry::Registration;
 pub use registry::{
-    ClosureInfo, closure_by_name, closure_from_json, closure_from_toml, closure_like, registered,
+    ClosureInfo, closure_by_name, closure_field, closure_from_json, closure_from_toml,
+    closure_like, registered,
 };
 
 /// Re-exported for the registration macros.
@@ -272,7 +273,9 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         }
     }
 
-    /// Checked evaluation: validates the state and that every returned value is finite
+    /// Checked evaluation: validates the state, that every returned value is finite and that
+    /// κ > 0, f > 0 and P_c ≥ 0 ([`ClosureError::NonPhysical`] names the coefficient, value and
+    /// state otherwise); every returned value finite
     /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
     fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
         check_state(state, self.max_density(), self.pair_correlation())?;
@@ -287,6 +290,36 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
                     temperature: state.temperature,
                 });
             }
+        }
+        let physical = [
+            (
+                "kappa",
+                c.kappa,
+                c.kappa > 0.0,
+                "the heat conductivity κ must be > 0",
+            ),
+            (
+                "f",
+                c.f,
+                c.f > 0.0,
+                "the compressibility factor f = p/(nT) must be > 0",
+            ),
+            (
+                "pc",
+                c.pc,
+                c.pc >= 0.0,
+                "the collisional loss P_c must be ≥ 0",
+            ),
+        ];
+        if let Some(&(quantity, value, _, expected)) = physical.iter().find(|p| !p.2) {
+            return Err(ClosureError::NonPhysical {
+                closure: self.name(),
+                quantity,
+                value,
+                density: state.density,
+                temperature: state.temperature,
+                expected,
+            });
         }
         Ok(c)
     }

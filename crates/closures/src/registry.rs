@@ -125,11 +125,39 @@ pub fn closure_from_toml(spec: &str) -> Result<Box<dyn Closure>, ClosureError> {
         table.get("closure").is_some_and(toml::Value::is_table),
     ) {
         // parsed again from the text, so that errors keep their line and column
-        toml::from_str::<InScene>(spec).map(|s| s.closure)
+        toml::from_str::<InScene>(spec)
+            .map(|s| s.closure)
+            .map_err(spec_error)
     } else {
-        toml::from_str(spec)
+        toml::from_str(spec).map_err(|e| spec_error(locate_unknown_key(spec, e)))
     }
-    .map_err(spec_error)
+}
+
+/// A bare specification's error with the line and column of the key it names: serde reports
+/// an unknown key of the top-level table at the table's start (line 1, column 1), so the key
+/// is looked up in the parsed document.
+fn locate_unknown_key(spec: &str, e: toml::de::Error) -> String {
+    let message = e.message().trim_end();
+    let Some(key) = message
+        .strip_prefix("unknown field `")
+        .and_then(|rest| rest.split('`').next())
+    else {
+        return e.to_string();
+    };
+    let Ok(doc) = toml::de::DeTable::parse(spec) else {
+        return e.to_string();
+    };
+    let Some((k, _)) = doc
+        .get_ref()
+        .iter()
+        .find(|(k, _)| k.get_ref().as_ref() == key)
+    else {
+        return e.to_string();
+    };
+    let start = k.span().start;
+    let line = spec[..start].matches('\n').count() + 1;
+    let column = start - spec[..start].rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!("line {line}, column {column}: {message}")
 }
 
 /// A closure from its JSON value (`{"type": name, ...parameters}`); an unknown name gives an
@@ -235,4 +263,31 @@ impl dyn Closure + '_ {
         crate::Restitution::new(restitution)?;
         self.with_parameter("restitution", restitution)
     }
+}
+
+/// Deserializes a closure field of a file (`closure = { type = "garzo-dufty", restitution =
+/// 0.87 }`, with `#[serde(deserialize_with = "granhydro_closures::closure_field")]`): a table
+/// goes to the registry; a bare name such as `closure = "garzo-dufty"` gets an error that shows
+/// the table to write instead of serde's "expected dyn Closure".
+pub fn closure_field<'de, D>(deserializer: D) -> Result<Box<dyn Closure>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct Field;
+    impl<'de> serde::de::Visitor<'de> for Field {
+        type Value = Box<dyn Closure>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a closure table such as { type = \"garzo-dufty\", restitution = 0.87 }")
+        }
+        fn visit_str<E: serde::de::Error>(self, name: &str) -> Result<Self::Value, E> {
+            Err(E::custom(format!(
+                "the closure is a table with its name as `type` and its parameters, e.g. \
+                 closure = {{ type = {name:?}, restitution = 0.87 }}, not the name alone"
+            )))
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            serde::Deserialize::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    deserializer.deserialize_any(Field)
 }

@@ -36,7 +36,7 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// An invalid input to the analysis functions: what and what is valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid {name} = {value}: must be {expected}")]
+#[error("invalid {name} = {value:?}: must be {expected}")]
 #[non_exhaustive]
 pub struct InvalidInput {
     /// The quantity.
@@ -47,7 +47,8 @@ pub struct InvalidInput {
     pub expected: std::borrow::Cow<'static, str>,
 }
 
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, InvalidInput> {
+/// `value` if it is finite and > 0, else an [`InvalidInput`] naming it.
+pub fn positive(name: &'static str, value: f64) -> Result<f64, InvalidInput> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {

@@ -14,6 +14,10 @@
 use crate::{InvalidInput, STANDARD_GRAVITY, positive};
 use std::f64::consts::PI;
 
+/// The densest packing of equal spheres, π/(3√2) ≈ 0.7405 (Kepler's conjecture, proved by
+/// Hales 2005): the largest contact packing fraction φ0 [`mean_free_path`] accepts.
+pub const CLOSE_PACKING: f64 = PI / (3.0 * std::f64::consts::SQRT_2);
+
 /// A and B of eq. (B1) for contact packing fraction φ0.
 pub fn coefficients(packing_fraction: f64) -> (f64, f64) {
     let n0 = 6.0 / PI * packing_fraction;
@@ -25,11 +29,13 @@ pub fn coefficients(packing_fraction: f64) -> (f64, f64) {
 pub fn mean_free_path(density: f64, packing_fraction: f64) -> Result<f64, InvalidInput> {
     let n = positive("density n*", density)?;
     let n0 = 6.0 / PI * packing_fraction;
-    if !(packing_fraction > 0.0 && PI * 2f64.sqrt() * n0 > 3.0) {
+    if !(PI * 2f64.sqrt() * n0 > 3.0 && packing_fraction <= CLOSE_PACKING) {
         return Err(InvalidInput {
             name: "packing fraction φ0",
             value: packing_fraction,
-            expected: "above 3/(6√2) ≈ 0.354 so that A > 0, and below close packing".into(),
+            expected: "above 3/(6√2) ≈ 0.354 so that A > 0, and at most the close packing of \
+                       spheres π/(3√2) ≈ 0.7405"
+                .into(),
         });
     }
     if n >= n0 {

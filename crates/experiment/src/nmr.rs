@@ -189,6 +189,12 @@ pub fn reduce_slice(
             expected: "1 to 4 (terms up to q^(2 order))".into(),
         }));
     }
+    if let Some(dt) = dt_ms {
+        positive("dt-ms", dt)?;
+    }
+    if let Some(d) = grain_diameter_mm {
+        positive("grain-diameter-mm", d)?;
+    }
     let bad = |problem: String| ReduceError::Slice {
         v: slice.v,
         problem,
@@ -250,7 +256,7 @@ pub fn reduce_slice(
         g[0] * g[0] * cov[(0, 0)] + 2.0 * g[0] * g[1] * cov[(0, 1)] + g[1] * g[1] * cov[(1, 1)];
     let du_err = var.max(0.0).sqrt();
     let (temperature, temperature_err) = match (dt_ms, grain_diameter_mm) {
-        (Some(dt), Some(d)) if dt > 0.0 && d > 0.0 => {
+        (Some(dt), Some(d)) => {
             let v = du / dt; // mm/ms = m/s
             let t = v * v / (STANDARD_GRAVITY * d * 1e-3);
             (Some(t), Some(2.0 * t * du_err / du))

@@ -99,9 +99,11 @@ pub fn read_text(path: &Path) -> Result<(String, String), DataError> {
     }
 }
 
-/// A numeric CSV table with named columns: a header row (names up to an optional `[unit]`),
-/// then rows of numbers; `#` lines and blank lines skipped. Only the requested columns are
-/// read, and every cell read must be a finite number; errors name file, line and column.
+/// A numeric CSV table with named columns: a header row (names up to an optional `[unit]`,
+/// each name once), then rows of numbers, each with as many cells as the header (a decimal
+/// comma would shift the columns); `#` lines and blank lines skipped, a leading UTF-8 byte-order
+/// mark ignored. Only the requested columns are read, and every cell read must be a finite
+/// number; errors name file, line and column.
 #[derive(Clone, Debug)]
 pub struct Table {
     file: String,
@@ -125,6 +127,7 @@ impl Table {
             column: column.map(str::to_owned),
             message,
         };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut rows = text
             .lines()
             .enumerate()
@@ -137,6 +140,15 @@ impl Table {
             .split(',')
             .map(|h| h.split('[').next().unwrap_or("").trim().to_owned())
             .collect();
+        for (i, name) in names.iter().enumerate() {
+            if !name.is_empty() && names[..i].contains(name) {
+                return Err(err(
+                    header_line,
+                    Some(name),
+                    "repeated column name: give each column once".into(),
+                ));
+            }
+        }
         let mut wanted: Vec<(usize, String)> = Vec::new();
         for &r in required {
             let i = names.iter().position(|n| n == r).ok_or_else(|| {
@@ -160,14 +172,20 @@ impl Table {
         let mut lines = Vec::new();
         for (line, row) in rows {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            if cells.len() != names.len() {
+                return Err(err(
+                    line,
+                    names.get(cells.len()).map(String::as_str),
+                    format!(
+                        "row has {} cells, the header {} (numbers take a decimal point, not a \
+                         comma)",
+                        cells.len(),
+                        names.len()
+                    ),
+                ));
+            }
             for (k, (i, name)) in wanted.iter().enumerate() {
-                let cell = cells.get(*i).ok_or_else(|| {
-                    err(
-                        line,
-                        Some(name),
-                        format!("row has {} cells, the header {}", cells.len(), names.len()),
-                    )
-                })?;
+                let cell = cells[*i];
                 let v: f64 = cell
                     .parse()
                     .map_err(|_| err(line, Some(name), format!("`{cell}` is not a number")))?;

@@ -5,9 +5,17 @@
 //! `T_x` (dimensionless temperatures; the isotropic model is compared with
 //! T = T_z/3 + 2 T_x/3, docs/physics/model.md §3.6), and optional one-sigma errors `n_err`, `T_err`
 //! (or `T_z_err`, `T_x_err`). Lines starting with `#` and blank lines are skipped.
+//!
+//! The rules, checked once in [`ProfileData::parse`]: at least [`MIN_ROWS`] rows, heights
+//! strictly increasing down the file (no height twice), densities and temperatures (`T`, or
+//! `T_z` and `T_x`) and error bars positive.
 
 use granhydro_experiment::table::{DataError, Table, read_text};
 use std::path::Path;
+
+/// The fewest rows a measured profile may have: two heights give the profile a slope and
+/// ∫ n dz a value.
+pub const MIN_ROWS: usize = 2;
 
 /// A measured profile.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,34 +54,60 @@ impl ProfileData {
                 "missing column: give `T`, or both `T_z` and `T_x`".into(),
             ));
         }
+        if t.rows() < MIN_ROWS {
+            return Err(t.error(
+                t.rows() - 1,
+                "z",
+                format!(
+                    "{} data row: a profile needs at least {MIN_ROWS} heights",
+                    t.rows()
+                ),
+            ));
+        }
         let rows = 0..t.rows();
         let col = |name: &str| rows.clone().map(|r| t.get(r, name)).collect::<Vec<f64>>();
-        let positive = |name: &str| -> Result<Vec<f64>, DataError> {
+        let positive = |name: &str, what: &str| -> Result<Vec<f64>, DataError> {
             rows.clone()
                 .map(|r| {
                     let v = t.get(r, name);
                     if v > 0.0 {
                         Ok(v)
                     } else {
-                        Err(t.error(r, name, format!("{v}: an error bar must be > 0")))
+                        Err(t.error(r, name, format!("{v}: {what} must be > 0")))
                     }
                 })
                 .collect()
         };
+        let z = col("z");
+        if let Some(r) = (1..z.len()).find(|&r| z[r] <= z[r - 1]) {
+            return Err(t.error(
+                r,
+                "z",
+                format!(
+                    "{} after {}: heights must increase strictly down the file, each height once",
+                    z[r],
+                    z[r - 1]
+                ),
+            ));
+        }
+        let n = positive("n", "a density")?;
         let temp = if t.has("T") {
-            col("T")
+            positive("T", "a temperature")?
         } else {
-            col("T_z")
+            positive("T_z", "a temperature")?
                 .iter()
-                .zip(col("T_x"))
+                .zip(positive("T_x", "a temperature")?)
                 .map(|(a, b)| a / 3.0 + 2.0 * b / 3.0)
                 .collect()
         };
         let t_err = if t.has("T_err") {
-            Some(positive("T_err")?)
+            Some(positive("T_err", "an error bar")?)
         } else if t.has("T_z_err") && t.has("T_x_err") {
             // σ of T_z/3 + 2 T_x/3 for independent errors.
-            let (a, b) = (positive("T_z_err")?, positive("T_x_err")?);
+            let (a, b) = (
+                positive("T_z_err", "an error bar")?,
+                positive("T_x_err", "an error bar")?,
+            );
             Some(
                 a.iter()
                     .zip(b)
@@ -84,11 +118,11 @@ impl ProfileData {
             None
         };
         Ok(ProfileData {
-            z: col("z"),
-            n: col("n"),
+            z,
+            n,
             t: temp,
             n_err: if t.has("n_err") {
-                Some(positive("n_err")?)
+                Some(positive("n_err", "an error bar")?)
             } else {
                 None
             },

@@ -82,7 +82,7 @@
 //! let bed = Bed::new(3.42, Drive::HeatInput(3.4)).unwrap();
 //! let profile = bed.solve(truth.as_ref(), &ProfileOptions::default()).unwrap();
 //! let heights: Vec<f64> = (0..34).map(|k| 0.7 + 0.27 * k as f64).collect();
-//! let data = synthesize(&profile, &heights, 0.6, 0.03, &mut SplitMix64::new(1));
+//! let data = synthesize(&profile, &heights, 0.6, 0.03, &mut SplitMix64::new(1)).unwrap();
 //! // fit ε and (q0, z0) from a start 10 % off
 //! let study = Study {
 //!     closure: closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
@@ -173,6 +173,7 @@ pub enum StudyError {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
+    #[serde(deserialize_with = "granhydro_closures::closure_field")]
     closure: Box<dyn Closure>,
     #[serde(default)]
     fit: Vec<String>,
@@ -242,6 +243,30 @@ pub struct Study {
     pub datasets: Vec<Dataset>,
 }
 
+/// A data set's file, as named in the study file: relative to the study file's directory.
+fn data_path(dir: &Path, file: &Path) -> PathBuf {
+    if file.is_absolute() {
+        file.to_path_buf()
+    } else {
+        dir.join(file)
+    }
+}
+
+/// The data files a study file names, resolved as [`Study::load`] reads them (for a caller
+/// that must know its inputs before it writes anything); `None` where the study file cannot be
+/// read or parsed ([`Study::load`] says why).
+pub fn data_files(path: &Path) -> Option<Vec<PathBuf>> {
+    let text = granhydro_experiment::table::read_input(path).ok()?;
+    let spec: StudyFile = toml::from_str(&text).ok()?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Some(
+        spec.dataset
+            .iter()
+            .map(|d| data_path(dir, &d.file))
+            .collect(),
+    )
+}
+
 impl Study {
     /// Reads a study file and its data files.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
@@ -272,6 +297,19 @@ impl Study {
             check_interval_width(s)
                 .map_err(|why| bad(format!("profile_intervals = {s}: {why}")))?;
         }
+        let tolerance = spec.tolerance.unwrap_or(1e-10);
+        ProfileOptions::with_tolerance(tolerance)
+            .validate()
+            .map_err(|e| bad(e.to_string()))?;
+        let e = spec.closure.restitution();
+        if !(RESTITUTION_BOUNDS.0..=RESTITUTION_BOUNDS.1).contains(&e) {
+            return Err(bad(format!(
+                "restitution = {e}: a study's ε must lie in [{}, {}] (a heat-driven bed \
+                 dissipates)",
+                RESTITUTION_BOUNDS.0, RESTITUTION_BOUNDS.1
+            )));
+        }
+        check_dataset_names(spec.dataset.iter().map(|d| d.name.as_str())).map_err(bad)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
         for d in spec.dataset {
@@ -283,15 +321,19 @@ impl Study {
                         source: Box::new(source),
                     }
                 })?;
-            if !d.floor.is_finite() {
-                return Err(bad(format!("dataset `{}`: floor must be finite", d.name)));
+            if d.file.as_os_str().is_empty() {
+                return Err(bad(format!(
+                    "dataset `{}`: `file` is empty: give the data file's path",
+                    d.name
+                )));
             }
-            let data_path = if d.file.is_absolute() {
-                d.file.clone()
-            } else {
-                dir.join(&d.file)
-            };
-            let data = ProfileData::read(&data_path)?;
+            let data = ProfileData::read(&data_path(dir, &d.file))?;
+            check_floor(d.floor, &data.z).map_err(|why| {
+                bad(format!(
+                    "dataset `{}`: floor = {:e}: {why}",
+                    d.name, d.floor
+                ))
+            })?;
             datasets.push(Dataset {
                 name: d.name,
                 bed,
@@ -303,7 +345,7 @@ impl Study {
         Ok(Study {
             closure: spec.closure,
             fit_restitution,
-            tolerance: spec.tolerance.unwrap_or(1e-10),
+            tolerance,
             profile_intervals: spec.profile_intervals,
             datasets,
         })
@@ -351,7 +393,8 @@ impl Study {
     /// must be driven by a heat input (the study fits it).
     pub fn parameters(&self) -> Result<Vec<Parameter>, StudyError> {
         let e = self.closure.restitution();
-        let mut p = vec![Parameter::new("restitution", e).bounded(Some(0.05), Some(0.9999))];
+        let (lo, hi) = RESTITUTION_BOUNDS;
+        let mut p = vec![Parameter::new("restitution", e).bounded(Some(lo), Some(hi))];
         if !self.fit_restitution {
             p[0] = Parameter::new("restitution", e).fixed();
         }
@@ -379,6 +422,50 @@ impl Study {
         }
         Ok(p)
     }
+}
+
+/// The range of the coefficient of restitution in a study (its start value and the fit's
+/// bounds): below 0.05 no kinetic theory of the study applies, and at ε = 1 a heat-driven bed
+/// has no steady state.
+pub const RESTITUTION_BOUNDS: (f64, f64) = (0.05, 0.9999);
+
+/// The deepest a floor's start value may lie below the lowest measured height, in grain
+/// diameters: far below any bed of the study (a few to tens of diameters tall).
+pub const MAX_FLOOR_DEPTH: f64 = 1e4;
+
+/// Checks a data set's floor start value z0 against its heights `z` (increasing): below the
+/// highest height (data lie above the floor) and at most [`MAX_FLOOR_DEPTH`] below the lowest.
+fn check_floor(floor: f64, z: &[f64]) -> Result<(), String> {
+    let (lowest, highest) = (z[0], z[z.len() - 1]);
+    if floor.is_finite() && floor < highest && floor >= lowest - MAX_FLOOR_DEPTH {
+        Ok(())
+    } else {
+        Err(format!(
+            "the floor must lie below the highest measured height ({highest:e}) and at most \
+             {MAX_FLOOR_DEPTH:e} d below the lowest ({lowest:e})"
+        ))
+    }
+}
+
+/// Checks the data sets' names, which prefix their parameters (`NAME/floor`): each given once,
+/// not empty, without `/` or control characters.
+fn check_dataset_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), String> {
+    let mut seen: Vec<&str> = Vec::new();
+    for name in names {
+        if name.trim().is_empty() || name.contains('/') || name.chars().any(char::is_control) {
+            return Err(format!(
+                "dataset name {name:?}: give a name that is not empty, without `/` or control \
+                 characters (it prefixes the data set's parameters, as in `NAME/floor`)"
+            ));
+        }
+        if seen.contains(&name) {
+            return Err(format!(
+                "dataset name {name:?} is given twice: give each data set its own name"
+            ));
+        }
+        seen.push(name);
+    }
+    Ok(())
 }
 
 /// Checks the width of profile-likelihood intervals in standard deviations (`profile_intervals`

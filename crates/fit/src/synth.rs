@@ -4,6 +4,7 @@
 
 use crate::data::ProfileData;
 use granhydro_experiment::rng::SplitMix64;
+use granhydro_experiment::table::DataError;
 use granhydro_integrator::Profile;
 
 /// Model n*, T* at data height z for floor z0: the profile at z - z0, clamped to the floor
@@ -14,16 +15,56 @@ pub fn model_at(profile: &Profile, z: f64, floor: f64) -> Option<(f64, f64)> {
     profile.at_height(zz).map(|p| (p.density, p.temperature))
 }
 
+/// Why synthetic data could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SynthError {
+    /// The noise is not a relative one-sigma size in (0, [`MAX_NOISE`]].
+    #[error(
+        "noise = {0}: give a relative one-sigma noise in (0, {MAX_NOISE}] (0 would write error \
+         bars of 0, which no fit accepts)"
+    )]
+    Noise(f64),
+    /// A height outside the profile: below the floor or above its resolved top.
+    #[error(
+        "height {z:?} is outside the profile, which spans [{floor:?}, {top:?}] in the data's \
+         origin (floor z0 to the resolved top): give heights within it"
+    )]
+    OutsideProfile {
+        /// The height, data origin.
+        z: f64,
+        /// The floor, data origin.
+        floor: f64,
+        /// The resolved top, data origin.
+        top: f64,
+    },
+    /// The data break a rule of measured profiles ([`ProfileData::parse`]), e.g. a noise draw
+    /// made a density negative; `line` is the line of the CSV [`to_csv`] writes.
+    #[error("the synthetic data would be refused as data: {0}")]
+    Data(#[from] DataError),
+}
+
+/// The largest relative noise [`synthesize`] accepts: at 0.2 a negative value is a 5σ draw.
+pub const MAX_NOISE: f64 = 0.2;
+
 /// Noisy data at `heights` (data origin) from a profile with floor `floor`: n and T each
-/// multiplied by 1 + noise·N(0, 1), with n_err = noise·n, T_err = noise·T of the model.
-/// Non-finite heights are skipped.
+/// multiplied by 1 + noise·N(0, 1), with n_err = noise·n, T_err = noise·T of the model. The
+/// result obeys the rules of measured data ([`ProfileData::parse`]: heights increasing, values
+/// positive), checked on the CSV it is written as, or the error says which rule it breaks.
 pub fn synthesize(
     profile: &Profile,
     heights: &[f64],
     floor: f64,
     noise: f64,
     rng: &mut SplitMix64,
-) -> ProfileData {
+) -> Result<ProfileData, SynthError> {
+    if !(noise > 0.0 && noise <= MAX_NOISE) {
+        return Err(SynthError::Noise(noise));
+    }
+    let top = floor + profile.summary.resolved_top_height;
+    if let Some(&z) = heights.iter().find(|&&z| !(z >= floor && z <= top)) {
+        return Err(SynthError::OutsideProfile { z, floor, top });
+    }
     let mut d = ProfileData {
         z: Vec::new(),
         n: Vec::new(),
@@ -41,7 +82,8 @@ pub fn synthesize(
         d.n_err.as_mut().expect("set").push(noise * n);
         d.t_err.as_mut().expect("set").push(noise * t);
     }
-    d
+    ProfileData::parse(&to_csv(&d), "the synthetic data")?;
+    Ok(d)
 }
 
 /// The data as CSV with the header `z,n,T` and the error columns `n_err`, `T_err` the data has

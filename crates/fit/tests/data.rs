@@ -19,10 +19,81 @@ fn anisotropic_temperatures_combine_and_density_integrates() {
 fn malformed_rows_are_located() {
     let e = ProfileData::parse("z,n,T\n1,2\n", "f.csv").unwrap_err();
     assert_eq!((e.line, e.column.as_deref()), (2, Some("T")));
-    let e = ProfileData::parse("z,n,T,n_err\n1,2,3,-1\n", "f.csv").unwrap_err();
+    let e = ProfileData::parse("z,n,T,n_err\n1,2,3,1\n2,2,3,-1\n", "f.csv").unwrap_err();
     assert!(e.to_string().contains("error bar must be > 0"), "{e}");
     let e = ProfileData::parse("z,n,T\n1,inf,3\n", "f.csv").unwrap_err();
     assert!(e.to_string().contains("f.csv, line 2, column `n`"), "{e}");
     let e = ProfileData::parse("", "f.csv").unwrap_err();
     assert!(e.to_string().contains("empty file"), "{e}");
+}
+
+/// Issue 13, item 8: each bad data file is refused with its file, line and column.
+#[test]
+fn bad_values_and_layouts_are_refused_with_line_and_column() {
+    let cases: [(&str, usize, Option<&str>, &str); 9] = [
+        (
+            "z,n,T\n1,0.3,2\n2,-0.3,2\n",
+            3,
+            Some("n"),
+            "a density must be > 0",
+        ),
+        (
+            "z,n,T\n1,0,2\n2,0.3,2\n",
+            2,
+            Some("n"),
+            "a density must be > 0",
+        ),
+        (
+            "z,n,T\n1,0.3,2\n2,0.3,0\n",
+            3,
+            Some("T"),
+            "a temperature must be > 0",
+        ),
+        (
+            "z,n,T_z,T_x\n1,0.3,2,-1\n2,0.3,2,1\n",
+            2,
+            Some("T_x"),
+            "a temperature must be > 0",
+        ),
+        // A decimal comma shifts the columns: one cell too many.
+        (
+            "z,n,T\n1,0.3,2\n2,0,3,2\n",
+            3,
+            None,
+            "row has 4 cells, the header 3",
+        ),
+        (
+            "z,n,T,n\n1,0.3,2,0.3\n2,0.3,2,0.3\n",
+            1,
+            Some("n"),
+            "repeated column name",
+        ),
+        (
+            "z,n,T\n1,0.3,2\n1,0.3,2\n",
+            3,
+            Some("z"),
+            "heights must increase strictly",
+        ),
+        (
+            "z,n,T\n2,0.3,2\n1,0.3,2\n",
+            3,
+            Some("z"),
+            "heights must increase strictly",
+        ),
+        ("z,n,T\n1,0.3,2\n", 2, Some("z"), "at least 2 heights"),
+    ];
+    for (text, line, column, message) in cases {
+        let e = ProfileData::parse(text, "f.csv").unwrap_err();
+        assert_eq!((e.line, e.column.as_deref()), (line, column), "{text}: {e}");
+        assert!(e.to_string().contains(message), "{text}: {e}");
+        assert!(e.to_string().starts_with("f.csv, line"), "{e}");
+    }
+}
+
+/// Issue 13, item 8: a UTF-8 byte-order mark before the header is ignored.
+#[test]
+fn a_byte_order_mark_is_stripped() {
+    let d = ProfileData::parse("\u{feff}z,n,T\n1,0.3,2\n2,0.2,1.5\n", "f.csv").unwrap();
+    assert_eq!(d.z, [1.0, 2.0]);
+    assert_eq!(d.n, [0.3, 0.2]);
 }

@@ -20,8 +20,14 @@ const BEDS: [(&str, f64, f64, f64); 4] = [
 const EPS: f64 = 0.87;
 const NOISE: f64 = 0.03;
 
-fn heights(z0: f64) -> Vec<f64> {
-    (0..34).map(|k| z0 + 0.1 + 0.27 * k as f64).collect()
+/// The measured heights: every 0.27 d from just above the floor, up to the profile's resolved
+/// top (a dilute theory's bed may end below the 34th height; data above it would only repeat
+/// the top's state).
+fn heights(z0: f64, top: f64) -> Vec<f64> {
+    (0..34)
+        .map(|k| z0 + 0.1 + 0.27 * k as f64)
+        .filter(|&z| z <= z0 + top)
+        .collect()
 }
 
 fn study(name: &str, seed: u64) -> Study {
@@ -38,7 +44,14 @@ fn study(name: &str, seed: u64) -> Study {
                 // start 15 % high in q0 and z0
                 floor: z0 * 1.15,
                 normalize: false,
-                data: synthesize(&p, &heights(z0), z0, NOISE, &mut rng),
+                data: synthesize(
+                    &p,
+                    &heights(z0, p.summary.resolved_top_height),
+                    z0,
+                    NOISE,
+                    &mut rng,
+                )
+                .unwrap(),
             }
         })
         .collect();

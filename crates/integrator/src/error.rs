@@ -10,7 +10,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum ProfileError {
     /// A number outside its valid range.
-    #[error("invalid {name} = {value}: must be {expected}")]
+    #[error("invalid {name} = {value:?}: must be {expected}")]
     InvalidInput {
         /// What the number is.
         name: &'static str,
@@ -38,7 +38,7 @@ pub enum ProfileError {
     /// ε = 1 with q0 > 0: no dissipation, so no steady state (docs/physics/model.md §4.3).
     #[error(
         "no steady state without dissipation: `{closure}` has ε = 1 (P_c = 0), so the heat input \
-         q0* = {heat_input} can never be dissipated and the bed heats up forever; use ε < 1, or \
+         q0* = {heat_input:?} can never be dissipated and the bed heats up forever; use ε < 1, or \
          for ε = 1 and q0* = 0 the isothermal atmosphere at a chosen temperature"
     )]
     NoDissipation {
@@ -69,9 +69,9 @@ pub enum ProfileError {
     /// carries this heat input.
     #[error(
         "the bed reaches close packing: n* = {density:.6} (φ = {:.4}) at column mass \
-         s = {column_mass:.4e} grains per d² below the free surface (n_A* = {area_density}); \
+         s = {column_mass:.4e} grains per d² below the free surface (n_A* = {area_density:?}); \
          the densest fluid state is n* = {limit:.6} (φ = {limit_phi:.4}{}); no fluidized steady \
-         state: raise the heat input or lower the area density",
+         state: raise the {drive} or lower the area density",
         std::f64::consts::PI / 6.0 * density, limit_origin(model, *limit_phi, *pole_phi)
     )]
     ReachesPacking {
@@ -90,11 +90,13 @@ pub enum ProfileError {
         column_mass: f64,
         /// n_A*.
         area_density: f64,
+        /// What drives the bed: "heat input", or "temperature" for an isothermal atmosphere.
+        drive: &'static str,
     },
     /// A dilute theory's temperature falls to zero (its density diverges) before the bottom.
     #[error(
         "the temperature of `{closure}` falls to zero (n* > {density:.3e}) at column mass \
-         s = {column_mass:.4e} (n_A* = {area_density}): no steady state carries this heat input"
+         s = {column_mass:.4e} (n_A* = {area_density:?}): no steady state carries this heat input"
     )]
     Collapse {
         /// Closure name.
@@ -111,8 +113,8 @@ pub enum ProfileError {
     /// heat input to a free surface.
     #[error(
         "the heat flux falls below the range of double precision (q* < 2.2e-308) at column mass \
-         s = {column_mass:.4e} on the way down from the free surface (n_A* = {area_density}, \
-         q0* = {heat_input}): the bed is far too dissipative or too heavy for a fluidized steady \
+         s = {column_mass:.4e} on the way down from the free surface (n_A* = {area_density:?}, \
+         q0* = {heat_input:?}): the bed is far too dissipative or too heavy for a fluidized steady \
          state; raise the heat input or ε, or lower the area density"
     )]
     FluxUnderflow {
@@ -125,7 +127,7 @@ pub enum ProfileError {
     },
     /// The integrator failed on the way down from the free surface.
     #[error(
-        "integration failed{} (n_A* = {area_density}): {source}",
+        "integration failed{} (n_A* = {area_density:?}): {source}",
         at(column_mass)
     )]
     Integration {

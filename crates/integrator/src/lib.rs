@@ -67,5 +67,5 @@ pub use dilute::DiluteSolution;
 pub use error::ProfileError;
 pub use granhydro_ode::Method;
 pub use profile::{InvalidMesh, Point, Profile, ProfileStats, Summary};
-pub use scene::{Bed, Drive, Scene, SceneSpec};
+pub use scene::{AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Scene, SceneSpec, short_number};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve};

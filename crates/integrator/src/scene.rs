@@ -47,11 +47,34 @@ impl Drive {
     /// "q0* = 3.4" or "T* = 2 (isothermal atmosphere)".
     pub fn describe(&self) -> String {
         match self {
-            Drive::HeatInput(q) => format!("q0* = {q}"),
-            Drive::Temperature(t) => format!("T* = {t} (isothermal atmosphere)"),
+            Drive::HeatInput(q) => format!("q0* = {}", short_number(*q)),
+            Drive::Temperature(t) => {
+                format!("T* = {} (isothermal atmosphere)", short_number(*t))
+            }
         }
     }
 }
+
+/// A number for a message or a title: as given (`3.42`, `1000`) where that is short, in
+/// scientific notation (`1e-300`, `2.5e20`) where its plain decimal form would run to many
+/// digits or round to zero.
+pub fn short_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e9).contains(&a) || !a.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The area densities n_A* a [`Bed`] may have: from far below a monolayer to a million layers;
+/// beyond, the column masses of the equations leave the range of double precision (n_A* =
+/// 1e-300 put the free surface at s = 1e-309).
+pub const AREA_DENSITY_RANGE: (f64, f64) = (1e-30, 1e6);
+
+/// The heat inputs q0* and temperatures T* a [`Bed`] may have; beyond, the shooting's scales
+/// overflow (q0* = 1e100 gave a non-finite state).
+pub const DRIVE_RANGE: (f64, f64) = (1e-30, 1e30);
 
 /// A bed: grains per unit base area and what drives it, checked once here.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,6 +106,32 @@ impl Bed {
         match drive {
             Drive::HeatInput(q0) => check_positive("heat input q0*", q0)?,
             Drive::Temperature(t) => check_positive("temperature T*", t)?,
+        }
+        let (name, value) = match drive {
+            Drive::HeatInput(q0) => ("heat input q0*", q0),
+            Drive::Temperature(t) => ("temperature T*", t),
+        };
+        for (name, value, (lo, hi), expected) in [
+            (
+                "area density n_A*",
+                area_density,
+                AREA_DENSITY_RANGE,
+                "between 1e-30 and 1e6 (the range the profile solver resolves in double precision)",
+            ),
+            (
+                name,
+                value,
+                DRIVE_RANGE,
+                "between 1e-30 and 1e30 (the range the profile solver resolves in double precision)",
+            ),
+        ] {
+            if !(lo..=hi).contains(&value) {
+                return Err(ProfileError::InvalidInput {
+                    name,
+                    value,
+                    expected,
+                });
+            }
         }
         Ok(Bed {
             area_density,
@@ -131,6 +180,7 @@ pub struct SceneSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// The closure (any registered one, by `type`).
+    #[serde(deserialize_with = "granhydro_closures::closure_field")]
     pub closure: Box<dyn Closure>,
     /// n_A*.
     pub area_density: f64,

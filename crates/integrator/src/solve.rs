@@ -335,7 +335,9 @@ fn cold_error(
     heat_input: f64,
 ) -> ProfileError {
     match cold {
-        Cold::Packed { s, n } => packing_error(closure, options, (s, n), area_density),
+        Cold::Packed { s, n } => {
+            packing_error(closure, options, (s, n), area_density, "heat input")
+        }
         Cold::Frozen { s } => ProfileError::FluxUnderflow {
             column_mass: s,
             area_density,
@@ -349,6 +351,7 @@ fn packing_error(
     options: &ProfileOptions,
     (s, n): (f64, f64),
     area_density: f64,
+    drive: &'static str,
 ) -> ProfileError {
     match (closure.pair_correlation(), packing_limit(closure, options)) {
         (Some(model), Some(limit)) => ProfileError::ReachesPacking {
@@ -361,6 +364,7 @@ fn packing_error(
             density: if n.is_finite() && n > 0.0 { n } else { limit },
             column_mass: s,
             area_density,
+            drive,
         },
         _ => ProfileError::Collapse {
             closure: closure.name(),
@@ -558,7 +562,13 @@ pub fn isothermal_atmosphere(
     let sol = match integrate.run(&ode, sigma_a, y0, sigma_top)? {
         Run::Reached(sol) => sol,
         Run::Cold(Cold::Packed { s, n }) => {
-            return Err(packing_error(closure, options, (s, n), area_density));
+            return Err(packing_error(
+                closure,
+                options,
+                (s, n),
+                area_density,
+                "temperature",
+            ));
         }
         // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
         // overheat; should it ever, the floor is where its integration started.
@@ -621,6 +631,7 @@ fn atmosphere_bottom_density(
             options,
             (area_density, cap),
             area_density,
+            "temperature",
         ));
     }
     Ok(brent(g, a, b, ga, gb, 1e-15, 300)

@@ -203,7 +203,7 @@ impl<'a, M: Model + ?Sized> Internal<'a, M> {
         self.params
             .iter()
             .zip(x)
-            .map(|(p, v)| format!("{} = {v}", p.name))
+            .map(|(p, v)| format!("{} = {v:?}", p.name))
             .collect::<Vec<_>>()
             .join(", ")
     }

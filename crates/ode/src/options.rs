@@ -133,6 +133,15 @@ impl Options {
     /// Checks every option against a system of dimension `n`.
     pub fn validate(&self, n: usize) -> Result<(), IntegrationError> {
         self.rtol.check("rtol", n, true)?;
+        let rtol: &[f64] = match &self.rtol {
+            Tolerance::Scalar(v) => std::slice::from_ref(v),
+            Tolerance::PerComponent(v) => v,
+        };
+        if let Some(v) = rtol.iter().find(|&&v| v >= 1.0) {
+            return Err(IntegrationError::InvalidInput(format!(
+                "rtol must be below 1 (a relative tolerance of 1 asks for no correct digit), got {v}"
+            )));
+        }
         self.atol.check("atol", n, false)?;
         if let Some(h) = self.initial_step.filter(|h| !(h.is_finite() && *h > 0.0)) {
             return Err(IntegrationError::InvalidInput(format!(

@@ -2,8 +2,8 @@
 
 use super::err;
 use super::frame::{
-    Entry, Frame, LineLook, LinearChart, PALETTE, Swatch, data_marker, draw_line, error_bar_paths,
-    max_finite, mesh, min_finite,
+    Entry, Frame, LineLook, LinearChart, PALETTE, Swatch, axis_range, data_marker, draw_line,
+    error_bar_paths, max_finite, mesh, min_finite,
 };
 use super::svg::{Canvas, px, upx};
 use crate::CliError;
@@ -92,7 +92,7 @@ pub fn alpha_svg(rows: &[serde_json::Value], size: Option<PlotSize>) -> Result<S
         .margin_left(px(8.0))
         .x_label_area_size(px(48.0))
         .y_label_area_size(px(64.0))
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(axis_range("height", x0, x1)?, axis_range("α", y0, y1)?)
         .map_err(err)?;
     mesh(&mut chart.configure_mesh())
         .x_desc("height [mm]")

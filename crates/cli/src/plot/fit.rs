@@ -3,8 +3,8 @@
 
 use super::err;
 use super::frame::{
-    AXIS, CAPTION, Entry, FONT, Frame, INK, LineLook, LinearChart, Swatch, data_marker, draw_line,
-    drawing_order, error_bar_paths, grid, max_finite, mesh, min_finite, model_looks,
+    AXIS, CAPTION, Entry, FONT, Frame, INK, LineLook, LinearChart, Swatch, axis_range, data_marker,
+    draw_line, drawing_order, error_bar_paths, grid, max_finite, mesh, min_finite, model_looks,
 };
 use super::svg::{Canvas, SvgBackend, px, upx};
 use crate::CliError;
@@ -211,7 +211,10 @@ fn draw_values(
         .margin_left(px(8.0))
         .x_label_area_size(0)
         .y_label_area_size(px(64.0))
-        .build_cartesian_2d(x.0..x.1, 0.0..top)
+        .build_cartesian_2d(
+            axis_range("height", x.0, x.1)?,
+            axis_range("value", 0.0, top)?,
+        )
         .map_err(err)?;
     mesh(&mut chart.configure_mesh())
         .y_desc(if k == 0 {
@@ -329,7 +332,10 @@ fn draw_residuals(
         .margin_bottom(px(4.0))
         .x_label_area_size(px(if last { 48.0 } else { 26.0 }))
         .y_label_area_size(px(64.0))
-        .build_cartesian_2d(x.0..x.1, -limit..limit)
+        .build_cartesian_2d(
+            axis_range("height", x.0, x.1)?,
+            axis_range("residual", -limit, limit)?,
+        )
         .map_err(err)?;
     let mut m = chart.configure_mesh();
     mesh(&mut m)

@@ -498,6 +498,26 @@ where
     drawn
 }
 
+/// The largest magnitude a plotted axis may reach: beyond, the width of a range (and the tick
+/// steps) can overflow to infinity, on which the axis layout would never end.
+pub const MAX_AXIS_MAGNITUDE: f64 = 1e300;
+
+/// An axis range checked before a chart is built on it, the one rule for every plot: both ends
+/// finite and at most [`MAX_AXIS_MAGNITUDE`], and `lo < hi` by more than rounding (a range of
+/// zero width at 1.7e308, padded by 0.05, is still of zero width). `what` names the axis.
+pub fn axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, CliError> {
+    let scale = lo.abs().max(hi.abs());
+    if scale <= MAX_AXIS_MAGNITUDE && hi - lo > 1e-12 * scale {
+        Ok(lo..hi)
+    } else {
+        Err(CliError::Input(format!(
+            "cannot plot: the {what} axis would span [{lo:e}, {hi:e}]; a plot needs a finite \
+             range of nonzero width with values of magnitude at most {MAX_AXIS_MAGNITUDE:e} \
+             (the data or results hold absurd values)"
+        )))
+    }
+}
+
 /// The largest finite value, if any.
 pub fn max_finite(values: impl IntoIterator<Item = f64>) -> Option<f64> {
     values

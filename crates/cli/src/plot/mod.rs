@@ -21,7 +21,8 @@ pub use work_precision::work_precision_svg;
 use crate::CliError;
 use crate::figure::{Curve, PlotSize};
 use frame::{
-    Entry, Frame, LineLook, Swatch, draw_line, drawing_order, max_finite, mesh, model_looks,
+    Entry, Frame, LineLook, Swatch, axis_range, draw_line, drawing_order, max_finite, mesh,
+    model_looks,
 };
 use plotters::prelude::*;
 use svg::{Canvas, px};
@@ -135,7 +136,10 @@ pub fn profiles_svg(
             .margin_left(px(8.0))
             .x_label_area_size(px(48.0))
             .y_label_area_size(px(64.0))
-            .build_cartesian_2d(0.0..z_max, 0.0..top)
+            .build_cartesian_2d(
+                axis_range("height", 0.0, z_max)?,
+                axis_range("value", 0.0, top)?,
+            )
             .map_err(err)?;
         mesh(&mut chart.configure_mesh())
             .x_desc("height z* [d]")
