@@ -227,11 +227,18 @@ fn an_external_pair_correlation_plugs_in_by_name() {
     assert_eq!(back.pair_correlation(), Some(m));
 }
 
-/// A deliberately broken theory (issue 13, item 12): the toy's κ made negative above n* = 0.2.
+/// A deliberately broken theory (issue 13, item 12): the toy's κ with its sign flipped above
+/// n* = `limit` (0.2 by default), below it the toy's (Haff loss, elastic κ, no μ).
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BrokenToy {
     restitution: Restitution,
+    #[serde(default = "broken_limit")]
+    limit: f64,
+}
+
+fn broken_limit() -> f64 {
+    0.2
 }
 
 #[typetag::serde(name = "broken-toy")]
@@ -248,7 +255,7 @@ impl Closure for BrokenToy {
             f: 1.0,
             dfdn: 0.0,
             pc: haff_loss(self.restitution(), 1.0, s.density, s.temperature),
-            kappa: k0 * (1.0 - 5.0 * s.density),
+            kappa: if s.density > self.limit { -k0 } else { k0 },
             mu: 0.0,
             n_mu: 0.0,
         }
@@ -275,13 +282,60 @@ fn a_non_physical_conductivity_is_a_typed_error_naming_closure_value_and_state()
         (*closure, *quantity, *density, *temperature),
         ("broken-toy", "kappa", 0.3, 2.0)
     );
-    assert!(
-        (*value - kappa0(2.0) * (1.0 - 1.5)).abs() < 1e-12,
-        "{value}"
-    );
+    assert_eq!(*value, -kappa0(2.0));
     let text = e.to_string();
     assert!(
         text.contains("broken-toy") && text.contains("kappa") && text.contains("n* = 0.3"),
         "{text}"
     );
+}
+
+/// Issue 13, item 12: trial shots that enter the broken toy's region (κ < 0 above n* = 0.0718)
+/// narrow the bracket, so a bed whose profile stays below it (its densest point is n* = 0.07175)
+/// is solved, to the profile of the same theory without the break (before, the first such shot
+/// ended the solve with "non-finite state or right-hand side"); a bed that must go there gets
+/// the closure's typed error with the state.
+#[test]
+fn a_shot_into_a_non_physical_region_narrows_the_bracket() {
+    use granhydro_integrator::{Bed, Drive, ProfileOptions};
+    let toy = |limit: f64| {
+        closure_from_toml(&format!(
+            "type = \"broken-toy\"\nrestitution = 0.9\nlimit = {limit}"
+        ))
+        .unwrap()
+    };
+    let options = ProfileOptions::with_tolerance(1e-8);
+    let bed = Bed::new(0.7, Drive::HeatInput(0.5)).unwrap();
+    let whole = bed.solve(toy(1e9).as_ref(), &options).unwrap();
+    let broken = bed
+        .solve(toy(0.0718).as_ref(), &options)
+        .expect("a profile below the broken region is solved");
+    let bottom = |p: &granhydro_integrator::Profile| p.mesh()[0].density;
+    assert!(bottom(&whole) < 0.0718, "{}", bottom(&whole));
+    assert!(
+        (bottom(&broken) - bottom(&whole)).abs() < 1e-6 * bottom(&whole),
+        "{} vs {}",
+        bottom(&broken),
+        bottom(&whole)
+    );
+    assert!(
+        broken.stats.ivp_solves > whole.stats.ivp_solves,
+        "no shot entered the region"
+    );
+    let dense = Bed::new(0.5, Drive::HeatInput(0.1)).unwrap();
+    let e = dense.solve(toy(0.2).as_ref(), &options).unwrap_err();
+    let granhydro_integrator::ProfileError::Closure(
+        granhydro_closures::ClosureError::NonPhysical {
+            closure,
+            quantity,
+            density,
+            temperature,
+            ..
+        },
+    ) = &e
+    else {
+        panic!("not the closure's error: {e}");
+    };
+    assert_eq!((*closure, *quantity), ("broken-toy", "kappa"));
+    assert!(*density >= 0.2 && *temperature > 0.0, "{e}");
 }

@@ -161,6 +161,37 @@ pub struct Coefficients {
 }
 
 impl Coefficients {
+    /// The first coefficient outside its physical range, as (name, value, the rule): the heat
+    /// conductivity κ > 0, the compressibility factor f = p/(nT) > 0, the collisional loss
+    /// P_c ≥ 0 (a NaN breaks each rule). The one rule, used by [`Closure::coefficients`] and
+    /// the profile solver.
+    pub fn unphysical(&self) -> Option<(&'static str, f64, &'static str)> {
+        let rules = [
+            (
+                "kappa",
+                self.kappa,
+                self.kappa > 0.0,
+                "the heat conductivity κ must be > 0",
+            ),
+            (
+                "f",
+                self.f,
+                self.f > 0.0,
+                "the compressibility factor f = p/(nT) must be > 0",
+            ),
+            (
+                "pc",
+                self.pc,
+                self.pc >= 0.0,
+                "the collisional loss P_c must be ≥ 0",
+            ),
+        ];
+        rules
+            .into_iter()
+            .find(|r| !r.2)
+            .map(|(name, value, _, rule)| (name, value, rule))
+    }
+
     /// The quantities as (name, value) pairs, in declaration order.
     pub fn fields(&self) -> [(&'static str, f64); 6] {
         [
@@ -291,27 +322,7 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
                 });
             }
         }
-        let physical = [
-            (
-                "kappa",
-                c.kappa,
-                c.kappa > 0.0,
-                "the heat conductivity κ must be > 0",
-            ),
-            (
-                "f",
-                c.f,
-                c.f > 0.0,
-                "the compressibility factor f = p/(nT) must be > 0",
-            ),
-            (
-                "pc",
-                c.pc,
-                c.pc >= 0.0,
-                "the collisional loss P_c must be ≥ 0",
-            ),
-        ];
-        if let Some(&(quantity, value, _, expected)) = physical.iter().find(|p| !p.2) {
+        if let Some((quantity, value, expected)) = c.unphysical() {
             return Err(ClosureError::NonPhysical {
                 closure: self.name(),
                 quantity,

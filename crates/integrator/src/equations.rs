@@ -14,9 +14,10 @@
 //! n μ is used instead of μ, so the top (n → 0) is regular; in the dilute limit the right-hand
 //! side tends to constants (power laws in s are straight lines in σ).
 
-use granhydro_closures::{Closure, State};
+use granhydro_closures::{Closure, ClosureError, State};
 use granhydro_ode::OdeSystem;
 use granhydro_ode::nalgebra::{Const, OVector};
+use std::cell::Cell;
 
 /// Everything the equations give at one point.
 #[derive(Clone, Copy, Debug)]
@@ -26,16 +27,45 @@ pub(crate) struct Local {
     pub d: [f64; 3],
 }
 
+/// A closure's coefficient outside its physical range ([`granhydro_closures::Coefficients::unphysical`]) at a
+/// state the equations met.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Fault {
+    pub quantity: &'static str,
+    pub value: f64,
+    pub density: f64,
+    pub temperature: f64,
+    pub rule: &'static str,
+}
+
+impl Fault {
+    /// The typed error of the closure `name`.
+    pub fn error(self, closure: &'static str) -> ClosureError {
+        ClosureError::NonPhysical {
+            closure,
+            quantity: self.quantity,
+            value: self.value,
+            density: self.density,
+            temperature: self.temperature,
+            expected: self.rule,
+        }
+    }
+}
+
 /// The profile equations for one closure.
 pub(crate) struct ProfileOde<'c> {
     pub closure: &'c dyn Closure,
     /// Densities at or above this make the right-hand side fail (the packing pole).
     pub n_max: f64,
+    /// The last state where the closure gave a non-physical coefficient (the right-hand side
+    /// is undefined there), for the shot that met it to be classified and reported.
+    pub fault: Cell<Option<Fault>>,
 }
 
 impl ProfileOde<'_> {
     /// The local state and derivatives at (σ, ℓ, λ); None where undefined (beyond the pole,
-    /// T ≤ 0, vanishing denominator, non-finite values).
+    /// T ≤ 0, a non-physical coefficient of the closure, recorded in `fault`, vanishing
+    /// denominator, non-finite values).
     #[inline]
     pub fn local(&self, sigma: f64, l: f64, lam: f64) -> Option<Local> {
         let s = sigma.exp();
@@ -47,6 +77,18 @@ impl ProfileOde<'_> {
         let (f, dfdn) = self.closure.equation_of_state(n);
         let t = s / (n * f);
         let c = self.closure.evaluate(State::new(n, t));
+        if t > 0.0
+            && let Some((quantity, value, rule)) = c.unphysical()
+        {
+            self.fault.set(Some(Fault {
+                quantity,
+                value,
+                density: n,
+                temperature: t,
+                rule,
+            }));
+            return None;
+        }
         let g = 1.0 + n * dfdn / f;
         let den = c.kappa * t * g - c.n_mu;
         let num = c.kappa / f - q;

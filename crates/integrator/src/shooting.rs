@@ -11,7 +11,7 @@
 
 use crate::ProfileError;
 use crate::dilute::DiluteTop;
-use crate::equations::ProfileOde;
+use crate::equations::{Fault, ProfileOde};
 use granhydro_ode::nalgebra::{Const, SVector};
 use granhydro_ode::{
     AnySolver, Direction, Event, IntegrationError, Method, OdeSystem, Options, Sample, Solution,
@@ -29,6 +29,10 @@ pub(crate) enum Cold {
     Packed { s: f64, n: f64 },
     /// The heat flux fell below the f64 range at column mass s.
     Frozen { s: f64 },
+    /// The integration failed where the closure gives a non-physical coefficient. Taken for
+    /// the cold side: closures break down at high density (near or beyond their range), which
+    /// a hotter top avoids; a bed whose every shot is cold reports this closure error.
+    Unphysical(Fault),
 }
 
 /// How an integration ended.
@@ -172,19 +176,22 @@ impl Shooter<'_> {
                 n: y0[0].exp(),
             }));
         }
-        Ok(
-            match self
-                .integrate
-                .run(&self.ode, sigma0, y0, self.sigma_floor)?
-            {
-                Run::Reached(solution) => Shot::Reached {
-                    miss: solution.y_end[1] - self.ln_q0,
-                    solution,
-                },
-                Run::Cold(cold) => Shot::Cold(cold),
-                Run::Hot { excess } => Shot::Hot { miss: excess },
+        self.ode.fault.set(None);
+        let run = match self.integrate.run(&self.ode, sigma0, y0, self.sigma_floor) {
+            Err(ProfileError::Integration { .. }) if self.ode.fault.get().is_some() => {
+                let fault = self.ode.fault.get().expect("checked");
+                return Ok(Shot::Cold(Cold::Unphysical(fault)));
+            }
+            other => other?,
+        };
+        Ok(match run {
+            Run::Reached(solution) => Shot::Reached {
+                miss: solution.y_end[1] - self.ln_q0,
+                solution,
             },
-        )
+            Run::Cold(cold) => Shot::Cold(cold),
+            Run::Hot { excess } => Shot::Hot { miss: excess },
+        })
     }
 }
 

@@ -270,6 +270,7 @@ pub fn solve(
         ode: ProfileOde {
             closure,
             n_max: closure.max_density(),
+            fault: std::cell::Cell::new(None),
         },
         top: DiluteTop {
             closure,
@@ -338,6 +339,7 @@ fn cold_error(
         Cold::Packed { s, n } => {
             packing_error(closure, options, (s, n), area_density, "heat input")
         }
+        Cold::Unphysical(fault) => ProfileError::Closure(fault.error(closure.name())),
         Cold::Frozen { s } => ProfileError::FluxUnderflow {
             column_mass: s,
             area_density,
@@ -572,7 +574,7 @@ pub fn isothermal_atmosphere(
         }
         // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
         // overheat; should it ever, the floor is where its integration started.
-        Run::Cold(Cold::Frozen { .. }) | Run::Hot { .. } => {
+        Run::Cold(Cold::Frozen { .. } | Cold::Unphysical(_)) | Run::Hot { .. } => {
             return Err(ProfileError::NonFinite {
                 quantity: "isothermal state",
                 column_mass: Some(area_density),
