@@ -39,7 +39,7 @@ fn main() {
                     bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.2)).unwrap(),
                     floor: z0 * 1.2,
                     normalize: false,
-                    data: synthesize(&p, &heights, z0, 0.03, &mut rng),
+                    data: synthesize(&p, &heights, z0, 0.03, &mut rng).unwrap(),
                 }
             })
             .collect();

@@ -88,8 +88,7 @@ pub fn printable(message: &str) -> String {
         if i > 0 {
             out.push('\n');
         }
-        let mut shown = 0;
-        for c in line.chars() {
+        for (shown, c) in line.chars().enumerate() {
             if shown == MAX_MESSAGE_LINE {
                 let rest = line.chars().count() - shown;
                 out.push_str(&format!("… ({rest} more characters)"));
@@ -100,7 +99,6 @@ pub fn printable(message: &str) -> String {
             } else {
                 out.push(c);
             }
-            shown += 1;
         }
     }
     out

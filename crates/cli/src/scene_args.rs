@@ -52,6 +52,10 @@ pub struct SceneArgs {
 /// The CLI's exit code for a profile error: 2 for bad input, 1 for a numerical outcome.
 pub fn profile_error(e: ProfileError) -> CliError {
     match e {
+        // The theory, not the input, failed: its coefficient left the physical range.
+        ProfileError::Closure(granhydro_closures::ClosureError::NonPhysical { .. }) => {
+            CliError::Numerical(e.to_string())
+        }
         ProfileError::InvalidInput { .. }
         | ProfileError::Drive { .. }
         | ProfileError::Scene(_)
