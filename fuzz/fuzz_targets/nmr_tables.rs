@@ -24,7 +24,10 @@ fuzz_target!(|data: &[u8]| {
         assert!(s.q.iter().chain(&s.re).chain(&s.im).all(|x| x.is_finite()));
         if let Ok(r) = reduce_slice(s, None, 2, Some(1.0), Some(1.84)) {
             assert!(r.density.is_finite() && r.du_rms_mm.is_finite(), "{r:?}");
-            assert!(r.density_err.is_finite() && r.du_rms_err_mm.is_finite(), "{r:?}");
+            assert!(
+                r.density_err.is_finite() && r.du_rms_err_mm.is_finite(),
+                "{r:?}"
+            );
         }
         let du = displacement_grid(s, 9);
         let p = propagator(s, &du);

@@ -13,7 +13,10 @@ fn check(scene: Scene) {
         other => panic!("a drive this target does not know: {other:?}"),
     };
     assert!(x.is_finite() && x > 0.0, "accepted drive {x}");
-    scene.options.validate().expect("an accepted scene's options are valid");
+    scene
+        .options
+        .validate()
+        .expect("an accepted scene's options are valid");
     let e = scene.closure.restitution();
     assert!(e > 0.0 && e <= 1.0, "accepted ε = {e}");
 }

@@ -41,7 +41,13 @@ fuzz_target!(|data: &[u8]| {
     assert!(!mesh.is_empty());
     let mut last = -1.0;
     for p in &mesh {
-        for v in [p.height, p.column_mass, p.density, p.temperature, p.heat_flux] {
+        for v in [
+            p.height,
+            p.column_mass,
+            p.density,
+            p.temperature,
+            p.heat_flux,
+        ] {
             assert!(v.is_finite(), "{p:?}");
         }
         assert!(p.density > 0.0 && p.temperature > 0.0, "{p:?}");
@@ -50,5 +56,8 @@ fuzz_target!(|data: &[u8]| {
     }
     assert!(mesh[0].height.abs() < 1e-9 * (1.0 + mesh[mesh.len() - 1].height));
     let mass = mesh[0].column_mass;
-    assert!((mass - area_density).abs() <= 1e-6 * area_density, "∫n dz = {mass} vs {area_density}");
+    assert!(
+        (mass - area_density).abs() <= 1e-6 * area_density,
+        "∫n dz = {mass} vs {area_density}"
+    );
 });
