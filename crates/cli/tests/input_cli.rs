@@ -320,6 +320,17 @@ fn item11_messages_name_the_problem() {
         &["solve", scene.to_str().unwrap()],
         &["closure = { type = \"garzo-dufty\"", "not the name alone"],
     );
+    let named = temp_path("escape-name.toml");
+    std::fs::write(
+        &named,
+        "name = \"a\\u001b[31mred\"\nclosure = { type = \"garzo-dufty\", restitution = 0.87 }\n\
+         area_density = 2.56\nheat_input = 3.3\n",
+    )
+    .unwrap();
+    refused(
+        &["solve", named.to_str().unwrap()],
+        &["without control characters"],
+    );
     let closure = temp_path("bogus-key.toml");
     std::fs::write(&closure, "type = \"lun\"\nrestitution = 0.9\nbogus = 3\n").unwrap();
     refused(

@@ -245,6 +245,16 @@ impl TryFrom<SceneSpec> for Scene {
     fn try_from(s: SceneSpec) -> Result<Scene, ProfileError> {
         let drive = Drive::from_keys(s.heat_input, s.temperature)?;
         s.solver.validate()?;
+        if let Some(name) = s
+            .name
+            .as_deref()
+            .filter(|n| n.chars().any(char::is_control))
+        {
+            // The name is printed in titles and tables: no input may drive the terminal.
+            return Err(ProfileError::Scene(format!(
+                "name {name:?}: give a name without control characters (it labels tables and plots)"
+            )));
+        }
         Ok(Scene {
             name: s.name,
             closure: s.closure,
