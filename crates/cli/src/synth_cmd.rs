@@ -16,7 +16,7 @@ pub struct SynthArgs {
     pub bed: SceneArgs,
     /// Heights in the data's origin: `START:STEP:END` (inclusive, at most 1 000 000 heights) or
     /// a comma-separated list.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub heights: String,
     /// Relative one-sigma noise on n and T (e.g. 0.03), also written as n_err, T_err.
     #[arg(long, allow_negative_numbers = true)]
@@ -74,14 +74,15 @@ fn parse_heights(spec: &str) -> Result<Vec<f64>, CliError> {
 pub fn run(args: SynthArgs) -> Result<(), CliError> {
     check_outputs(&[("--output", Some(&args.output))], &args.bed.inputs())?;
     let heights = parse_heights(&args.heights)?;
-    check_noise(args.noise)
-        .map_err(|why| CliError::Input(format!("--noise {why}, got {}", args.noise)))?;
+    // the noise before the solve, so that a bad one costs nothing
+    check_noise(args.noise).map_err(|e| CliError::Input(format!("synth: {e}")))?;
     check_floor(args.floor)
         .map_err(|why| CliError::Input(format!("--floor {why}, got {}", args.floor)))?;
     let scene = args.bed.resolve()?;
     let profile = solve(&scene, None)?;
     let mut rng = SplitMix64::new(args.seed);
-    let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng);
+    let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng)
+        .map_err(|e| CliError::Input(format!("synth: {e}")))?;
     write_atomic(&args.output, to_csv(&data).as_bytes())?;
     warn!(
         "wrote {} points of {} (n_A* = {}, {}) with {} % noise, seed {} to {}",

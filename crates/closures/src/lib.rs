@@ -105,8 +105,8 @@ pub use pair_correlation::PairCorrelation;
 #[doc(hidden)]
 pub use registry::Registration;
 pub use registry::{
-    ClosureInfo, closure_by_name, closure_from_json, closure_from_parameters, closure_from_toml,
-    closure_like, registered,
+    ClosureInfo, closure_by_name, closure_field, closure_from_json, closure_from_parameters,
+    closure_from_toml, closure_like, registered,
 };
 
 /// Re-exported for the registration macros.
@@ -161,6 +161,37 @@ pub struct Coefficients {
 }
 
 impl Coefficients {
+    /// The first coefficient outside its physical range, as (name, value, the rule): the heat
+    /// conductivity κ > 0, the compressibility factor f = p/(nT) > 0, the collisional loss
+    /// P_c ≥ 0 (a NaN breaks each rule). The one rule, used by [`Closure::coefficients`] and
+    /// the profile solver.
+    pub fn unphysical(&self) -> Option<(&'static str, f64, &'static str)> {
+        let rules = [
+            (
+                "kappa",
+                self.kappa,
+                self.kappa > 0.0,
+                "the heat conductivity κ must be > 0",
+            ),
+            (
+                "f",
+                self.f,
+                self.f > 0.0,
+                "the compressibility factor f = p/(nT) must be > 0",
+            ),
+            (
+                "pc",
+                self.pc,
+                self.pc >= 0.0,
+                "the collisional loss P_c must be ≥ 0",
+            ),
+        ];
+        rules
+            .into_iter()
+            .find(|r| !r.2)
+            .map(|(name, value, _, rule)| (name, value, rule))
+    }
+
     /// The quantities as (name, value) pairs, in declaration order.
     pub fn fields(&self) -> [(&'static str, f64); 6] {
         [
@@ -273,7 +304,9 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         }
     }
 
-    /// Checked evaluation: validates the state and that every returned value is finite
+    /// Checked evaluation: validates the state, that every returned value is finite and that
+    /// κ > 0, f > 0 and P_c ≥ 0 ([`ClosureError::NonPhysical`] names the coefficient, value and
+    /// state otherwise); every returned value finite
     /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
     fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
         check_state(state, self.max_density(), self.pair_correlation())?;
@@ -288,6 +321,16 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
                     temperature: state.temperature,
                 });
             }
+        }
+        if let Some((quantity, value, expected)) = c.unphysical() {
+            return Err(ClosureError::NonPhysical {
+                closure: self.name(),
+                quantity,
+                value,
+                density: state.density,
+                temperature: state.temperature,
+                expected,
+            });
         }
         Ok(c)
     }

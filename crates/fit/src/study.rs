@@ -86,7 +86,7 @@
 //! let bed = Bed::new(3.42, Drive::HeatInput(3.4)).unwrap();
 //! let profile = bed.solve(truth.as_ref(), &ProfileOptions::default()).unwrap();
 //! let heights: Vec<f64> = (0..34).map(|k| 0.7 + 0.27 * k as f64).collect();
-//! let data = synthesize(&profile, &heights, 0.6, 0.03, &mut SplitMix64::new(1));
+//! let data = synthesize(&profile, &heights, 0.6, 0.03, &mut SplitMix64::new(1)).unwrap();
 //! // fit ε and (q0, z0) from a start 10 % off
 //! let study = Study {
 //!     closure: closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
@@ -177,6 +177,7 @@ pub enum StudyError {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
+    #[serde(deserialize_with = "granhydro_closures::closure_field")]
     closure: Box<dyn Closure>,
     #[serde(default)]
     fit: Vec<String>,
@@ -217,7 +218,8 @@ pub struct Dataset {
 
 impl Dataset {
     /// A data set, checked by the rules of a study file: its bed (n_A* and the start value of
-    /// q0*) by `Bed::new`, a finite floor; `source` names the study in errors.
+    /// q0*) by `Bed::new`, the floor's start value against the heights (`check_floor`);
+    /// `source` names the study in errors.
     pub fn new(
         source: &str,
         name: String,
@@ -233,9 +235,9 @@ impl Dataset {
                 dataset: name.clone(),
                 source: Box::new(e),
             })?;
-        crate::synth::check_floor(floor).map_err(|why| StudyError::File {
+        check_floor(floor, &data.z).map_err(|why| StudyError::File {
             file: source.to_owned(),
-            message: format!("dataset `{name}`: floor {why}"),
+            message: format!("dataset `{name}`: floor = {floor:e}: {why}"),
         })?;
         Ok(Dataset {
             name,
@@ -278,6 +280,30 @@ pub struct Study {
     pub datasets: Vec<Dataset>,
 }
 
+/// A data set's file, as named in the study file: relative to the study file's directory.
+fn data_path(dir: &Path, file: &Path) -> PathBuf {
+    if file.is_absolute() {
+        file.to_path_buf()
+    } else {
+        dir.join(file)
+    }
+}
+
+/// The data files a study file names, resolved as [`Study::load`] reads them (for a caller
+/// that must know its inputs before it writes anything); `None` where the study file cannot be
+/// read or parsed ([`Study::load`] says why).
+pub fn data_files(path: &Path) -> Option<Vec<PathBuf>> {
+    let text = granhydro_experiment::table::read_input(path).ok()?;
+    let spec: StudyFile = toml::from_str(&text).ok()?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Some(
+        spec.dataset
+            .iter()
+            .map(|d| data_path(dir, &d.file))
+            .collect(),
+    )
+}
+
 impl Study {
     /// Reads a study file and its data files.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
@@ -304,12 +330,13 @@ impl Study {
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
         for d in spec.dataset {
-            let data_path = if d.file.is_absolute() {
-                d.file.clone()
-            } else {
-                dir.join(&d.file)
-            };
-            let data = ProfileData::read(&data_path)?;
+            if d.file.as_os_str().is_empty() {
+                return Err(bad(format!(
+                    "dataset `{}`: `file` is empty: give the data file's path",
+                    d.name
+                )));
+            }
+            let data = ProfileData::read(&data_path(dir, &d.file))?;
             datasets.push(Dataset::new(
                 &file,
                 d.name,
@@ -331,7 +358,9 @@ impl Study {
     }
 
     /// A study from its parts, checked by the rules of a study file: at least one data set,
-    /// a valid interval width; `source` names the study in errors. The profile tolerance
+    /// each named once (not empty, without `/` or control characters), ε in
+    /// [`RESTITUTION_BOUNDS`], a valid interval width and tolerance; `source` names the study
+    /// in errors. The profile tolerance
     /// defaults to 1e-10.
     pub fn new(
         source: &str,
@@ -347,6 +376,15 @@ impl Study {
         };
         if datasets.is_empty() {
             return Err(bad("no [[dataset]] given".into()));
+        }
+        check_dataset_names(datasets.iter().map(|d| d.name.as_str())).map_err(bad)?;
+        let e = closure.restitution();
+        if !(RESTITUTION_BOUNDS.0..=RESTITUTION_BOUNDS.1).contains(&e) {
+            return Err(bad(format!(
+                "restitution = {e}: a study's ε must lie in [{}, {}] (a heat-driven bed \
+                 dissipates)",
+                RESTITUTION_BOUNDS.0, RESTITUTION_BOUNDS.1
+            )));
         }
         if let Some(s) = profile_intervals {
             check_interval_width(s)
@@ -407,7 +445,8 @@ impl Study {
     /// must be driven by a heat input (the study fits it).
     pub fn parameters(&self) -> Result<Vec<Parameter>, StudyError> {
         let e = self.closure.restitution();
-        let mut p = vec![Parameter::new("restitution", e).bounded(Some(0.05), Some(0.9999))];
+        let (lo, hi) = RESTITUTION_BOUNDS;
+        let mut p = vec![Parameter::new("restitution", e).bounded(Some(lo), Some(hi))];
         if !self.fit_restitution {
             p[0] = Parameter::new("restitution", e).fixed();
         }
@@ -435,6 +474,50 @@ impl Study {
         }
         Ok(p)
     }
+}
+
+/// The range of the coefficient of restitution in a study (its start value and the fit's
+/// bounds): below 0.05 no kinetic theory of the study applies, and at ε = 1 a heat-driven bed
+/// has no steady state.
+pub const RESTITUTION_BOUNDS: (f64, f64) = (0.05, 0.9999);
+
+/// The deepest a floor's start value may lie below the lowest measured height, in grain
+/// diameters: far below any bed of the study (a few to tens of diameters tall).
+pub const MAX_FLOOR_DEPTH: f64 = 1e4;
+
+/// Checks a data set's floor start value z0 against its heights `z` (increasing): below the
+/// highest height (data lie above the floor) and at most [`MAX_FLOOR_DEPTH`] below the lowest.
+fn check_floor(floor: f64, z: &[f64]) -> Result<(), String> {
+    let (lowest, highest) = (z[0], z[z.len() - 1]);
+    if floor.is_finite() && floor < highest && floor >= lowest - MAX_FLOOR_DEPTH {
+        Ok(())
+    } else {
+        Err(format!(
+            "the floor must lie below the highest measured height ({highest:e}) and at most \
+             {MAX_FLOOR_DEPTH:e} d below the lowest ({lowest:e})"
+        ))
+    }
+}
+
+/// Checks the data sets' names, which prefix their parameters (`NAME/floor`): each given once,
+/// not empty, without `/` or control characters.
+fn check_dataset_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), String> {
+    let mut seen: Vec<&str> = Vec::new();
+    for name in names {
+        if name.trim().is_empty() || name.contains('/') || name.chars().any(char::is_control) {
+            return Err(format!(
+                "dataset name {name:?}: give a name that is not empty, without `/` or control \
+                 characters (it prefixes the data set's parameters, as in `NAME/floor`)"
+            ));
+        }
+        if seen.contains(&name) {
+            return Err(format!(
+                "dataset name {name:?} is given twice: give each data set its own name"
+            ));
+        }
+        seen.push(name);
+    }
+    Ok(())
 }
 
 /// Checks the width of profile-likelihood intervals in standard deviations (`profile_intervals`

@@ -67,6 +67,6 @@ pub use dilute::DiluteSolution;
 pub use error::ProfileError;
 pub use granhydro_ode::Method;
 pub use profile::{CONTINUATION_DEPTH, InvalidMesh, Point, Profile, ProfileStats, Summary};
-pub use scene::{Bed, Drive, Scene, SceneSpec};
+pub use scene::{AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Scene, SceneSpec, short_number};
 pub use shooting::RootHint;
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from};

@@ -285,6 +285,7 @@ pub fn solve_from(
         ode: ProfileOde {
             closure,
             n_max: closure.max_density(),
+            fault: std::cell::Cell::new(None),
         },
         top: DiluteTop {
             closure,
@@ -356,7 +357,10 @@ fn cold_error(
     heat_input: f64,
 ) -> ProfileError {
     match cold {
-        Cold::Packed { s, n } => packing_error(closure, options, (s, n), area_density),
+        Cold::Packed { s, n } => {
+            packing_error(closure, options, (s, n), area_density, "heat input")
+        }
+        Cold::Unphysical(fault) => ProfileError::Closure(fault.error(closure.name())),
         Cold::Frozen { s } => ProfileError::FluxUnderflow {
             column_mass: s,
             area_density,
@@ -370,6 +374,7 @@ fn packing_error(
     options: &ProfileOptions,
     (s, n): (f64, f64),
     area_density: f64,
+    drive: &'static str,
 ) -> ProfileError {
     match (closure.pair_correlation(), packing_limit(closure, options)) {
         (Some(model), Some(limit)) => ProfileError::ReachesPacking {
@@ -382,6 +387,7 @@ fn packing_error(
             density: if n.is_finite() && n > 0.0 { n } else { limit },
             column_mass: s,
             area_density,
+            drive,
         },
         _ => ProfileError::Collapse {
             closure: closure.name(),
@@ -580,11 +586,17 @@ pub fn isothermal_atmosphere(
     let sol = match integrate.run(&ode, sigma_a, y0, sigma_top)? {
         Run::Reached(sol) => sol,
         Run::Cold(Cold::Packed { s, n }) => {
-            return Err(packing_error(closure, options, (s, n), area_density));
+            return Err(packing_error(
+                closure,
+                options,
+                (s, n),
+                area_density,
+                "temperature",
+            ));
         }
         // The isothermal ODE holds its flux component at 0, so it can neither freeze nor
         // overheat; should it ever, the floor is where its integration started.
-        Run::Cold(Cold::Frozen { .. }) | Run::Hot { .. } => {
+        Run::Cold(Cold::Frozen { .. } | Cold::Unphysical(_)) | Run::Hot { .. } => {
             return Err(ProfileError::NonFinite {
                 quantity: "isothermal state",
                 column_mass: Some(area_density),
@@ -643,6 +655,7 @@ fn atmosphere_bottom_density(
             options,
             (area_density, cap),
             area_density,
+            "temperature",
         ));
     }
     Ok(brent(g, a, b, ga, gb, 1e-15, 300)

@@ -232,6 +232,7 @@ fn outcome_fields(e: &ProfileError) -> Vec<(&'static str, Field)> {
             density,
             column_mass,
             area_density,
+            drive,
         } => vec![
             ("model", (*model).into()),
             ("limit", (*limit).into()),
@@ -240,6 +241,7 @@ fn outcome_fields(e: &ProfileError) -> Vec<(&'static str, Field)> {
             ("density", (*density).into()),
             ("column_mass", (*column_mass).into()),
             ("area_density", (*area_density).into()),
+            ("drive", (*drive).into()),
         ],
         P::Collapse {
             closure,

@@ -607,7 +607,7 @@ pub fn synth<'py>(
     temperature: Option<f64>,
     tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    check_noise(noise).map_err(|why| input(format!("noise {why}, got {noise}")))?;
+    check_noise(noise).map_err(|e| input(e.to_string()))?;
     check_floor(floor).map_err(|why| input(format!("floor {why}, got {floor}")))?;
     let heights = finite_vector(py, heights, "heights")?;
     let profile = match source {
@@ -643,7 +643,8 @@ pub fn synth<'py>(
         floor,
         noise,
         &mut SplitMix64::new(seed),
-    );
+    )
+    .map_err(|e| input(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("z", array(py, data.z))?;
     d.set_item("n", array(py, data.n))?;
