@@ -33,7 +33,12 @@ fn main() {
                     &ProfileOptions::with_tolerance(1e-10),
                 )
                 .unwrap();
-                let heights: Vec<f64> = (0..34).map(|k| z0 + 0.1 + 0.27 * k as f64).collect();
+                // every 0.27 d from 0.1 d above the floor, within the profile's resolved top
+                let top = z0 + p.summary.resolved_top_height;
+                let heights: Vec<f64> = (0..34)
+                    .map(|k| z0 + 0.1 + 0.27 * k as f64)
+                    .filter(|&z| z <= top)
+                    .collect();
                 Dataset {
                     name: name.into(),
                     bed: Bed::new(n_a, Drive::HeatInput(q0 * 1.2)).unwrap(),
