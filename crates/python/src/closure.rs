@@ -45,8 +45,14 @@ impl PyClosure {
 
     /// An owned copy of the closure (through its specification).
     pub fn boxed(&self) -> PyResult<Box<dyn Closure>> {
-        self.inner.try_clone().map_err(|e| closure_error(&e))
+        owned(self.inner.as_ref())
     }
+}
+
+/// An owned copy of a closure (through its specification), its failure a Python error: the
+/// one place the copies the module hands out are made.
+pub fn owned(closure: &dyn Closure) -> PyResult<Box<dyn Closure>> {
+    closure.try_clone().map_err(|e| closure_error(&e))
 }
 
 /// The six coefficients of a closure at each state, as arrays of the states' shape (units of

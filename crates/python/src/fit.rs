@@ -219,11 +219,7 @@ impl PyFitResult {
     /// The closure at the fitted ε, every other parameter as given.
     #[getter]
     fn fitted_closure(&self) -> PyResult<PyClosure> {
-        self.inner
-            .fitted_closure
-            .try_clone()
-            .map(PyClosure::new)
-            .map_err(|e| crate::errors::closure_error(&e))
+        crate::closure::owned(self.inner.fitted_closure.as_ref()).map(PyClosure::new)
     }
 
     /// Every parameter's name, fixed ones included, in order.
@@ -394,11 +390,7 @@ impl PyFitResult {
             .profiles
             .iter()
             .map(|p| {
-                let closure = self
-                    .inner
-                    .fitted_closure
-                    .try_clone()
-                    .map_err(|e| crate::errors::closure_error(&e))?;
+                let closure = crate::closure::owned(self.inner.fitted_closure.as_ref())?;
                 Ok(PyProfile::from_stored(Stored {
                     profile: p.clone(),
                     closure,
@@ -454,10 +446,7 @@ impl PyFitResult {
     }
 
     fn new(study: &Study, f: StudyFit, seconds: f64) -> PyResult<PyFitResult> {
-        let fitted = f
-            .fitted_closure
-            .try_clone()
-            .map_err(|e| crate::errors::closure_error(&e))?;
+        let fitted = crate::closure::owned(f.fitted_closure.as_ref())?;
         Ok(PyFitResult {
             inner: Arc::new(FitState {
                 closure: f.closure,

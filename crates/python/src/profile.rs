@@ -187,11 +187,7 @@ impl PyScene {
     /// The closure.
     #[getter]
     fn closure(&self) -> PyResult<PyClosure> {
-        self.inner
-            .closure
-            .try_clone()
-            .map(PyClosure::new)
-            .map_err(|e| crate::errors::closure_error(&e))
+        crate::closure::owned(self.inner.closure.as_ref()).map(PyClosure::new)
     }
 
     /// n_A*, grains per d² of base.
@@ -249,10 +245,7 @@ pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
         })
         .map_err(internal)?;
     let profile = result.map_err(|e| profile_error(&e))?;
-    let closure = scene
-        .closure
-        .try_clone()
-        .map_err(|e| crate::errors::closure_error(&e))?;
+    let closure = crate::closure::owned(scene.closure.as_ref())?;
     Ok(PyProfile {
         inner: Arc::new(Stored {
             profile,
@@ -413,11 +406,7 @@ impl PyProfile {
     /// The closure the profile was solved with.
     #[getter]
     fn closure(&self) -> PyResult<PyClosure> {
-        self.inner
-            .closure
-            .try_clone()
-            .map(PyClosure::new)
-            .map_err(|e| crate::errors::closure_error(&e))
+        crate::closure::owned(self.inner.closure.as_ref()).map(PyClosure::new)
     }
 
     /// n_A*, grains per d².
