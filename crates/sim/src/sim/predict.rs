@@ -252,13 +252,13 @@ impl Simulation {
             let (dr, dv) = relative::<GRAVITY>(seen[from[m] as usize], p, q, now, g);
             (b[m], c[m], v2[m]) = pair::contact_terms(dr, dv);
         }
-        let mut t = [0.0; GATHER];
+        // the contact times overwrite b (each b[m] is read once, by its own time)
         for m in 0..n {
-            t[m] = pair::time_from_terms(b[m], c[m], v2[m]);
+            b[m] = pair::time_from_terms(b[m], c[m], v2[m]);
         }
         for m in 0..n {
-            if t[m] <= best.time {
-                best.offer(t[m], ids[m] as usize);
+            if b[m] <= best.time {
+                best.offer(b[m], ids[m] as usize);
             }
         }
         best.partner.map(|k| Scheduled {
