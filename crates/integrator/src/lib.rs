@@ -55,6 +55,7 @@
 //!
 //! All quantities are dimensionless (m = d = g = 1, docs/physics/model.md §2).
 
+mod chebyshev;
 mod dilute;
 mod equations;
 mod error;

@@ -1,6 +1,7 @@
 //! A computed steady profile: mesh, dense evaluation at any height or column mass, derived
 //! quantities and the residuals of the exact identities.
 
+use crate::chebyshev::Antiderivative;
 use granhydro_closures::Validity;
 use granhydro_ode::{Sample, Stats, brent_with_ftol, hermite5};
 use serde::{Deserialize, Serialize};
@@ -516,81 +517,41 @@ impl Mesh {
         }
     }
 
-    /// σ in step j with z(σ) = z, by Newton from a nearby point (σ0, z0) of the same step,
-    /// integrating dz/dσ = -e^{σ-ℓ} from there (cheap when the points are close).
-    fn invert_from(&self, j: usize, z: f64, sigma0: f64, z0: f64) -> f64 {
-        let (lo0, hi0) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
-        // Second-order start from the anchor: σ' = dσ/dz = −e^u and σ'' = e^{2u}(ℓ_σ − 1) with
-        // u = ℓ − σ (from dz/dσ = −e^{σ−ℓ}), ℓ_σ interpolated linearly between the nodes; two
-        // Newton iterations fewer than starting at the anchor itself.
-        let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
-        let t = (sigma0 - a.sigma) / (b.sigma - a.sigma);
-        let l_sigma = (1.0 - t) * a.d[0] + t * b.d[0];
-        let rate = (self.interp_l(j, sigma0) - sigma0).exp();
-        let dz = z - z0;
-        let predicted = sigma0 - dz * rate + 0.5 * dz * dz * rate * rate * (l_sigma - 1.0);
-        let mut sigma = if predicted >= lo0 && predicted <= hi0 {
-            predicted
-        } else {
-            sigma0
-        };
-        for _ in 0..30 {
-            let zs = z0 - self.height_integral(j, sigma0, sigma);
-            let f = zs - z;
-            if f.abs() <= 8.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE) {
-                return sigma;
-            }
-            let next = sigma + f / (sigma - self.interp_l(j, sigma)).exp();
-            if !(next >= lo0 && next <= hi0 && next.is_finite()) {
-                return self.invert_in_step(j, z);
-            }
-            // Newton converges quadratically with constant |1 - ℓ'|/2 = O(1): after a step
-            // below 1e-8 the error is below 1e-16.
-            let done = (next - sigma).abs() <= 1e-8;
-            sigma = next;
-            if done {
-                return sigma;
-            }
-        }
-        self.invert_in_step(j, z)
-    }
-
     /// ∫ g(point) dz over the resolved profile by Gauss–Legendre in z on each mesh interval,
-    /// with the dense output at the nodes (σ found by inverting z(σ)).
+    /// with the dense output at the nodes. Each step is cut into pieces equal in σ on which
+    /// n, T and dz/dσ change by at most e^{1/2}; on each piece z(σ) is the antiderivative of
+    /// the Chebyshev interpolant of e^{σ−ℓ} ([`crate::chebyshev`], exact to round-off there),
+    /// and σ at each Gauss point in z is its inverse.
     pub(crate) fn integrate_height(&self, mut g: impl FnMut(&Point) -> [f64; 2]) -> [f64; 2] {
         let mut total = [0.0; 2];
         for j in 0..self.nodes.len() - 1 {
-            let (z_hi, z_lo) = (self.z[j], self.z[j + 1]);
             let (a, b) = (self.nodes[j].sigma, self.nodes[j + 1].sigma);
             let m = self.pieces(j, a, b);
-            // Pieces equal in σ (n, T and dz/dσ change by at most e^{1/2} over each), then
-            // Gauss–Legendre in z on each piece's height interval.
             let hs = (b - a) / m as f64;
-            let mut sigma_lo = b;
-            let mut z_lo_piece = z_lo;
-            for p in (0..m).rev() {
-                let sigma_hi = a + p as f64 * hs;
-                let z_hi_piece = if p == 0 {
-                    z_hi
+            let mut z_top = self.z[j];
+            for p in 0..m {
+                let (sigma_top, sigma_bottom) = (a + p as f64 * hs, a + (p + 1) as f64 * hs);
+                let height = Antiderivative::new(sigma_top, sigma_bottom, |s| {
+                    (s - self.interp_l(j, s)).exp()
+                });
+                let z_bottom = if p + 1 == m {
+                    self.z[j + 1]
                 } else {
-                    z_lo_piece + self.height_integral(j, sigma_hi, sigma_lo)
+                    z_top - height.total()
                 };
-                let h = z_hi_piece - z_lo_piece;
-                let mid = 0.5 * (z_hi_piece + z_lo_piece);
-                let (mut sigma_prev, mut z_prev) = (sigma_lo, z_lo_piece);
+                let (h, mid) = (z_top - z_bottom, 0.5 * (z_top + z_bottom));
+                let mut sigma = sigma_top;
                 let mut sum = [0.0; 2];
-                for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
+                for (x, w) in GAUSS_X.iter().zip(GAUSS_W).rev() {
                     let z = mid + 0.5 * h * x;
-                    let sigma = self.invert_from(j, z, sigma_prev, z_prev);
+                    sigma = height.solve(z_top - z, sigma);
                     let v = g(&self.point(sigma, self.interp(j, sigma), z));
                     sum[0] += w * v[0];
                     sum[1] += w * v[1];
-                    (sigma_prev, z_prev) = (sigma, z);
                 }
                 total[0] += 0.5 * h * sum[0];
                 total[1] += 0.5 * h * sum[1];
-                sigma_lo = sigma_hi;
-                z_lo_piece = z_hi_piece;
+                z_top = z_bottom;
             }
         }
         total
