@@ -110,7 +110,7 @@ use crate::data::ProfileData;
 use crate::synth::model_at;
 use granhydro_closures::{Closure, ClosureError, closure_like};
 use granhydro_experiment::table::DataError;
-use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions};
+use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions, RootHint};
 use granhydro_lsq::profile::{IntervalOptions, Limit, profile_fit};
 use granhydro_lsq::{
     Difference, FitError, FitOptions, FitResult, Model, ModelError, Parameter, fit,
@@ -612,59 +612,109 @@ impl<'a> StudyModel<'a> {
         {
             return Ok(p.clone());
         }
-        let d = &self.study.datasets[i];
-        let context = || format!("data set `{}` (ε = {e}, q0* = {q0})", d.name);
         let mut at = self.at_restitution.borrow_mut();
         if at.as_ref().is_none_or(|(bits, _)| *bits != key.0) {
-            let closure = self
-                .template
-                .with_restitution(e)
-                .map_err(|err| ModelError::with_source(context(), err))?;
-            *at = Some((key.0, closure));
+            *at = Some((key.0, self.closure_at(i, e, q0)?));
         }
         let closure = at.as_ref().map(|(_, c)| c.as_ref()).ok_or_else(|| {
-            ModelError::new(format!("{}: no closure at this restitution", context()))
+            ModelError::new(format!(
+                "{}: no closure at this restitution",
+                self.context(i, e, q0)
+            ))
         })?;
-        // warm start from this data set's last profile (a fit's evaluations move little)
-        let hint = self.cache.borrow()[i]
-            .as_ref()
-            .and_then(|(_, _, p)| p.root_hint());
-        let p = d
-            .bed
-            .with_drive(Drive::HeatInput(q0))
-            .and_then(|bed| bed.solve_from(closure, &self.options, hint))
-            .map_err(|err| ModelError::with_source(context(), err))?;
+        let p = self.solve(closure, i, e, q0, self.hint(i))?;
         self.profiles_solved.set(self.profiles_solved.get() + 1);
         self.cache.borrow_mut()[i] = Some((key.0, key.1, p.clone()));
         Ok(p)
     }
 
-    fn report(&self) {
-        if let Some(report) = self.progress {
-            report(&FitProgress {
-                closure: self.template.name(),
-                evaluations: self.evaluations.get(),
-                profiles: self.profiles_solved.get(),
-                elapsed: self.started.elapsed(),
-            });
+    fn context(&self, i: usize, e: f64, q0: f64) -> String {
+        context(self.study, i, e, q0)
+    }
+
+    /// The fitted closure at restitution ε (data set i and q0 name the context of an error).
+    fn closure_at(&self, i: usize, e: f64, q0: f64) -> Result<Box<dyn Closure>, ModelError> {
+        self.template
+            .with_restitution(e)
+            .map_err(|err| ModelError::with_source(self.context(i, e, q0), err))
+    }
+
+    /// The warm start of data set i: its last profile's root (a fit's evaluations move little).
+    fn hint(&self, i: usize) -> Option<RootHint> {
+        self.cache.borrow()[i]
+            .as_ref()
+            .and_then(|(_, _, p)| p.root_hint())
+    }
+
+    fn solve(
+        &self,
+        closure: &dyn Closure,
+        i: usize,
+        e: f64,
+        q0: f64,
+        hint: Option<RootHint>,
+    ) -> Result<Profile, ModelError> {
+        solve_dataset(self.study, &self.options, closure, (i, e, q0), hint)
+    }
+
+    /// The profiles the points `xs` need that are not cached, each solved once and all in
+    /// parallel (rayon), each warm-started from its data set's cached profile, so that they do
+    /// not depend on the number of threads; keyed by (data set, ε bits, q0* bits).
+    fn solve_missing(&self, xs: &[Vec<f64>]) -> Vec<(SolveKey, Result<Profile, ModelError>)> {
+        use rayon::prelude::*;
+        let cache = self.cache.borrow();
+        let mut needed: Vec<SolveKey> = Vec::new();
+        for x in xs {
+            for (i, at) in self.layout.iter().enumerate() {
+                let key = (i, x[0].to_bits(), x[at.heat_input].to_bits());
+                let cached = cache[i]
+                    .as_ref()
+                    .is_some_and(|(e, q0, _)| (*e, *q0) == (key.1, key.2));
+                if !cached && !needed.contains(&key) {
+                    needed.push(key);
+                }
+            }
         }
+        drop(cache);
+        let hints: Vec<Option<RootHint>> = (0..self.layout.len()).map(|i| self.hint(i)).collect();
+        let mut closures: Vec<(u64, ClosureResult)> = Vec::new();
+        for &(i, e, q0) in &needed {
+            if !closures.iter().any(|(bits, _)| *bits == e) {
+                closures.push((e, self.closure_at(i, f64::from_bits(e), f64::from_bits(q0))));
+            }
+        }
+        let (study, options) = (self.study, &self.options);
+        let solved: Vec<_> = needed
+            .par_iter()
+            .map(|&(i, e, q0)| {
+                let point = (i, f64::from_bits(e), f64::from_bits(q0));
+                let profile = match closures.iter().find(|(bits, _)| *bits == e) {
+                    Some((_, Ok(c))) => solve_dataset(study, options, c.as_ref(), point, hints[i]),
+                    Some((_, Err(err))) => Err(err.clone()),
+                    None => Err(ModelError::new("no closure at this restitution")),
+                };
+                ((i, e, q0), profile)
+            })
+            .collect();
+        self.profiles_solved
+            .set(self.profiles_solved.get() + solved.len());
+        solved
     }
-}
 
-impl Model for StudyModel<'_> {
-    fn residual_count(&self) -> usize {
-        self.study.datasets.iter().map(|d| 2 * d.data.z.len()).sum()
-    }
-
-    fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
-        self.evaluations.set(self.evaluations.get() + 1);
+    /// The residuals at x, with data set i's profile at (ε, q0) from `profile(i, ε, q0)`.
+    fn residuals_with(
+        &self,
+        x: &[f64],
+        out: &mut [f64],
+        profile: impl Fn(usize, f64, f64) -> Result<Profile, ModelError>,
+    ) -> Result<(), ModelError> {
         let e = x[0];
         let mut k = 0;
         for (i, d) in self.study.datasets.iter().enumerate() {
             let at = self.layout[i];
             let (q0, z0) = (x[at.heat_input], x[at.floor]);
             let scale = at.density_scale.map_or(1.0, |j| x[j]);
-            let profile = self.profile(i, e, q0)?;
+            let profile = profile(i, e, q0)?;
             for j in 0..d.data.z.len() {
                 let (n, t) = model_at(&profile, d.data.z[j], z0).ok_or_else(|| {
                     ModelError::new(format!(
@@ -679,8 +729,88 @@ impl Model for StudyModel<'_> {
                 k += 2;
             }
         }
-        self.report();
         Ok(())
+    }
+
+    fn report(&self) {
+        if let Some(report) = self.progress {
+            report(&FitProgress {
+                closure: self.template.name(),
+                evaluations: self.evaluations.get(),
+                profiles: self.profiles_solved.get(),
+                elapsed: self.started.elapsed(),
+            });
+        }
+    }
+}
+
+/// A profile solve of the study model: (data set, ε bits, q0* bits).
+type SolveKey = (usize, u64, u64);
+
+/// The fitted closure rebuilt at some restitution, or why it cannot be.
+type ClosureResult = Result<Box<dyn Closure>, ModelError>;
+
+/// "data set `NAME` (ε = …, q0* = …)", the context of a model error.
+fn context(study: &Study, i: usize, e: f64, q0: f64) -> String {
+    let name = &study.datasets[i].name;
+    format!("data set `{name}` (ε = {e}, q0* = {q0})")
+}
+
+/// Data set i's bed solved at q0 with `closure` (at ε), from the warm start `hint`: needs only
+/// the study's immutable parts, so that solves run on several threads.
+fn solve_dataset(
+    study: &Study,
+    options: &ProfileOptions,
+    closure: &dyn Closure,
+    (i, e, q0): (usize, f64, f64),
+    hint: Option<RootHint>,
+) -> Result<Profile, ModelError> {
+    study.datasets[i]
+        .bed
+        .with_drive(Drive::HeatInput(q0))
+        .and_then(|bed| bed.solve_from(closure, options, hint))
+        .map_err(|err| ModelError::with_source(context(study, i, e, q0), err))
+}
+
+impl Model for StudyModel<'_> {
+    fn residual_count(&self) -> usize {
+        self.study.datasets.iter().map(|d| 2 * d.data.z.len()).sum()
+    }
+
+    fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let result = self.residuals_with(x, out, |i, e, q0| self.profile(i, e, q0));
+        self.report();
+        result
+    }
+
+    /// The points of a finite-difference Jacobian: every profile they need that is not cached
+    /// is solved once, all of them in parallel (rayon), each warm-started from its data set's
+    /// cached profile, so the result does not depend on the number of threads. The cache
+    /// keeps the base point's profiles.
+    fn residuals_batch(
+        &self,
+        xs: &[Vec<f64>],
+        outs: &mut [Vec<f64>],
+    ) -> Vec<Result<(), ModelError>> {
+        let solved = self.solve_missing(xs);
+        let lookup = |i: usize, e: f64, q0: f64| {
+            let key = (i, e.to_bits(), q0.to_bits());
+            match solved.iter().find(|(k, _)| *k == key) {
+                Some((_, profile)) => profile.clone(),
+                None => self.profile(i, e, q0),
+            }
+        };
+        let results = xs
+            .iter()
+            .zip(outs.iter_mut())
+            .map(|(x, out)| {
+                self.evaluations.set(self.evaluations.get() + 1);
+                self.residuals_with(x, out, lookup)
+            })
+            .collect();
+        self.report();
+        results
     }
 
     fn difference(&self) -> Difference {

@@ -223,23 +223,35 @@ impl<'a, M: Model + ?Sized> Internal<'a, M> {
     }
 
     fn eval(&self, x: &[f64]) -> Result<DVector<f64>, Error> {
-        // only the latest failure is reported (an earlier one was a rejected trial step)
+        let mut r = self.eval_batch(&[x.to_vec()])?;
+        r.pop().ok_or_else(|| Error::msg("no residuals"))
+    }
+
+    /// The residuals at several points through [`Model::residuals_batch`], each checked
+    /// finite; the first failure (in the order of the points) is the error, and only the
+    /// latest batch's failure is kept (an earlier one was a rejected trial step).
+    fn eval_batch(&self, xs: &[Vec<f64>]) -> Result<Vec<DVector<f64>>, Error> {
         self.failure.borrow_mut().take();
-        let mut out = vec![0.0; self.model.residual_count()];
-        self.residual_evals.set(self.residual_evals.get() + 1);
-        self.model.residuals(x, &mut out).map_err(|source| {
-            self.fail(FitError::Model {
-                at: self.describe(x),
-                source,
-            })
-        })?;
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(self.fail(FitError::NonFinite {
-                what: "residual",
-                at: self.describe(x),
-            }));
+        let m = self.model.residual_count();
+        let mut outs = vec![vec![0.0; m]; xs.len()];
+        self.residual_evals
+            .set(self.residual_evals.get() + xs.len());
+        let results = self.model.residuals_batch(xs, &mut outs);
+        for ((x, out), result) in xs.iter().zip(&outs).zip(results) {
+            result.map_err(|source| {
+                self.fail(FitError::Model {
+                    at: self.describe(x),
+                    source,
+                })
+            })?;
+            if out.iter().any(|v| !v.is_finite()) {
+                return Err(self.fail(FitError::NonFinite {
+                    what: "residual",
+                    at: self.describe(x),
+                }));
+            }
         }
-        Ok(DVector::from_vec(out))
+        Ok(outs.into_iter().map(DVector::from_vec).collect())
     }
 
     /// ∂r/∂x for the free parameters (external coordinates).
@@ -261,32 +273,44 @@ impl<'a, M: Model + ?Sized> Internal<'a, M> {
             }
             None => {}
         }
-        let mut jac = DMatrix::<f64>::zeros(m, self.free.len());
-        let base = match self.model.difference() {
-            Difference::Forward { .. } => Some(self.eval(x)?),
-            Difference::Central { .. } => None,
-        };
-        for (k, &i) in self.free.iter().enumerate() {
-            let mut xp = x.to_vec();
-            match self.model.difference() {
-                Difference::Forward { rel, floor } => {
-                    let h = rel * x[i].abs().max(floor);
-                    xp[i] = x[i] + h;
-                    let h = xp[i] - x[i];
-                    let rp = self.eval(&xp)?;
-                    let b = base.as_ref().expect("forward base");
-                    jac.set_column(k, &((rp - b) / h));
+        // every point of the difference quotients, asked for in one batch
+        let difference = self.model.difference();
+        let mut points = Vec::with_capacity(2 * self.free.len() + 1);
+        if let Difference::Forward { .. } = difference {
+            points.push(x.to_vec());
+        }
+        let mut steps = Vec::with_capacity(self.free.len());
+        for &i in &self.free {
+            let (rel, floor) = match difference {
+                Difference::Forward { rel, floor } | Difference::Central { rel, floor } => {
+                    (rel, floor)
                 }
-                Difference::Central { rel, floor } => {
-                    let h = rel * x[i].abs().max(floor);
-                    xp[i] = x[i] + h;
+            };
+            let h = rel * x[i].abs().max(floor);
+            let mut xp = x.to_vec();
+            xp[i] = x[i] + h;
+            let up = xp[i];
+            points.push(xp);
+            let down = match difference {
+                Difference::Forward { .. } => x[i],
+                Difference::Central { .. } => {
                     let mut xm = x.to_vec();
                     xm[i] = x[i] - h;
-                    let rp = self.eval(&xp)?;
-                    let rm = self.eval(&xm)?;
-                    jac.set_column(k, &((rp - rm) / (xp[i] - xm[i])));
+                    let down = xm[i];
+                    points.push(xm);
+                    down
                 }
-            }
+            };
+            steps.push(up - down);
+        }
+        let r = self.eval_batch(&points)?;
+        let mut jac = DMatrix::<f64>::zeros(m, self.free.len());
+        for (k, h) in steps.iter().enumerate() {
+            let (plus, minus) = match difference {
+                Difference::Forward { .. } => (&r[k + 1], &r[0]),
+                Difference::Central { .. } => (&r[2 * k], &r[2 * k + 1]),
+            };
+            jac.set_column(k, &((plus - minus) / *h));
         }
         Ok(jac)
     }

@@ -116,6 +116,21 @@ pub trait Model {
         None
     }
 
+    /// r(x) at several points, one output slice per point, one result per point: the
+    /// finite-difference Jacobian asks for all its points at once, so a model whose points
+    /// are independent can evaluate them in parallel or share work between them. The default
+    /// calls [`Model::residuals`] point after point.
+    fn residuals_batch(
+        &self,
+        xs: &[Vec<f64>],
+        outs: &mut [Vec<f64>],
+    ) -> Vec<Result<(), ModelError>> {
+        xs.iter()
+            .zip(outs.iter_mut())
+            .map(|(x, out)| self.residuals(x, out))
+            .collect()
+    }
+
     /// The finite-difference scheme (default: central, h = ε^{1/3} |x|).
     fn difference(&self) -> Difference {
         Difference::default()
