@@ -659,7 +659,8 @@ impl<'a> StudyModel<'a> {
 
     /// The profiles the points `xs` need that are not cached, each solved once and all in
     /// parallel (rayon), each warm-started from its data set's cached profile, so that they do
-    /// not depend on the number of threads; keyed by (data set, ε bits, q0* bits).
+    /// not depend on the number of threads; keyed by (data set, ε bits, q0* bits). One point
+    /// needs at most one solve per data set, the points of a Jacobian 2 per free ε and q0*.
     fn solve_missing(&self, xs: &[Vec<f64>]) -> Vec<(SolveKey, Result<Profile, ModelError>)> {
         use rayon::prelude::*;
         let cache = self.cache.borrow();
@@ -699,6 +700,27 @@ impl<'a> StudyModel<'a> {
         self.profiles_solved
             .set(self.profiles_solved.get() + solved.len());
         solved
+    }
+
+    /// The residuals at x, with each data set's profile from `solved` or the cache; counted
+    /// and reported as one evaluation.
+    fn residuals_from(
+        &self,
+        x: &[f64],
+        out: &mut [f64],
+        solved: &[(SolveKey, Result<Profile, ModelError>)],
+    ) -> Result<(), ModelError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let profile = |i: usize, e: f64, q0: f64| {
+            let key = (i, e.to_bits(), q0.to_bits());
+            match solved.iter().find(|(k, _)| *k == key) {
+                Some((_, profile)) => profile.clone(),
+                None => self.profile(i, e, q0),
+            }
+        };
+        let result = self.residuals_with(x, out, profile);
+        self.report();
+        result
     }
 
     /// The residuals at x, with data set i's profile at (ε, q0) from `profile(i, ε, q0)`.
@@ -777,40 +799,32 @@ impl Model for StudyModel<'_> {
         self.study.datasets.iter().map(|d| 2 * d.data.z.len()).sum()
     }
 
+    /// One point: the data sets' profiles that are not cached are solved in parallel and
+    /// become the cache (the warm starts of what follows).
     fn residuals(&self, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
-        self.evaluations.set(self.evaluations.get() + 1);
-        let result = self.residuals_with(x, out, |i, e, q0| self.profile(i, e, q0));
-        self.report();
-        result
+        let solved = self.solve_missing(std::slice::from_ref(&x.to_vec()));
+        let mut cache = self.cache.borrow_mut();
+        for ((i, e, q0), profile) in &solved {
+            if let Ok(p) = profile {
+                cache[*i] = Some((*e, *q0, p.clone()));
+            }
+        }
+        drop(cache);
+        self.residuals_from(x, out, &solved)
     }
 
     /// The points of a finite-difference Jacobian: every profile they need that is not cached
-    /// is solved once, all of them in parallel (rayon), each warm-started from its data set's
-    /// cached profile, so the result does not depend on the number of threads. The cache
-    /// keeps the base point's profiles.
+    /// is solved once, all of them in parallel; the cache keeps the base point's profiles.
     fn residuals_batch(
         &self,
         xs: &[Vec<f64>],
         outs: &mut [Vec<f64>],
     ) -> Vec<Result<(), ModelError>> {
         let solved = self.solve_missing(xs);
-        let lookup = |i: usize, e: f64, q0: f64| {
-            let key = (i, e.to_bits(), q0.to_bits());
-            match solved.iter().find(|(k, _)| *k == key) {
-                Some((_, profile)) => profile.clone(),
-                None => self.profile(i, e, q0),
-            }
-        };
-        let results = xs
-            .iter()
+        xs.iter()
             .zip(outs.iter_mut())
-            .map(|(x, out)| {
-                self.evaluations.set(self.evaluations.get() + 1);
-                self.residuals_with(x, out, lookup)
-            })
-            .collect();
-        self.report();
-        results
+            .map(|(x, out)| self.residuals_from(x, out, &solved))
+            .collect()
     }
 
     fn difference(&self) -> Difference {
