@@ -200,6 +200,8 @@ impl Shooter<'_> {
 struct Bracket {
     /// The largest x on the cold side, with its miss (None: a cold shot without a miss).
     lo: Option<(f64, Option<f64>)>,
+    /// How far above the floor (in σ) the cold shot at `lo` packed, when it packed.
+    lo_depth: Option<f64>,
     /// The smallest x on the hot side, with its miss or the bound on it.
     hi: Option<(f64, f64)>,
     /// The last shot that reached the floor.
@@ -218,6 +220,12 @@ enum Next {
     Bracketed { lo: (f64, f64), hi: (f64, f64) },
     /// The cold and hot sides met: no amplitude gives a fluid bed.
     Cold(Cold),
+    /// A shot at `lo.0` that packed `lo.1` above the floor (in σ), as `lo.2`, and one on the
+    /// hot side: search the packing boundary between them.
+    Boundary {
+        lo: (f64, f64, Cold),
+        hi: (f64, f64),
+    },
 }
 
 impl Bracket {
@@ -234,16 +242,19 @@ impl Bracket {
         if miss < 0.0 {
             if self.lo.is_none_or(|(xl, _)| x > xl) {
                 self.lo = Some((x, Some(miss)));
+                self.lo_depth = None;
             }
         } else {
             self.set_hot(x, miss);
         }
     }
 
-    fn record_cold(&mut self, x: f64, cold: Cold) {
+    /// A cold shot; `depth` is how far above the floor (in σ) it packed, if it did.
+    fn record_cold(&mut self, x: f64, cold: Cold, depth: Option<f64>) {
         self.last_cold = Some(cold);
         if self.lo.is_none_or(|(xl, _)| x > xl) {
             self.lo = Some((x, None));
+            self.lo_depth = depth;
         }
     }
 
@@ -261,8 +272,12 @@ impl Bracket {
                 lo: (xl, gl),
                 hi: (xh, gh),
             },
-            (Some((xl, None)), Some((xh, _))) => match self.last_cold {
-                Some(cold) if xh - xl < 1e-13 * (1.0 + xh.abs()) => Next::Cold(cold),
+            (Some((xl, None)), Some((xh, gh))) => match (self.last_cold, self.lo_depth) {
+                (Some(cold), _) if xh - xl < boundary_width(xl, xh) => Next::Cold(cold),
+                (Some(cold), Some(depth)) if depth > 0.0 => Next::Boundary {
+                    lo: (xl, depth, cold),
+                    hi: (xh, gh),
+                },
                 _ => Next::Try(0.5 * (xl + xh)),
             },
             (Some((xl, Some(gl))), None) => Next::Try(xl - 1.2 * gl / self.slope + 1e-3),
@@ -298,6 +313,115 @@ pub struct RootHint {
 
 /// Secant shots a warm start tries before it falls back to the bracket search.
 const WARM_SHOTS: usize = 4;
+
+/// Secant estimates the packing-boundary search makes before it only bisects (it needs about
+/// 8 where the depth falls smoothly to 0).
+const MAX_SECANT_SHOTS: usize = 16;
+
+/// The width to which the cold and hot sides close before a bed counts as packing (no
+/// amplitude between them reaches the floor).
+fn boundary_width(lo: f64, hi: f64) -> f64 {
+    1e-13 * (1.0 + lo.abs().max(hi.abs()))
+}
+
+/// The search for the packing boundary between a shot that packed and one on the hot side
+/// ([`Shooter::boundary`]). It closes where the two sides are within [`boundary_width`] (as
+/// the bisection of [`Bracket::next`] closes), or where the reached shots on the hot side rule
+/// out a root in between: the smallest miss there exceeds [`RULED_OUT`] times the steepest
+/// miss slope seen times the width, so that no miss of that slope can reach 0 before the
+/// cold side (it is at least 3.6 where the depth at which shots pack jumps at the boundary,
+/// against slopes of order 1). Where that depth instead falls continuously to 0, the next
+/// shot is the secant estimate of where it reaches 0, from the last two shots that packed,
+/// moved short of it by the estimate's last change (so that it packs too and the next
+/// estimate is better) and kept 0.9 widths inside the bracket (so that once the estimate is
+/// within a width of either end, the next shot closes the search). Bisection where the
+/// estimate falls outside the bracket and after [`MAX_SECANT_SHOTS`] estimates.
+struct Boundary {
+    /// The largest x that packed, and how far above the floor (σ) it packed.
+    cold: (f64, Option<f64>),
+    /// The smallest x on the hot side, with its miss or the bound on it.
+    hot: (f64, f64),
+    /// The shot that packed before `cold`, deeper (for the secant).
+    previous: Option<(f64, f64)>,
+    /// The last secant estimate.
+    estimate: Option<f64>,
+    secant_shots: usize,
+    /// The last reached shot on the hot side, and the steepest miss slope between such shots.
+    reached: Option<(f64, f64)>,
+    steepest: f64,
+}
+
+/// The margin by which the hot side's miss must exceed slope × width to rule out a root.
+const RULED_OUT: f64 = 10.0;
+
+impl Boundary {
+    fn new(cold: (f64, f64), hot: (f64, f64)) -> Self {
+        Boundary {
+            cold: (cold.0, Some(cold.1)),
+            hot,
+            previous: None,
+            estimate: None,
+            secant_shots: 0,
+            reached: None,
+            steepest: 0.0,
+        }
+    }
+
+    fn closed(&self) -> bool {
+        let width = self.hot.0 - self.cold.0;
+        let ruled_out = self.steepest > 0.0
+            && self
+                .reached
+                .is_some_and(|(x, m)| x == self.hot.0 && m > RULED_OUT * self.steepest * width);
+        width < boundary_width(self.cold.0, self.hot.0) || ruled_out
+    }
+
+    /// The next amplitude to shoot.
+    fn next(&mut self) -> f64 {
+        let (cold, hot) = (self.cold.0, self.hot.0);
+        let bw = boundary_width(cold, hot);
+        let secant = match (self.previous, self.cold) {
+            (Some((x1, d1)), (x2, Some(d2))) if d1 > d2 => Some(x2 + d2 * (x2 - x1) / (d1 - d2)),
+            _ => None,
+        };
+        match secant {
+            Some(xs)
+                if self.secant_shots < MAX_SECANT_SHOTS
+                    && hot - cold > 2.0 * bw
+                    && xs > cold - bw
+                    && xs < hot + bw =>
+            {
+                let short = self.estimate.map_or(0.5 * (xs - cold), |p| {
+                    (xs - p).abs().min(0.5 * (xs - cold).abs())
+                });
+                self.estimate = Some(xs);
+                self.secant_shots += 1;
+                (xs - short).max(cold + 0.9 * bw).min(hot - 0.9 * bw)
+            }
+            _ => 0.5 * (cold + hot),
+        }
+    }
+
+    /// A shot that reached the floor with a positive miss.
+    fn reached(&mut self, x: f64, miss: f64) {
+        if let Some((xr, mr)) = self.reached {
+            let slope = ((miss - mr) / (x - xr)).abs();
+            if slope.is_finite() {
+                self.steepest = self.steepest.max(slope);
+            }
+        }
+        self.reached = Some((x, miss));
+        self.hot = (x, miss);
+    }
+
+    /// A shot that packed `depth` above the floor (None: cold otherwise).
+    fn packed(&mut self, x: f64, depth: Option<f64>) {
+        if let (Some(d), (xc, Some(dc))) = (depth, self.cold) {
+            self.previous = Some((xc, dc)).filter(|&(_, dc)| dc > d);
+        }
+        self.cold = (x, depth);
+    }
+}
 
 /// Why no root was found.
 pub(crate) enum NoRoot {
@@ -336,12 +460,13 @@ impl Shooter<'_> {
                     }
                     bracket.record_reached(x, miss);
                 }
-                Shot::Cold(cold) => bracket.record_cold(x, cold),
+                Shot::Cold(cold) => bracket.record_cold(x, cold, self.packing_depth(cold)),
                 Shot::Hot { miss } => bracket.set_hot(x, miss),
             }
             x = match bracket.next(x) {
                 Next::Try(x) => x,
                 Next::Bracketed { lo, hi } => return self.refine(lo, hi, tol),
+                Next::Boundary { lo, hi } => return self.boundary(lo, hi, tol),
                 Next::Cold(cold) => return Err(NoRoot::Cold(cold)),
             };
         }
@@ -447,6 +572,59 @@ impl Shooter<'_> {
         Ok(RootShot { slope, ..shot })
     }
 
+    /// How far above the floor, in σ, a cold shot packed (None for the other cold shots).
+    fn packing_depth(&self, cold: Cold) -> Option<f64> {
+        match cold {
+            Cold::Packed { s, .. } => Some((self.sigma_floor - s.ln()).max(0.0)),
+            Cold::Frozen { .. } | Cold::Unphysical(_) => None,
+        }
+    }
+
+    /// Between a shot at `lo` that packed `depth` above the floor (in σ) and one on the hot
+    /// side at `hi`: the search for the packing boundary ([`Boundary`]). A reached shot
+    /// within the miss tolerance is the root; one with a negative miss makes the bracket an
+    /// ordinary one ([`Shooter::refine`]); a closed search means no amplitude reaches the
+    /// floor: the bed packs.
+    fn boundary(
+        &mut self,
+        (lo, depth, lo_cold): (f64, f64, Cold),
+        hi: (f64, f64),
+        tol: f64,
+    ) -> Result<RootShot, NoRoot> {
+        let gtol = 0.1 * tol;
+        let mut search = Boundary::new((lo, depth), hi);
+        let mut last_cold = lo_cold;
+        while !search.closed() {
+            if self.shots >= self.max_shots {
+                return Err(NoRoot::Error(ProfileError::NoConvergence {
+                    iterations: self.shots,
+                    miss: Some(search.hot.1),
+                    reason: "the search for the packing boundary did not close",
+                }));
+            }
+            let x = search.next();
+            match self.shoot(x)? {
+                Shot::Reached { miss, solution } if miss.abs() <= gtol => {
+                    return Ok(RootShot {
+                        ln_amplitude: x,
+                        solution,
+                        slope: 1.0,
+                    });
+                }
+                Shot::Reached { miss, .. } if miss < 0.0 => {
+                    return self.refine((x, miss), search.hot, tol);
+                }
+                Shot::Reached { miss, .. } => search.reached(x, miss),
+                Shot::Hot { miss } => search.hot = (x, miss),
+                Shot::Cold(c) => {
+                    last_cold = c;
+                    search.packed(x, self.packing_depth(c));
+                }
+            }
+        }
+        Err(NoRoot::Cold(last_cold))
+    }
+
     /// The shot at the root found by Brent when its own evaluation was not kept.
     fn final_shot(&mut self, x: f64) -> Result<RootShot, NoRoot> {
         match self.shoot(x)? {
@@ -476,4 +654,90 @@ fn secant_slope(reached: &[(f64, RootShot)], lo: (f64, f64), hi: (f64, f64)) -> 
     };
     let s = (a.0 - b.0) / (a.1 - b.1);
     if s.is_finite() && s > 0.0 { s } else { 1.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What a shot at x gives in a model of the packing boundary at `x_b`: the depth at which
+    /// it packs below x_b, the miss above it.
+    enum Model {
+        Packs(f64),
+        Reaches(f64),
+    }
+
+    /// Runs the search on a model; returns the shots taken, and whether it ended on a negative
+    /// miss (a root to refine) instead of closing.
+    fn search(model: impl Fn(f64) -> Model, cold: (f64, f64), hot: (f64, f64)) -> (usize, bool) {
+        let mut b = Boundary::new(cold, hot);
+        let mut shots = 0;
+        while !b.closed() {
+            assert!(shots < 100, "the search did not close");
+            let x = b.next();
+            assert!(x > b.cold.0 && x < b.hot.0, "shot {x} outside the bracket");
+            shots += 1;
+            match model(x) {
+                Model::Packs(d) => b.packed(x, Some(d)),
+                Model::Reaches(m) if m < 0.0 => return (shots, true),
+                Model::Reaches(m) => b.reached(x, m),
+            }
+        }
+        (shots, false)
+    }
+
+    #[test]
+    fn a_depth_falling_smoothly_to_zero_closes_in_a_few_shots_on_the_boundary() {
+        let x_b = -0.543_612_331_295_9;
+        let model = |x: f64| {
+            if x < x_b {
+                Model::Packs(3.6 * (x_b - x) + 2.0 * (x_b - x).powi(2))
+            } else {
+                Model::Reaches(0.8 + 0.5 * (x - x_b))
+            }
+        };
+        let (shots, root) = search(
+            model,
+            (-0.6, 3.6 * (x_b + 0.6) + 2.0 * (x_b + 0.6f64).powi(2)),
+            (0.4, 1.3),
+        );
+        assert!(!root);
+        // bisection from a width of 1 to 1e-13 takes 44 shots
+        assert!(shots <= 14, "{shots} shots");
+    }
+
+    #[test]
+    fn a_depth_that_jumps_with_a_large_miss_is_ruled_out_early() {
+        let x_b = -0.943_349_5;
+        let model = |x: f64| {
+            if x < x_b {
+                Model::Packs(0.444 + 0.1 * (x_b - x))
+            } else {
+                Model::Reaches(3.6858 + 1.5 * (x - x_b))
+            }
+        };
+        let (shots, root) = search(model, (-4.6, 0.8), (-0.618, 4.2));
+        assert!(!root);
+        assert!(shots <= 10, "{shots} shots");
+    }
+
+    #[test]
+    fn a_root_next_to_the_boundary_is_not_ruled_out() {
+        // reached shots with a negative miss in (x_b, x_r): the search must find one
+        let (x_b, x_r) = (-0.432_1, -0.432_1 + 1e-6);
+        for slope in [0.5, 3.0, 50.0] {
+            let model = |x: f64| {
+                if x < x_b {
+                    Model::Packs(0.3 + (x_b - x))
+                } else {
+                    Model::Reaches(slope * (x - x_r))
+                }
+            };
+            let (_, root) = search(model, (-1.0, 0.8), (1.0, slope * (1.0 - x_r)));
+            assert!(
+                root,
+                "slope {slope}: the window of negative misses was not found"
+            );
+        }
+    }
 }
