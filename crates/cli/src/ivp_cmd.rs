@@ -17,6 +17,10 @@ pub const DIGITS_LEGEND: [&str; 2] = [
      |y_ref|): components below atol/rtol count by their absolute error (Bari test set)",
 ];
 
+/// The most timing rounds `ivp --sweep --rounds` may ask for (33 tolerances × every method
+/// each round: 1000 rounds of a slow problem already take hours).
+const MAX_ROUNDS: usize = 1000;
+
 /// Arguments of `granhydro ivp`. The scores: scd (significant correct digits) = -log10 of the
 /// largest relative error at the end point; mescd (mixed-error significant digits) = -log10
 /// of the largest |y - y_ref|/(atol/rtol + |y_ref|).
@@ -47,10 +51,16 @@ pub struct IvpArgs {
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
     /// Run the Hairer–Wanner sweep rtol = 10^(-2-m/4), m = 0..32 (customary atol), for every
-    /// method and the external peer (`differential-equations` Radau5): mescd and scd, counts
-    /// and median wall time per method and tolerance.
+    /// method and, in builds with the `peer` feature, the external peers
+    /// (`differential-equations` Radau5, diffsol BDF and ESDIRK34): mescd and scd, counts and
+    /// median wall time per method and tolerance, and our time against the peers' at equal
+    /// accuracy.
     #[arg(long, conflicts_with_all = ["rtol", "atol", "initial_step", "method", "tolerance_mapping"])]
     pub sweep: bool,
+    /// With --sweep: timing rounds per tolerance, each timing every method once in turn; the
+    /// time of a run is its median over the rounds (1 to 1000).
+    #[arg(long, default_value_t = 11, requires = "sweep")]
+    pub rounds: usize,
     /// With --sweep: draw the error 10^(-mescd) against median time, log-log, to an SVG file.
     #[arg(long, value_name = "wp.svg", requires = "sweep")]
     pub plot: Option<std::path::PathBuf>,
@@ -64,7 +74,19 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
     let unknown = |e: UnknownName| CliError::Input(e.to_string());
     let problem: Problem = args.problem.parse().map_err(unknown)?;
     if args.sweep {
-        return crate::sweep::run(problem, args.plot.as_deref(), args.plot_size, args.format);
+        if !(1..=MAX_ROUNDS).contains(&args.rounds) {
+            return Err(CliError::Input(format!(
+                "--rounds {}: give between 1 and {MAX_ROUNDS} timing rounds",
+                args.rounds
+            )));
+        }
+        return crate::sweep::run(
+            problem,
+            args.rounds,
+            args.plot.as_deref(),
+            args.plot_size,
+            args.format,
+        );
     }
     let method: Method = args.method.parse().map_err(unknown)?;
     let rtol = args

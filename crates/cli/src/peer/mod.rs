@@ -1,0 +1,26 @@
+//! The external peers of the stiff-solver comparison `granhydro ivp --sweep` (cargo feature
+//! `peer`): Radau5 of the `differential-equations` crate and the BDF and ESDIRK34 methods of
+//! `diffsol`, each run through an adapter on the same reference problems, with the problems'
+//! analytic Jacobians, the same rtol and the same absolute tolerance for every component.
+
+/// `$run::<S, N>(system, problem, args…)` for the problem's system `S` of dimension `N`: the one
+/// dispatch from a [`granhydro_ode::problems::Problem`] to its typed system for every adapter.
+macro_rules! on_system {
+    ($problem:expr, $run:ident($($arg:expr),*)) => {{
+        use granhydro_ode::problems::{E5, Hires, Orego, Pollu, Problem, Rober, Vdpol};
+        match $problem {
+            Problem::Rober => $run::<_, 3>(Rober, $problem, $($arg),*),
+            Problem::Vdpol => $run::<_, 2>(Vdpol::default(), $problem, $($arg),*),
+            Problem::Hires => $run::<_, 8>(Hires, $problem, $($arg),*),
+            Problem::Orego => $run::<_, 3>(Orego, $problem, $($arg),*),
+            Problem::E5 => $run::<_, 4>(E5, $problem, $($arg),*),
+            Problem::Pollu => $run::<_, 20>(Pollu, $problem, $($arg),*),
+        }
+    }};
+}
+
+mod diffsol;
+mod radau5;
+
+pub use diffsol::{diffsol_bdf, diffsol_esdirk34};
+pub use radau5::de_radau5;
