@@ -126,6 +126,9 @@ fn errors_exit_nonzero_with_a_message() {
     let (code, _, err) = granhydro(&["ivp", "rober", "--rtol", "0"]);
     assert_eq!(code, 2);
     assert!(err.contains("rtol"), "{err}");
+    let (code, _, err) = granhydro(&["ivp", "rober", "--sweep", "--rounds", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--rounds 0: give between 1 and 1000"), "{err}");
     let (code, _, err) = granhydro(&["ivp", "rober", "--rtol", "1e-6", "--method", "rk4"]);
     assert_eq!(code, 2);
     assert!(err.contains("radau5"), "{err}");
@@ -138,11 +141,15 @@ fn errors_exit_nonzero_with_a_message() {
     assert!(err.contains("stiff"), "{err}");
 }
 
-/// Every method of the sweep: the benchmark peer only in builds with the `peer` feature.
+/// The external peers of the sweep (`differential-equations` Radau5, diffsol BDF and
+/// ESDIRK34), in builds with the `peer` feature.
+const PEERS: [&str; 3] = ["de-radau5", "diffsol-bdf", "diffsol-esdirk34"];
+
+/// Every method of the sweep: the peers only in builds with the `peer` feature.
 fn sweep_methods() -> Vec<&'static str> {
     let mut m = vec!["radau5", "radau5-direct", "dopri5"];
     if cfg!(feature = "peer") {
-        m.push("peer-radau5");
+        m.extend(PEERS);
     }
     m
 }
@@ -156,6 +163,8 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
         "--sweep",
         "--format",
         "json",
+        "--rounds",
+        "3",
         "--plot",
         svg.to_str().unwrap(),
     ]);
@@ -191,39 +200,62 @@ fn sweep_covers_every_method_and_tolerance_with_the_peer() {
     // decade tick labels on both log axes, more than two on each
     let decades = text.matches(">10⁻").count() + text.matches("×10⁻").count();
     assert!(decades >= 6, "{decades} power-of-ten tick labels");
-    if cfg!(feature = "peer") {
-        assert!(
-            rows.iter()
-                .any(|r| r["method"] == "peer-radau5" && r["mescd"].is_f64())
-        );
-        assert!(text.contains("peer-radau5"));
-    } else {
-        assert!(!text.contains("peer-radau5"));
+    // every peer (in peer builds) has a successful run and a legend entry, and none otherwise
+    for peer in PEERS {
+        let in_legend = text.contains(&format!(">{peer}</text>"));
+        if cfg!(feature = "peer") {
+            assert!(
+                rows.iter()
+                    .any(|r| r["method"] == peer && r["mescd"].is_f64()),
+                "{peer}"
+            );
+            assert!(in_legend, "{peer} not in the legend");
+        } else {
+            assert!(
+                !in_legend && !text.contains(peer),
+                "{peer} without the feature"
+            );
+        }
     }
     let _ = std::fs::remove_file(&svg);
 }
 
-/// The peer's accuracy falls with its tolerance (with scalar tolerances it applied its
-/// tolerance mapping once per component to one shared value and stayed at 4.0–4.5 digits on
-/// HIRES whatever rtol was asked).
+/// (rtol, mescd) of each of `method`'s runs in the JSON rows of a sweep.
+#[cfg(feature = "peer")]
+fn mescd_by_rtol(rows: &serde_json::Value, method: &str) -> Vec<(f64, f64)> {
+    rows.as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["method"] == method)
+        .map(|r| {
+            let mescd = r["mescd"].as_f64();
+            let mescd = mescd.unwrap_or_else(|| panic!("{method} failed: {r}"));
+            (r["rtol"].as_f64().unwrap(), mescd)
+        })
+        .collect()
+}
+
+/// The mescd of the run at `rtol` among (rtol, mescd) runs.
+#[cfg(feature = "peer")]
+fn mescd_at(runs: &[(f64, f64)], rtol: f64) -> f64 {
+    runs.iter()
+        .find(|(r, _)| (r / rtol - 1.0).abs() < 1e-6)
+        .map(|&(_, m)| m)
+        .unwrap_or_else(|| panic!("no run at rtol {rtol}: {runs:?}"))
+}
+
+/// The differential-equations peer's accuracy falls with its tolerance (with scalar tolerances
+/// it applied its tolerance mapping once per component to one shared value and stayed at
+/// 4.0–4.5 digits on HIRES whatever rtol was asked).
 #[cfg(feature = "peer")]
 #[test]
 fn the_peer_delivers_the_accuracy_asked_for() {
-    let v = granhydro_json(&["ivp", "hires", "--sweep", "--format", "json"]);
-    let peer: Vec<(f64, f64)> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|r| r["method"] == "peer-radau5")
-        .map(|r| (r["rtol"].as_f64().unwrap(), r["mescd"].as_f64().unwrap()))
-        .collect();
+    let v = granhydro_json(&[
+        "ivp", "hires", "--sweep", "--format", "json", "--rounds", "1",
+    ]);
+    let peer = mescd_by_rtol(&v, "de-radau5");
     assert_eq!(peer.len(), 33);
-    let at = |rtol: f64| {
-        peer.iter()
-            .find(|(r, _)| (r / rtol - 1.0).abs() < 1e-6)
-            .map(|&(_, m)| m)
-            .unwrap_or_else(|| panic!("no run at rtol {rtol}: {peer:?}"))
-    };
+    let at = |rtol: f64| mescd_at(&peer, rtol);
     // RADAU5's mapping gives about −log10(0.1 rtol^{2/3}) − 1 digits or more
     for rtol in [1e-6_f64, 1e-8, 1e-10] {
         let floor = -(0.1 * rtol.powf(2.0 / 3.0)).log10() - 1.0;
@@ -235,6 +267,60 @@ fn the_peer_delivers_the_accuracy_asked_for() {
     }
     // over the sweep, 1e-2 … 1e-10, the mapped tolerance falls by 5.3 decades
     assert!(at(1e-10) > at(1e-2) + 3.0, "{peer:?}");
+}
+
+/// Every peer runs at every tolerance of the sweep on HIRES, its accuracy rises as rtol falls
+/// (1e-2, 1e-6, 1e-10), and the text output names it in its rows and in the table of times at
+/// equal accuracy, which has one line per level mescd >= 5 … 9 with a ratio where both ours
+/// and a peer reach the level.
+#[cfg(feature = "peer")]
+#[test]
+fn every_peer_runs_and_its_accuracy_falls_with_rtol() {
+    let args = ["ivp", "hires", "--sweep", "--rounds", "1"];
+    let v = granhydro_json(&[&args[..], &["--format", "json"]].concat());
+    for peer in PEERS {
+        let runs = mescd_by_rtol(&v, peer);
+        assert_eq!(runs.len(), 33, "{peer}");
+        let (loose, mid, tight) = (
+            mescd_at(&runs, 1e-2),
+            mescd_at(&runs, 1e-6),
+            mescd_at(&runs, 1e-10),
+        );
+        assert!(
+            loose < mid && mid < tight && tight > loose + 3.0,
+            "{peer}: mescd {loose} / {mid} / {tight} at rtol 1e-2 / 1e-6 / 1e-10"
+        );
+    }
+    let (code, text, err) = granhydro(&args);
+    assert_eq!(code, 0, "{err}");
+    for peer in PEERS {
+        assert_eq!(
+            text.lines().filter(|l| l.starts_with(peer)).count(),
+            33,
+            "{peer} rows in {text}"
+        );
+    }
+    let table: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("time at equal or better accuracy"))
+        .collect();
+    assert!(
+        PEERS.iter().all(|p| table[1].contains(p)),
+        "header {table:?}"
+    );
+    let levels: Vec<&str> = table[2..].to_vec();
+    assert_eq!(levels.len(), 5, "{table:?}");
+    for (line, k) in levels.iter().zip(5..) {
+        assert!(line.trim_start().starts_with(&k.to_string()), "{line}");
+    }
+    // HIRES: ours and the peers all reach 5 digits, so the ratio is a number there
+    let ratio: f64 = levels[0]
+        .split_whitespace()
+        .last()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(ratio > 0.0 && ratio.is_finite(), "{}", levels[0]);
 }
 
 /// `granhydro ... | head`: a reader that closes the pipe early ends the program without a panic.

@@ -120,14 +120,21 @@ pub enum Marker {
     Square,
     Triangle,
     Diamond,
+    /// A triangle pointing down.
+    TriangleDown,
+    /// A plus sign (a filled cross of two bars).
+    Plus,
 }
 
-/// One marker per series in order.
-pub const MARKERS: [Marker; 4] = [
+/// One marker per series in order (with [`PALETTE`], six series differ in both shape and
+/// colour).
+pub const MARKERS: [Marker; 6] = [
     Marker::Circle,
     Marker::Square,
     Marker::Triangle,
     Marker::Diamond,
+    Marker::TriangleDown,
+    Marker::Plus,
 ];
 
 /// A marker of radius `r` pixels centred at backend point `at`, filled.
@@ -156,6 +163,36 @@ pub fn marker_element(
         .into_dyn(),
         Marker::Diamond => {
             Polygon::new(vec![(x, y - d), (x + d, y), (x, y + d), (x - d, y)], style).into_dyn()
+        }
+        Marker::TriangleDown => Polygon::new(
+            vec![
+                (x, y + d),
+                (x + px(r * 0.95), y - px(r * 0.65)),
+                (x - px(r * 0.95), y - px(r * 0.65)),
+            ],
+            style,
+        )
+        .into_dyn(),
+        Marker::Plus => {
+            let w = px(0.35 * r);
+            Polygon::new(
+                vec![
+                    (x - w, y - d),
+                    (x + w, y - d),
+                    (x + w, y - w),
+                    (x + d, y - w),
+                    (x + d, y + w),
+                    (x + w, y + w),
+                    (x + w, y + d),
+                    (x - w, y + d),
+                    (x - w, y + w),
+                    (x - d, y + w),
+                    (x - d, y - w),
+                    (x - w, y - w),
+                ],
+                style,
+            )
+            .into_dyn()
         }
     }
 }

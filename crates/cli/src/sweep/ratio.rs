@@ -86,3 +86,68 @@ pub fn print(rows: &[Row]) -> Result<(), CliError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Run, Tolerances, Work};
+    use super::*;
+
+    static OURS: Method = Method {
+        name: "ours",
+        origin: Origin::Ours,
+        run: |_, _| Err("not run".into()),
+    };
+    static PEER: Method = Method {
+        name: "peer",
+        origin: Origin::Peer,
+        run: |_, _| Err("not run".into()),
+    };
+
+    fn row(method: &'static Method, rtol: f64, outcome: Option<(f64, f64)>) -> Row {
+        let run = Run {
+            y: vec![],
+            rhs_evals: 0,
+            jacobian_evals: 0,
+            lu_decompositions: 0,
+            steps_accepted: 0,
+            steps_rejected: 0,
+        };
+        Row {
+            method,
+            tol: Tolerances { rtol, atol: rtol },
+            result: outcome
+                .map(|(mescd, median_seconds)| Work {
+                    scd: mescd,
+                    mescd,
+                    run,
+                    median_seconds,
+                })
+                .ok_or_else(|| "failed".to_owned()),
+        }
+    }
+
+    /// The least time among the runs reaching the level, whatever their rtol; failed and less
+    /// accurate runs do not count, and a level nobody reaches has no time.
+    #[test]
+    fn fastest_is_the_least_time_among_runs_reaching_the_level() {
+        let rows = [
+            row(&OURS, 1e-4, Some((5.5, 1e-4))),
+            row(&OURS, 1e-6, Some((7.2, 3e-4))),
+            row(&OURS, 1e-7, Some((6.9, 2e-4))), // less accurate at a tighter rtol, faster
+            row(&PEER, 1e-4, Some((4.9, 1e-5))), // fast, short of 5 digits
+            row(&PEER, 1e-6, None),              // failed
+            row(&PEER, 1e-8, Some((7.5, 6e-4))),
+        ];
+        let ours = |m: &Method| m.origin == Origin::Ours;
+        let peers = |m: &Method| m.origin == Origin::Peer;
+        let at = |level, keep: &dyn Fn(&Method) -> bool| {
+            fastest(&rows, level, keep).map(|f| (f.rtol, f.seconds))
+        };
+        assert_eq!(at(5.0, &ours), Some((1e-4, 1e-4)));
+        assert_eq!(at(6.0, &ours), Some((1e-7, 2e-4)));
+        assert_eq!(at(7.0, &ours), Some((1e-6, 3e-4)));
+        assert_eq!(at(8.0, &ours), None);
+        assert_eq!(at(5.0, &peers), Some((1e-8, 6e-4)));
+        assert_eq!(at(4.0, &peers), Some((1e-4, 1e-5)));
+    }
+}
