@@ -175,9 +175,7 @@ fn run<S: OdeSystem<Const<N>> + 'static, const N: usize>(
     tol: Tolerances,
     method: Method,
 ) -> Result<Run, String> {
-    let (t0, t1) = problem.span();
-    let mut y0 = [0.0; N];
-    y0.copy_from_slice(&problem.y0());
+    let ((t0, t1), y0) = (problem.span(), super::initial_value::<N>(problem));
     let eqn = Eqn {
         system,
         y0,

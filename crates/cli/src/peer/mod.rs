@@ -19,6 +19,14 @@ macro_rules! on_system {
     }};
 }
 
+/// The problem's initial value as an array of its dimension N (the `on_system!` dispatch makes
+/// N the problem's own).
+fn initial_value<const N: usize>(problem: granhydro_ode::problems::Problem) -> [f64; N] {
+    let mut y0 = [0.0; N];
+    y0.copy_from_slice(&problem.y0());
+    y0
+}
+
 mod diffsol;
 mod radau5;
 

@@ -35,9 +35,7 @@ fn run<S: OdeSystem<Const<N>>, const N: usize>(
     problem: Problem,
     tol: Tolerances,
 ) -> Result<Run, String> {
-    let (t0, t1) = problem.span();
-    let mut y0 = [0.0; N];
-    y0.copy_from_slice(&problem.y0());
+    let ((t0, t1), y0) = (problem.span(), super::initial_value::<N>(problem));
     let model = Peer(system);
     // Tolerances as per-component arrays, never scalars: the peer maps its tolerances as
     // RADAU5 does (rtol → 0.1 rtol^{2/3}, atol scaled alike) in a loop over the components,
