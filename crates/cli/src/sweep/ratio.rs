@@ -79,7 +79,9 @@ pub fn print(rows: &[Row]) -> Result<(), CliError> {
         }
         let best_peer = fastest(rows, level, |m| m.origin == Origin::Peer);
         let ratio = match (ours, best_peer) {
-            (Some(o), Some(p)) => format!("{:.2}", o.seconds / p.seconds),
+            (Some(o), Some(p)) if (o.seconds / p.seconds).is_finite() => {
+                format!("{:.2}", o.seconds / p.seconds)
+            }
             _ => "—".to_owned(),
         };
         out!("{line}  {ratio:>6}");
