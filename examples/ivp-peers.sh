@@ -7,11 +7,11 @@
 #
 # The times are wall-clock medians, so a rerun gives other numbers: .ci/check-figures checks
 # these files' structure (every method in every plot's legend and table), not their bytes.
-# ROUNDS (default 51) sets the timing rounds per tolerance. Runs from any directory; the binary
+# ROUNDS (default 101) sets the timing rounds per tolerance. Runs from any directory; the binary
 # is run through cargo, so a CARGO_TARGET_DIR is honoured. Takes a few minutes.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-rounds="${ROUNDS:-51}"
+rounds="${ROUNDS:-101}"
 cargo build --release -q --locked -p granhydro-cli --features peer
 granhydro() { cargo run --release -q --locked -p granhydro-cli --features peer -- "$@"; }
 mkdir -p examples/output/ivp
