@@ -62,6 +62,7 @@ mod sweep_cmd;
 mod sweep_map;
 mod sweep_run;
 mod synth_cmd;
+mod work_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -89,6 +90,9 @@ enum Command {
     Solve(solve_cmd::SolveArgs),
     /// Solve one bed with several closures side by side: a table and one plot.
     Compare(compare_cmd::CompareArgs),
+    /// Error against run time of the profile solver for one bed: every integration method at
+    /// tolerances 1e-4 … 1e-12 against a reference solve, a table and a log-log plot.
+    WorkPrecision(work_cmd::WorkArgs),
     /// Fit measured profiles (study file): per data set a floor z0 and a heat input q0*, one
     /// restitution for all; several closures side by side.
     Fit(fit_cmd::FitArgs),
@@ -143,6 +147,7 @@ fn main() -> ExitCode {
         Command::Ivp(args) => ivp_cmd::run(args),
         Command::Solve(args) => solve_cmd::run(args),
         Command::Compare(args) => compare_cmd::run(args),
+        Command::WorkPrecision(args) => work_cmd::run(args),
         Command::Fit(args) => fit_cmd::run(args),
         Command::Synth(args) => synth_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),

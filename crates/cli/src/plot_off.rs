@@ -34,6 +34,7 @@ pub fn alpha_svg(_rows: &[serde_json::Value], _size: Option<PlotSize>) -> Result
 
 pub fn work_precision_svg(
     _problem: &str,
+    _error_label: &str,
     _series: &[SweepSeries],
     _size: Option<PlotSize>,
 ) -> Result<String, CliError> {

@@ -417,3 +417,53 @@ fn compare_says_none_where_there_is_no_temperature_minimum() {
     assert_eq!(lun.matches(" none").count(), 2, "{lun}");
     assert!(!lun.contains(" - "), "{lun}");
 }
+
+#[test]
+fn work_precision_reports_every_method_with_an_error_that_follows_the_tolerance() {
+    let plot = tmp("wp.svg");
+    let (code, out, err) = granhydro(&[
+        "work-precision",
+        "--example",
+        "n60g15",
+        "--budget",
+        "0.001",
+        "--format",
+        "json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let points = v["points"].as_array().unwrap();
+    for method in ["radau5", "dopri5"] {
+        let errors: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| p["method"] == method)
+            .map(|p| {
+                (
+                    p["tolerance"].as_f64().unwrap(),
+                    p["error"].as_f64().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(errors.len(), 9, "{method}: tolerances 1e-4 … 1e-12");
+        // the error delivered follows the tolerance asked for: within a factor 30 of it, and
+        // a thousand times smaller at 1e-12 than at 1e-6
+        for (tol, e) in &errors {
+            assert!(*e < 30.0 * tol && *e > 0.0, "{method} at {tol:e}: {e:e}");
+        }
+        assert!(errors[8].1 < 1e-3 * errors[2].1, "{method}: {errors:?}");
+    }
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("radau5") && svg.contains("dopri5"));
+}
+
+#[test]
+fn work_precision_refuses_a_meaningless_budget() {
+    for budget in ["0", "-1", "nan", "61"] {
+        let (code, _, err) =
+            granhydro(&["work-precision", "--example", "n60g15", "--budget", budget]);
+        assert_eq!(code, 2, "--budget {budget}: {err}");
+        assert!(err.contains("--budget"), "{err}");
+    }
+}

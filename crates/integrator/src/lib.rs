@@ -48,7 +48,9 @@
 //!   (ln n*, ln q*), so the error control is relative in n* and q* everywhere from the floor to
 //!   the top. The mesh stores values and first and second σ-derivatives; dense output is quintic
 //!   Hermite (order 6 interpolation error per step), heights and integrals are composite
-//!   5-point Gauss–Legendre.
+//!   5-point Gauss–Legendre; the identity check inverts z(σ) through the antiderivative of a
+//!   Chebyshev interpolant on each quadrature piece.
+//! - [`work`]: error against run time of every method at a range of tolerances.
 //!
 //! Exactness checks (tests/profile.rs): the dilute exact solution, the elastic isothermal
 //! atmosphere, and the identities ∫n dz = n_A, ∫P_c dz = q0 (docs/physics/model.md §4.1) for every closure.
@@ -63,6 +65,7 @@ mod profile;
 mod scene;
 mod shooting;
 mod solve;
+pub mod work;
 
 pub use dilute::DiluteSolution;
 pub use error::ProfileError;

@@ -1,4 +1,4 @@
-//! The `ivp --sweep` work-precision plot.
+//! The work-precision plots of `ivp --sweep` and `work-precision`.
 
 use super::err;
 use super::frame::{
@@ -16,6 +16,7 @@ use plotters::prelude::*;
 /// run is left out of the legend and named in a note.
 pub fn work_precision_svg(
     problem: &str,
+    error_label: &str,
     series: &[SweepSeries],
     size: Option<PlotSize>,
 ) -> Result<String, CliError> {
@@ -66,7 +67,7 @@ pub fn work_precision_svg(
     mesh(&mut chart.configure_mesh())
         .light_line_style(minor.stroke_width(super::svg::upx(1.0)))
         .x_desc("median wall time [s]")
-        .y_desc("error 10^(−mescd)")
+        .y_desc(error_label)
         .x_label_formatter(&|x| pow10_label(*x))
         .y_label_formatter(&|y| pow10_label(*y))
         .draw()

@@ -223,7 +223,12 @@ pub fn run(
         rows.extend(runs_at(problem, tol, rounds));
     }
     if let Some(path) = plot_path {
-        let svg = work_precision_svg(problem.name(), &series(&rows), plot_size)?;
+        let svg = work_precision_svg(
+            problem.name(),
+            "error 10^(−mescd)",
+            &series(&rows),
+            plot_size,
+        )?;
         write_atomic(path, svg.as_bytes())?;
     }
     match format {
