@@ -302,13 +302,16 @@ pub(crate) struct RootShot {
 }
 
 /// Where a solve found its root, as a warm start for the solve of a nearby bed (a fit's next
-/// evaluation): the top amplitude ln a of the root's shot and d miss/d ln a there.
+/// evaluation): the top amplitude ln a of the root's shot, d miss/d ln a there, and the heat
+/// input it was solved for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RootHint {
     /// ln a of the root's shot.
     pub ln_amplitude: f64,
     /// d ln(q(n_A)/q0) / d ln a near the root (positive).
     pub slope: f64,
+    /// ln q0* of the solve.
+    pub ln_heat_input: f64,
 }
 
 /// Secant shots a warm start tries before it falls back to the bracket search.
@@ -487,7 +490,11 @@ impl Shooter<'_> {
     /// within [`WARM_SHOTS`] (or one does not reach the floor).
     pub fn find_root_warm(&mut self, hint: RootHint, tol: f64) -> Result<RootShot, NoRoot> {
         let gtol = 0.1 * tol;
-        let (mut x, mut slope) = (hint.ln_amplitude, hint.slope);
+        // A shot from the top does not depend on q0, which enters only the miss
+        // ln(q(n_A)/q0): at the hint's amplitude the miss is ln(q0_hint/q0), and a Newton
+        // step with the hint's slope is the first shot.
+        let shift = (self.ln_q0 - hint.ln_heat_input) / hint.slope;
+        let (mut x, mut slope) = (hint.ln_amplitude + shift, hint.slope);
         let mut prev: Option<(f64, f64)> = None;
         for _ in 0..WARM_SHOTS {
             let Shot::Reached { miss, solution } = self.shoot(x)? else {

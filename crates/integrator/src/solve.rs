@@ -338,6 +338,7 @@ pub fn solve_from(
     profile.root = Some(RootHint {
         ln_amplitude: root.ln_amplitude,
         slope: root.slope,
+        ln_heat_input: heat_input.ln(),
     });
     profile.stats = ProfileStats {
         ivp_solves: shooter.integrate.solves,

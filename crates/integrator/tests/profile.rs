@@ -640,6 +640,7 @@ fn a_warm_start_gives_the_same_profile_in_fewer_integrations() {
     let far = RootHint {
         ln_amplitude: hint.ln_amplitude + 5.0,
         slope: 100.0 * hint.slope,
+        ..hint
     };
     let rescued = solve_from(gd.as_ref(), 3.42, 3.4, &options, Some(far)).unwrap();
     assert!(rel(rescued.summary.bottom_density, cold.summary.bottom_density) < 1e-8);

@@ -222,14 +222,20 @@ impl<'a, M: Model + ?Sized> Internal<'a, M> {
         Error::msg(msg)
     }
 
+    /// The residuals at one point ([`Model::residuals`]: a model may keep its state, such as
+    /// caches and warm starts, from this point for the next).
     fn eval(&self, x: &[f64]) -> Result<DVector<f64>, Error> {
-        let mut r = self.eval_batch(&[x.to_vec()])?;
-        r.pop().ok_or_else(|| Error::msg("no residuals"))
+        // only the latest failure is reported (an earlier one was a rejected trial step)
+        self.failure.borrow_mut().take();
+        let mut out = vec![0.0; self.model.residual_count()];
+        self.residual_evals.set(self.residual_evals.get() + 1);
+        let result = self.model.residuals(x, &mut out);
+        self.checked(x, out, result)
     }
 
-    /// The residuals at several points through [`Model::residuals_batch`], each checked
-    /// finite; the first failure (in the order of the points) is the error, and only the
-    /// latest batch's failure is kept (an earlier one was a rejected trial step).
+    /// The residuals at several points through [`Model::residuals_batch`] (the points of a
+    /// finite-difference Jacobian); the first failure, in the order of the points, is the
+    /// error.
     fn eval_batch(&self, xs: &[Vec<f64>]) -> Result<Vec<DVector<f64>>, Error> {
         self.failure.borrow_mut().take();
         let m = self.model.residual_count();
@@ -237,21 +243,33 @@ impl<'a, M: Model + ?Sized> Internal<'a, M> {
         self.residual_evals
             .set(self.residual_evals.get() + xs.len());
         let results = self.model.residuals_batch(xs, &mut outs);
-        for ((x, out), result) in xs.iter().zip(&outs).zip(results) {
-            result.map_err(|source| {
-                self.fail(FitError::Model {
-                    at: self.describe(x),
-                    source,
-                })
-            })?;
-            if out.iter().any(|v| !v.is_finite()) {
-                return Err(self.fail(FitError::NonFinite {
-                    what: "residual",
-                    at: self.describe(x),
-                }));
-            }
+        xs.iter()
+            .zip(outs)
+            .zip(results)
+            .map(|((x, out), result)| self.checked(x, out, result))
+            .collect()
+    }
+
+    /// The residuals `out` at x as the model returned them with `result`, checked finite.
+    fn checked(
+        &self,
+        x: &[f64],
+        out: Vec<f64>,
+        result: Result<(), ModelError>,
+    ) -> Result<DVector<f64>, Error> {
+        result.map_err(|source| {
+            self.fail(FitError::Model {
+                at: self.describe(x),
+                source,
+            })
+        })?;
+        if out.iter().any(|v| !v.is_finite()) {
+            return Err(self.fail(FitError::NonFinite {
+                what: "residual",
+                at: self.describe(x),
+            }));
         }
-        Ok(outs.into_iter().map(DVector::from_vec).collect())
+        Ok(DVector::from_vec(out))
     }
 
     /// ∂r/∂x for the free parameters (external coordinates).
