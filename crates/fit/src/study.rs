@@ -560,6 +560,9 @@ pub struct StudyModel<'a> {
     /// The template rebuilt at the last ε asked for.
     at_restitution: RefCell<Option<(u64, Box<dyn Closure>)>>,
     cache: RefCell<Vec<Option<(u64, u64, Profile)>>>,
+    /// Per data set, ∂ln a/∂ε of the shooting root near the cached profile, learned from solves
+    /// at another ε: it moves the warm starts of solves at a new ε.
+    restitution_slope: RefCell<Vec<Option<f64>>>,
     evaluations: Cell<usize>,
     profiles_solved: Cell<usize>,
     started: Instant,
@@ -581,6 +584,7 @@ impl<'a> StudyModel<'a> {
             layout: study.layout(),
             at_restitution: RefCell::new(None),
             cache: RefCell::new(vec![None; study.datasets.len()]),
+            restitution_slope: RefCell::new(vec![None; study.datasets.len()]),
             evaluations: Cell::new(0),
             profiles_solved: Cell::new(0),
             started: Instant::now(),
@@ -622,7 +626,7 @@ impl<'a> StudyModel<'a> {
                 self.context(i, e, q0)
             ))
         })?;
-        let p = self.solve(closure, i, e, q0, self.hint(i))?;
+        let p = self.solve(closure, i, e, q0, self.hint(i, e))?;
         self.profiles_solved.set(self.profiles_solved.get() + 1);
         self.cache.borrow_mut()[i] = Some((key.0, key.1, p.clone()));
         Ok(p)
@@ -639,11 +643,41 @@ impl<'a> StudyModel<'a> {
             .map_err(|err| ModelError::with_source(self.context(i, e, q0), err))
     }
 
-    /// The warm start of data set i: its last profile's root (a fit's evaluations move little).
-    fn hint(&self, i: usize) -> Option<RootHint> {
-        self.cache.borrow()[i]
-            .as_ref()
-            .and_then(|(_, _, p)| p.root_hint())
+    /// The warm start of data set i at restitution ε: its cached profile's root (a fit's
+    /// evaluations move little), moved by ∂ln a/∂ε where that has been learned (the solve
+    /// moves it for the new q0* itself).
+    fn hint(&self, i: usize, e: f64) -> Option<RootHint> {
+        let cache = self.cache.borrow();
+        let (e_base, _, p) = cache[i].as_ref()?;
+        let hint = p.root_hint()?;
+        let shift = self.restitution_slope.borrow()[i]
+            .map_or(0.0, |slope| slope * (e - f64::from_bits(*e_base)));
+        Some(RootHint {
+            ln_amplitude: hint.ln_amplitude + shift,
+            ..hint
+        })
+    }
+
+    /// Learns ∂ln a/∂ε of data set i from its profile `p` solved at (ε, q0*) against the
+    /// cached one: the root moves by (∂ln a/∂ε) Δε + Δln q0*/slope (a shot from the top does
+    /// not depend on q0*, so ∂ln a/∂ln q0* = 1/slope exactly).
+    fn learn(&self, i: usize, e: f64, p: &Profile) {
+        let cache = self.cache.borrow();
+        let Some((e_base, _, base)) = cache[i].as_ref() else {
+            return;
+        };
+        let (Some(now), Some(then)) = (p.root_hint(), base.root_hint()) else {
+            return;
+        };
+        let de = e - f64::from_bits(*e_base);
+        if de == 0.0 {
+            return;
+        }
+        let dq = (now.ln_heat_input - then.ln_heat_input) / then.slope;
+        let slope = (now.ln_amplitude - then.ln_amplitude - dq) / de;
+        if slope.is_finite() {
+            self.restitution_slope.borrow_mut()[i] = Some(slope);
+        }
     }
 
     fn solve(
@@ -677,7 +711,10 @@ impl<'a> StudyModel<'a> {
             }
         }
         drop(cache);
-        let hints: Vec<Option<RootHint>> = (0..self.layout.len()).map(|i| self.hint(i)).collect();
+        let hints: Vec<Option<RootHint>> = needed
+            .iter()
+            .map(|&(i, e, _)| self.hint(i, f64::from_bits(e)))
+            .collect();
         let mut closures: Vec<(u64, ClosureResult)> = Vec::new();
         for &(i, e, q0) in &needed {
             if !closures.iter().any(|(bits, _)| *bits == e) {
@@ -687,10 +724,11 @@ impl<'a> StudyModel<'a> {
         let (study, options) = (self.study, &self.options);
         let solved: Vec<_> = needed
             .par_iter()
-            .map(|&(i, e, q0)| {
+            .zip(&hints)
+            .map(|(&(i, e, q0), &hint)| {
                 let point = (i, f64::from_bits(e), f64::from_bits(q0));
                 let profile = match closures.iter().find(|(bits, _)| *bits == e) {
-                    Some((_, Ok(c))) => solve_dataset(study, options, c.as_ref(), point, hints[i]),
+                    Some((_, Ok(c))) => solve_dataset(study, options, c.as_ref(), point, hint),
                     Some((_, Err(err))) => Err(err.clone()),
                     None => Err(ModelError::new("no closure at this restitution")),
                 };
@@ -699,6 +737,11 @@ impl<'a> StudyModel<'a> {
             .collect();
         self.profiles_solved
             .set(self.profiles_solved.get() + solved.len());
+        for ((i, e, _), profile) in &solved {
+            if let Ok(p) = profile {
+                self.learn(*i, f64::from_bits(*e), p);
+            }
+        }
         solved
     }
 
