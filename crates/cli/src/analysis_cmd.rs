@@ -14,6 +14,7 @@ use granhydro_experiment::nmr::{
 use granhydro_experiment::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
 use granhydro_experiment::table::Table;
 use granhydro_lsq::FitError;
+use granhydro_text::{decimals, short_number};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -109,17 +110,17 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
             let mut lines = vec![
                 (
                     "area density n_A* = N d²/(π D²/4)",
-                    format!("{:.4}", d.area_density),
+                    decimals(d.area_density, 4),
                 ),
-                ("layers N_ℓ = (π/6φ0) n_A*", format!("{:.3}", d.layers)),
+                ("layers N_ℓ = (π/6φ0) n_A*", decimals(d.layers, 3)),
                 (
                     "fluidization number X = N_ℓ (1-ε)",
-                    format!("{:.3}", d.fluidization_number),
+                    decimals(d.fluidization_number, 3),
                 ),
-                ("ω* = ω (d/g)^(1/2)", format!("{:.3}", d.omega_star)),
+                ("ω* = ω (d/g)^(1/2)", decimals(d.omega_star, 3)),
                 (
                     "peak base velocity v0 = Γ g/ω",
-                    format!("{:.2} cm/s", d.peak_base_velocity_cm_s),
+                    format!("{} cm/s", decimals(d.peak_base_velocity_cm_s, 2)),
                 ),
             ];
             if let (Some(p), Some(vi), Some(r)) =
@@ -129,9 +130,9 @@ pub fn derive(a: DeriveArgs) -> Result<(), CliError> {
                     ("power P = (π D²/4) q0* m (g/d)^(3/2)", format!("{p:.4e} W")),
                     (
                         "impact velocity <v_i> = P/(2 N m g)",
-                        format!("{vi:.3} cm/s"),
+                        format!("{} cm/s", decimals(vi, 3)),
                     ),
-                    ("<v_i>/v0", format!("{r:.4}")),
+                    ("<v_i>/v0", decimals(r, 4)),
                 ]);
             }
             for (label, value) in lines {
@@ -184,9 +185,13 @@ pub fn mfp(a: MfpArgs) -> Result<(), CliError> {
             out!("{v}");
         }
         Format::Text => {
-            out!("λ* = λ/d = {l:.5} at n* = {}", a.density);
+            out!(
+                "λ* = λ/d = {} at n* = {}",
+                decimals(l, 5),
+                short_number(a.density)
+            );
             if let Some(t) = t {
-                out!("t_cr = (32/3π)^1/2 λ/v_rms = {t:.3} ms");
+                out!("t_cr = (32/3π)^1/2 λ/v_rms = {} ms", decimals(t, 3));
             }
         }
     }
@@ -309,12 +314,15 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut rows = Vec::new();
     for s in &slices {
-        let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(
-            |e| match e {
+        let r = reduce_slice(s, a.q_max, a.order, a.dt_ms, a.grain_diameter_mm).map_err(|e| {
+            let sep = if e.line() > 0 { ", " } else { ": " };
+            let located = format!("{}{sep}{e}", a.data.display());
+            match e {
                 ReduceError::Input(_) => CliError::Input(e.to_string()),
-                _ => CliError::Numerical(format!("{}: {e}", a.data.display())),
-            },
-        )?;
+                ReduceError::Slice { .. } => CliError::Input(located),
+                _ => CliError::Numerical(located),
+            }
+        })?;
         crate::limits::check_finite(
             "nmr reduce",
             &[
@@ -363,14 +371,14 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
             );
             for r in &rows {
                 out!(
-                    "{:>11.3} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
-                    r.v,
+                    "{:>11} {:>12.5e} {:>10.2e} {:>12.5e} {:>10.2e} {:>10} {:>9} {:>6}",
+                    decimals(r.v, 3),
                     r.density,
                     r.density_err,
                     r.du_rms_mm,
                     r.du_rms_err_mm,
-                    r.temperature.map_or("-".into(), |t| format!("{t:.4}")),
-                    r.temperature_err.map_or("-".into(), |t| format!("{t:.4}")),
+                    r.temperature.map_or("-".into(), |t| decimals(t, 4)),
+                    r.temperature_err.map_or("-".into(), |t| decimals(t, 4)),
                     r.points
                 );
             }
@@ -415,7 +423,7 @@ const UNDETERMINED: &str = "undetermined";
 /// "undetermined" where there is none: never NaN.
 fn number_or_undetermined(x: Option<f64>, width: usize, precision: usize) -> String {
     match x.filter(|x| x.is_finite()) {
-        Some(x) => format!("{x:>width$.precision$}"),
+        Some(x) => format!("{:>width$}", decimals(x, precision)),
         None => format!("{UNDETERMINED:>width$}"),
     }
 }

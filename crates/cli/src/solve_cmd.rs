@@ -8,6 +8,7 @@ use crate::plot::profiles_svg;
 use crate::scene_args::{SceneArgs, solve, title};
 use clap::Args;
 use granhydro_integrator::{Drive, Profile, Scene};
+use granhydro_text::{decimals, short_number};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -87,8 +88,15 @@ fn temperature_min_text(scene: &Scene, p: &Profile) -> String {
         s.temperature_min_height,
         scene.bed.drive(),
     ) {
-        (Some(t), Some(z), _) => format!("{t:.6} at z* = {z:.4} (inversion above)"),
-        (_, _, Drive::Temperature(t)) => format!("none (isothermal: T* = {t} at every height)"),
+        (Some(t), Some(z), _) => format!(
+            "{} at z* = {} (inversion above)",
+            decimals(t, 6),
+            decimals(z, 4)
+        ),
+        (_, _, Drive::Temperature(t)) => format!(
+            "none (isothermal: T* = {} at every height)",
+            short_number(t)
+        ),
         _ => "none (T falls monotonically with height)".into(),
     }
 }
@@ -98,28 +106,31 @@ fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
     let st = &p.stats;
     let mut out = format!("{}\n", title(scene));
     let line = |label: &str, value: String| format!("  {label:<28} {value}\n");
-    out += &line("bottom density n*(0)", format!("{:.6}", s.bottom_density));
+    out += &line("bottom density n*(0)", decimals(s.bottom_density, 6));
     out += &line(
         "bottom temperature T*(0)",
-        format!("{:.6}", s.bottom_temperature),
+        decimals(s.bottom_temperature, 6),
     );
     out += &line(
         "peak density",
-        format!("{:.6} at z* = {:.4}", s.peak_density, s.peak_height),
+        format!(
+            "{} at z* = {}",
+            decimals(s.peak_density, 6),
+            decimals(s.peak_height, 4)
+        ),
     );
     out += &line("temperature minimum", temperature_min_text(scene, p));
     out += &line(
         "centre of mass <z*>",
         s.center_of_mass
-            .map_or("infinite (slowly decaying top)".into(), |c| {
-                format!("{c:.4}")
-            }),
+            .map_or("infinite (slowly decaying top)".into(), |c| decimals(c, 4)),
     );
     out += &line(
         "resolved up to z*",
         format!(
-            "{:.4} ({:.2e} grains per d² above)",
-            s.resolved_top_height, s.mass_above_top
+            "{} ({:.2e} grains per d² above)",
+            decimals(s.resolved_top_height, 4),
+            s.mass_above_top
         ),
     );
     out += &line(

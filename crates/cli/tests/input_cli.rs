@@ -410,3 +410,89 @@ fn item11_messages_name_the_problem() {
         "{err}"
     );
 }
+
+/// Issue 13, item 11: `nmr reduce` names the file, the line and the column of a slice's
+/// problem (the point concerned, or the slice's first row) and exits 2; extreme values appear
+/// in scientific notation, in messages and in the text table, not as 300-digit decimals or as
+/// zeros.
+#[test]
+fn item11_nmr_reduce_names_file_line_and_column_and_prints_extremes_short() {
+    let data = temp_path("reduce-negative-h0.csv");
+    std::fs::write(&data, "v,q,h_re\n# a comment\n2,1,0.5\n2,0,-1\n2,2,0.4\n").unwrap();
+    let name = data.to_str().unwrap();
+    refused(
+        &["nmr", "reduce", name],
+        &[
+            &format!("{name}, line 4, column `h_re`: slice v = 2 mm"),
+            "Re h at the smallest |q| is -1, not > 0",
+        ],
+    );
+    let few = temp_path("reduce-few.csv");
+    std::fs::write(&few, "v,q,h_re\n\n1,0,1\n1,1,0.9\n1,2,0.8\n").unwrap();
+    let name = few.to_str().unwrap();
+    refused(
+        &["nmr", "reduce", name, "--q-max", "5"],
+        &[
+            &format!("{name}, line 3, column `q`: slice v = 1 mm"),
+            "only 3 of its 3 points",
+            "need at least 5",
+        ],
+    );
+    let tiny = temp_path("reduce-tiny.csv");
+    std::fs::write(
+        &tiny,
+        "v,q,h_re\n1e-300,0,1e-300\n1e-300,1,1e-301\n1e-300,2,1e-302\n",
+    )
+    .unwrap();
+    let (code, _, err) = granhydro(&["nmr", "reduce", tiny.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("slice v = 1e-300 mm") && err.contains("|q| ≤ 0") && !err.contains("0000"),
+        "{err}"
+    );
+    // T_u* = (Δu_rms/Δt)²/(g d) ~ 1e-200 for Δt = 1e100 ms: shown, not "0.0000"
+    let qspace = format!("{EXAMPLES}/nmr/qspace.csv");
+    let (code, out, err) = granhydro(&[
+        "nmr",
+        "reduce",
+        &qspace,
+        "--dt-ms",
+        "1e100",
+        "--grain-diameter-mm",
+        "1.84",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let row = out.lines().nth(1).unwrap();
+    let t: f64 = row.split_whitespace().nth(5).unwrap().parse().unwrap();
+    assert!(t > 1e-205 && t < 1e-195, "{row}");
+    assert!(!out.contains("0.0000 "), "{out}");
+    // the summary of a bed of n_A* = 1e-29: n*(0) ~ 1e-147, T*(0) ~ 1e117, not 0.000000 and a
+    // 118-digit decimal
+    let (code, out, err) = granhydro(&[
+        "solve",
+        "--closure",
+        "garzo-dufty",
+        "--restitution",
+        "0.87",
+        "--area-density",
+        "1e-29",
+        "--heat-input",
+        "3",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let value = |label: &str| -> f64 {
+        let line = out.lines().find(|l| l.contains(label)).unwrap();
+        line[line.find(')').unwrap() + 1..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (n0, t0) = (value("bottom density"), value("bottom temperature"));
+    assert!(
+        n0 > 1e-150 && n0 < 1e-140 && t0 > 1e110 && t0 < 1e125,
+        "{out}"
+    );
+    assert!(out.lines().all(|l| l.len() < 200), "{out}");
+}

@@ -15,6 +15,7 @@ use crate::table::{DataError, Table, read_text};
 use crate::{InvalidInput, STANDARD_GRAVITY, positive};
 use granhydro_lsq::nalgebra::DMatrix;
 use granhydro_lsq::{FitError, FitOptions, Model, ModelError, Parameter, fit};
+use granhydro_text::short_number;
 use serde::Serialize;
 use std::path::Path;
 
@@ -31,6 +32,9 @@ pub struct Slice {
     pub im: Vec<f64>,
     /// One-sigma error of Re h, if given.
     pub err: Option<Vec<f64>>,
+    /// The 1-based line of the file each point was read from (empty for a slice built in
+    /// memory): the errors of [`reduce_slice`] name it.
+    pub lines: Vec<usize>,
 }
 
 /// q-space data: CSV with header `v,q,h_re` and optional `h_im`, `h_err`, one row per (v, q).
@@ -54,11 +58,13 @@ pub fn parse_qspace(text: &str, file: &str) -> Result<Vec<Slice>, DataError> {
                     re: vec![],
                     im: vec![],
                     err: table.has("h_err").then(Vec::new),
+                    lines: vec![],
                 });
                 slices.len() - 1
             }
         };
         let s = &mut slices[pos];
+        s.lines.push(table.line(r));
         s.q.push(table.get(r, "q"));
         s.re.push(table.get(r, "h_re"));
         s.im.push(if table.has("h_im") {
@@ -69,7 +75,11 @@ pub fn parse_qspace(text: &str, file: &str) -> Result<Vec<Slice>, DataError> {
         if let Some(e) = s.err.as_mut() {
             let x = table.get(r, "h_err");
             if x <= 0.0 {
-                return Err(table.error(r, "h_err", format!("{x}: an error bar must be > 0")));
+                return Err(table.error(
+                    r,
+                    "h_err",
+                    format!("{}: an error bar must be > 0", short_number(x)),
+                ));
             }
             e.push(x);
         }
@@ -146,30 +156,57 @@ fn central_region(slice: &Slice, h0: f64) -> f64 {
         .map_or(0.0, |p| p.0)
 }
 
-/// Why a slice could not be reduced.
+/// Why a slice could not be reduced. The slice's errors name the line of the file they are
+/// about (the point concerned, or the slice's first row) and, where one is, the column; a
+/// caller that knows the file prefixes its name (`file, line 5, column `h_re`: …`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReduceError {
     /// An option outside its range.
     #[error(transparent)]
     Input(#[from] InvalidInput),
-    /// The slice's data do not allow the reduction.
-    #[error("slice v = {v} mm: {problem}")]
+    /// The slice's data do not allow the reduction (bad input).
+    #[error("{}slice v = {} mm: {problem}", place(*line, *column), short_number(*v))]
     Slice {
         /// The slice's position, mm.
         v: f64,
+        /// The line concerned, 0 where the slice was not read from a file.
+        line: usize,
+        /// The column concerned, if one is.
+        column: Option<&'static str>,
         /// What is wrong.
         problem: String,
     },
-    /// The polynomial fit failed.
-    #[error("slice v = {v} mm: the fit failed: {source}")]
+    /// The polynomial fit failed (a numerical failure).
+    #[error("{}slice v = {} mm: the fit failed: {source}", place(*line, None), short_number(*v))]
     Fit {
         /// The slice's position, mm.
         v: f64,
+        /// The slice's first line, 0 where it was not read from a file.
+        line: usize,
         /// The fit's error.
         #[source]
         source: FitError,
     },
+}
+
+impl ReduceError {
+    /// The line of the file the error is about (0 where none is known or it is an option).
+    pub fn line(&self) -> usize {
+        match self {
+            ReduceError::Input(_) => 0,
+            ReduceError::Slice { line, .. } | ReduceError::Fit { line, .. } => *line,
+        }
+    }
+}
+
+/// "line 5, column `h_re`: " where the line is known.
+fn place(line: usize, column: Option<&str>) -> String {
+    match (line, column) {
+        (0, _) => String::new(),
+        (l, Some(c)) => format!("line {l}, column `{c}`: "),
+        (l, None) => format!("line {l}: "),
+    }
 }
 
 /// Reduces one slice: fits c0 + c1 q² + … + c_order q^{2 order} to Re h for |q| ≤ q_max
@@ -195,16 +232,26 @@ pub fn reduce_slice(
     if let Some(d) = grain_diameter_mm {
         positive("grain-diameter-mm", d)?;
     }
-    let bad = |problem: String| ReduceError::Slice {
+    let line_of = |i: usize| slice.lines.get(i).copied().unwrap_or(0);
+    let bad = |i: usize, column: &'static str, problem: String| ReduceError::Slice {
         v: slice.v,
+        line: line_of(i),
+        column: Some(column),
         problem,
     };
     let i0 = (0..slice.q.len())
         .min_by(|&a, &b| slice.q[a].abs().total_cmp(&slice.q[b].abs()))
-        .ok_or_else(|| bad("no data points".into()))?;
+        .ok_or_else(|| bad(0, "q", "no data points".into()))?;
     let h0 = slice.re[i0];
     if h0.is_nan() || h0 <= 0.0 {
-        return Err(bad(format!("Re h at the smallest |q| is {h0}, not > 0")));
+        return Err(bad(
+            i0,
+            "h_re",
+            format!(
+                "Re h at the smallest |q| is {}, not > 0 (the signal's normalization n = h(0))",
+                short_number(h0)
+            ),
+        ));
     }
     let qmax = match q_max {
         Some(q) => positive("q-max", q)?,
@@ -214,12 +261,19 @@ pub fn reduce_slice(
         .filter(|&i| slice.q[i].abs() <= qmax * (1.0 + 1e-12))
         .collect();
     if idx.len() < order + 2 {
-        return Err(bad(format!(
-            "only {} points with |q| ≤ {qmax}, need at least {} for {} terms",
-            idx.len(),
-            order + 2,
-            order + 1
-        )));
+        return Err(bad(
+            0,
+            "q",
+            format!(
+                "only {} of its {} points (the first on this line) have |q| ≤ {}, need at least \
+                 {} for {} terms: give more q points, a larger --q-max or a lower --order",
+                idx.len(),
+                slice.q.len(),
+                short_number(qmax),
+                order + 2,
+                order + 1
+            ),
+        ));
     }
     let q: Vec<f64> = idx.iter().map(|&i| slice.q[i]).collect();
     let y: Vec<f64> = idx.iter().map(|&i| slice.re[i]).collect();
@@ -240,13 +294,24 @@ pub fn reduce_slice(
         absolute_sigma: sigma.is_some(),
         ..FitOptions::default()
     };
-    let r =
-        fit(&model, &params, &options).map_err(|source| ReduceError::Fit { v: slice.v, source })?;
+    let r = fit(&model, &params, &options).map_err(|source| ReduceError::Fit {
+        v: slice.v,
+        line: line_of(0),
+        source,
+    })?;
     let (c0, c1) = (r.parameters[0].value, r.parameters[1].value);
     if !(c0 > 0.0 && c1 < 0.0) {
-        return Err(bad(format!(
-            "fitted h ≈ {c0} + {c1} q² has no positive curvature width"
-        )));
+        return Err(bad(
+            0,
+            "h_re",
+            format!(
+                "fitted h ≈ {} + ({}) q² (its first point on this line) does not fall with |q|, so it has \
+                 no width Δu_rms = (-2 c1/c0)^(1/2): the central region needs Re h to decrease \
+                 from |q| = 0",
+                short_number(c0),
+                short_number(c1)
+            ),
+        ));
     }
     let du = (-2.0 * c1 / c0).sqrt();
     // Error propagation with the (c0, c1) covariance: ∂du/∂c0 = c1/(c0² du), ∂du/∂c1 = -1/(c0 du).

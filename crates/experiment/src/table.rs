@@ -326,6 +326,11 @@ impl Table {
             .unwrap_or_else(|| panic!("column `{name}` was not requested"))
     }
 
+    /// The 1-based line of row `r` in its file (0 for a table held in memory).
+    pub fn line(&self, r: usize) -> usize {
+        if self.from_file { self.lines[r] } else { 0 }
+    }
+
     /// An error at row `r`, column `name`.
     pub fn error(&self, r: usize, name: &str, message: String) -> DataError {
         let (line, message) = if self.from_file {

@@ -157,6 +157,7 @@ fn slice_from(v: f64, q: &[f64], h: impl Fn(f64) -> f64) -> Slice {
         re: q.iter().map(|&x| h(x)).collect(),
         im: vec![0.0; q.len()],
         err: None,
+        lines: vec![],
     }
 }
 

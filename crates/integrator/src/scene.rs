@@ -55,17 +55,7 @@ impl Drive {
     }
 }
 
-/// A number for a message or a title: as given (`3.42`, `1000`) where that is short, in
-/// scientific notation (`1e-300`, `2.5e20`) where its plain decimal form would run to many
-/// digits or round to zero.
-pub fn short_number(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || (1e-4..1e9).contains(&a) || !a.is_finite() {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub use granhydro_text::short_number;
 
 /// The area densities n_A* a [`Bed`] may have: from far below a monolayer to a million layers;
 /// beyond, the column masses of the equations leave the range of double precision (n_A* =
