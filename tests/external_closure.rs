@@ -235,6 +235,9 @@ struct BrokenToy {
     restitution: Restitution,
     #[serde(default = "broken_limit")]
     limit: f64,
+    /// A declared hard range n* ≤ max_density ([`Closure::domain`]), if given.
+    #[serde(default)]
+    max_density: Option<f64>,
 }
 
 fn broken_limit() -> f64 {
@@ -248,6 +251,16 @@ impl Closure for BrokenToy {
     }
     fn restitution(&self) -> f64 {
         self.restitution.get()
+    }
+    fn domain(&self) -> granhydro_closures::Domain {
+        self.max_density
+            .map_or(granhydro_closures::Domain::EVERYWHERE, |max_density| {
+                granhydro_closures::Domain {
+                    max_density,
+                    min_temperature: 0.0,
+                    basis: "declared by the test",
+                }
+            })
     }
     fn evaluate(&self, s: State) -> Coefficients {
         let k0 = kappa0(s.temperature);
@@ -338,4 +351,103 @@ fn a_shot_into_a_non_physical_region_narrows_the_bracket() {
     };
     assert_eq!((*closure, *quantity), ("broken-toy", "kappa"));
     assert!(*density >= 0.2 && *temperature > 0.0, "{e}");
+}
+
+/// Issue 13, item 12: a closure may declare the range its formulas hold in (a hard range,
+/// `Closure::domain`). A state outside it is a typed error naming the closure, the bound and
+/// the state; trial shots that enter it narrow the bracket as a non-physical coefficient does,
+/// so a bed whose profile stays inside is solved to the profile without the bound, and a bed
+/// that must leave it gets the error with the state (exit 1 in the CLI: not bad input).
+#[test]
+fn a_declared_range_is_a_hard_bound_that_trial_shots_respect() {
+    use granhydro_integrator::{Bed, Drive, ProfileOptions};
+    let toy = |max_density: f64| {
+        closure_from_toml(&format!(
+            "type = \"broken-toy\"\nrestitution = 0.9\nlimit = 1e9\nmax_density = {max_density}"
+        ))
+        .unwrap()
+    };
+    let c = toy(0.25);
+    assert!(c.coefficients(State::new(0.25, 2.0)).is_ok());
+    let e = c.coefficients(State::new(0.3, 2.0)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            granhydro_closures::ClosureError::OutsideDomain {
+                closure: "broken-toy",
+                quantity: "n*",
+                bound: 0.25,
+                density: 0.3,
+                temperature: 2.0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("broken-toy")
+            && text.contains("n* = 0.3, T* = 2")
+            && text.contains("n* ≤ 0.25 (declared by the test)"),
+        "{text}"
+    );
+    let options = ProfileOptions::with_tolerance(1e-8);
+    let bed = Bed::new(0.7, Drive::HeatInput(0.5)).unwrap();
+    let whole = bed.solve(toy(1e9).as_ref(), &options).unwrap();
+    let bounded = bed
+        .solve(toy(0.0718).as_ref(), &options)
+        .expect("a profile inside the declared range is solved");
+    let bottom = |p: &granhydro_integrator::Profile| p.mesh()[0].density;
+    assert!(bottom(&whole) < 0.0718, "{}", bottom(&whole));
+    assert!(
+        (bottom(&bounded) - bottom(&whole)).abs() < 1e-6 * bottom(&whole),
+        "{} vs {}",
+        bottom(&bounded),
+        bottom(&whole)
+    );
+    assert!(
+        bounded.stats.ivp_solves > whole.stats.ivp_solves,
+        "no shot left the range"
+    );
+    let dense = Bed::new(0.5, Drive::HeatInput(0.1)).unwrap();
+    let e = dense.solve(toy(0.2).as_ref(), &options).unwrap_err();
+    let granhydro_integrator::ProfileError::Closure(
+        granhydro_closures::ClosureError::OutsideDomain {
+            closure,
+            quantity,
+            density,
+            temperature,
+            ..
+        },
+    ) = &e
+    else {
+        panic!("not the closure's error: {e}");
+    };
+    assert_eq!((*closure, *quantity), ("broken-toy", "n*"));
+    assert!(*density > 0.2 && *temperature > 0.0, "{e}");
+    assert!(!e.is_input(), "{e}");
+}
+
+/// Issue 13, item 12: a closure whose conductivity is negative down to n* = 0 has no free
+/// surface, and the message says so with the number that fails (k < 0), instead of quoting
+/// m/k and ν, which satisfy the condition it states (before: "m/k = -0.0000 (ν = 0.0000); a
+/// heat flux that vanishes at the top needs ν > -1").
+#[test]
+fn a_free_surface_message_names_the_condition_that_fails() {
+    use granhydro_integrator::{Bed, Drive, ProfileOptions};
+    let c = closure_from_toml("type = \"broken-toy\"\nrestitution = 0.9\nlimit = -1").unwrap();
+    let bed = Bed::new(1.0, Drive::HeatInput(1.0)).unwrap();
+    let e = bed
+        .solve(c.as_ref(), &ProfileOptions::default())
+        .unwrap_err();
+    let text = e.to_string();
+    assert!(
+        matches!(e, granhydro_integrator::ProfileError::NoFreeSurface { .. }),
+        "{text}"
+    );
+    let k = -kappa0(1.0);
+    assert!(
+        text.contains(&format!("k = {k} is not > 0")) && !text.contains("ν"),
+        "{text}"
+    );
 }

@@ -274,6 +274,13 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         Validity::undeclared()
     }
 
+    /// The states the closure's formulas hold in at all (see [`Domain`]): a hard range,
+    /// outside which its coefficients are an error ([`ClosureError::OutsideDomain`]), where
+    /// [`Closure::validity`] is the soft range that only warns. Default: everywhere.
+    fn domain(&self) -> Domain {
+        Domain::EVERYWHERE
+    }
+
     /// The coefficients at a state, without validation (hot path).
     fn evaluate(&self, state: State) -> Coefficients;
 
@@ -304,12 +311,16 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
         }
     }
 
-    /// Checked evaluation: validates the state, that every returned value is finite and that
+    /// Checked evaluation: validates the state, that it lies in the closure's [`Domain`]
+    /// ([`ClosureError::OutsideDomain`] otherwise), that every returned value is finite and that
     /// κ > 0, f > 0 and P_c ≥ 0 ([`ClosureError::NonPhysical`] names the coefficient, value and
     /// state otherwise); every returned value finite
     /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
     fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
         check_state(state, self.max_density(), self.pair_correlation())?;
+        if let Some(error) = self.domain().check(self.name(), state) {
+            return Err(error);
+        }
         let c = self.evaluate(state);
         for (quantity, v) in c.fields() {
             let allowed_infinite = quantity == "mu" && state.density == 0.0 && v == f64::INFINITY;
@@ -333,6 +344,63 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
             });
         }
         Ok(c)
+    }
+}
+
+/// The states a closure's formulas hold in at all, as the closure declares them: densities up
+/// to `max_density`, temperatures from `min_temperature`. A hard range: a state outside it is a
+/// [`ClosureError::OutsideDomain`] naming the closure, the bound and the state, from
+/// [`Closure::coefficients`] and from the profile solver, which treats a trial shot that
+/// enters it like one that meets a non-physical coefficient (on the cold side: it narrows the
+/// bracket, and the solve fails only if the profile itself must go there).
+///
+/// Both bounds are on the dense, cold side, where theories of granular gases break down and a
+/// hotter top moves a profile away from them; the soft [`Validity`] (a warning) is the range
+/// the theory is meant for, this one the range where it is defined. The default is
+/// [`Domain::EVERYWHERE`]; the packing pole ([`Closure::max_density`]) is checked apart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Domain {
+    /// The largest density n* at which the formulas hold (+∞: no bound).
+    pub max_density: f64,
+    /// The smallest temperature T* at which they hold (0: no bound beyond T* > 0).
+    pub min_temperature: f64,
+    /// Where the range comes from (paper and reasoning), for messages.
+    pub basis: &'static str,
+}
+
+impl Domain {
+    /// No range declared: every state with n* ≥ 0 and T* > 0.
+    pub const EVERYWHERE: Domain = Domain {
+        max_density: f64::INFINITY,
+        min_temperature: 0.0,
+        basis: "no range declared",
+    };
+
+    /// The bound a state breaks, as ("n*", max_density) or ("T*", min_temperature); None
+    /// inside the range (a NaN lies outside).
+    #[inline]
+    pub fn violation(&self, state: State) -> Option<(&'static str, f64)> {
+        if state.density.is_nan() || state.density > self.max_density {
+            Some(("n*", self.max_density))
+        } else if state.temperature.is_nan() || state.temperature < self.min_temperature {
+            Some(("T*", self.min_temperature))
+        } else {
+            None
+        }
+    }
+
+    /// The error of the closure `closure` at `state` if the state lies outside the range,
+    /// else None.
+    pub fn check(&self, closure: &'static str, state: State) -> Option<ClosureError> {
+        let (quantity, bound) = self.violation(state)?;
+        Some(ClosureError::OutsideDomain {
+            closure,
+            quantity,
+            bound,
+            density: state.density,
+            temperature: state.temperature,
+            basis: self.basis,
+        })
     }
 }
 

@@ -50,6 +50,8 @@ pub(crate) fn exponents(
         return Err(ProfileError::NoFreeSurface {
             closure,
             restitution,
+            conductivity: k,
+            loss: z,
             ratio: m / k,
             nu: limit.nu(),
         });

@@ -14,7 +14,7 @@
 //! n μ is used instead of μ, so the top (n → 0) is regular; in the dilute limit the right-hand
 //! side tends to constants (power laws in s are straight lines in σ).
 
-use granhydro_closures::{Closure, ClosureError, State};
+use granhydro_closures::{Closure, ClosureError, Domain, State};
 use granhydro_ode::OdeSystem;
 use granhydro_ode::nalgebra::{Const, OVector};
 use std::cell::Cell;
@@ -27,27 +27,61 @@ pub(crate) struct Local {
     pub d: [f64; 3],
 }
 
-/// A closure's coefficient outside its physical range ([`granhydro_closures::Coefficients::unphysical`]) at a
-/// state the equations met.
+/// Where the equations met a state the closure does not describe: a coefficient outside its
+/// physical range ([`granhydro_closures::Coefficients::unphysical`]) or a state outside the
+/// closure's declared [`Domain`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Fault {
-    pub quantity: &'static str,
-    pub value: f64,
-    pub density: f64,
-    pub temperature: f64,
-    pub rule: &'static str,
+pub(crate) enum Fault {
+    /// A coefficient broke its rule.
+    Coefficient {
+        quantity: &'static str,
+        value: f64,
+        density: f64,
+        temperature: f64,
+        rule: &'static str,
+    },
+    /// The state broke a bound of the closure's domain.
+    Domain {
+        quantity: &'static str,
+        bound: f64,
+        density: f64,
+        temperature: f64,
+        basis: &'static str,
+    },
 }
 
 impl Fault {
     /// The typed error of the closure `name`.
     pub fn error(self, closure: &'static str) -> ClosureError {
-        ClosureError::NonPhysical {
-            closure,
-            quantity: self.quantity,
-            value: self.value,
-            density: self.density,
-            temperature: self.temperature,
-            expected: self.rule,
+        match self {
+            Fault::Coefficient {
+                quantity,
+                value,
+                density,
+                temperature,
+                rule,
+            } => ClosureError::NonPhysical {
+                closure,
+                quantity,
+                value,
+                density,
+                temperature,
+                expected: rule,
+            },
+            Fault::Domain {
+                quantity,
+                bound,
+                density,
+                temperature,
+                basis,
+            } => ClosureError::OutsideDomain {
+                closure,
+                quantity,
+                bound,
+                density,
+                temperature,
+                basis,
+            },
         }
     }
 }
@@ -57,6 +91,8 @@ pub(crate) struct ProfileOde<'c> {
     pub closure: &'c dyn Closure,
     /// Densities at or above this make the right-hand side fail (the packing pole).
     pub n_max: f64,
+    /// The closure's declared domain (`closure.domain()`, read once).
+    pub domain: Domain,
     /// The last state where the closure gave a non-physical coefficient (the right-hand side
     /// is undefined there), for the shot that met it to be classified and reported.
     pub fault: Cell<Option<Fault>>,
@@ -64,7 +100,8 @@ pub(crate) struct ProfileOde<'c> {
 
 impl ProfileOde<'_> {
     /// The local state and derivatives at (σ, ℓ, λ); None where undefined (beyond the pole,
-    /// T ≤ 0, a non-physical coefficient of the closure, recorded in `fault`, vanishing
+    /// T ≤ 0, a state outside the closure's domain or a non-physical coefficient of it, both
+    /// recorded in `fault`, vanishing
     /// denominator, non-finite values).
     #[inline]
     pub fn local(&self, sigma: f64, l: f64, lam: f64) -> Option<Local> {
@@ -76,11 +113,24 @@ impl ProfileOde<'_> {
         }
         let (f, dfdn) = self.closure.equation_of_state(n);
         let t = s / (n * f);
-        let c = self.closure.evaluate(State::new(n, t));
+        let state = State::new(n, t);
+        if t > 0.0
+            && let Some((quantity, bound)) = self.domain.violation(state)
+        {
+            self.fault.set(Some(Fault::Domain {
+                quantity,
+                bound,
+                density: n,
+                temperature: t,
+                basis: self.domain.basis,
+            }));
+            return None;
+        }
+        let c = self.closure.evaluate(state);
         if t > 0.0
             && let Some((quantity, value, rule)) = c.unphysical()
         {
-            self.fault.set(Some(Fault {
+            self.fault.set(Some(Fault::Coefficient {
                 quantity,
                 value,
                 density: n,

@@ -2,6 +2,7 @@
 
 use granhydro_closures::ClosureError;
 use granhydro_ode::IntegrationError;
+use granhydro_text::{decimals, short_number};
 use thiserror::Error;
 
 /// Why no profile was returned. Every variant says what is wrong and, where it applies, what is
@@ -47,19 +48,24 @@ pub enum ProfileError {
         /// The heat input given.
         heat_input: f64,
     },
-    /// The closure's dilute limit does not let the heat flux vanish at the free surface.
+    /// The closure's dilute limit does not let the heat flux vanish at the free surface: its
+    /// conductivity k or loss Z is not > 0, or m/k ≥ 4/5. The message names the condition that
+    /// fails, with its numbers.
     #[error(
-        "no steady free surface: in the dilute limit of `{closure}`{}, nμ/(κT) = m/k = {} \
-         (ν = {}); a heat flux that vanishes at the top needs ν > -1, i.e. m/k < 4/5 \
-         (docs/physics/model.md §4.4), so the theory has no steady bed here",
-        at_restitution(*restitution), number(*ratio), number(*nu)
+        "no steady free surface: in the dilute limit of `{closure}`{}, {} (docs/physics/model.md \
+         §4.4), so the theory has no steady bed here",
+        at_restitution(*restitution), free_surface_failure(*conductivity, *loss, *ratio, *nu)
     )]
     NoFreeSurface {
         /// Closure name.
         closure: &'static str,
         /// ε, where the limit comes from a closure.
         restitution: Option<f64>,
-        /// m/k of the dilute limit.
+        /// k = κ/√T* of the dilute limit (must be > 0).
+        conductivity: f64,
+        /// Z = P_c/(n*² T*^{3/2}) of the dilute limit (must be > 0).
+        loss: f64,
+        /// m/k of the dilute limit (must be < 4/5).
         ratio: f64,
         /// ν = -m/(4(k-m)).
         nu: f64,
@@ -68,11 +74,12 @@ pub enum ProfileError {
     /// or the model's pole where that lies below) before the bottom: no fluid steady state
     /// carries this heat input.
     #[error(
-        "the bed reaches close packing: n* = {density:.6} (φ = {:.4}) at column mass \
-         s = {column_mass:.4e} grains per d² below the free surface (n_A* = {area_density:?}); \
-         the densest fluid state is n* = {limit:.6} (φ = {limit_phi:.4}{}); no fluidized steady \
+        "the bed reaches close packing: n* = {} (φ = {:.4}) at column mass \
+         s = {column_mass:.4e} grains per d² below the free surface (n_A* = {}); \
+         the densest fluid state is n* = {} (φ = {limit_phi:.4}{}); no fluidized steady \
          state: raise the {drive} or lower the area density",
-        std::f64::consts::PI / 6.0 * density, limit_origin(model, *limit_phi, *pole_phi)
+        decimals(*density, 6), std::f64::consts::PI / 6.0 * density, short_number(*area_density),
+        decimals(*limit, 6), limit_origin(model, *limit_phi, *pole_phi)
     )]
     ReachesPacking {
         /// Pair-correlation model.
@@ -193,8 +200,12 @@ impl ProfileError {
     /// `SolveError`) both follow it.
     pub fn is_input(&self) -> bool {
         match self {
-            // the theory, not the input, failed: a coefficient left the physical range
-            ProfileError::Closure(granhydro_closures::ClosureError::NonPhysical { .. }) => false,
+            // the theory, not the input, failed: a coefficient left the physical range, or the
+            // profile left the closure's domain
+            ProfileError::Closure(
+                granhydro_closures::ClosureError::NonPhysical { .. }
+                | granhydro_closures::ClosureError::OutsideDomain { .. },
+            ) => false,
             ProfileError::InvalidInput { .. }
             | ProfileError::Drive { .. }
             | ProfileError::Scene(_)
@@ -255,12 +266,34 @@ fn at_restitution(e: Option<f64>) -> String {
     e.map_or_else(String::new, |e| format!(" at ε = {e}"))
 }
 
-/// A coefficient to 4 decimals, or "undefined" (k = 0 or a non-finite limit).
-fn number(x: f64) -> String {
-    if x.is_nan() {
-        "undefined".to_owned()
+/// Which condition of a free surface a dilute limit breaks, with its numbers (the first of:
+/// k > 0, Z > 0, m/k < 4/5 i.e. ν > -1), so that the numbers shown are those that fail.
+fn free_surface_failure(k: f64, z: f64, ratio: f64, nu: f64) -> String {
+    if !(k.is_finite() && k > 0.0) {
+        format!(
+            "the heat conductivity κ/√T* → k = {} is not > 0, so no heat flux can carry the \
+             heat input up to a free surface",
+            short_number(k)
+        )
+    } else if !(z.is_finite() && z > 0.0) {
+        format!(
+            "the collisional loss P_c/(n*² T*^(3/2)) → Z = {} is not > 0, so the heat input is \
+             not dissipated",
+            short_number(z)
+        )
+    } else if ratio.is_finite() {
+        format!(
+            "nμ/(κT) = m/k = {} (ν = {}); a heat flux that vanishes at the top needs ν > -1, \
+             i.e. m/k < 4/5",
+            decimals(ratio, 4),
+            decimals(nu, 4)
+        )
     } else {
-        format!("{x:.4}")
+        format!(
+            "nμ/(κT) = m/k = {} is not finite; a heat flux that vanishes at the top needs m/k \
+             < 4/5",
+            short_number(ratio)
+        )
     }
 }
 

@@ -29,7 +29,8 @@ pub(crate) enum Cold {
     Packed { s: f64, n: f64 },
     /// The heat flux fell below the f64 range at column mass s.
     Frozen { s: f64 },
-    /// The integration failed where the closure gives a non-physical coefficient. Taken for
+    /// The integration failed where the closure gives a non-physical coefficient or leaves
+    /// its declared domain (both dense or cold: [`granhydro_closures::Domain`]). Taken for
     /// the cold side: closures break down at high density (near or beyond their range), which
     /// a hotter top avoids; a bed whose every shot is cold reports this closure error.
     Unphysical(Fault),

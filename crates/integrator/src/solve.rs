@@ -285,6 +285,7 @@ pub fn solve_from(
         ode: ProfileOde {
             closure,
             n_max: closure.max_density(),
+            domain: closure.domain(),
             fault: std::cell::Cell::new(None),
         },
         top: DiluteTop {

@@ -208,11 +208,18 @@ fn profile_fields(e: &ProfileError) -> Vec<(&'static str, Field)> {
         P::NoFreeSurface {
             closure,
             restitution,
+            conductivity,
+            loss,
             ratio,
             nu,
         } => vec![
             ("closure", (*closure).into()),
             ("restitution", (*restitution).into()),
+            (
+                "conductivity",
+                Some(*conductivity).filter(|x| x.is_finite()).into(),
+            ),
+            ("loss", Some(*loss).filter(|x| x.is_finite()).into()),
             ("ratio", Some(*ratio).filter(|x| x.is_finite()).into()),
             ("nu", Some(*nu).filter(|x| x.is_finite()).into()),
         ],
