@@ -520,6 +520,71 @@ fn plots_of_absurd_values_are_refused_instead_of_hanging() {
     assert!(!svg.exists(), "a plot was written: {err}");
 }
 
+/// Issue 13, item 5: a phase map over results whose contoured quantity holds ±1.7e308 (a
+/// hand-edited or corrupted results file) is refused with exit 2 and no figure, where it was
+/// drawn with its contours silently left out.
+#[test]
+fn a_phase_map_of_absurd_results_is_refused() {
+    let dir = temp_path("huge-map");
+    std::fs::create_dir_all(&dir).unwrap();
+    let examples = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
+    std::fs::write(
+        dir.join("sweep.toml"),
+        format!(
+            "name = \"tiny\"\nbase = \"{examples}/n60g15.toml\"\nclosures = [\"garzo-dufty\"]\n\
+             [axes]\nlayers = {{ linear = [1.0, 3.0], points = 3 }}\n\
+             heat_input = {{ log = [1.0, 10.0], points = 3 }}\n"
+        ),
+    )
+    .unwrap();
+    let (sweep, results) = (dir.join("sweep.toml"), dir.join("results.csv"));
+    let (sweep, results) = (sweep.to_str().unwrap(), results.to_str().unwrap());
+    let (code, _, err) = granhydro(&["sweep", sweep, "--output", results]);
+    assert_eq!(code, 0, "{err}");
+    let good = std::fs::read_to_string(results).unwrap();
+    let svg = dir.join("map.svg");
+    let plot = |results: &str| {
+        bounded(
+            &[
+                "sweep",
+                "plot",
+                sweep,
+                results,
+                "--plot",
+                svg.to_str().unwrap(),
+            ],
+            20,
+        )
+    };
+    assert_eq!(plot(results).0, 0);
+    std::fs::remove_file(&svg).unwrap();
+    let header: Vec<&str> = good.lines().next().unwrap().split(',').collect();
+    let column = header
+        .iter()
+        .position(|h| h.starts_with("bottom_to_peak"))
+        .unwrap();
+    let huge: String = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut cells: Vec<&str> = l.split(',').collect();
+            if i > 0 {
+                cells[column] = if i % 2 == 0 { "1.7e308" } else { "-1.7e308" };
+            }
+            format!("{}\n", cells.join(","))
+        })
+        .collect();
+    let absurd = dir.join("absurd.csv");
+    std::fs::write(&absurd, huge).unwrap();
+    let (code, err) = plot(absurd.to_str().unwrap());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("cannot plot") && err.contains("1.7e308"),
+        "{err}"
+    );
+    assert!(!svg.exists(), "a figure was written: {err}");
+}
+
 /// Issue 13, the brief's item 4: `fit --plot` onto one of the study's data files is refused
 /// before anything is computed or written.
 #[test]

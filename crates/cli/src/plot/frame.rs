@@ -549,6 +549,43 @@ pub fn axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, 
     }
 }
 
+/// A logarithmic axis range, checked by the rule of [`axis_range`] on the decades it spans
+/// (log10 of both ends, each of a normal positive number, so that a range reaching 0 or a
+/// subnormal is refused rather than laid out with billions of decades).
+pub fn log_axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, CliError> {
+    let decades = if lo.is_normal() && lo > 0.0 && hi.is_normal() && hi > 0.0 {
+        (lo.log10(), hi.log10())
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    axis_range(&format!("{what} (logarithmic)"), decades.0, decades.1)
+        .map(|_| lo..hi)
+        .map_err(|_| {
+            CliError::Input(format!(
+                "cannot plot: the {what} axis would span [{lo:e}, {hi:e}] on a logarithmic \
+                 scale; a plot needs a range of nonzero width between {:e} and \
+                 {MAX_AXIS_MAGNITUDE:e} (the data or results hold absurd values)",
+                f64::MIN_POSITIVE
+            ))
+        })
+}
+
+/// Values drawn without an axis of their own (a map's contoured quantity), checked by the
+/// magnitude rule of [`axis_range`]: a non-finite value or one beyond [`MAX_AXIS_MAGNITUDE`]
+/// is an error rather than a silently empty or garbled drawing.
+pub fn check_magnitudes(what: &str, values: &[f64]) -> Result<(), CliError> {
+    match values
+        .iter()
+        .find(|v| v.is_nan() || v.abs() > MAX_AXIS_MAGNITUDE)
+    {
+        None => Ok(()),
+        Some(v) => Err(CliError::Input(format!(
+            "cannot plot: {what} holds {v:e}; a plot draws values of magnitude at most \
+             {MAX_AXIS_MAGNITUDE:e} (the data or results hold absurd values)"
+        ))),
+    }
+}
+
 /// The largest finite value, if any.
 pub fn max_finite(values: impl IntoIterator<Item = f64>) -> Option<f64> {
     values

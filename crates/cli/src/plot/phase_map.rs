@@ -4,7 +4,10 @@
 //! (or 1-2-5) ticks; a Latin-hypercube sample is drawn as markers without contours.
 
 use super::err;
-use super::frame::{Entry, FONT, Frame, INK, LineLook, Swatch, log_ticks, mesh, pow10_label};
+use super::frame::{
+    Entry, FONT, Frame, INK, LineLook, Swatch, axis_range, check_magnitudes, log_ticks, mesh,
+    pow10_label,
+};
 use super::svg::{Canvas, SvgBackend, px, upx};
 use crate::CliError;
 use crate::figure::{MapAxis, MapPanel, PhaseMap, PlotSize};
@@ -191,10 +194,12 @@ pub fn phase_map_svg(map: &PhaseMap, size: Option<PlotSize>) -> Result<String, C
         .iter()
         .flat_map(|p| p.points.iter().filter_map(|q| q.value))
         .collect();
-    let levels = if map.grid && map.contour.is_some() {
-        levels(&values)
-    } else {
-        Vec::new()
+    let levels = match &map.contour {
+        Some(label) if map.grid => {
+            check_magnitudes(&format!("the contoured {label}"), &values)?;
+            levels(&values)
+        }
+        _ => Vec::new(),
     };
     let frame = map_frame(map, &levels);
     let width = (cols as f64 * PANEL.0 + 20.0).round();
@@ -258,6 +263,8 @@ fn draw_panel(
     levels: &[f64],
 ) -> Result<(), CliError> {
     let (xr, yr) = (extent(&map.x), extent(&map.y));
+    axis_range(&map.x.label, xr.0, xr.1)?;
+    axis_range(&map.y.label, yr.0, yr.1)?;
     let mut chart = ChartBuilder::on(area)
         .caption(
             &panel.closure,

@@ -3,7 +3,8 @@
 
 use super::err;
 use super::frame::{
-    Entry, Frame, LineLook, PALETTE, Swatch, draw_line, draw_points, max_finite, mesh, min_finite,
+    Entry, Frame, LineLook, PALETTE, Swatch, axis_range, draw_line, draw_points, max_finite, mesh,
+    min_finite,
 };
 use super::svg::{Canvas, px};
 use crate::CliError;
@@ -95,7 +96,10 @@ pub fn xy_svg(fig: &XyFigure, size: Option<PlotSize>) -> Result<String, CliError
         .margin_left(px(8.0))
         .x_label_area_size(px(48.0))
         .y_label_area_size(px(70.0))
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(
+            axis_range(&fig.x_label, x0, x1)?,
+            axis_range(&fig.y_label, y0, y1)?,
+        )
         .map_err(err)?;
     mesh(&mut chart.configure_mesh())
         .x_desc(fig.x_label.as_str())

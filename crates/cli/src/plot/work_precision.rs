@@ -2,8 +2,8 @@
 
 use super::err;
 use super::frame::{
-    Entry, Frame, MARKERS, PALETTE, Swatch, log_ticks, marker_element, max_finite, mesh,
-    min_finite, pow10_label,
+    Entry, Frame, MARKERS, PALETTE, Swatch, log_axis_range, log_ticks, marker_element, max_finite,
+    mesh, min_finite, pow10_label,
 };
 use super::svg::{Canvas, px};
 use crate::CliError;
@@ -43,6 +43,10 @@ pub fn work_precision_svg(
     let body = frame.draw(&canvas, &root, size, (360.0, 260.0))?;
     let (t0, t1) = (t0 / 1.5, t1 * 1.5);
     let (e0, e1) = (e0 / 3.0, e1 * 3.0);
+    let (x_range, y_range) = (
+        log_axis_range("wall time", t0, t1)?,
+        log_axis_range("error", e0, e1)?,
+    );
     let (x_major, x_minor) = log_ticks(t0, t1);
     let (y_major, y_minor) = log_ticks(e0, e1);
     let mut chart = ChartBuilder::on(&body)
@@ -52,11 +56,11 @@ pub fn work_precision_svg(
         .x_label_area_size(px(50.0))
         .y_label_area_size(px(76.0))
         .build_cartesian_2d(
-            (t0..t1)
+            x_range
                 .log_scale()
                 .with_key_points(x_major)
                 .with_light_points(x_minor),
-            (e0..e1)
+            y_range
                 .log_scale()
                 .with_key_points(y_major)
                 .with_light_points(y_minor),
@@ -121,5 +125,38 @@ fn sweep_frame<'a>(title: &'a str, series: &[SweepSeries]) -> Frame<'a> {
         title: Some(title),
         legend,
         notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 13, item 5: errors down to the smallest subnormal (5e-324, which the plot's
+    /// margin rounds to 0) made the logarithmic axis lay out 2^31 decades; now a named error.
+    #[test]
+    fn absurd_work_precision_ranges_are_refused() {
+        for points in [
+            vec![(1e-3, 5e-324), (2e-3, 1e-6)],
+            vec![(1e-3, 1e-6), (2e-3, 1e308)],
+            vec![(5e-324, 1e-6), (2e-3, 1e-8)],
+        ] {
+            let series = [SweepSeries {
+                method: "radau5",
+                points,
+                runs: 2,
+            }];
+            match work_precision_svg("rober", &series, None) {
+                Err(CliError::Input(m)) => assert!(m.contains("cannot plot"), "{m}"),
+                Err(e) => panic!("not an input error: {e}"),
+                Ok(_) => panic!("an absurd range was plotted"),
+            }
+        }
+        let series = [SweepSeries {
+            method: "radau5",
+            points: vec![(1e-3, 1e-6), (2e-3, 1e-9)],
+            runs: 2,
+        }];
+        assert!(work_precision_svg("rober", &series, None).is_ok());
     }
 }
