@@ -310,33 +310,7 @@ fn a_non_physical_conductivity_is_a_typed_error_naming_closure_value_and_state()
 /// the closure's typed error with the state.
 #[test]
 fn a_shot_into_a_non_physical_region_narrows_the_bracket() {
-    use granhydro_integrator::{Bed, Drive, ProfileOptions};
-    let toy = |limit: f64| {
-        closure_from_toml(&format!(
-            "type = \"broken-toy\"\nrestitution = 0.9\nlimit = {limit}"
-        ))
-        .unwrap()
-    };
-    let options = ProfileOptions::with_tolerance(1e-8);
-    let bed = Bed::new(0.7, Drive::HeatInput(0.5)).unwrap();
-    let whole = bed.solve(toy(1e9).as_ref(), &options).unwrap();
-    let broken = bed
-        .solve(toy(0.0718).as_ref(), &options)
-        .expect("a profile below the broken region is solved");
-    let bottom = |p: &granhydro_integrator::Profile| p.mesh()[0].density;
-    assert!(bottom(&whole) < 0.0718, "{}", bottom(&whole));
-    assert!(
-        (bottom(&broken) - bottom(&whole)).abs() < 1e-6 * bottom(&whole),
-        "{} vs {}",
-        bottom(&broken),
-        bottom(&whole)
-    );
-    assert!(
-        broken.stats.ivp_solves > whole.stats.ivp_solves,
-        "no shot entered the region"
-    );
-    let dense = Bed::new(0.5, Drive::HeatInput(0.1)).unwrap();
-    let e = dense.solve(toy(0.2).as_ref(), &options).unwrap_err();
+    let e = bracket_narrowed_by(|limit| format!("limit = {limit}"));
     let granhydro_integrator::ProfileError::Closure(
         granhydro_closures::ClosureError::NonPhysical {
             closure,
@@ -353,6 +327,42 @@ fn a_shot_into_a_non_physical_region_narrows_the_bracket() {
     assert!(*density >= 0.2 && *temperature > 0.0, "{e}");
 }
 
+/// The broken toy (restitution 0.9) with the bound `bound(b)` at n* = b, on two beds: the bed
+/// n_A* = 0.7, q0* = 0.5, whose densest point is n* = 0.07175, is solved with the bound at
+/// 0.0718 to the profile of the toy without it, in more integrations (trial shots went past
+/// the bound); the error of the bed n_A* = 0.5, q0* = 0.1 with the bound at 0.2, which its
+/// profile must pass, is returned.
+fn bracket_narrowed_by(bound: impl Fn(f64) -> String) -> granhydro_integrator::ProfileError {
+    use granhydro_integrator::{Bed, Drive, ProfileOptions};
+    let toy = |b: f64| {
+        closure_from_toml(&format!(
+            "type = \"broken-toy\"\nrestitution = 0.9\n{}",
+            bound(b)
+        ))
+        .unwrap()
+    };
+    let options = ProfileOptions::with_tolerance(1e-8);
+    let bed = Bed::new(0.7, Drive::HeatInput(0.5)).unwrap();
+    let whole = bed.solve(toy(1e9).as_ref(), &options).unwrap();
+    let bounded = bed
+        .solve(toy(0.0718).as_ref(), &options)
+        .expect("a profile below the bound is solved");
+    let bottom = |p: &granhydro_integrator::Profile| p.mesh()[0].density;
+    assert!(bottom(&whole) < 0.0718, "{}", bottom(&whole));
+    assert!(
+        (bottom(&bounded) - bottom(&whole)).abs() < 1e-6 * bottom(&whole),
+        "{} vs {}",
+        bottom(&bounded),
+        bottom(&whole)
+    );
+    assert!(
+        bounded.stats.ivp_solves > whole.stats.ivp_solves,
+        "no shot went past the bound"
+    );
+    let dense = Bed::new(0.5, Drive::HeatInput(0.1)).unwrap();
+    dense.solve(toy(0.2).as_ref(), &options).unwrap_err()
+}
+
 /// Issue 13, item 12: a closure may declare the range its formulas hold in (a hard range,
 /// `Closure::domain`). A state outside it is a typed error naming the closure, the bound and
 /// the state; trial shots that enter it narrow the bracket as a non-physical coefficient does,
@@ -360,14 +370,10 @@ fn a_shot_into_a_non_physical_region_narrows_the_bracket() {
 /// that must leave it gets the error with the state (exit 1 in the CLI: not bad input).
 #[test]
 fn a_declared_range_is_a_hard_bound_that_trial_shots_respect() {
-    use granhydro_integrator::{Bed, Drive, ProfileOptions};
-    let toy = |max_density: f64| {
-        closure_from_toml(&format!(
-            "type = \"broken-toy\"\nrestitution = 0.9\nlimit = 1e9\nmax_density = {max_density}"
-        ))
-        .unwrap()
-    };
-    let c = toy(0.25);
+    let c = closure_from_toml(
+        "type = \"broken-toy\"\nrestitution = 0.9\nlimit = 1e9\nmax_density = 0.25",
+    )
+    .unwrap();
     assert!(c.coefficients(State::new(0.25, 2.0)).is_ok());
     let e = c.coefficients(State::new(0.3, 2.0)).unwrap_err();
     assert!(
@@ -391,26 +397,7 @@ fn a_declared_range_is_a_hard_bound_that_trial_shots_respect() {
             && text.contains("n* ≤ 0.25 (declared by the test)"),
         "{text}"
     );
-    let options = ProfileOptions::with_tolerance(1e-8);
-    let bed = Bed::new(0.7, Drive::HeatInput(0.5)).unwrap();
-    let whole = bed.solve(toy(1e9).as_ref(), &options).unwrap();
-    let bounded = bed
-        .solve(toy(0.0718).as_ref(), &options)
-        .expect("a profile inside the declared range is solved");
-    let bottom = |p: &granhydro_integrator::Profile| p.mesh()[0].density;
-    assert!(bottom(&whole) < 0.0718, "{}", bottom(&whole));
-    assert!(
-        (bottom(&bounded) - bottom(&whole)).abs() < 1e-6 * bottom(&whole),
-        "{} vs {}",
-        bottom(&bounded),
-        bottom(&whole)
-    );
-    assert!(
-        bounded.stats.ivp_solves > whole.stats.ivp_solves,
-        "no shot left the range"
-    );
-    let dense = Bed::new(0.5, Drive::HeatInput(0.1)).unwrap();
-    let e = dense.solve(toy(0.2).as_ref(), &options).unwrap_err();
+    let e = bracket_narrowed_by(|b| format!("limit = 1e9\nmax_density = {b}"));
     let granhydro_integrator::ProfileError::Closure(
         granhydro_closures::ClosureError::OutsideDomain {
             closure,
