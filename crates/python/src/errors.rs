@@ -142,6 +142,37 @@ fn closure_fields(e: &ClosureError) -> Vec<(&'static str, Field)> {
             ("density", (*density).into()),
             ("temperature", (*temperature).into()),
         ],
+        ClosureError::NonPhysical {
+            closure,
+            quantity,
+            value,
+            density,
+            temperature,
+            expected,
+        } => vec![
+            ("closure", (*closure).into()),
+            ("quantity", (*quantity).into()),
+            // a NaN coefficient is missing (None), never a NaN field
+            ("value", Some(*value).filter(|x| x.is_finite()).into()),
+            ("density", (*density).into()),
+            ("temperature", (*temperature).into()),
+            ("expected", (*expected).into()),
+        ],
+        ClosureError::OutsideDomain {
+            closure,
+            quantity,
+            bound,
+            density,
+            temperature,
+            basis,
+        } => vec![
+            ("closure", (*closure).into()),
+            ("quantity", (*quantity).into()),
+            ("bound", (*bound).into()),
+            ("density", (*density).into()),
+            ("temperature", (*temperature).into()),
+            ("basis", (*basis).into()),
+        ],
         ClosureError::UnknownParameter {
             closure,
             parameter,
@@ -163,6 +194,8 @@ fn closure_kind(e: &ClosureError) -> &'static str {
         ClosureError::InvalidTemperature(_) => "invalid_temperature",
         ClosureError::BeyondPacking { .. } => "beyond_packing",
         ClosureError::NonFinite { .. } => "non_finite",
+        ClosureError::NonPhysical { .. } => "non_physical",
+        ClosureError::OutsideDomain { .. } => "outside_domain",
         ClosureError::UnknownParameter { .. } => "unknown_parameter",
         _ => "closure",
     }
