@@ -413,6 +413,36 @@ fn a_declared_range_is_a_hard_bound_that_trial_shots_respect() {
     assert_eq!((*closure, *quantity), ("broken-toy", "n*"));
     assert!(*density > 0.2 && *temperature > 0.0, "{e}");
     assert!(!e.is_input(), "{e}");
+    // an elastic bed's isothermal atmosphere: f = 1, so n*(0) = n_A*/T* = 1 at the floor
+    use granhydro_integrator::{Bed, Drive, ProfileOptions};
+    let elastic = |b: f64| {
+        closure_from_toml(&format!(
+            "type = \"broken-toy\"\nrestitution = 1\nlimit = 1e9\nmax_density = {b}"
+        ))
+        .unwrap()
+    };
+    let bed = Bed::new(2.0, Drive::Temperature(2.0)).unwrap();
+    let options = ProfileOptions::default();
+    let p = bed.solve(elastic(1.5).as_ref(), &options).unwrap();
+    assert!(
+        (p.mesh()[0].density - 1.0).abs() < 1e-9,
+        "{}",
+        p.mesh()[0].density
+    );
+    let e = bed.solve(elastic(0.5).as_ref(), &options).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            granhydro_integrator::ProfileError::Closure(
+                granhydro_closures::ClosureError::OutsideDomain {
+                    quantity: "n*",
+                    temperature: 2.0,
+                    ..
+                }
+            )
+        ),
+        "{e}"
+    );
 }
 
 /// Issue 13, item 12: a closure whose conductivity is negative down to n* = 0 has no free

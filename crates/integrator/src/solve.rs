@@ -572,6 +572,14 @@ pub fn isothermal_atmosphere(
         n_max: closure.max_density(),
     };
     let l0 = atmosphere_bottom_density(closure, area_density, temperature, options)?;
+    // the atmosphere's densest state is its bottom, at its one temperature: the closure's
+    // domain is checked there (the ODE evaluates the equation of state alone)
+    if let Some(e) = closure
+        .domain()
+        .check(closure.name(), State::new(l0.exp(), temperature))
+    {
+        return Err(ProfileError::Closure(e));
+    }
     let sigma_a = area_density.ln();
     let sigma_top = (options.top_mass_fraction * area_density).ln();
     let mut integrate = Integrate {
