@@ -10,6 +10,7 @@ use crate::solve_cmd::{curve, plot_height};
 use clap::Args;
 use granhydro_closures::{Validity, closure_like, registered};
 use granhydro_integrator::{Profile, Scene};
+use granhydro_text::decimals;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -176,22 +177,25 @@ fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
                     format!("{n} (!)")
                 };
                 let phi = format!(
-                    "{:.3} (≤{})",
-                    s.max_solid_fraction, r.validity.max_solid_fraction
+                    "{} (≤{})",
+                    decimals(s.max_solid_fraction, 3),
+                    r.validity.max_solid_fraction
                 );
                 // a missing value in words: no temperature minimum, or a centre of mass at
                 // infinity
                 let opt = |v: Option<f64>, w: usize, missing: &str| {
-                    v.map_or(format!("{missing:>w$}"), |x| format!("{x:>w$.4}"))
+                    v.map_or(format!("{missing:>w$}"), |x| {
+                        format!("{:>w$}", decimals(x, 4))
+                    })
                 };
                 out!(
-                    "{:<24} {:>9.5} {:>9.5} {:>9.5} {:>13} {:>8.4} {} {} {} {:>9.1e} {:>8.2}",
+                    "{:<24} {:>9} {:>9} {:>9} {:>13} {:>8} {} {} {} {:>9.1e} {:>8.2}",
                     n,
-                    s.bottom_density,
-                    s.bottom_temperature,
-                    s.peak_density,
+                    decimals(s.bottom_density, 5),
+                    decimals(s.bottom_temperature, 5),
+                    decimals(s.peak_density, 5),
                     phi,
-                    s.peak_height,
+                    decimals(s.peak_height, 4),
                     opt(s.temperature_min, 9, "none"),
                     opt(s.temperature_min_height, 8, "none"),
                     opt(s.center_of_mass, 8, "infinite"),

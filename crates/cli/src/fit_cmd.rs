@@ -11,6 +11,7 @@ use granhydro_fit::study::{
     FitProgress, Study, StudyFit, StudyFitError, check_interval_width, fit_study,
 };
 use granhydro_lsq::profile::Limit;
+use granhydro_text::decimals;
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -161,9 +162,9 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
     for f in fits {
         let r = &f.result;
         out!(
-            "{}: χ² = {:.4} ({}), dof {}, reduced χ² {}, AIC {:.3}, BIC {:.3}, {} ({} iterations, {} residual evaluations, {} profiles)",
+            "{}: χ² = {} ({}), dof {}, reduced χ² {}, AIC {}, BIC {}, {} ({} iterations, {} residual evaluations, {} profiles)",
             f.closure,
-            r.chi2,
+            decimals(r.chi2, 4),
             if f.weighted {
                 "weighted by the data's error bars"
             } else {
@@ -171,12 +172,12 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
             },
             r.dof,
             if r.dof > 0 {
-                format!("{:.4}", r.reduced_chi2)
+                decimals(r.reduced_chi2, 4)
             } else {
                 "undefined (no degrees of freedom)".to_owned()
             },
-            r.aic,
-            r.bic,
+            decimals(r.aic, 3),
+            decimals(r.bic, 3),
             r.termination.describe(),
             r.stats.iterations,
             r.stats.residual_evals,
@@ -184,7 +185,7 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
         );
         for p in &r.parameters {
             let se = match (p.stderr, p.fixed) {
-                (Some(s), _) => format!("± {s:.6}"),
+                (Some(s), _) => format!("± {}", decimals(s, 6)),
                 (None, true) => "fixed".into(),
                 (None, false) => UNDETERMINED_ERROR.into(),
             };
@@ -192,15 +193,19 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
             let interval = p.interval.as_ref().map_or(String::new(), |iv| {
                 let open = |l: &Limit| if l.is_found() { "" } else { " (open)" };
                 format!(
-                    "  [{:.6}{}, {:.6}{}] ({} σ profile likelihood)",
-                    iv.lower.value(),
+                    "  [{}{}, {}{}] ({} σ profile likelihood)",
+                    decimals(iv.lower.value(), 6),
                     open(&iv.lower),
-                    iv.upper.value(),
+                    decimals(iv.upper.value(), 6),
                     open(&iv.upper),
                     iv.sigmas
                 )
             });
-            out!("  {:<26} {:>12.6} {se}{bound}{interval}", p.name, p.value);
+            out!(
+                "  {:<26} {:>12} {se}{bound}{interval}",
+                p.name,
+                decimals(p.value, 6)
+            );
         }
         if let Some(p) = r.p_value {
             out!("  χ² p-value {p:.3e}");
@@ -236,16 +241,16 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
         for (k, f) in fits.iter().enumerate() {
             let r = &f.result;
             let mut line = format!(
-                "{:<24} {:>8} {:>10.3} {:>10.3} {:>10.3} {:>8.4}",
+                "{:<24} {:>8} {:>10} {:>10} {:>10} {:>8}",
                 f.closure,
                 rank(k),
-                r.chi2,
-                r.aic,
-                r.bic,
-                r.parameters[0].value
+                decimals(r.chi2, 3),
+                decimals(r.aic, 3),
+                decimals(r.bic, 3),
+                decimals(r.parameters[0].value, 4)
             );
             for i in 0..study.datasets.len() {
-                line += &format!(" {:>12.4}", f.heat_input(i));
+                line += &format!(" {:>12}", decimals(f.heat_input(i), 4));
             }
             out!("{line}");
         }

@@ -495,4 +495,16 @@ fn item11_nmr_reduce_names_file_line_and_column_and_prints_extremes_short() {
         "{out}"
     );
     assert!(out.lines().all(|l| l.len() < 200), "{out}");
+    // the same in compare's table: no column of zeros, no 118-digit temperature
+    let (code, out, err) =
+        granhydro(&["compare", "--example", "n45g15", "--area-density", "1e-29"]);
+    assert_eq!(code, 0, "{err}");
+    let row = out.lines().find(|l| l.starts_with("garzo-dufty")).unwrap();
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    let (n0, phi): (f64, f64) = (cells[1].parse().unwrap(), cells[4].parse().unwrap());
+    assert!(
+        n0 > 1e-150 && n0 < 1e-140 && phi > 1e-150 && phi < 1e-140,
+        "{row}"
+    );
+    assert!(row.len() < 200, "{row}");
 }
