@@ -147,7 +147,7 @@ mod tests {
                 points,
                 runs: 2,
             }];
-            match work_precision_svg("rober", &series, None) {
+            match work_precision_svg("rober", "error", &series, None) {
                 Err(CliError::Input(m)) => assert!(m.contains("cannot plot"), "{m}"),
                 Err(e) => panic!("not an input error: {e}"),
                 Ok(_) => panic!("an absurd range was plotted"),
@@ -158,6 +158,6 @@ mod tests {
             points: vec![(1e-3, 1e-6), (2e-3, 1e-9)],
             runs: 2,
         }];
-        assert!(work_precision_svg("rober", &series, None).is_ok());
+        assert!(work_precision_svg("rober", "error", &series, None).is_ok());
     }
 }
