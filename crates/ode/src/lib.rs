@@ -30,6 +30,8 @@
 //! assert!(sol.stats.rhs_evals > 0 && sol.stats.lu_decompositions > 0); // work is counted
 //! ```
 
+mod bdf;
+mod counted;
 mod error;
 mod events;
 mod explicit;
@@ -47,6 +49,7 @@ mod tableau;
 
 pub use nalgebra;
 
+pub use bdf::{BDF_MAX_ORDER, Bdf};
 pub use error::IntegrationError;
 pub use events::{Direction, Event, EventFn, EventHit};
 pub use explicit::Dopri5;
@@ -54,7 +57,7 @@ pub use options::{Options, Tolerance};
 pub use radau5::{Radau5, ToleranceMapping};
 pub use roots::{Root, Sample, brent, brent_with_ftol};
 pub use run::{RunResult, run_problem, run_solver};
-pub use solution::{DenseStep, Solution, hermite5};
+pub use solution::{BdfStep, DenseSegment, DenseStep, Solution, hermite5};
 pub use solver::{AnySolver, Method, Solver, UnknownName};
 pub use stats::Stats;
-pub use system::OdeSystem;
+pub use system::{Band, OdeSystem};

@@ -51,6 +51,22 @@ impl LuScalar for Complex<f64> {
     }
 }
 
+/// A factorization of the iteration matrix that the implicit methods are generic over: dense
+/// [`Lu`] or banded [`BandFactor`], chosen once per solve from
+/// [`crate::OdeSystem::band`].
+pub(crate) trait Factorization<T: LuScalar, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Storage for an n×n matrix (with the system's band, for a banded factorization).
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self;
+    /// Factors the matrix with entries `entry(i, j)` (only entries in the band are asked for, for
+    /// a banded factorization). False if a pivot is exactly zero or not finite.
+    fn factor(&mut self, entry: impl FnMut(usize, usize) -> T) -> bool;
+    /// Overwrites b with A⁻¹ b.
+    fn solve_mut(&self, b: &mut OVector<T, D>);
+}
+
 /// P A = L U of an n×n matrix, stored in place (unit lower triangle below the diagonal).
 pub(crate) struct Lu<T: LuScalar, D: Dim>
 where
@@ -107,16 +123,19 @@ where
             }
             let inv_pivot = T::one() / a[k + n * k];
             self.inv_diag[k] = inv_pivot;
-            for i in k + 1..n {
-                a[i + n * k] = a[i + n * k] * inv_pivot;
+            // columns as slices, so that the row loops run without bounds checks
+            let (left, right) = a.split_at_mut(n * (k + 1));
+            let col_k = &mut left[n * k + k + 1..];
+            for v in col_k.iter_mut() {
+                *v = *v * inv_pivot;
             }
-            for j in k + 1..n {
-                let akj = a[k + n * j];
+            for col_j in right.chunks_exact_mut(n) {
+                let akj = col_j[k];
                 if akj.magnitude() == 0.0 {
                     continue;
                 }
-                for i in k + 1..n {
-                    a[i + n * j] = a[i + n * j] - a[i + n * k] * akj;
+                for (v, l) in col_j[k + 1..].iter_mut().zip(col_k.iter()) {
+                    *v = *v - *l * akj;
                 }
             }
         }
@@ -134,21 +153,196 @@ where
                 x.swap(k, p);
             }
         }
-        // L y = P b (unit diagonal), column-oriented
+        // L y = P b (unit diagonal), column-oriented; columns as slices (no bounds checks)
         for k in 0..n {
             let xk = x[k];
-            for i in k + 1..n {
-                x[i] = x[i] - a[i + n * k] * xk;
+            let col = &a[n * k + k + 1..n * (k + 1)];
+            for (xi, l) in x[k + 1..].iter_mut().zip(col) {
+                *xi = *xi - *l * xk;
             }
         }
         // U x = y
         for k in (0..n).rev() {
             x[k] = x[k] * self.inv_diag[k];
             let xk = x[k];
-            for i in 0..k {
-                x[i] = x[i] - a[i + n * k] * xk;
+            let col = &a[n * k..n * k + k];
+            for (xi, u) in x[..k].iter_mut().zip(col) {
+                *xi = *xi - *u * xk;
             }
         }
+    }
+}
+
+impl<T: LuScalar, D: Dim> Factorization<T, D> for Lu<T, D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    fn for_system(dim: D, _band: Option<crate::Band>) -> Self {
+        Lu::new(dim)
+    }
+    #[inline]
+    fn factor(&mut self, entry: impl FnMut(usize, usize) -> T) -> bool {
+        Lu::factor(self, entry)
+    }
+    #[inline]
+    fn solve_mut(&self, b: &mut OVector<T, D>) {
+        Lu::solve_mut(self, b)
+    }
+}
+
+/// LU with partial pivoting of a banded n×n matrix (lower bandwidth ml, upper mu), in
+/// O(n·ml·(ml + mu)) operations: Gaussian elimination with row interchanges confined to the
+/// band, the upper factor's bandwidth growing to ml + mu (Golub & Van Loan, *Matrix
+/// Computations*, 4th ed., §4.3.5, Algorithm 4.3.4 with pivoting as in LAPACK's `gbtrf`). The
+/// interchanges are applied in the solve interleaved with the elimination, as in `gbtrs`.
+pub(crate) struct BandLu<T: LuScalar = f64> {
+    n: usize,
+    ml: usize,
+    /// Upper bandwidth of U: ml + mu.
+    mu_fill: usize,
+    /// Column-major band storage: entry (i, j) at `j * ld + (i + mu_fill - j)`,
+    /// ld = ml + mu_fill + 1.
+    ab: Vec<T>,
+    pivots: Vec<usize>,
+    inv_diag: Vec<T>,
+}
+
+impl<T: LuScalar> BandLu<T> {
+    /// Storage for an n×n matrix of bandwidths (ml, mu).
+    pub(crate) fn new(n: usize, ml: usize, mu: usize) -> Self {
+        let mu_fill = (ml + mu).min(n.saturating_sub(1));
+        let ml = ml.min(n.saturating_sub(1));
+        BandLu {
+            n,
+            ml,
+            mu_fill,
+            ab: vec![T::zero(); n * (ml + mu_fill + 1)],
+            pivots: vec![0; n],
+            inv_diag: vec![T::zero(); n],
+        }
+    }
+
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> usize {
+        j * (self.ml + self.mu_fill + 1) + (i + self.mu_fill - j)
+    }
+
+    /// Factors the band matrix with entries `entry(i, j)` for -ml ≤ j - i ≤ mu (entries outside
+    /// the band are taken as zero and never asked for). False if a pivot is zero or not finite.
+    pub(crate) fn factor_band(
+        &mut self,
+        mu: usize,
+        mut entry: impl FnMut(usize, usize) -> T,
+    ) -> bool {
+        let (n, ml, u) = (self.n, self.ml, self.mu_fill);
+        self.ab.fill(T::zero());
+        for j in 0..n {
+            for i in j.saturating_sub(mu)..=(j + ml).min(n - 1) {
+                let at = self.at(i, j);
+                self.ab[at] = entry(i, j);
+            }
+        }
+        for k in 0..n {
+            let last = (k + ml).min(n - 1);
+            let (mut p, mut best) = (k, self.ab[self.at(k, k)].magnitude());
+            for i in k + 1..=last {
+                let m = self.ab[self.at(i, k)].magnitude();
+                if m > best {
+                    (p, best) = (i, m);
+                }
+            }
+            self.pivots[k] = p;
+            if best == 0.0 || !best.is_finite() {
+                return false;
+            }
+            let right = (k + u).min(n - 1);
+            if p != k {
+                for j in k..=right {
+                    let (a, b) = (self.at(k, j), self.at(p, j));
+                    self.ab.swap(a, b);
+                }
+            }
+            let inv = T::one() / self.ab[self.at(k, k)];
+            self.inv_diag[k] = inv;
+            let col = self.at(k + 1, k);
+            for v in &mut self.ab[col..col + (last - k)] {
+                *v = *v * inv;
+            }
+            for j in k + 1..=right {
+                let akj = self.ab[self.at(k, j)];
+                if akj.magnitude() == 0.0 {
+                    continue;
+                }
+                let (src, dst) = (self.at(k + 1, k), self.at(k + 1, j));
+                for r in 0..last - k {
+                    self.ab[dst + r] = self.ab[dst + r] - self.ab[src + r] * akj;
+                }
+            }
+        }
+        true
+    }
+
+    /// Overwrites x with A⁻¹ x.
+    pub(crate) fn solve_slice(&self, x: &mut [T]) {
+        let (n, ml, u) = (self.n, self.ml, self.mu_fill);
+        for k in 0..n {
+            let p = self.pivots[k];
+            if p != k {
+                x.swap(k, p);
+            }
+            let xk = x[k];
+            let col = self.at(k + 1, k.min(n - 1));
+            for (r, i) in (k + 1..=(k + ml).min(n - 1)).enumerate() {
+                x[i] = x[i] - self.ab[col + r] * xk;
+            }
+        }
+        for k in (0..n).rev() {
+            x[k] = x[k] * self.inv_diag[k];
+            let xk = x[k];
+            let lo = k.saturating_sub(u);
+            let start = self.at(lo, k);
+            for (xi, a) in x[lo..k].iter_mut().zip(&self.ab[start..start + (k - lo)]) {
+                *xi = *xi - *a * xk;
+            }
+        }
+    }
+}
+
+/// A banded factorization for a system of dimension `D` with its declared band.
+pub(crate) struct BandFactor<T: LuScalar, D: Dim> {
+    lu: BandLu<T>,
+    /// Upper bandwidth of the matrix (before fill-in).
+    mu: usize,
+    dim: std::marker::PhantomData<D>,
+}
+
+/// [`BandFactor`] of real matrices.
+pub(crate) type BandLuReal<D> = BandFactor<f64, D>;
+
+impl<T: LuScalar, D: Dim> Factorization<T, D> for BandFactor<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self {
+        let n = dim.value();
+        let full = crate::Band {
+            lower: n.saturating_sub(1),
+            upper: n.saturating_sub(1),
+        };
+        let b = band.unwrap_or(full);
+        BandFactor {
+            lu: BandLu::new(n, b.lower, b.upper),
+            mu: b.upper.min(n.saturating_sub(1)),
+            dim: std::marker::PhantomData,
+        }
+    }
+    #[inline]
+    fn factor(&mut self, entry: impl FnMut(usize, usize) -> T) -> bool {
+        self.lu.factor_band(self.mu, entry)
+    }
+    #[inline]
+    fn solve_mut(&self, b: &mut OVector<T, D>) {
+        self.lu.solve_slice(b.as_mut_slice())
     }
 }
 
@@ -188,11 +382,81 @@ mod tests {
         assert!(err < 1e-14, "{err}");
     }
 
+    /// A banded n×n test matrix of bandwidths (ml, mu) whose small diagonal forces row
+    /// interchanges.
+    fn band_entry(i: usize, j: usize, ml: usize, mu: usize) -> f64 {
+        let inside = j + ml >= i && i + mu >= j;
+        if !inside {
+            return 0.0;
+        }
+        let v = (1.3 * i as f64 + 2.7 * j as f64 + 0.1).sin();
+        if i == j { 0.05 * v } else { v }
+    }
+
+    #[test]
+    fn banded_lu_equals_dense_lu_to_round_off() {
+        for (n, ml, mu) in [(13, 2, 3), (40, 1, 1), (9, 0, 4), (8, 7, 7), (25, 4, 0)] {
+            let a = DMatrix::from_fn(n, n, |i, j| band_entry(i, j, ml, mu));
+            let b = DVector::from_fn(n, |i, _| 1.0 + i as f64 * 0.25 - (i % 3) as f64);
+            let mut dense = Lu::<f64, Dyn>::new(Dyn(n));
+            assert!(dense.factor(|i, j| a[(i, j)]));
+            let mut want = b.clone();
+            dense.solve_mut(&mut want);
+            let mut band = BandFactor::<f64, Dyn>::for_system(
+                Dyn(n),
+                Some(crate::Band {
+                    lower: ml,
+                    upper: mu,
+                }),
+            );
+            let mut asked_outside = false;
+            assert!(Factorization::factor(&mut band, |i, j| {
+                asked_outside |= j + ml < i || i + mu < j;
+                a[(i, j)]
+            }));
+            assert!(!asked_outside, "entries outside the band were read");
+            let mut x = b.clone();
+            Factorization::solve_mut(&band, &mut x);
+            // normwise backward error |Ax - b| / (|A| |x|), round-off sized for a stable solve
+            let residual = (&a * &x - &b).amax() / (a.amax() * x.amax() * n as f64);
+            let diff = (&x - &want).amax() / want.amax();
+            assert!(
+                diff < 1e-13 && residual < 1e-15,
+                "n {n} ({ml}, {mu}): {diff:e}, {residual:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn complex_banded_lu_solves_its_system() {
+        let (n, ml, mu) = (17, 2, 1);
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(band_entry(i, j, ml, mu), if i == j { 3.0 } else { 0.0 })
+        });
+        let b = DVector::from_fn(n, |i, _| Complex::new(i as f64, 1.0));
+        let want = a.clone().lu().solve(&b).unwrap();
+        let band = Some(crate::Band {
+            lower: ml,
+            upper: mu,
+        });
+        let mut lu = BandFactor::<Complex<f64>, Dyn>::for_system(Dyn(n), band);
+        assert!(Factorization::factor(&mut lu, |i, j| a[(i, j)]));
+        let mut x = b.clone();
+        Factorization::solve_mut(&lu, &mut x);
+        let err = (x - want).iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(err < 1e-13, "{err}");
+    }
+
     #[test]
     fn singular_and_nan_matrices_are_refused() {
         let mut lu = Lu::<f64, Const<3>>::new(Const::<3>);
         let singular = Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 0.0, 1.0);
         assert!(!lu.factor(|i, j| singular[(i, j)]));
         assert!(!lu.factor(|i, j| if i == j { f64::NAN } else { 0.0 }));
+        // singular inside its band: rows 0 and 1 are dependent
+        let band = Some(crate::Band { lower: 1, upper: 1 });
+        let m = Matrix3::new(1.0, 2.0, 0.0, 2.0, 4.0, 0.0, 0.0, 0.0, 1.0);
+        let mut lu = BandFactor::<f64, Const<3>>::for_system(Const::<3>, band);
+        assert!(!Factorization::factor(&mut lu, |i, j| m[(i, j)]));
     }
 }

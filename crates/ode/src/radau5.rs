@@ -8,9 +8,10 @@
 //! transformation T of the stage system has RADAU5's normalization (the Newton test is taken in
 //! the transformed coordinates; see `tableau`).
 
+use crate::counted::{Counted, newton_tolerance, rms_norm};
 use crate::events::EventTracker;
 use crate::linalg::Lu;
-use crate::solution::{DenseStep, Solution, collocation_weights};
+use crate::solution::{DenseSegment, DenseStep, Solution, collocation_weights};
 use crate::tableau::{RADAU5, RadauConstants};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
 use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
@@ -72,56 +73,6 @@ impl Default for Radau5 {
     }
 }
 
-/// Counts right-hand-side evaluations of a system.
-struct Counted<'s, S> {
-    system: &'s S,
-    stats: Stats,
-}
-
-impl<S> Counted<'_, S> {
-    fn rhs<D: Dim>(&mut self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) -> bool
-    where
-        S: OdeSystem<D>,
-        DefaultAllocator: Allocator<D> + Allocator<D, D>,
-    {
-        self.stats.rhs_evals += 1;
-        self.system.rhs(t, y, dy);
-        dy.iter().all(|v| v.is_finite())
-    }
-
-    fn jacobian<D: Dim>(
-        &mut self,
-        t: f64,
-        y: &mut OVector<f64, D>,
-        f0: &OVector<f64, D>,
-        scratch: &mut OVector<f64, D>,
-        jac: &mut OMatrix<f64, D, D>,
-    ) -> bool
-    where
-        S: OdeSystem<D>,
-        DefaultAllocator: Allocator<D> + Allocator<D, D>,
-    {
-        self.stats.jacobian_evals += 1;
-        if self.system.has_jacobian() {
-            self.system.jacobian(t, y, jac);
-        } else {
-            // forward differences, δ_j = √(ε_mach max(1e-5, |y_j|)) (RADAU5's choice)
-            for j in 0..y.len() {
-                let saved = y[j];
-                let delta = (f64::EPSILON * saved.abs().max(1e-5)).sqrt();
-                y[j] = saved + delta;
-                self.stats.rhs_evals_jacobian += 1;
-                self.system.rhs(t, y, scratch);
-                y[j] = saved;
-                for i in 0..y.len() {
-                    jac[(i, j)] = (scratch[i] - f0[i]) / delta;
-                }
-            }
-        }
-        jac.iter().all(|v| v.is_finite())
-    }
-}
-
 /// dst_i = Σ_j m_ij src_j for the three stage vectors (the T and T⁻¹ transformations).
 #[inline]
 fn transform<D: Dim>(
@@ -138,20 +89,6 @@ fn transform<D: Dim>(
         d1[r] = m[(1, 0)] * a + m[(1, 1)] * b + m[(1, 2)] * c;
         d2[r] = m[(2, 0)] * a + m[(2, 1)] * b + m[(2, 2)] * c;
     }
-}
-
-#[inline]
-fn rms_norm<D: Dim>(v: &OVector<f64, D>, scal: &OVector<f64, D>) -> f64
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let n = v.len() as f64;
-    (v.iter()
-        .zip(scal.iter())
-        .map(|(x, s)| (x / s) * (x / s))
-        .sum::<f64>()
-        / n)
-        .sqrt()
 }
 
 /// The size of a Newton increment (Δw₀, Δw₁ + iΔw₂), √((‖Δw₀‖² + ‖Δw₁‖² + ‖Δw₂‖²)/3) in the
@@ -356,7 +293,6 @@ impl Radau5 {
 
     fn controls(&self, t0: f64, t_end: f64, rtol_min: f64) -> Controls {
         let nit = self.max_newton;
-        let uround = f64::EPSILON;
         Controls {
             posneg: (t_end - t0).signum(),
             hmax: self
@@ -364,7 +300,7 @@ impl Radau5 {
                 .max_step
                 .unwrap_or(f64::INFINITY)
                 .min((t_end - t0).abs()),
-            fnewt: (10.0 * uround / rtol_min).max(0.03f64.min(rtol_min.sqrt())),
+            fnewt: newton_tolerance(rtol_min),
             nit,
             facl: 1.0 / self.step_ratio.0,
             facr: 1.0 / self.step_ratio.1,
@@ -748,7 +684,7 @@ where
         if self.solver.options.dense_output {
             let mut dense = self.work.step.clone();
             dense.t_end = stop.unwrap_or(self.x);
-            self.sol.dense.push(dense);
+            self.sol.dense.push(DenseSegment::Radau(dense));
         }
         if let Some(te) = stop {
             let ye = self.work.step.eval(te);

@@ -69,6 +69,100 @@ where
     }
 }
 
+/// One step's dense output of [`crate::Bdf`]: the polynomial of degree k that interpolates the
+/// last k + 1 solution values on the step's equal spacing h, in Newton's backward-difference
+/// form y(t₁ + s h) = Σⱼ₌₀ᵏ ∇ʲy₁ Πₘ₌₀ʲ⁻¹ (s + m)/(m + 1) (Hairer, Nørsett & Wanner, *Solving
+/// ODEs I*, §III.1, eq. (1.5); Shampine & Reichelt 1997 §2.3). It is the polynomial the method's
+/// predictor extrapolates, so its error on [t0, t1] is of the method's order.
+#[derive(Clone, Debug)]
+pub struct BdfStep<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Step start.
+    pub t0: f64,
+    /// Step end (the node of ∇⁰y).
+    pub t1: f64,
+    /// Where the output of this step ends: t1, or a terminal event's time inside it.
+    pub t_end: f64,
+    /// The spacing of the differences.
+    pub h: f64,
+    /// ∇ʲy at t1, j = 0 … k.
+    pub diffs: Vec<OVector<f64, D>>,
+}
+
+/// Writes Σⱼ ∇ʲy Πₘ₌₀ʲ⁻¹ (t - (t1 - m h))/((m + 1) h) into `out` (see [`BdfStep`]).
+#[inline]
+pub(crate) fn interpolate_differences<D: Dim>(
+    diffs: &[OVector<f64, D>],
+    t1: f64,
+    h: f64,
+    t: f64,
+    out: &mut OVector<f64, D>,
+) where
+    DefaultAllocator: Allocator<D>,
+{
+    out.copy_from(&diffs[0]);
+    let mut p = 1.0;
+    for (m, dj) in diffs.iter().enumerate().skip(1) {
+        let m0 = (m - 1) as f64;
+        p *= (t - (t1 - m0 * h)) / ((m0 + 1.0) * h);
+        out.axpy(p, dj, 1.0);
+    }
+}
+
+impl<D: Dim> BdfStep<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The state at time t (meant for t in the step; extrapolates outside).
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
+        let mut y = self.diffs[0].clone();
+        interpolate_differences(&self.diffs, self.t1, self.h, t, &mut y);
+        y
+    }
+}
+
+/// One step's dense output, of the method that took it.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub enum DenseSegment<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Radau IIA's collocation polynomial.
+    Radau(DenseStep<D>),
+    /// BDF's backward-difference polynomial.
+    Bdf(BdfStep<D>),
+}
+
+impl<D: Dim> DenseSegment<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Step start.
+    pub fn t0(&self) -> f64 {
+        match self {
+            DenseSegment::Radau(s) => s.t0,
+            DenseSegment::Bdf(s) => s.t0,
+        }
+    }
+    /// Where the output of this step ends.
+    pub fn t_end(&self) -> f64 {
+        match self {
+            DenseSegment::Radau(s) => s.t_end,
+            DenseSegment::Bdf(s) => s.t_end,
+        }
+    }
+    /// The state at time t (meant for t in the step).
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
+        match self {
+            DenseSegment::Radau(s) => s.eval(t),
+            DenseSegment::Bdf(s) => s.eval(t),
+        }
+    }
+}
+
 /// Quintic Hermite basis on θ ∈ [0, 1]: the weights of y0, h y0', h² y0'', h² y1'', h y1', y1
 /// in the polynomial of degree 5 that matches value, first and second derivative at both ends
 /// of a step of size h (interpolation error O(h⁶) for smooth data).
@@ -108,27 +202,50 @@ where
     pub stopped_by_event: bool,
     /// Work counters.
     pub stats: Stats,
-    /// Dense output of every step, when `dense_output` is set (implicit method only).
-    pub dense: Vec<DenseStep<D>>,
+    /// Dense output of every step, when `dense_output` is set (implicit methods only).
+    pub dense: Vec<DenseSegment<D>>,
 }
 
 impl<D: Dim> Solution<D>
 where
     DefaultAllocator: Allocator<D>,
 {
+    /// An empty solution at (t0, y0), holding the start as the first recorded step when
+    /// `save_steps` is set.
+    pub(crate) fn start(t0: f64, y0: &OVector<f64, D>, save_steps: bool) -> Self {
+        Solution {
+            t_end: t0,
+            y_end: y0.clone(),
+            t: if save_steps { vec![t0] } else { Vec::new() },
+            y: if save_steps {
+                vec![y0.clone()]
+            } else {
+                Vec::new()
+            },
+            events: Vec::new(),
+            stopped_by_event: false,
+            stats: Stats::default(),
+            dense: Vec::new(),
+        }
+    }
+
     /// The state at any time in the integrated span, from the dense output (None outside it or
     /// when `dense_output` was off).
     pub fn eval(&self, t: f64) -> Option<OVector<f64, D>> {
         let first = self.dense.first()?;
-        let forward = first.h > 0.0;
-        let idx = self
-            .dense
-            .partition_point(|s| if forward { s.t_end < t } else { s.t_end > t });
+        let forward = self.dense.last()?.t_end() >= first.t0();
+        let idx = self.dense.partition_point(|s| {
+            if forward {
+                s.t_end() < t
+            } else {
+                s.t_end() > t
+            }
+        });
         let seg = self.dense.get(idx)?;
         let inside = if forward {
-            t >= first.t0 && t <= seg.t_end
+            t >= first.t0() && t <= seg.t_end()
         } else {
-            t <= first.t0 && t >= seg.t_end
+            t <= first.t0() && t >= seg.t_end()
         };
         inside.then(|| seg.eval(t))
     }

@@ -1,7 +1,7 @@
 //! One interface for every integration method: the [`Solver`] trait, the [`Method`] names, and
 //! [`AnySolver`], the one place where a method chosen at run time is dispatched.
 
-use crate::{Dopri5, Event, IntegrationError, OdeSystem, Options, Radau5, Solution};
+use crate::{Bdf, Dopri5, Event, IntegrationError, OdeSystem, Options, Radau5, Solution};
 use nalgebra::{DefaultAllocator, Dim, OVector, allocator::Allocator};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -155,6 +155,8 @@ pub enum AnySolver {
     Radau5(Radau5),
     /// Dormand–Prince.
     Dopri5(Dopri5),
+    /// Variable-order BDF/NDF.
+    Bdf(Bdf),
 }
 
 impl Solver for AnySolver {
@@ -162,6 +164,7 @@ impl Solver for AnySolver {
         match self {
             AnySolver::Radau5(s) => s.name(),
             AnySolver::Dopri5(s) => s.name(),
+            AnySolver::Bdf(s) => s.name(),
         }
     }
 
@@ -169,6 +172,7 @@ impl Solver for AnySolver {
         match self {
             AnySolver::Radau5(s) => s.options(),
             AnySolver::Dopri5(s) => s.options(),
+            AnySolver::Bdf(s) => s.options(),
         }
     }
 
@@ -186,6 +190,7 @@ impl Solver for AnySolver {
         match self {
             AnySolver::Radau5(s) => s.solve_with_events(system, t0, y0, t_end, events),
             AnySolver::Dopri5(s) => s.solve_with_events(system, t0, y0, t_end, events),
+            AnySolver::Bdf(s) => s.solve_with_events(system, t0, y0, t_end, events),
         }
     }
 }

@@ -18,7 +18,38 @@ where
     }
 
     /// Writes ∂f/∂y at (t, y) into `jac`. Only called when [`OdeSystem::has_jacobian`] is true.
+    /// With a [`OdeSystem::band`], only the entries inside the band are read (the others may be
+    /// left as they are).
     fn jacobian(&self, _t: f64, _y: &OVector<f64, D>, _jac: &mut OMatrix<f64, D, D>) {}
+
+    /// The band of the Jacobian, if it is banded: ∂fᵢ/∂yⱼ = 0 unless -lower ≤ j - i ≤ upper.
+    /// The implicit methods then factor their iteration matrices in O(N·lower·(lower + upper))
+    /// operations instead of O(N³) (default: None, dense).
+    fn band(&self) -> Option<Band> {
+        None
+    }
+}
+
+/// The half-bandwidths of a banded Jacobian.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Band {
+    /// Nonzero diagonals below the main one.
+    pub lower: usize,
+    /// Nonzero diagonals above the main one.
+    pub upper: usize,
+}
+
+impl Band {
+    /// Checks the band against a system of dimension n: each half-bandwidth below n.
+    pub fn check(self, n: usize) -> Result<(), crate::IntegrationError> {
+        if self.lower >= n.max(1) || self.upper >= n.max(1) {
+            return Err(crate::IntegrationError::InvalidInput(format!(
+                "band ({}, {}) must have both half-bandwidths below the dimension {n}",
+                self.lower, self.upper
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl<D: Dim, S: OdeSystem<D> + ?Sized> OdeSystem<D> for &S
@@ -33,5 +64,8 @@ where
     }
     fn jacobian(&self, t: f64, y: &OVector<f64, D>, jac: &mut OMatrix<f64, D, D>) {
         (**self).jacobian(t, y, jac)
+    }
+    fn band(&self) -> Option<Band> {
+        (**self).band()
     }
 }

@@ -6,8 +6,8 @@
 use granhydro_ode::nalgebra::{Const, SVector, Vector1, Vector2};
 use granhydro_ode::problems::{Problem, Rober, Vdpol, mescd};
 use granhydro_ode::{
-    Direction, Dopri5, Event, IntegrationError, OdeSystem, Options, Radau5, Solver, Stats,
-    ToleranceMapping,
+    Bdf, DenseSegment, Direction, Dopri5, Event, IntegrationError, OdeSystem, Options, Radau5,
+    Solver, Stats, ToleranceMapping,
 };
 use granhydro_ode::{Method, run_problem, run_solver};
 
@@ -305,7 +305,10 @@ fn dense_output_is_accurate_between_steps() {
         }
         global.push(worst);
         let mut worst = 0f64;
-        for d in &sol.dense {
+        for seg in &sol.dense {
+            let DenseSegment::Radau(d) = seg else {
+                panic!("Radau5 returned another method's dense output")
+            };
             let tau = 0.5 * d.h;
             let (c, sn) = (tau.cos(), tau.sin());
             let exact = [c * d.y0[0] + sn * d.y0[1], -sn * d.y0[0] + c * d.y0[1]];
@@ -556,19 +559,19 @@ fn checkpoints<const N: usize, S: OdeSystem<Const<N>>>(
 
 /// The largest error of the dense output at `times` in units of the tolerance,
 /// |y - y_ref| / (atol + rtol |y_ref|), over every component.
-fn dense_error_in_tolerances<const N: usize, S: OdeSystem<Const<N>>>(
+fn dense_error_in_tolerances<const N: usize, S: OdeSystem<Const<N>>, M: Solver>(
+    solver: impl Fn(Options) -> M,
     system: &S,
     y0: SVector<f64, N>,
     times: &[f64],
-    rtol: f64,
-    atol: &[f64],
+    (rtol, atol): (f64, &[f64]),
 ) -> f64 {
     let o = Options {
         dense_output: true,
         ..Options::with_tolerances(rtol, atol.to_vec())
     };
     let t_end = *times.last().unwrap();
-    let sol = Radau5::new(o).solve(system, 0.0, y0, t_end).unwrap();
+    let sol = solver(o).solve(system, 0.0, y0, t_end).unwrap();
     let reference = checkpoints(system, y0, times, atol);
     let mut worst = 0f64;
     for (&t, yr) in times.iter().zip(&reference) {
@@ -589,25 +592,179 @@ fn log_times(a: f64, b: f64, count: usize) -> Vec<f64> {
 
 #[test]
 fn dense_output_is_stable_on_stiff_components() {
-    use granhydro_ode::problems::{E5, Pollu};
     // ROBER to 4e10 at rtol 1e-8, atol 1e-10/1e-14/1e-10: the quintic Hermite output used before
     // was off by a relative 11 in y2 at t = 4000 and 410 at 4e4.
+    dense_output_within_tolerances(Radau5::new, "radau5");
+}
+
+/// The dense output of `solver` on ROBER, E5 and POLLU stays within 5 tolerances of a
+/// checkpointed tight solve.
+fn dense_output_within_tolerances<M: Solver>(solver: impl Fn(Options) -> M + Copy, name: &str) {
+    use granhydro_ode::problems::{E5, Pollu};
     let rober = dense_error_in_tolerances(
+        solver,
         &Rober,
         SVector::<f64, 3>::new(1.0, 0.0, 0.0),
         &log_times(1e-5, 4e10, 160),
-        1e-8,
-        &[1e-10, 1e-14, 1e-10],
+        (1e-8, &[1e-10, 1e-14, 1e-10]),
     );
     // E5 over its whole span (the test set's atol 1.7e-24 on the tiny components).
     let e5y0 = SVector::<f64, 4>::from_column_slice(&Problem::E5.y0());
-    let e5 = dense_error_in_tolerances(&E5, e5y0, &log_times(1e-3, 1e13, 160), 1e-8, &[1.7e-24; 4]);
+    let e5_times = log_times(1e-3, 1e13, 160);
+    let e5 = dense_error_in_tolerances(solver, &E5, e5y0, &e5_times, (1e-8, &[1.7e-24; 4]));
     // POLLU on [0, 60] at many points.
     let py0 = SVector::<f64, 20>::from_column_slice(&Problem::Pollu.y0());
     let times: Vec<f64> = (1..=240).map(|k| 0.25 * k as f64 - 0.1).collect();
-    let pollu = dense_error_in_tolerances(&Pollu, py0, &times, 1e-8, &[1e-8; 20]);
-    println!("dense output error in tolerances: ROBER {rober:.2}, E5 {e5:.2}, POLLU {pollu:.2}");
-    for (name, err) in [("ROBER", rober), ("E5", e5), ("POLLU", pollu)] {
-        assert!(err < 5.0, "{name}: dense output error {err} tolerances");
+    let pollu = dense_error_in_tolerances(solver, &Pollu, py0, &times, (1e-8, &[1e-8; 20]));
+    println!(
+        "{name}: dense output error in tolerances: ROBER {rober:.2}, E5 {e5:.2}, POLLU {pollu:.2}"
+    );
+    for (problem, err) in [("ROBER", rober), ("E5", e5), ("POLLU", pollu)] {
+        assert!(
+            err < 5.0,
+            "{name} {problem}: dense output error {err} tolerances"
+        );
     }
+}
+
+#[test]
+fn bdf_dense_output_is_accurate_on_stiff_problems() {
+    // the backward-difference polynomial between the steps, against checkpointed Radau5 solves
+    dense_output_within_tolerances(Bdf::new, "bdf");
+}
+
+/// BDF's mescd at the decades rtol = 1e-4 … 1e-10 (customary atol).
+fn bdf_mescd(problem: Problem) -> Vec<(f64, f64)> {
+    (4..=10)
+        .map(|e| {
+            let rtol = 10f64.powi(-e);
+            let o = Options::with_tolerances(rtol, problem.customary_atol(rtol));
+            let r = run_solver(problem, &Bdf::new(o), None, None)
+                .unwrap_or_else(|err| panic!("{} at rtol {rtol}: {err}", problem.name()));
+            println!(
+                "{:>6} bdf rtol {rtol:.0e}: mescd {:.2}, {:?}",
+                problem.name(),
+                r.mescd,
+                r.stats
+            );
+            (rtol, r.mescd)
+        })
+        .collect()
+}
+
+#[test]
+fn bdf_meets_the_accuracy_bar_on_all_six() {
+    // mescd ≥ -log10(rtol) - 1 at every decade 1e-4 … 1e-10, and the error falls with rtol
+    // (by at least half a digit per decade)
+    for problem in Problem::ALL {
+        let runs = bdf_mescd(problem);
+        for &(rtol, mescd) in &runs {
+            let bar = -rtol.log10() - 1.0;
+            assert!(
+                mescd >= bar,
+                "{} at rtol {rtol}: mescd {mescd:.2} < {bar}",
+                problem.name()
+            );
+        }
+        let (first, last) = (runs[0].1, runs[runs.len() - 1].1);
+        assert!(
+            last > first + 3.0,
+            "{}: {first:.2} → {last:.2}",
+            problem.name()
+        );
+    }
+}
+
+#[test]
+fn bdf_events_are_located() {
+    events_are_located(Bdf::new);
+}
+
+#[test]
+fn bdf_counts_its_work_and_takes_the_dynamic_path_alike() {
+    struct DynOsc;
+    impl OdeSystem<nalgebra::Dyn> for DynOsc {
+        fn rhs(&self, _t: f64, y: &nalgebra::DVector<f64>, dy: &mut nalgebra::DVector<f64>) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+    }
+    let o = Options {
+        save_steps: true,
+        ..Options::with_tolerances(1e-9, 1e-11)
+    };
+    let a = Bdf::new(o.clone())
+        .solve(
+            &DynOsc,
+            0.0,
+            nalgebra::DVector::from_vec(vec![1.0, 0.0]),
+            3.0,
+        )
+        .unwrap();
+    let b = Bdf::new(o)
+        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
+        .unwrap();
+    assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
+    assert_eq!(a.stats, b.stats);
+    let s = b.stats;
+    // one f per Newton iteration, plus f0 and the initial-step probe; n finite-difference
+    // evaluations per Jacobian
+    assert_eq!(s.rhs_evals, s.newton_iterations + 2);
+    assert_eq!(s.rhs_evals_jacobian, 2 * s.jacobian_evals);
+    assert_eq!(s.linear_solves, s.newton_iterations);
+    assert!(s.lu_decompositions >= 1 && s.lu_decompositions < s.steps_accepted);
+    assert_eq!(b.t.len(), s.steps_accepted + 1);
+    assert!(
+        (b.y_end[0] - 3f64.cos()).abs() < 1e-7,
+        "{}",
+        b.y_end[0] - 3f64.cos()
+    );
+}
+
+#[test]
+fn bdf_errors_are_typed() {
+    let o = Options::with_tolerances(1e-6, 1e-8);
+    let y0 = SVector::<f64, 3>::new(1.0, 0.0, 0.0);
+    for bad in [
+        Bdf {
+            max_order: 0,
+            ..Bdf::new(o.clone())
+        },
+        Bdf {
+            max_order: 6,
+            ..Bdf::new(o.clone())
+        },
+        Bdf {
+            tolerance_scale: 0.0,
+            ..Bdf::new(o.clone())
+        },
+        Bdf {
+            step_ratio: (0.5, 0.9),
+            ..Bdf::new(o.clone())
+        },
+    ] {
+        let e = bad.solve(&Rober, 0.0, y0, 1.0).unwrap_err();
+        assert!(matches!(e, IntegrationError::InvalidInput(_)), "{e}");
+    }
+    let few = Options {
+        max_steps: 5,
+        ..o.clone()
+    };
+    let e = Bdf::new(few).solve(&Rober, 0.0, y0, 1e11).unwrap_err();
+    assert!(
+        matches!(e, IntegrationError::TooManySteps { max_steps: 5, .. }),
+        "{e}"
+    );
+    // y' = y² blows up at t = 1
+    struct Blowup;
+    impl OdeSystem<Const<1>> for Blowup {
+        fn rhs(&self, _t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+            dy[0] = y[0] * y[0];
+        }
+    }
+    let e = Bdf::new(o)
+        .solve(&Blowup, 0.0, Vector1::new(1.0), 2.0)
+        .unwrap_err();
+    let (t, y) = e.state().expect("a numerical failure carries its state");
+    assert!(t < 1.0 && t > 0.9 && y.iter().all(|v| v.is_finite()), "{e}");
 }
