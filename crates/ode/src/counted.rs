@@ -55,7 +55,14 @@ impl<S> Counted<'_, S> {
                 }
             }
         }
-        jac.iter().all(|v| v.is_finite())
+        match self.system.band() {
+            // only the band is read (and written, by a banded system): O(N·bandwidth)
+            Some(b) => (0..y.len()).all(|j| {
+                let rows = j.saturating_sub(b.upper)..(j + b.lower + 1).min(y.len());
+                rows.into_iter().all(|i| jac[(i, j)].is_finite())
+            }),
+            None => jac.iter().all(|v| v.is_finite()),
+        }
     }
 }
 

@@ -3,14 +3,16 @@
 //!
 //! From the Bari "Test Set for IVP Solvers" (Mazzia, Magherini et al., release 2.4) and Hairer's
 //! stiff test set; reference end values and customary tolerances as collected in
-//! `data/reference/ivp-README.md`. Every problem has an analytic Jacobian.
+//! `data/reference/ivp-README.md`. Every problem has an analytic Jacobian. [`Bruss`], the
+//! method-of-lines Brusselator of any dimension with a banded Jacobian, is the scaling problem
+//! (its reference is a tight solve, see the tests).
 //!
 //! Reference values keep every published digit, hence the lint exception.
 #![allow(clippy::excessive_precision)]
 
-use nalgebra::{Const, SMatrix, SVector};
+use nalgebra::{Const, DMatrix, DVector, Dyn, SMatrix, SVector};
 
-use crate::{OdeSystem, UnknownName};
+use crate::{Band, OdeSystem, UnknownName};
 
 /// The reference problems.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -576,5 +578,115 @@ mod tests {
             &Pollu,
             SVector::<f64, 20>::from_column_slice(&pick(Problem::Pollu)),
         );
+    }
+}
+
+/// BRUSS, the Brusselator with diffusion in one space dimension by the method of lines
+/// (Hairer & Wanner, *Solving ODEs II*, §IV.10, problem BRUSS; the reaction from §IV.1):
+///
+/// > uᵢ' = 1 + uᵢ²vᵢ - 4uᵢ + c (uᵢ₋₁ - 2uᵢ + uᵢ₊₁),
+/// > vᵢ' = 3uᵢ - uᵢ²vᵢ + c (vᵢ₋₁ - 2vᵢ + vᵢ₊₁),  c = α (M + 1)², α = 1/50,
+///
+/// on M interior grid points xᵢ = i/(M + 1), i = 1 … M, with u = 1, v = 3 at x = 0, 1 and
+/// uᵢ(0) = 1 + sin(2π xᵢ), vᵢ(0) = 3, t ∈ [0, 10] (dimensionless). The unknowns are interleaved,
+/// y = (u₁, v₁, u₂, v₂, …), so that the Jacobian is banded with half-bandwidths 2 and 2; with
+/// `banded` false the system declares no band and writes its whole Jacobian (the dense
+/// comparison). Its stiffness grows as (M + 1)²: the diffusion eigenvalues reach -4c.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bruss {
+    /// Interior grid points M (the dimension is 2M).
+    pub points: usize,
+    /// Diffusion coefficient α (HW: 1/50).
+    pub alpha: f64,
+    /// Declare the band (2, 2) to the solvers.
+    pub banded: bool,
+}
+
+impl Bruss {
+    /// The integration interval of the test problem.
+    pub const SPAN: (f64, f64) = (0.0, 10.0);
+
+    /// BRUSS of dimension n = 2M (n even, ≥ 2), banded.
+    pub fn with_dimension(n: usize) -> Self {
+        Bruss {
+            points: (n / 2).max(1),
+            alpha: 1.0 / 50.0,
+            banded: true,
+        }
+    }
+
+    /// The dimension 2M.
+    pub fn dimension(&self) -> usize {
+        2 * self.points
+    }
+
+    /// The initial value uᵢ = 1 + sin(2π xᵢ), vᵢ = 3.
+    pub fn y0(&self) -> DVector<f64> {
+        let m = self.points;
+        DVector::from_fn(2 * m, |k, _| {
+            let x = (k / 2 + 1) as f64 / (m + 1) as f64;
+            if k % 2 == 0 {
+                1.0 + (2.0 * std::f64::consts::PI * x).sin()
+            } else {
+                3.0
+            }
+        })
+    }
+
+    fn diffusion(&self) -> f64 {
+        self.alpha * ((self.points + 1) as f64).powi(2)
+    }
+}
+
+impl OdeSystem<Dyn> for Bruss {
+    fn rhs(&self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let (m, c) = (self.points, self.diffusion());
+        for i in 0..m {
+            let (u, v) = (y[2 * i], y[2 * i + 1]);
+            let (ul, vl) = if i == 0 {
+                (1.0, 3.0)
+            } else {
+                (y[2 * i - 2], y[2 * i - 1])
+            };
+            let (ur, vr) = if i + 1 == m {
+                (1.0, 3.0)
+            } else {
+                (y[2 * i + 2], y[2 * i + 3])
+            };
+            let uuv = u * u * v;
+            dy[2 * i] = 1.0 + uuv - 4.0 * u + c * (ul - 2.0 * u + ur);
+            dy[2 * i + 1] = 3.0 * u - uuv + c * (vl - 2.0 * v + vr);
+        }
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(&self, _t: f64, y: &DVector<f64>, jac: &mut DMatrix<f64>) {
+        if !self.banded {
+            jac.fill(0.0);
+        }
+        let (m, c) = (self.points, self.diffusion());
+        for i in 0..m {
+            let (u, v) = (y[2 * i], y[2 * i + 1]);
+            let (ku, kv) = (2 * i, 2 * i + 1);
+            jac[(ku, ku)] = 2.0 * u * v - 4.0 - 2.0 * c;
+            jac[(ku, kv)] = u * u;
+            jac[(kv, ku)] = 3.0 - 2.0 * u * v;
+            jac[(kv, kv)] = -u * u - 2.0 * c;
+            if i > 0 {
+                jac[(ku, ku - 2)] = c;
+                jac[(kv, kv - 2)] = c;
+            }
+            if i + 1 < m {
+                jac[(ku, ku + 2)] = c;
+                jac[(kv, kv + 2)] = c;
+            }
+        }
+    }
+
+    fn band(&self) -> Option<Band> {
+        self.banded.then_some(Band { lower: 2, upper: 2 })
     }
 }

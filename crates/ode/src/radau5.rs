@@ -10,7 +10,7 @@
 
 use crate::counted::{Counted, newton_tolerance, rms_norm};
 use crate::events::EventTracker;
-use crate::linalg::Lu;
+use crate::linalg::{BandFactor, Factorization, Lu};
 use crate::solution::{DenseSegment, DenseStep, Solution, collocation_weights};
 use crate::tableau::{RADAU5, RadauConstants};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
@@ -135,8 +135,9 @@ struct Controls {
     cfac: f64,
 }
 
-/// Storage of one solve, allocated once.
-struct Work<D: Dim>
+/// Storage of one solve, allocated once; `R` and `C` factor the real and the complex matrix
+/// (dense, or banded when the system declares a band).
+struct Work<D: Dim, R, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -150,8 +151,8 @@ where
     scratch: OVector<f64, D>,
     jac: OMatrix<f64, D, D>,
     /// γ̂/h I - J and (α + iβ)/h I - J, factored in place.
-    lu_real: Lu<f64, D>,
-    lu_complex: Lu<Complex<f64>, D>,
+    lu_real: R,
+    lu_complex: C,
     /// Stage increments, transformed stages, stage right-hand sides, Newton increments.
     z: [OVector<f64, D>; 3],
     w: [OVector<f64, D>; 3],
@@ -166,11 +167,11 @@ where
     yst: OVector<f64, D>,
 }
 
-impl<D: Dim> Work<D>
+impl<D: Dim, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>> Work<D, R, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    fn new(dim: D, t0: f64) -> Self {
+    fn new(dim: D, t0: f64, band: Option<crate::Band>) -> Self {
         let zeros = || OVector::<f64, D>::zeros_generic(dim, nalgebra::Const::<1>);
         Work {
             rtol: zeros(),
@@ -179,8 +180,8 @@ where
             f0: zeros(),
             scratch: zeros(),
             jac: OMatrix::zeros_generic(dim, dim),
-            lu_real: Lu::new(dim),
-            lu_complex: Lu::new(dim),
+            lu_real: R::for_system(dim, band),
+            lu_complex: C::for_system(dim, band),
             z: [zeros(), zeros(), zeros()],
             w: [zeros(), zeros(), zeros()],
             fz: [zeros(), zeros(), zeros()],
@@ -313,7 +314,7 @@ impl Radau5 {
     }
 
     /// The local-error tolerances of the mapping into `work`; returns the smallest rtol.
-    fn map_tolerances<D: Dim>(&self, work: &mut Work<D>) -> f64
+    fn map_tolerances<D: Dim, R, C>(&self, work: &mut Work<D, R, C>) -> f64
     where
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
@@ -335,10 +336,10 @@ impl Radau5 {
 /// Runs the simplified Newton iteration of one step of size h from (x, y): stage values in
 /// `work.z` (and `work.w`) on success.
 #[inline]
-fn newton<D: Dim, S: OdeSystem<D>>(
+fn newton<D: Dim, S: OdeSystem<D>, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>>(
     k: &RadauConstants,
     ctl: &Controls,
-    work: &mut Work<D>,
+    work: &mut Work<D, R, C>,
     counted: &mut Counted<'_, S>,
     (x, y, h): (f64, &OVector<f64, D>, f64),
     faccon: &mut f64,
@@ -435,9 +436,9 @@ where
 /// The embedded error estimate of the step just solved, filtered by (γ̂/h I - J)⁻¹, with
 /// RADAU5's second filtering after a rejection or on the first step.
 #[inline]
-fn error_estimate<D: Dim, S: OdeSystem<D>>(
+fn error_estimate<D: Dim, S: OdeSystem<D>, R: Factorization<f64, D>, C>(
     k: &RadauConstants,
-    work: &mut Work<D>,
+    work: &mut Work<D, R, C>,
     counted: &mut Counted<'_, S>,
     (x, y, h): (f64, &OVector<f64, D>, f64),
     refilter: bool,
@@ -480,13 +481,13 @@ where
 }
 
 /// One solve in progress: the state (x, y), the storage, the controller and the output.
-struct Run<'r, 'e, 'a, S, D: Dim>
+struct Run<'r, 'e, 'a, S, D: Dim, R, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     solver: &'r Radau5,
     ctl: Controls,
-    work: Work<D>,
+    work: Work<D, R, C>,
     counted: Counted<'r, S>,
     st: StepState,
     tracker: EventTracker<'e, 'a, D>,
@@ -496,7 +497,8 @@ where
     t_end: f64,
 }
 
-impl<S, D: Dim> Run<'_, '_, '_, S, D>
+impl<S, D: Dim, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>>
+    Run<'_, '_, '_, S, D, R, C>
 where
     S: OdeSystem<D>,
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
@@ -771,10 +773,41 @@ impl Solver for Radau5 {
     where
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
+        self.options.validate_problem(t0, t_end, y0.as_slice())?;
+        match system.band() {
+            Some(band) => {
+                band.check(y0.len())?;
+                self.solve_with::<D, S, BandFactor<f64, D>, BandFactor<Complex<f64>, D>>(
+                    system,
+                    (t0, y0, t_end),
+                    events,
+                )
+            }
+            None => self.solve_with::<D, S, Lu<f64, D>, Lu<Complex<f64>, D>>(
+                system,
+                (t0, y0, t_end),
+                events,
+            ),
+        }
+    }
+}
+
+impl Radau5 {
+    /// The solve with the factorizations `R` (real) and `C` (complex).
+    fn solve_with<D: Dim, S: OdeSystem<D>, R, C>(
+        &self,
+        system: &S,
+        (t0, y0, t_end): (f64, OVector<f64, D>, f64),
+        events: &[Event<'_, D>],
+    ) -> Result<Solution<D>, IntegrationError>
+    where
+        R: Factorization<f64, D>,
+        C: Factorization<Complex<f64>, D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
         let opts = &self.options;
-        opts.validate_problem(t0, t_end, y0.as_slice())?;
         let (dim, _) = y0.shape_generic();
-        let mut work = Work::new(dim, t0);
+        let mut work = Work::<D, R, C>::new(dim, t0, system.band());
         let rtol_min = self.map_tolerances(&mut work);
         let ctl = self.controls(t0, t_end, rtol_min);
         let mut counted = Counted {
