@@ -1,13 +1,14 @@
 //! Work and time against the dimension N on the method-of-lines Brusselator (BRUSS, Hairer &
 //! Wanner II §IV.10) at rtol = atol = 1e-6 over t ∈ [0, 10], for Radau IIA and BDF, each with
-//! the dense LU and with the banded LU (half-bandwidths 2, 2). Median wall time over repeated
+//! the dense LU and with the banded LU (half-bandwidths 2, 2); the accuracy as mescd against
+//! a Radau IIA solve at rtol = atol = 1e-12 of the same N. Median wall time over repeated
 //! runs (at least 3, until 1 s has passed, at most 11); the dense runs stop at N = 1000 (one
 //! dense Radau solve at N = 2000 takes minutes).
 //!
 //! Run: `cargo bench --bench mol_scaling` (options after `--`: `--max-dense N`, `--sizes a,b,…`,
 //! `--rtol R`).
 
-use granhydro_ode::problems::Bruss;
+use granhydro_ode::problems::{Bruss, mescd};
 use granhydro_ode::{AnySolver, Bdf, Options, Radau5, Solver, Stats};
 use std::time::Instant;
 
@@ -38,10 +39,16 @@ fn main() {
     let o = Options::with_tolerances(rtol, rtol);
     println!("BRUSS, rtol = atol = {rtol:e}, t in [0, 10]: median ms per solve");
     println!(
-        "{:>5} {:>7} {:>7} {:>7} {:>5} {:>5} {:>6} {:>10} {:>8} {:>12}",
-        "N", "method", "LU", "f", "jac", "lu", "steps", "ms", "µs/step", "dense/banded"
+        "{:>5} {:>7} {:>7} {:>6} {:>7} {:>5} {:>5} {:>6} {:>10} {:>8} {:>12}",
+        "N", "method", "LU", "mescd", "f", "jac", "lu", "steps", "ms", "µs/step", "dense/banded"
     );
     for &n in &sizes {
+        let reference = {
+            let system = Bruss::with_dimension(n);
+            let (t0, t1) = Bruss::SPAN;
+            let tight = Radau5::new(Options::with_tolerances(1e-12, 1e-12));
+            tight.solve(&system, t0, system.y0(), t1).unwrap().y_end
+        };
         for (name, solver) in [
             ("radau5", AnySolver::Radau5(Radau5::new(o.clone()))),
             ("bdf", AnySolver::Bdf(Bdf::new(o.clone()))),
@@ -57,8 +64,11 @@ fn main() {
                 };
                 let (t0, t1) = Bruss::SPAN;
                 let run = || solver.solve(&system, t0, system.y0(), t1);
-                let s: Stats = match run() {
-                    Ok(sol) => sol.stats,
+                let (s, digits): (Stats, f64) = match run() {
+                    Ok(sol) => (
+                        sol.stats,
+                        mescd(sol.y_end.as_slice(), reference.as_slice(), rtol, rtol),
+                    ),
                     Err(e) => {
                         println!("{n:>5} {name:>7}: {e}");
                         continue;
@@ -76,10 +86,11 @@ fn main() {
                     format!("{:.1}", ms / banded_ms)
                 };
                 println!(
-                    "{:>5} {:>7} {:>7} {:>7} {:>5} {:>5} {:>6} {:>10.2} {:>8.1} {:>12}",
+                    "{:>5} {:>7} {:>7} {:>6.2} {:>7} {:>5} {:>5} {:>6} {:>10.2} {:>8.1} {:>12}",
                     n,
                     name,
                     if banded { "banded" } else { "dense" },
+                    digits,
                     s.rhs_evals + s.rhs_evals_jacobian,
                     s.jacobian_evals,
                     s.lu_decompositions,

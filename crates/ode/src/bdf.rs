@@ -62,6 +62,9 @@ pub struct Bdf {
     pub keep_step: (f64, f64),
     /// Step-size ratio limits h_new/h (default 0.2 … 10, `ode15s`).
     pub step_ratio: (f64, f64),
+    /// Safety factor of the step-size controller, scaled by (2m + 1)/(2m + iterations) for
+    /// m = `max_newton` (default 0.9, as `ode15s` and RADAU5).
+    pub safety: f64,
     /// Newton stopping tolerance on the scaled correction, in units of the local error
     /// tolerance (default 0.03, the upper value of RADAU5's FNEWT; its tightening to √rtol at
     /// small rtol costs iterations here without gaining accuracy, measured on the test set).
@@ -83,6 +86,7 @@ impl Default for Bdf {
             refactor_ratio: 0.5,
             keep_step: (1.0, 1.2),
             step_ratio: (0.2, 10.0),
+            safety: 0.9,
             newton_tolerance: 0.03,
             tolerance_scale: 0.01,
         }
@@ -111,6 +115,9 @@ impl Bdf {
                 "newton_tolerance must be finite and > 0, got {}",
                 self.newton_tolerance
             ));
+        }
+        if !(self.safety > 0.0 && self.safety <= 1.0) {
+            return bad(&format!("safety must lie in (0, 1], got {}", self.safety));
         }
         if !(self.tolerance_scale > 0.0 && self.tolerance_scale <= 1.0) {
             return bad(&format!(
@@ -318,7 +325,7 @@ where
             err = 0.0;
         }
         let maxit = self.solver.max_newton as f64;
-        let safety = 0.9 * (2.0 * maxit + 1.0) / (2.0 * maxit + iterations as f64);
+        let safety = self.solver.safety * (2.0 * maxit + 1.0) / (2.0 * maxit + iterations as f64);
         if err > 1.0 || !err.is_finite() {
             let factor = (safety * err.powf(-1.0 / (k as f64 + 1.0)))
                 .max(self.solver.step_ratio.0)
