@@ -31,7 +31,7 @@
 //! **Dense output**: the interpolating polynomial of the backward differences
 //! ([`crate::BdfStep`]).
 
-use crate::counted::{Counted, rms_norm};
+use crate::counted::{Counted, weighted_rms};
 use crate::events::EventTracker;
 use crate::linalg::{BandLuReal, Factorization, Lu};
 use crate::solution::{BdfStep, DenseSegment, Solution, interpolate_differences};
@@ -225,8 +225,9 @@ where
 {
     rtol: OVector<f64, D>,
     atol: OVector<f64, D>,
-    /// atol + rtol |yₙ| (Newton, error and order tests of the step).
-    scale: OVector<f64, D>,
+    /// The error weights 1/(atol + rtol |yₙ|) of the step's Newton, error and order tests
+    /// (CVODE's `ewt`: the norms then multiply instead of divide).
+    weight: OVector<f64, D>,
     /// ∇ʲyₙ for j = 0 … k + 2.
     diffs: [OVector<f64, D>; SLOTS],
     /// The Newton iterate (the new state once converged).
@@ -320,7 +321,7 @@ where
             }
         };
         let w = &self.work;
-        let mut err = self.coef.error[k] * rms_norm(&w.d, &w.scale);
+        let mut err = self.coef.error[k] * weighted_rms(&w.d, &w.weight);
         if self.fixed {
             err = 0.0;
         }
@@ -362,7 +363,7 @@ where
         Ok(())
     }
 
-    /// y⁽⁰⁾ = Σⱼ₌₀ᵏ ∇ʲyₙ, ψ = Σⱼ₌₁ᵏ γⱼ ∇ʲyₙ / αₖ, and the scale atol + rtol |yₙ| of the
+    /// y⁽⁰⁾ = Σⱼ₌₀ᵏ ∇ʲyₙ, ψ = Σⱼ₌₁ᵏ γⱼ ∇ʲyₙ / αₖ, and the weights 1/(atol + rtol |yₙ|) of the
     /// step's Newton and error tests (at the step start, as CVODE's error weights: a scale
     /// at the new state would let a diverged step with a huge yₙ₊₁ pass its own error test).
     fn predict(&mut self) {
@@ -377,7 +378,7 @@ where
             }
             w.y_pred[i] = yp;
             w.psi[i] = psi / coef.alpha[k];
-            w.scale[i] = w.atol[i] + w.rtol[i] * w.diffs[0][i].abs();
+            w.weight[i] = 1.0 / (w.atol[i] + w.rtol[i] * w.diffs[0][i].abs());
         }
         self.st.f_pred_valid = false;
     }
@@ -439,7 +440,7 @@ where
             }
             self.counted.stats.linear_solves += 1;
             self.counted.stats.newton_iterations += 1;
-            let norm = rms_norm(&w.dy, &w.scale);
+            let norm = weighted_rms(&w.dy, &w.weight);
             if !norm.is_finite() {
                 return Newton::Failed;
             }
@@ -590,9 +591,9 @@ where
         }
         let w = &self.work;
         let e = &self.coef.error;
-        let err_down = (k > 1).then(|| e[k - 1] * rms_norm(&w.diffs[k], &w.scale));
-        let err_up =
-            (k < self.solver.max_order).then(|| e[k + 1] * rms_norm(&w.diffs[k + 2], &w.scale));
+        let err_down = (k > 1).then(|| e[k - 1] * weighted_rms(&w.diffs[k], &w.weight));
+        let err_up = (k < self.solver.max_order)
+            .then(|| e[k + 1] * weighted_rms(&w.diffs[k + 2], &w.weight));
         let factor = |err: Option<f64>, order: usize| {
             err.map_or(0.0, |e| e.max(1e-10).powf(-1.0 / (order as f64 + 1.0)))
         };
@@ -632,7 +633,7 @@ where
 fn initial_step<D: Dim, S: OdeSystem<D>>(
     counted: &mut Counted<'_, S>,
     (t0, y0, f0): (f64, &OVector<f64, D>, &OVector<f64, D>),
-    scale: &OVector<f64, D>,
+    weight: &OVector<f64, D>,
     (posneg, hmax): (f64, f64),
     scratch: (&mut OVector<f64, D>, &mut OVector<f64, D>),
 ) -> f64
@@ -640,8 +641,8 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     let (y1, f1) = scratch;
-    let d0 = rms_norm(y0, scale);
-    let d1 = rms_norm(f0, scale);
+    let d0 = weighted_rms(y0, weight);
+    let d1 = weighted_rms(f0, weight);
     let h0 = if d0 < 1e-5 || d1 < 1e-5 {
         1e-6
     } else {
@@ -654,7 +655,7 @@ where
         return h0 * 1e-3;
     }
     *f1 -= f0;
-    let d2 = rms_norm(f1, scale) / h0;
+    let d2 = weighted_rms(f1, weight) / h0;
     let h1 = if d1.max(d2) <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
@@ -733,7 +734,7 @@ impl Bdf {
             atol: OVector::from_fn_generic(dim, nalgebra::Const::<1>, |i, _| {
                 self.tolerance_scale * opts.atol.get(i)
             }),
-            scale: zeros(),
+            weight: zeros(),
             diffs: std::array::from_fn(|_| zeros()),
             y: zeros(),
             y_pred: zeros(),
@@ -763,15 +764,15 @@ impl Bdf {
             .unwrap_or(f64::INFINITY)
             .min((t_end - t0).abs());
         for i in 0..y0.len() {
-            work.scale[i] = work.atol[i] + work.rtol[i] * y0[i].abs();
+            work.weight[i] = 1.0 / (work.atol[i] + work.rtol[i] * y0[i].abs());
         }
         let h = match opts.initial_step {
             Some(h) => h.min(hmax),
             None => {
                 let Work {
-                    y, dy, f, scale, ..
+                    y, dy, f, weight, ..
                 } = &mut work;
-                initial_step(&mut counted, (t0, &y0, f), scale, (posneg, hmax), (y, dy))
+                initial_step(&mut counted, (t0, &y0, f), weight, (posneg, hmax), (y, dy))
             }
         } * posneg;
         // the Jacobian at the start, for the first factorization

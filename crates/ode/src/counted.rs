@@ -87,3 +87,18 @@ where
 pub(crate) fn newton_tolerance(rtol_min: f64) -> f64 {
     (10.0 * f64::EPSILON / rtol_min).max(0.03f64.min(rtol_min.sqrt()))
 }
+
+/// √(Σ (v_i w_i)²/n) with weights w_i = 1/s_i: [`rms_norm`] with the divisions done once per
+/// step (CVODE's weighted RMS norm, SUNDIALS §2.1).
+#[inline]
+pub(crate) fn weighted_rms<D: Dim>(v: &OVector<f64, D>, weight: &OVector<f64, D>) -> f64
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let sum: f64 = v
+        .iter()
+        .zip(weight.iter())
+        .map(|(x, w)| (x * w) * (x * w))
+        .sum();
+    (sum / v.len() as f64).sqrt()
+}
