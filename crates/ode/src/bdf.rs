@@ -617,14 +617,8 @@ where
     }
 
     fn finish_at(&mut self, t: f64, y: OVector<f64, D>, by_event: bool) {
-        if by_event && self.solver.options.save_steps {
-            self.sol.t.push(t);
-            self.sol.y.push(y.clone());
-        }
-        self.sol.t_end = t;
-        self.sol.y_end = y;
-        self.sol.stopped_by_event = by_event;
-        self.sol.stats = self.counted.stats;
+        let save = self.solver.options.save_steps;
+        self.sol.finish(t, y, by_event, save, self.counted.stats);
     }
 }
 

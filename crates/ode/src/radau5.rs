@@ -715,14 +715,8 @@ where
     /// Ends the solution at (t, y).
     #[inline]
     fn finish_at(&mut self, t: f64, y: OVector<f64, D>, by_event: bool) {
-        if by_event && self.solver.options.save_steps {
-            self.sol.t.push(t);
-            self.sol.y.push(y.clone());
-        }
-        self.sol.t_end = t;
-        self.sol.y_end = y;
-        self.sol.stopped_by_event = by_event;
-        self.sol.stats = self.counted.stats;
+        let save = self.solver.options.save_steps;
+        self.sol.finish(t, y, by_event, save, self.counted.stats);
     }
 
     /// The step size after an accepted step, and whether the LU (and Jacobian) are renewed.
@@ -822,20 +816,7 @@ impl Radau5 {
         }
         work.update_scal(&y0);
         let st = self.start_state(&ctl, t0, t_end)?;
-        let mut sol = Solution {
-            t_end: t0,
-            y_end: y0.clone(),
-            t: Vec::new(),
-            y: Vec::new(),
-            events: Vec::new(),
-            stopped_by_event: false,
-            stats: Stats::default(),
-            dense: Vec::new(),
-        };
-        if opts.save_steps {
-            sol.t.push(t0);
-            sol.y.push(y0.clone());
-        }
+        let sol = Solution::start(t0, &y0, opts.save_steps);
         let tracker = EventTracker::new(events, t0, &y0, ctl.posneg, opts.event_tolerance);
         let mut run = Run {
             solver: self,

@@ -229,6 +229,27 @@ where
         }
     }
 
+    /// Ends the solution at (t, y) with the work `stats`; a terminal event's point is recorded
+    /// as the last step when `save_steps` is set.
+    #[inline]
+    pub(crate) fn finish(
+        &mut self,
+        t: f64,
+        y: OVector<f64, D>,
+        by_event: bool,
+        save_steps: bool,
+        stats: Stats,
+    ) {
+        if by_event && save_steps {
+            self.t.push(t);
+            self.y.push(y.clone());
+        }
+        self.t_end = t;
+        self.y_end = y;
+        self.stopped_by_event = by_event;
+        self.stats = stats;
+    }
+
     /// The state at any time in the integrated span, from the dense output (None outside it or
     /// when `dense_output` was off).
     pub fn eval(&self, t: f64) -> Option<OVector<f64, D>> {

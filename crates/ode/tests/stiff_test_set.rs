@@ -507,15 +507,17 @@ fn explicit_path_runs_the_same_systems_and_reports_stiffness() {
     );
 }
 
+/// The oscillator as a dynamically sized system.
+struct DynOsc;
+impl OdeSystem<nalgebra::Dyn> for DynOsc {
+    fn rhs(&self, _t: f64, y: &nalgebra::DVector<f64>, dy: &mut nalgebra::DVector<f64>) {
+        dy[0] = y[1];
+        dy[1] = -y[0];
+    }
+}
+
 #[test]
 fn dynamic_dimension_gives_the_same_answer() {
-    struct DynOsc;
-    impl OdeSystem<nalgebra::Dyn> for DynOsc {
-        fn rhs(&self, _t: f64, y: &nalgebra::DVector<f64>, dy: &mut nalgebra::DVector<f64>) {
-            dy[0] = y[1];
-            dy[1] = -y[0];
-        }
-    }
     let o = Options::with_tolerances(1e-9, 1e-11);
     let a = Radau5::new(o.clone())
         .solve(
@@ -682,13 +684,6 @@ fn bdf_events_are_located() {
 
 #[test]
 fn bdf_counts_its_work_and_takes_the_dynamic_path_alike() {
-    struct DynOsc;
-    impl OdeSystem<nalgebra::Dyn> for DynOsc {
-        fn rhs(&self, _t: f64, y: &nalgebra::DVector<f64>, dy: &mut nalgebra::DVector<f64>) {
-            dy[0] = y[1];
-            dy[1] = -y[0];
-        }
-    }
     let o = Options {
         save_steps: true,
         ..Options::with_tolerances(1e-9, 1e-11)
