@@ -1,11 +1,19 @@
 //! # granhydro-ode
 //!
 //! Adaptive integration of y' = f(t, y): Radau IIA of order 5 in the design of Hairer's RADAU5
-//! (implicit, L-stable, for stiff problems) and Dormand–Prince 5(4) (explicit, from
+//! ([`Radau5`], implicit, L-stable, for stiff problems), variable-order BDF/NDF 1–5 in the
+//! backward-difference form of Shampine & Reichelt's `ode15s` ([`Bdf`], implicit, one real
+//! factorization reused over many steps) and Dormand–Prince 5(4) ([`Dopri5`], explicit, from
 //! `ode_solvers`), behind one [`Solver`] interface with events located on every method's
-//! dense output, work counters ([`Stats`]) and typed errors; and the stiff test set
-//! ([`problems`]: ROBER, VDPOL, HIRES, OREGO, E5, POLLU with reference solutions) that tests and
-//! benchmarks share.
+//! dense output, work counters ([`Stats`]) and typed errors; banded Jacobians
+//! ([`OdeSystem::band`]) are factored in O(N·bandwidth²) by both implicit methods; and the
+//! stiff test set ([`problems`]: ROBER, VDPOL, HIRES, OREGO, E5, POLLU with reference
+//! solutions, and the method-of-lines Brusselator [`problems::Bruss`] of any dimension) that
+//! tests and benchmarks share.
+//!
+//! Radau5 is the faster method on the small stiff problems of the test set except POLLU
+//! (N = 20), where BDF reaches each accuracy in 0.5–0.7 of Radau5's time (`cargo bench
+//! --bench ivp_levels`); any method is one line: `Bdf::new(options).solve(&system, t0, y0, t1)`.
 //!
 //! The crate knows nothing of granular physics. The nalgebra it is written with is re-exported
 //! as [`nalgebra`], so a system is implemented against the same version:
