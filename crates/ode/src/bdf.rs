@@ -31,12 +31,12 @@
 //! **Dense output**: the interpolating polynomial of the backward differences
 //! ([`crate::BdfStep`]).
 
-use crate::counted::{Counted, weighted_rms};
+use crate::counted::{Counted, JacobianStore, weighted_rms};
 use crate::events::EventTracker;
 use crate::linalg::{BandLuReal, Factorization, Lu};
 use crate::solution::{BdfStep, DenseSegment, Solution, interpolate_differences};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
+use nalgebra::{DefaultAllocator, Dim, OVector, allocator::Allocator};
 
 /// The highest order of the method.
 pub const BDF_MAX_ORDER: usize = 5;
@@ -219,7 +219,7 @@ where
 }
 
 /// Storage of one solve, allocated once.
-struct Work<D: Dim, L>
+struct Work<D: Dim, L: Factorization<f64, D>>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -242,7 +242,7 @@ where
     /// f at the prediction (for a finite-difference Jacobian there).
     f_pred: OVector<f64, D>,
     scratch: OVector<f64, D>,
-    jac: OMatrix<f64, D, D>,
+    jac: L::Jacobian,
     lu: L,
 }
 
@@ -265,7 +265,7 @@ struct StepState {
 }
 
 /// One solve in progress.
-struct Run<'r, 'e, 'a, S, D: Dim, L>
+struct Run<'r, 'e, 'a, S, D: Dim, L: Factorization<f64, D>>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -395,7 +395,7 @@ where
         if self
             .work
             .lu
-            .factor(|i, j| if i == j { 1.0 } else { 0.0 } - c * jac[(i, j)])
+            .factor(|i, j| if i == j { 1.0 } else { 0.0 } - c * jac.entry(i, j))
         {
             self.st.lu_c = Some(c);
             return Ok(true);
@@ -483,9 +483,9 @@ where
                 let t_new = st.t + st.h;
                 let w = &mut self.work;
                 let (y, f) = (&mut w.y_pred, &w.f_pred);
-                if !self
-                    .counted
-                    .jacobian(t_new, y, f, &mut w.scratch, &mut w.jac)
+                if !w
+                    .jac
+                    .evaluate(&mut self.counted, (t_new, y, f), &mut w.scratch)
                 {
                     return Err(IntegrationError::NonFiniteState {
                         t: self.st.t,
@@ -738,7 +738,7 @@ impl Bdf {
             dy: zeros(),
             f_pred: zeros(),
             scratch: zeros(),
-            jac: OMatrix::zeros_generic(dim, dim),
+            jac: L::Jacobian::for_system(dim, system.band()),
             lu: L::for_system(dim, system.band()),
         };
         let mut counted = Counted {
@@ -775,7 +775,7 @@ impl Bdf {
                 f, scratch, jac, ..
             } = &mut work;
             let mut y = y0.clone();
-            if !counted.jacobian(t0, &mut y, f, scratch, jac) {
+            if !jac.evaluate(&mut counted, (t0, &mut y, f), scratch) {
                 return Err(fail(t0, &y0));
             }
         }

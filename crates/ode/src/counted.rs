@@ -1,6 +1,7 @@
 //! Work-counted evaluations of a system (the right-hand side and its Jacobian, analytic or by
 //! forward differences) and the scaled RMS norm, shared by the implicit methods.
 
+use crate::linalg::BandMatrix;
 use crate::{OdeSystem, Stats};
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
 
@@ -55,14 +56,7 @@ impl<S> Counted<'_, S> {
                 }
             }
         }
-        match self.system.band() {
-            // only the band is read (and written, by a banded system): O(N·bandwidth)
-            Some(b) => (0..y.len()).all(|j| {
-                let rows = j.saturating_sub(b.upper)..(j + b.lower + 1).min(y.len());
-                rows.into_iter().all(|i| jac[(i, j)].is_finite())
-            }),
-            None => jac.iter().all(|v| v.is_finite()),
-        }
+        jac.iter().all(|v| v.is_finite())
     }
 }
 
@@ -101,4 +95,123 @@ where
         .map(|(x, w)| (x * w) * (x * w))
         .sum();
     (sum / v.len() as f64).sqrt()
+}
+
+impl<S> Counted<'_, S> {
+    /// The banded Jacobian at (t, y) into `jac`: the system's own
+    /// ([`OdeSystem::band_jacobian`]) or forward differences with the columns grouped by
+    /// j mod (lower + upper + 1), one evaluation of f per group instead of per column (Curtis,
+    /// Powell & Reid, J. Inst. Math. Appl. 13 (1974) 117–119), δ_j as for the dense differences.
+    pub(crate) fn band_jacobian<D: Dim>(
+        &mut self,
+        t: f64,
+        y: &mut OVector<f64, D>,
+        f0: &OVector<f64, D>,
+        scratch: &mut OVector<f64, D>,
+        jac: &mut BandMatrix,
+    ) -> bool
+    where
+        S: OdeSystem<D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
+        self.stats.jacobian_evals += 1;
+        if self.system.has_jacobian() {
+            self.system.band_jacobian(t, y, jac);
+            return jac.is_finite();
+        }
+        let (n, band) = (y.len(), jac.band());
+        let width = band.lower + band.upper + 1;
+        let delta = |v: f64| (f64::EPSILON * v.abs().max(1e-5)).sqrt();
+        for group in 0..width.min(n) {
+            let saved: Vec<(usize, f64)> = (group..n).step_by(width).map(|j| (j, y[j])).collect();
+            for &(j, v) in &saved {
+                y[j] = v + delta(v);
+            }
+            self.stats.rhs_evals_jacobian += 1;
+            self.system.rhs(t, y, scratch);
+            for &(j, v) in &saved {
+                y[j] = v;
+                let rows = j.saturating_sub(band.upper)..(j + band.lower + 1).min(n);
+                for i in rows {
+                    jac.set(i, j, (scratch[i] - f0[i]) / delta(v));
+                }
+            }
+        }
+        jac.is_finite()
+    }
+}
+
+/// Where an implicit method keeps its Jacobian: the dense N×N matrix, or the compact
+/// [`BandMatrix`] of a banded system (so that a banded solve needs O(N·bandwidth) memory).
+pub(crate) trait JacobianStore<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Storage for a system of dimension `dim` (and its band).
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self;
+    /// Entry (i, j).
+    fn entry(&self, i: usize, j: usize) -> f64;
+    /// Evaluates the Jacobian at (t, y), f0 = f(t, y), counting the work; false if not finite.
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        point: (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool
+    where
+        DefaultAllocator: Allocator<D, D>;
+}
+
+impl<D: Dim> JacobianStore<D> for OMatrix<f64, D, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn for_system(dim: D, _band: Option<crate::Band>) -> Self {
+        OMatrix::zeros_generic(dim, dim)
+    }
+    #[inline(always)]
+    fn entry(&self, i: usize, j: usize) -> f64 {
+        self[(i, j)]
+    }
+    #[inline]
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        (t, y, f0): (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool {
+        counted.jacobian(t, y, f0, scratch, self)
+    }
+}
+
+impl<D: Dim> JacobianStore<D> for BandMatrix
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self {
+        let n = dim.value();
+        let full = n.saturating_sub(1);
+        BandMatrix::zeros(
+            n,
+            band.unwrap_or(crate::Band {
+                lower: full,
+                upper: full,
+            }),
+        )
+    }
+    #[inline]
+    fn entry(&self, i: usize, j: usize) -> f64 {
+        self.get(i, j)
+    }
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        (t, y, f0): (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool
+    where
+        DefaultAllocator: Allocator<D, D>,
+    {
+        counted.band_jacobian(t, y, f0, scratch, self)
+    }
 }

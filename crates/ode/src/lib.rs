@@ -61,6 +61,7 @@ pub use bdf::{BDF_MAX_ORDER, Bdf};
 pub use error::IntegrationError;
 pub use events::{Direction, Event, EventFn, EventHit};
 pub use explicit::Dopri5;
+pub use linalg::BandMatrix;
 pub use options::{Options, Tolerance};
 pub use radau5::{Radau5, ToleranceMapping};
 pub use roots::{Root, Sample, brent, brent_with_ftol};

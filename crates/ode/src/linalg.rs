@@ -58,6 +58,9 @@ pub(crate) trait Factorization<T: LuScalar, D: Dim>
 where
     DefaultAllocator: Allocator<D>,
 {
+    /// Where the Jacobian that this factorization's matrices are built from is kept: the
+    /// N×N matrix for a dense factorization, the compact [`BandMatrix`] for a banded one.
+    type Jacobian: crate::counted::JacobianStore<D>;
     /// Storage for an n×n matrix (with the system's band, for a banded factorization).
     fn for_system(dim: D, band: Option<crate::Band>) -> Self;
     /// Factors the matrix with entries `entry(i, j)` (only entries in the band are asked for, for
@@ -177,6 +180,7 @@ impl<T: LuScalar, D: Dim> Factorization<T, D> for Lu<T, D>
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
+    type Jacobian = OMatrix<f64, D, D>;
     fn for_system(dim: D, _band: Option<crate::Band>) -> Self {
         Lu::new(dim)
     }
@@ -308,6 +312,71 @@ impl<T: LuScalar> BandLu<T> {
     }
 }
 
+/// A banded n×n matrix in compact storage, O(n·(lower + upper + 1)) numbers: the Jacobian of a
+/// system that declares a [`crate::Band`] ([`crate::OdeSystem::band_jacobian`] writes it).
+/// Entry (i, j) with -lower ≤ j - i ≤ upper is kept at `j·(lower + upper + 1) + (i + upper - j)`
+/// (LAPACK's band layout); the entries outside the band are zero.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandMatrix {
+    n: usize,
+    band: crate::Band,
+    data: Vec<f64>,
+}
+
+impl BandMatrix {
+    /// The zero n×n matrix of the given band.
+    pub fn zeros(n: usize, band: crate::Band) -> Self {
+        BandMatrix {
+            n,
+            band,
+            data: vec![0.0; n * (band.lower + band.upper + 1)],
+        }
+    }
+
+    /// The dimension n.
+    pub fn dimension(&self) -> usize {
+        self.n
+    }
+
+    /// The band.
+    pub fn band(&self) -> crate::Band {
+        self.band
+    }
+
+    /// Whether (i, j) lies inside the band (and the matrix).
+    #[inline]
+    pub fn in_band(&self, i: usize, j: usize) -> bool {
+        i < self.n && j < self.n && j + self.band.lower >= i && i + self.band.upper >= j
+    }
+
+    /// Entry (i, j): zero outside the band.
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        if self.in_band(i, j) {
+            self.data[j * (self.band.lower + self.band.upper + 1) + (i + self.band.upper - j)]
+        } else {
+            0.0
+        }
+    }
+
+    /// Sets entry (i, j) inside the band; a value outside the band is not stored (the matrix
+    /// is banded by declaration) and `set` returns false for it.
+    #[inline]
+    pub fn set(&mut self, i: usize, j: usize, value: f64) -> bool {
+        if !self.in_band(i, j) {
+            return false;
+        }
+        let width = self.band.lower + self.band.upper + 1;
+        self.data[j * width + (i + self.band.upper - j)] = value;
+        true
+    }
+
+    /// Whether every stored entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.data.iter().all(|v| v.is_finite())
+    }
+}
+
 /// A banded factorization for a system of dimension `D` with its declared band.
 pub(crate) struct BandFactor<T: LuScalar, D: Dim> {
     lu: BandLu<T>,
@@ -323,6 +392,7 @@ impl<T: LuScalar, D: Dim> Factorization<T, D> for BandFactor<T, D>
 where
     DefaultAllocator: Allocator<D>,
 {
+    type Jacobian = BandMatrix;
     fn for_system(dim: D, band: Option<crate::Band>) -> Self {
         let n = dim.value();
         let full = crate::Band {

@@ -12,7 +12,7 @@
 
 use nalgebra::{Const, DMatrix, DVector, Dyn, SMatrix, SVector};
 
-use crate::{Band, OdeSystem, UnknownName};
+use crate::{Band, BandMatrix, OdeSystem, UnknownName};
 
 /// The reference problems.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -589,9 +589,9 @@ mod tests {
 ///
 /// on M interior grid points xᵢ = i/(M + 1), i = 1 … M, with u = 1, v = 3 at x = 0, 1 and
 /// uᵢ(0) = 1 + sin(2π xᵢ), vᵢ(0) = 3, t ∈ [0, 10] (dimensionless). The unknowns are interleaved,
-/// y = (u₁, v₁, u₂, v₂, …), so that the Jacobian is banded with half-bandwidths 2 and 2; with
-/// `banded` false the system declares no band and writes its whole Jacobian (the dense
-/// comparison). Its stiffness grows as (M + 1)²: the diffusion eigenvalues reach -4c.
+/// y = (u₁, v₁, u₂, v₂, …), so that the Jacobian is banded with half-bandwidths 2 and 2 (written
+/// into compact band storage); with `banded` false the system declares no band and writes its
+/// whole N×N Jacobian (the dense comparison). Its stiffness grows as (M + 1)²: the diffusion eigenvalues reach -4c.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bruss {
     /// Interior grid points M (the dimension is 2M).
@@ -636,6 +636,32 @@ impl Bruss {
     fn diffusion(&self) -> f64 {
         self.alpha * ((self.points + 1) as f64).powi(2)
     }
+
+    /// Calls `set(i, j, ∂fᵢ/∂yⱼ)` for every nonzero of the Jacobian (all inside the band).
+    fn each_jacobian_entry(
+        &self,
+        _t: f64,
+        y: &DVector<f64>,
+        mut set: impl FnMut(usize, usize, f64),
+    ) {
+        let (m, c) = (self.points, self.diffusion());
+        for i in 0..m {
+            let (u, v) = (y[2 * i], y[2 * i + 1]);
+            let (ku, kv) = (2 * i, 2 * i + 1);
+            set(ku, ku, 2.0 * u * v - 4.0 - 2.0 * c);
+            set(ku, kv, u * u);
+            set(kv, ku, 3.0 - 2.0 * u * v);
+            set(kv, kv, -u * u - 2.0 * c);
+            if i > 0 {
+                set(ku, ku - 2, c);
+                set(kv, kv - 2, c);
+            }
+            if i + 1 < m {
+                set(ku, ku + 2, c);
+                set(kv, kv + 2, c);
+            }
+        }
+    }
 }
 
 impl OdeSystem<Dyn> for Bruss {
@@ -663,27 +689,15 @@ impl OdeSystem<Dyn> for Bruss {
         true
     }
 
-    fn jacobian(&self, _t: f64, y: &DVector<f64>, jac: &mut DMatrix<f64>) {
-        if !self.banded {
-            jac.fill(0.0);
-        }
-        let (m, c) = (self.points, self.diffusion());
-        for i in 0..m {
-            let (u, v) = (y[2 * i], y[2 * i + 1]);
-            let (ku, kv) = (2 * i, 2 * i + 1);
-            jac[(ku, ku)] = 2.0 * u * v - 4.0 - 2.0 * c;
-            jac[(ku, kv)] = u * u;
-            jac[(kv, ku)] = 3.0 - 2.0 * u * v;
-            jac[(kv, kv)] = -u * u - 2.0 * c;
-            if i > 0 {
-                jac[(ku, ku - 2)] = c;
-                jac[(kv, kv - 2)] = c;
-            }
-            if i + 1 < m {
-                jac[(ku, ku + 2)] = c;
-                jac[(kv, kv + 2)] = c;
-            }
-        }
+    fn jacobian(&self, t: f64, y: &DVector<f64>, jac: &mut DMatrix<f64>) {
+        jac.fill(0.0);
+        self.each_jacobian_entry(t, y, |i, j, v| jac[(i, j)] = v);
+    }
+
+    fn band_jacobian(&self, t: f64, y: &DVector<f64>, jac: &mut BandMatrix) {
+        self.each_jacobian_entry(t, y, |i, j, v| {
+            jac.set(i, j, v);
+        });
     }
 
     fn band(&self) -> Option<Band> {

@@ -8,13 +8,13 @@
 //! transformation T of the stage system has RADAU5's normalization (the Newton test is taken in
 //! the transformed coordinates; see `tableau`).
 
-use crate::counted::{Counted, newton_tolerance, rms_norm};
+use crate::counted::{Counted, JacobianStore, newton_tolerance, rms_norm};
 use crate::events::EventTracker;
 use crate::linalg::{BandFactor, Factorization, Lu};
 use crate::solution::{DenseSegment, DenseStep, Solution, collocation_weights};
 use crate::tableau::{RADAU5, RadauConstants};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
-use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
+use nalgebra::{Complex, DefaultAllocator, Dim, OVector, allocator::Allocator};
 
 /// Radau IIA (order 5) solver and its control parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -137,7 +137,7 @@ struct Controls {
 
 /// Storage of one solve, allocated once; `R` and `C` factor the real and the complex matrix
 /// (dense, or banded when the system declares a band).
-struct Work<D: Dim, R, C>
+struct Work<D: Dim, R: Factorization<f64, D>, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -149,7 +149,7 @@ where
     /// f(x, y) at the current step start.
     f0: OVector<f64, D>,
     scratch: OVector<f64, D>,
-    jac: OMatrix<f64, D, D>,
+    jac: R::Jacobian,
     /// γ̂/h I - J and (α + iβ)/h I - J, factored in place.
     lu_real: R,
     lu_complex: C,
@@ -179,7 +179,7 @@ where
             scal: zeros(),
             f0: zeros(),
             scratch: zeros(),
-            jac: OMatrix::zeros_generic(dim, dim),
+            jac: R::Jacobian::for_system(dim, band),
             lu_real: R::for_system(dim, band),
             lu_complex: C::for_system(dim, band),
             z: [zeros(), zeros(), zeros()],
@@ -224,10 +224,11 @@ where
         let (alphn, betan) = (k.alpha / h, k.beta / h);
         let diag = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
         let jac = &self.jac;
-        self.lu_real.factor(|i, j| fac1 * diag(i, j) - jac[(i, j)])
-            && self
-                .lu_complex
-                .factor(|i, j| Complex::new(alphn * diag(i, j) - jac[(i, j)], betan * diag(i, j)))
+        self.lu_real
+            .factor(|i, j| fac1 * diag(i, j) - jac.entry(i, j))
+            && self.lu_complex.factor(|i, j| {
+                Complex::new(alphn * diag(i, j) - jac.entry(i, j), betan * diag(i, j))
+            })
     }
 
     /// Newton starting values: zero on the first step, else the previous step's collocation
@@ -314,7 +315,7 @@ impl Radau5 {
     }
 
     /// The local-error tolerances of the mapping into `work`; returns the smallest rtol.
-    fn map_tolerances<D: Dim, R, C>(&self, work: &mut Work<D, R, C>) -> f64
+    fn map_tolerances<D: Dim, R: Factorization<f64, D>, C>(&self, work: &mut Work<D, R, C>) -> f64
     where
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
@@ -481,7 +482,7 @@ where
 }
 
 /// One solve in progress: the state (x, y), the storage, the controller and the output.
-struct Run<'r, 'e, 'a, S, D: Dim, R, C>
+struct Run<'r, 'e, 'a, S, D: Dim, R: Factorization<f64, D>, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -578,7 +579,7 @@ where
             let Work {
                 f0, scratch, jac, ..
             } = &mut self.work;
-            if !self.counted.jacobian(self.x, &mut self.y, f0, scratch, jac) {
+            if !jac.evaluate(&mut self.counted, (self.x, &mut self.y, f0), scratch) {
                 return Err(IntegrationError::NonFiniteState {
                     t: self.x,
                     y: self.y.as_slice().to_vec(),

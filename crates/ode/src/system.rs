@@ -17,9 +17,9 @@ where
         false
     }
 
-    /// Writes ∂f/∂y at (t, y) into `jac`. Only called when [`OdeSystem::has_jacobian`] is true.
-    /// With a [`OdeSystem::band`], only the entries inside the band are read (the others may be
-    /// left as they are).
+    /// Writes ∂f/∂y at (t, y) into `jac`. Only called when [`OdeSystem::has_jacobian`] is true
+    /// (and, for a system with a [`OdeSystem::band`], only by the default
+    /// [`OdeSystem::band_jacobian`]).
     fn jacobian(&self, _t: f64, _y: &OVector<f64, D>, _jac: &mut OMatrix<f64, D, D>) {}
 
     /// The band of the Jacobian, if it is banded: ∂fᵢ/∂yⱼ = 0 unless -lower ≤ j - i ≤ upper.
@@ -27,6 +27,24 @@ where
     /// operations instead of O(N³) (default: None, dense).
     fn band(&self) -> Option<Band> {
         None
+    }
+
+    /// Writes the band of ∂f/∂y at (t, y) into `jac` (used instead of
+    /// [`OdeSystem::jacobian`] when [`OdeSystem::band`] is Some and
+    /// [`OdeSystem::has_jacobian`] is true). The default evaluates `jacobian` into an N×N
+    /// matrix and copies its band, O(N²) memory and time per evaluation: a banded system
+    /// writes its band here directly ([`crate::BandMatrix::set`]).
+    fn band_jacobian(&self, t: f64, y: &OVector<f64, D>, jac: &mut crate::BandMatrix) {
+        let (dim, _) = y.shape_generic();
+        let mut dense = OMatrix::<f64, D, D>::zeros_generic(dim, dim);
+        self.jacobian(t, y, &mut dense);
+        let n = y.len();
+        let b = jac.band();
+        for j in 0..n {
+            for i in j.saturating_sub(b.upper)..(j + b.lower + 1).min(n) {
+                jac.set(i, j, dense[(i, j)]);
+            }
+        }
     }
 }
 
@@ -67,5 +85,8 @@ where
     }
     fn band(&self) -> Option<Band> {
         (**self).band()
+    }
+    fn band_jacobian(&self, t: f64, y: &OVector<f64, D>, jac: &mut crate::BandMatrix) {
+        (**self).band_jacobian(t, y, jac)
     }
 }

@@ -1,12 +1,12 @@
 //! The method-of-lines Brusselator (BRUSS, Hairer & Wanner II §IV.10) with its banded
 //! Jacobian: the banded factorizations give the dense solves to round-off, and both implicit
 //! methods meet the accuracy bar mescd ≥ -log10(rtol) - 1 against a tight reference solve whose
-//! self-consistency (two methods, two tolerances) is checked first.
+//! self-consistency (two methods, two tolerances) is checked first; banded finite differences
+//! give the dense ones.
 
-use granhydro_ode::nalgebra::DVector;
-use granhydro_ode::nalgebra::Dyn;
+use granhydro_ode::nalgebra::{DMatrix, DVector, Dyn};
 use granhydro_ode::problems::{Bruss, mescd};
-use granhydro_ode::{Bdf, Options, Radau5, Solution, Solver};
+use granhydro_ode::{AnySolver, Band, Bdf, OdeSystem, Options, Radau5, Solution, Solver};
 
 fn solve<M: Solver>(solver: &M, system: &Bruss) -> Solution<Dyn> {
     let (t0, t1) = Bruss::SPAN;
@@ -70,5 +70,66 @@ fn bruss_500_meets_the_accuracy_bar_against_a_self_consistent_reference() {
             println!("{name} rtol {rtol:.0e}: mescd {m:.2}");
             assert!(m >= bar, "{name} at rtol {rtol}: mescd {m:.2} < {bar}");
         }
+    }
+}
+
+/// BRUSS through the trait's defaults: `analytic` keeps the dense `jacobian` (and the default
+/// `band_jacobian`, which copies its band), otherwise forward differences; `banded` declares the
+/// band.
+struct Defaults {
+    inner: Bruss,
+    analytic: bool,
+    banded: bool,
+}
+
+impl OdeSystem<Dyn> for Defaults {
+    fn rhs(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        self.inner.rhs(t, y, dy)
+    }
+    fn has_jacobian(&self) -> bool {
+        self.analytic
+    }
+    fn jacobian(&self, t: f64, y: &DVector<f64>, jac: &mut DMatrix<f64>) {
+        Bruss {
+            banded: false,
+            ..self.inner
+        }
+        .jacobian(t, y, jac)
+    }
+    fn band(&self) -> Option<Band> {
+        self.banded.then_some(Band { lower: 2, upper: 2 })
+    }
+}
+
+#[test]
+fn banded_differences_take_five_evaluations_and_give_the_dense_columns() {
+    // Columns j ≡ g (mod 5) perturbed together: each row of the band sees one of them, so the
+    // difference quotients are the dense ones bit for bit, for 5 evaluations instead of N.
+    let inner = Bruss::with_dimension(60);
+    let o = Options::with_tolerances(1e-6, 1e-6);
+    for (name, solver) in [
+        ("radau5", AnySolver::Radau5(Radau5::new(o.clone()))),
+        ("bdf", AnySolver::Bdf(Bdf::new(o.clone()))),
+    ] {
+        let run = |analytic, banded| {
+            let s = Defaults {
+                inner,
+                analytic,
+                banded,
+            };
+            solver.solve(&s, 0.0, inner.y0(), 10.0).unwrap()
+        };
+        let (band_fd, dense_fd) = (run(false, true), run(false, false));
+        assert_eq!(band_fd.y_end, dense_fd.y_end, "{name}");
+        let (b, d) = (band_fd.stats, dense_fd.stats);
+        assert_eq!(b.rhs_evals_jacobian, 5 * b.jacobian_evals, "{name}");
+        assert_eq!(d.rhs_evals_jacobian, 60 * d.jacobian_evals, "{name}");
+        assert_eq!(
+            (b.steps_accepted, b.lu_decompositions),
+            (d.steps_accepted, d.lu_decompositions)
+        );
+        // the default band_jacobian (the band of the dense analytic Jacobian) = Bruss's own
+        let own = solver.solve(&inner, 0.0, inner.y0(), 10.0).unwrap();
+        assert_eq!(run(true, true).y_end, own.y_end, "{name}");
     }
 }
