@@ -1,12 +1,14 @@
 //! Variable-order (1–5), variable-step BDF and NDF in the backward-difference form of
 //! Shampine & Reichelt's `ode15s` (L. F. Shampine, M. W. Reichelt, "The MATLAB ODE Suite",
 //! SIAM J. Sci. Comput. 18 (1997) 1–22, §2), with the iteration-matrix reuse of CVODE
-//! (Hindmarsh et al., "SUNDIALS", ACM TOMS 31 (2005) 363–396, §2.1).
+//! (Hindmarsh et al., "SUNDIALS: suite of nonlinear and differential/algebraic equation
+//! solvers", ACM TOMS 31 (2005) 363–396, the section on CVODE). Times and steps are in the
+//! units of t, the state in those of y; the tolerances are those of [`Options`].
 //!
 //! **Formulation.** The history is the array of backward differences ∇ʲyₙ, j = 0…k+2, for the
 //! current constant step h (quasi-constant step size: a step change interpolates the differences
-//! to the new spacing, Shampine & Reichelt §2.3, with the matrix product R·U of their eq. (2.6)
-//! computed in [`change_differences`]). The predictor is y⁽⁰⁾ = Σⱼ₌₀ᵏ ∇ʲyₙ; the corrector solves
+//! to the new spacing with the matrices R and U of Shampine & Reichelt §2.3, computed in
+//! [`change_differences`]). The predictor is y⁽⁰⁾ = Σⱼ₌₀ᵏ ∇ʲyₙ; the corrector solves
 //! the NDF of order k (Shampine & Reichelt §2.2, in the form of Shampine, *Numerical Solution
 //! of ODEs* (1994) §5.4)
 //!
@@ -14,9 +16,9 @@
 //!
 //! for d = yₙ₊₁ - y⁽⁰⁾ = ∇ᵏ⁺¹yₙ₊₁ by a simplified Newton iteration with the matrix I - cJ,
 //! c = h/((1 - κₖ)γₖ). κₖ = (-0.1850, -1/9, -0.0823, -0.0415, 0) for k = 1…5 is the NDF
-//! (Shampine & Reichelt, Table 1: larger error constants traded for 26 % / 26 % / 23 % / 12 %
-//! larger steps at orders 1–4 at equal stability angle in all but k = 3, 4); κ = 0 is the classical
-//! BDF (Hairer & Wanner, *Solving ODEs II*, §III.1, eq. (1.22'); §V.1 for the stability). The
+//! of Shampine & Reichelt §2.2 (their table of κ: at orders 1–4 a smaller error constant than
+//! the BDF's for a somewhat smaller stability angle; order 5 is the BDF); κ = 0 is the
+//! classical BDF (Hairer & Wanner, *Solving ODEs II*, §III.1; §V.1 for the stability). The
 //! local error estimate is (κₖγₖ + 1/(k+1)) ‖d‖ (Shampine & Reichelt §2.2; Hairer & Wanner II
 //! §III.5 for the BDF case κ = 0).
 //!
@@ -26,7 +28,7 @@
 //!
 //! **Matrix reuse** (CVODE): the Jacobian is kept until a Newton iteration fails; the LU of
 //! I - cJ is kept while c differs from the factored c̄ by at most [`Bdf::refactor_ratio`], and the
-//! Newton correction is then scaled by 2/(1 + c/c̄) (CVODE's `crate` correction, SUNDIALS §2.1).
+//! Newton correction is then scaled by 2/(1 + c/c̄) (CVODE's correction for a stale γ).
 //!
 //! **Dense output**: the interpolating polynomial of the backward differences
 //! ([`crate::BdfStep`]).
@@ -159,7 +161,7 @@ pub(crate) struct Coefficients {
 }
 
 impl Coefficients {
-    /// NDF (κ of Shampine & Reichelt 1997, Table 1) or BDF (κ = 0) coefficients.
+    /// NDF (κ of Shampine & Reichelt 1997, §2.2) or BDF (κ = 0) coefficients.
     pub(crate) fn new(ndf: bool) -> Self {
         const KAPPA: [f64; SLOTS] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0, 0.0, 0.0];
         let mut c = Coefficients {
@@ -179,7 +181,7 @@ impl Coefficients {
     }
 }
 
-/// The (k+1)×(k+1) matrix R of Shampine & Reichelt (1997) eq. (2.6) for a step ratio ρ:
+/// The (k+1)×(k+1) matrix R of Shampine & Reichelt (1997) §2.3 for a step ratio ρ:
 /// R[i][j] = Πᵣ₌₁ⁱ (r - 1 - ρ j)/r, R[0][j] = 1.
 #[allow(clippy::needless_range_loop)] // matrix indices
 fn difference_matrix(order: usize, rho: f64) -> [[f64; SLOTS]; SLOTS] {
@@ -194,7 +196,7 @@ fn difference_matrix(order: usize, rho: f64) -> [[f64; SLOTS]; SLOTS] {
 }
 
 /// Rescales the backward differences ∇⁰ … ∇ᵏ of spacing h to spacing ρh: D ← (R U)ᵀ D with
-/// R = R(ρ) and U = R(1) (Shampine & Reichelt 1997, eq. (2.6) and the text after it).
+/// R = R(ρ) and U = R(1) (Shampine & Reichelt 1997, §2.3).
 pub(crate) fn change_differences<D: Dim>(diffs: &mut [OVector<f64, D>], order: usize, rho: f64)
 where
     DefaultAllocator: Allocator<D>,
@@ -413,8 +415,9 @@ where
     }
 
     /// The simplified Newton iteration for d = yₙ₊₁ - y⁽⁰⁾: (I - c̄J) Δ = c f(y) - ψ - d, with
-    /// Shampine's convergence test on the contraction rate (`ode15s`; Hairer & Wanner II
-    /// §IV.8, eq. (8.10)).
+    /// the convergence test on the contraction rate θ: stop when θ/(1 - θ)‖Δ‖ is below the
+    /// Newton tolerance, give up when θ ≥ 1 or θ^(left)/(1 - θ)‖Δ‖ predicts a miss (`ode15s`;
+    /// Hairer & Wanner II §IV.8, the stopping criterion of the simplified Newton iteration).
     fn newton(&mut self, t_new: f64, c: f64) -> Newton {
         let maxit = self.solver.max_newton;
         let lu_c = self.st.lu_c.unwrap_or(c);
@@ -902,7 +905,7 @@ mod tests {
             assert!((bdf.error[k] - 1.0 / (k + 1) as f64).abs() < 1e-15);
         }
         assert!((bdf.gamma[3] - 11.0 / 6.0).abs() < 1e-15);
-        // NDF of order 1: κ = -0.1850, error constant -0.185 + 1/2 (Shampine & Reichelt Table 1)
+        // NDF of order 1: κ = -0.1850, error constant -0.185 + 1/2 (Shampine & Reichelt §2.2)
         let ndf = Coefficients::new(true);
         assert!((ndf.error[1] - 0.315).abs() < 1e-15);
         assert!((ndf.alpha[1] - 1.185).abs() < 1e-15);
