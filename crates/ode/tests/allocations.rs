@@ -4,7 +4,7 @@
 
 use granhydro_ode::nalgebra::{DVector, Dyn, SVector};
 use granhydro_ode::problems::Rober;
-use granhydro_ode::{OdeSystem, Options, Radau5, Solver};
+use granhydro_ode::{Bdf, OdeSystem, Options, Radau5, Solver};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -47,7 +47,12 @@ fn count(solve: impl FnOnce() -> usize) -> (usize, usize) {
 
 #[test]
 fn step_loop_does_not_allocate() {
-    let solver = Radau5::new(Options::with_tolerances(1e-6, 1e-12));
+    let o = Options::with_tolerances(1e-6, 1e-12);
+    step_loop_of_does_not_allocate(&Radau5::new(o.clone()));
+    step_loop_of_does_not_allocate(&Bdf::new(o));
+}
+
+fn step_loop_of_does_not_allocate<M: Solver>(solver: &M) {
     let mut dyn_counts = Vec::new();
     for t_end in [1e-3, 1e11] {
         let (fixed, steps) = count(|| {
@@ -68,8 +73,9 @@ fn step_loop_does_not_allocate() {
             sol.stats.steps_accepted
         });
         println!(
-            "t_end {t_end:e}: Const<3> {fixed} allocations in {steps} steps, \
-             Dyn {dynamic} allocations in {steps_dyn} steps"
+            "{}, t_end {t_end:e}: Const<3> {fixed} allocations in {steps} steps, \
+             Dyn {dynamic} allocations in {steps_dyn} steps",
+            solver.name()
         );
         // Const<3>: nothing on the heap at all
         assert_eq!(
