@@ -717,6 +717,31 @@ fn bdf_counts_its_work_and_takes_the_dynamic_path_alike() {
 }
 
 #[test]
+fn bdf_integrates_backward_in_time() {
+    // from the exact state at t = 3 back to 0, with dense output and an event on the way
+    let o = Options {
+        dense_output: true,
+        ..Options::with_tolerances(1e-9, 1e-11)
+    };
+    let y3 = Vector2::new(3f64.cos(), -3f64.sin());
+    let events = [Event::new(|_t, y: &Vector2<f64>| y[0])];
+    let sol = Bdf::new(o)
+        .solve_with_events(&Oscillator, 3.0, y3, 0.0, &events)
+        .unwrap();
+    assert_eq!(sol.t_end, 0.0);
+    assert!(
+        (sol.y_end - Vector2::new(1.0, 0.0)).amax() < 1e-7,
+        "{}",
+        sol.y_end
+    );
+    let y = sol.eval(1.0).unwrap();
+    assert!((y[0] - 1f64.cos()).abs() < 1e-7, "{}", y[0] - 1f64.cos());
+    // cos t = 0 at π/2 only, in [0, 3]
+    assert_eq!(sol.events.len(), 1);
+    assert!((sol.events[0].t - std::f64::consts::FRAC_PI_2).abs() < 1e-7);
+}
+
+#[test]
 fn bdf_errors_are_typed() {
     let o = Options::with_tolerances(1e-6, 1e-8);
     let y0 = SVector::<f64, 3>::new(1.0, 0.0, 0.0);
