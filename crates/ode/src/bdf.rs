@@ -241,8 +241,6 @@ where
     d: OVector<f64, D>,
     f: OVector<f64, D>,
     dy: OVector<f64, D>,
-    /// f at the prediction (for a finite-difference Jacobian there).
-    f_pred: OVector<f64, D>,
     scratch: OVector<f64, D>,
     jac: L::Jacobian,
     lu: L,
@@ -261,8 +259,6 @@ struct StepState {
     lu_c: Option<f64>,
     /// The Jacobian was evaluated since the last accepted step.
     jac_current: bool,
-    /// f_pred holds f at the current prediction.
-    f_pred_valid: bool,
     consecutive_failures: usize,
 }
 
@@ -382,7 +378,6 @@ where
             w.psi[i] = psi / coef.alpha[k];
             w.weight[i] = 1.0 / (w.atol[i] + w.rtol[i] * w.diffs[0][i].abs());
         }
-        self.st.f_pred_valid = false;
     }
 
     /// Factors I - cJ unless the factorization at c̄ is close enough (|c/c̄ - 1| ≤ the refactor
@@ -425,14 +420,11 @@ where
         let w = &mut self.work;
         w.y.copy_from(&w.y_pred);
         w.d.fill(0.0);
+        let floor = 10.0 * f64::EPSILON * weighted_rms(&w.y_pred, &w.weight);
         let mut norm_old: Option<f64> = None;
         for it in 0..maxit {
             if !self.counted.rhs(t_new, &w.y, &mut w.f) {
                 return Newton::Failed;
-            }
-            if it == 0 {
-                w.f_pred.copy_from(&w.f);
-                self.st.f_pred_valid = true;
             }
             for i in 0..w.y.len() {
                 w.dy[i] = c * w.f[i] - w.psi[i] - w.d[i];
@@ -447,6 +439,14 @@ where
             if !norm.is_finite() {
                 return Newton::Failed;
             }
+            // below the rounding floor 10 ε ‖y‖ (in the units of the tolerance) the increments
+            // are noise, whose ratios say nothing of convergence (`ode15s`'s `minnrm`; ROBER
+            // near t = 1e10 with a difference Jacobian failed on it at every step size)
+            if norm <= floor {
+                w.y += &w.dy;
+                w.d += &w.dy;
+                return Newton::Converged { iterations: it + 1 };
+            }
             let rate = norm_old.map(|o| norm / o);
             if let Some(r) = rate {
                 let left = (maxit - it) as i32;
@@ -456,9 +456,7 @@ where
             }
             w.y += &w.dy;
             w.d += &w.dy;
-            if norm == 0.0
-                || rate.is_some_and(|r| r / (1.0 - r) * norm < self.solver.newton_tolerance)
-            {
+            if rate.is_some_and(|r| r / (1.0 - r) * norm < self.solver.newton_tolerance) {
                 return Newton::Converged { iterations: it + 1 };
             }
             norm_old = Some(norm);
@@ -466,8 +464,8 @@ where
         Newton::Failed
     }
 
-    /// After a Newton failure: a new Jacobian (at the prediction) if the one in use is old or
-    /// the factorization stale, else half the step.
+    /// After a Newton failure: a new Jacobian (at the last accepted state) if the one in use is
+    /// old or the factorization stale, else half the step.
     fn newton_failed(&mut self) -> Result<(), IntegrationError> {
         let st = &mut self.st;
         st.consecutive_failures += 1;
@@ -481,26 +479,37 @@ where
         }
         let c = st.h / self.coef.alpha[st.order];
         let stale = st.lu_c != Some(c);
-        if (!st.jac_current || stale) && st.f_pred_valid {
-            if !st.jac_current {
-                let t_new = st.t + st.h;
-                let w = &mut self.work;
-                let (y, f) = (&mut w.y_pred, &w.f_pred);
-                if !w
-                    .jac
-                    .evaluate(&mut self.counted, (t_new, y, f), &mut w.scratch)
-                {
-                    return Err(IntegrationError::NonFiniteState {
-                        t: self.st.t,
-                        y: self.state(),
-                    });
-                }
-                self.st.jac_current = true;
-            }
+        if !st.jac_current {
+            self.new_jacobian()?;
+            self.st.lu_c = None;
+        } else if stale {
             self.st.lu_c = None;
         } else {
             self.set_step(0.5 * self.st.h);
         }
+        Ok(())
+    }
+
+    /// The Jacobian at the last accepted state (tₙ, yₙ), not at the prediction y⁽⁰⁾ (where
+    /// CVODE and `ode15s` take it): with difference Jacobians ROBER failed near t = 1e10 at
+    /// several tolerances of the grid with the Jacobian at the prediction, and runs them all
+    /// at yₙ (measured; `--test stiff_test_set difference`). A difference Jacobian needs
+    /// f(tₙ, yₙ), one evaluation counted with its others.
+    fn new_jacobian(&mut self) -> Result<(), IntegrationError> {
+        let t = self.st.t;
+        let w = &mut self.work;
+        w.y.copy_from(&w.diffs[0]);
+        if !self.counted.system.has_jacobian() {
+            self.counted.stats.rhs_evals_jacobian += 1;
+            self.counted.system.rhs(t, &w.y, &mut w.f);
+        }
+        if !w
+            .jac
+            .evaluate(&mut self.counted, (t, &mut w.y, &w.f), &mut w.scratch)
+        {
+            return Err(IntegrationError::NonFiniteState { t, y: self.state() });
+        }
+        self.st.jac_current = true;
         Ok(())
     }
 
@@ -739,7 +748,6 @@ impl Bdf {
             d: zeros(),
             f: zeros(),
             dy: zeros(),
-            f_pred: zeros(),
             scratch: zeros(),
             jac: L::Jacobian::for_system(dim, system.band()),
             lu: L::for_system(dim, system.band()),
@@ -803,7 +811,6 @@ impl Bdf {
                 last: false,
                 lu_c: None,
                 jac_current: true,
-                f_pred_valid: false,
                 consecutive_failures: 0,
             },
             tracker,

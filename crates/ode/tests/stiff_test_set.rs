@@ -677,6 +677,49 @@ fn bdf_meets_the_accuracy_bar_on_all_six() {
     }
 }
 
+/// A test-set system without its analytic Jacobian (forward differences instead).
+struct Differences<S>(S);
+impl<const N: usize, S: OdeSystem<Const<N>>> OdeSystem<Const<N>> for Differences<S> {
+    fn rhs(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
+        self.0.rhs(t, y, dy)
+    }
+}
+
+/// The lowest margin mescd - (-log10(rtol) - 1) of BDF with difference Jacobians over the grid
+/// rtol = 10^(-2-m/4), m = 8 … 32; every run must succeed.
+fn bdf_margin_with_differences<const N: usize, S: OdeSystem<Const<N>>>(p: Problem, s: S) -> f64 {
+    let system = Differences(s);
+    let mut worst = f64::INFINITY;
+    for m in 8..=32 {
+        let rtol = 10f64.powf(-2.0 - m as f64 / 4.0);
+        let atol = p.customary_atol(rtol);
+        let y0 = SVector::<f64, N>::from_column_slice(&p.y0());
+        let sol = Bdf::new(Options::with_tolerances(rtol, atol))
+            .solve(&system, p.span().0, y0, p.span().1)
+            .unwrap_or_else(|e| panic!("{} at rtol {rtol:.2e}: {e}", p.name()));
+        let digits = mescd(sol.y_end.as_slice(), &p.reference(), rtol, atol);
+        worst = worst.min(digits + rtol.log10() + 1.0);
+    }
+    println!("{}: lowest margin over the bar {worst:.2}", p.name());
+    worst
+}
+
+#[test]
+fn bdf_with_difference_jacobians_runs_the_whole_grid_and_meets_the_bar() {
+    // ROBER at h ≈ 1e10 with a difference Jacobian: the Newton increments sit at the rounding
+    // floor and their ratios are noise (this failed before the floor test)
+    use granhydro_ode::problems::{E5, Hires, Orego, Pollu};
+    let margins = [
+        bdf_margin_with_differences(Problem::Rober, Rober),
+        bdf_margin_with_differences(Problem::Vdpol, Vdpol::default()),
+        bdf_margin_with_differences(Problem::Hires, Hires),
+        bdf_margin_with_differences(Problem::Orego, Orego),
+        bdf_margin_with_differences(Problem::E5, E5),
+        bdf_margin_with_differences(Problem::Pollu, Pollu),
+    ];
+    assert!(margins.iter().all(|&m| m >= 0.0), "{margins:?}");
+}
+
 #[test]
 fn bdf_events_are_located() {
     events_are_located(Bdf::new);
