@@ -11,9 +11,10 @@
 //! solutions, and the method-of-lines Brusselator [`problems::Bruss`] of any dimension) that
 //! tests and benchmarks share.
 //!
-//! Radau5 is the faster method on the small stiff problems of the test set except POLLU
-//! (N = 20), where BDF reaches each accuracy in 0.5–0.7 of Radau5's time (`cargo bench
-//! --bench ivp_levels`); any method is one line: `Bdf::new(options).solve(&system, t0, y0, t1)`.
+//! Radau5 is the faster method on ROBER, VDPOL, OREGO and E5; on POLLU (N = 20) BDF reaches
+//! each accuracy in 0.46–0.91 of Radau5's time, on HIRES it is ahead at tight tolerances
+//! (`cargo bench --bench ivp_levels`). Any method is one line:
+//! `Bdf::new(options).solve(&system, t0, y0, t1)`.
 //!
 //! The crate knows nothing of granular physics. The nalgebra it is written with is re-exported
 //! as [`nalgebra`], so a system is implemented against the same version:
