@@ -5,6 +5,13 @@ use crate::linalg::BandMatrix;
 use crate::{OdeSystem, Stats};
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
 
+/// The forward-difference increment of a component y_j, δ_j = √(ε_mach max(1e-5, |y_j|))
+/// (RADAU5's choice, Hairer & Wanner II §IV.8), in the units of y_j.
+#[inline]
+fn difference_step(y_j: f64) -> f64 {
+    (f64::EPSILON * y_j.abs().max(1e-5)).sqrt()
+}
+
 /// Counts right-hand-side evaluations of a system.
 pub(crate) struct Counted<'s, S> {
     pub(crate) system: &'s S,
@@ -43,10 +50,10 @@ impl<S> Counted<'_, S> {
         if self.system.has_jacobian() {
             self.system.jacobian(t, y, jac);
         } else {
-            // forward differences, δ_j = √(ε_mach max(1e-5, |y_j|)) (RADAU5's choice)
+            // forward differences, column by column
             for j in 0..y.len() {
                 let saved = y[j];
-                let delta = (f64::EPSILON * saved.abs().max(1e-5)).sqrt();
+                let delta = difference_step(saved);
                 y[j] = saved + delta;
                 self.stats.rhs_evals_jacobian += 1;
                 self.system.rhs(t, y, scratch);
@@ -121,7 +128,7 @@ impl<S> Counted<'_, S> {
         }
         let (n, band) = (y.len(), jac.band());
         let width = band.lower + band.upper + 1;
-        let delta = |v: f64| (f64::EPSILON * v.abs().max(1e-5)).sqrt();
+        let delta = difference_step;
         for group in 0..width.min(n) {
             let saved: Vec<(usize, f64)> = (group..n).step_by(width).map(|j| (j, y[j])).collect();
             for &(j, v) in &saved {

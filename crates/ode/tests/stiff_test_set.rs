@@ -516,10 +516,10 @@ impl OdeSystem<nalgebra::Dyn> for DynOsc {
     }
 }
 
-#[test]
-fn dynamic_dimension_gives_the_same_answer() {
-    let o = Options::with_tolerances(1e-9, 1e-11);
-    let a = Radau5::new(o.clone())
+/// The oscillator solved as `Dyn` and as `Const<2>`: the same end state and work; returns the
+/// fixed-size solution.
+fn dynamic_equals_fixed<M: Solver>(solver: M) -> granhydro_ode::Solution<Const<2>> {
+    let a = solver
         .solve(
             &DynOsc,
             0.0,
@@ -527,11 +527,17 @@ fn dynamic_dimension_gives_the_same_answer() {
             3.0,
         )
         .unwrap();
-    let b = Radau5::new(o)
+    let b = solver
         .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
         .unwrap();
     assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
     assert_eq!(a.stats, b.stats);
+    b
+}
+
+#[test]
+fn dynamic_dimension_gives_the_same_answer() {
+    dynamic_equals_fixed(Radau5::new(Options::with_tolerances(1e-9, 1e-11)));
 }
 
 /// The reference at `times`: the problem integrated from checkpoint to checkpoint at rtol 1e-12
@@ -731,19 +737,7 @@ fn bdf_counts_its_work_and_takes_the_dynamic_path_alike() {
         save_steps: true,
         ..Options::with_tolerances(1e-9, 1e-11)
     };
-    let a = Bdf::new(o.clone())
-        .solve(
-            &DynOsc,
-            0.0,
-            nalgebra::DVector::from_vec(vec![1.0, 0.0]),
-            3.0,
-        )
-        .unwrap();
-    let b = Bdf::new(o)
-        .solve(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 3.0)
-        .unwrap();
-    assert_eq!(a.y_end.as_slice(), b.y_end.as_slice());
-    assert_eq!(a.stats, b.stats);
+    let b = dynamic_equals_fixed(Bdf::new(o));
     let s = b.stats;
     // one f per Newton iteration, plus f0 and the initial-step probe; n finite-difference
     // evaluations per Jacobian
