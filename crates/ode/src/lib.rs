@@ -1,11 +1,20 @@
 //! # granhydro-ode
 //!
 //! Adaptive integration of y' = f(t, y): Radau IIA of order 5 in the design of Hairer's RADAU5
-//! (implicit, L-stable, for stiff problems) and Dormand–Prince 5(4) (explicit, from
+//! ([`Radau5`], implicit, L-stable, for stiff problems), variable-order BDF/NDF 1–5 in the
+//! backward-difference form of Shampine & Reichelt's `ode15s` ([`Bdf`], implicit, one real
+//! factorization reused over many steps) and Dormand–Prince 5(4) ([`Dopri5`], explicit, from
 //! `ode_solvers`), behind one [`Solver`] interface with events located on every method's
-//! dense output, work counters ([`Stats`]) and typed errors; and the stiff test set
-//! ([`problems`]: ROBER, VDPOL, HIRES, OREGO, E5, POLLU with reference solutions) that tests and
-//! benchmarks share.
+//! dense output, work counters ([`Stats`]) and typed errors; banded Jacobians
+//! ([`OdeSystem::band`]) are factored in O(N·bandwidth²) by both implicit methods; and the
+//! stiff test set ([`problems`]: ROBER, VDPOL, HIRES, OREGO, E5, POLLU with reference
+//! solutions, and the method-of-lines Brusselator [`problems::Bruss`] of any dimension) that
+//! tests and benchmarks share.
+//!
+//! Radau5 is the faster method on ROBER, VDPOL, OREGO and E5; on POLLU (N = 20) BDF reaches
+//! each accuracy in 0.46–0.91 of Radau5's time, on HIRES it is ahead at tight tolerances
+//! (`cargo bench --bench ivp_levels`). Any method is one line:
+//! `Bdf::new(options).solve(&system, t0, y0, t1)`.
 //!
 //! The crate knows nothing of granular physics. The nalgebra it is written with is re-exported
 //! as [`nalgebra`], so a system is implemented against the same version:
@@ -30,6 +39,8 @@
 //! assert!(sol.stats.rhs_evals > 0 && sol.stats.lu_decompositions > 0); // work is counted
 //! ```
 
+mod bdf;
+mod counted;
 mod error;
 mod events;
 mod explicit;
@@ -47,14 +58,16 @@ mod tableau;
 
 pub use nalgebra;
 
+pub use bdf::{BDF_MAX_ORDER, Bdf};
 pub use error::IntegrationError;
 pub use events::{Direction, Event, EventFn, EventHit};
 pub use explicit::Dopri5;
+pub use linalg::BandMatrix;
 pub use options::{Options, Tolerance};
 pub use radau5::{Radau5, ToleranceMapping};
 pub use roots::{Root, Sample, brent, brent_with_ftol};
 pub use run::{RunResult, run_problem, run_solver};
-pub use solution::{DenseStep, Solution, hermite5};
+pub use solution::{BdfStep, DenseSegment, DenseStep, Solution, hermite5};
 pub use solver::{AnySolver, Method, Solver, UnknownName};
 pub use stats::Stats;
-pub use system::OdeSystem;
+pub use system::{Band, OdeSystem};

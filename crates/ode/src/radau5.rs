@@ -8,12 +8,13 @@
 //! transformation T of the stage system has RADAU5's normalization (the Newton test is taken in
 //! the transformed coordinates; see `tableau`).
 
+use crate::counted::{Counted, JacobianStore, newton_tolerance, rms_norm};
 use crate::events::EventTracker;
-use crate::linalg::Lu;
-use crate::solution::{DenseStep, Solution, collocation_weights};
+use crate::linalg::{BandFactor, Factorization, Lu};
+use crate::solution::{DenseSegment, DenseStep, Solution, collocation_weights};
 use crate::tableau::{RADAU5, RadauConstants};
 use crate::{Event, IntegrationError, OdeSystem, Options, Solver, Stats};
-use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
+use nalgebra::{Complex, DefaultAllocator, Dim, OVector, allocator::Allocator};
 
 /// Radau IIA (order 5) solver and its control parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,56 +73,6 @@ impl Default for Radau5 {
     }
 }
 
-/// Counts right-hand-side evaluations of a system.
-struct Counted<'s, S> {
-    system: &'s S,
-    stats: Stats,
-}
-
-impl<S> Counted<'_, S> {
-    fn rhs<D: Dim>(&mut self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) -> bool
-    where
-        S: OdeSystem<D>,
-        DefaultAllocator: Allocator<D> + Allocator<D, D>,
-    {
-        self.stats.rhs_evals += 1;
-        self.system.rhs(t, y, dy);
-        dy.iter().all(|v| v.is_finite())
-    }
-
-    fn jacobian<D: Dim>(
-        &mut self,
-        t: f64,
-        y: &mut OVector<f64, D>,
-        f0: &OVector<f64, D>,
-        scratch: &mut OVector<f64, D>,
-        jac: &mut OMatrix<f64, D, D>,
-    ) -> bool
-    where
-        S: OdeSystem<D>,
-        DefaultAllocator: Allocator<D> + Allocator<D, D>,
-    {
-        self.stats.jacobian_evals += 1;
-        if self.system.has_jacobian() {
-            self.system.jacobian(t, y, jac);
-        } else {
-            // forward differences, δ_j = √(ε_mach max(1e-5, |y_j|)) (RADAU5's choice)
-            for j in 0..y.len() {
-                let saved = y[j];
-                let delta = (f64::EPSILON * saved.abs().max(1e-5)).sqrt();
-                y[j] = saved + delta;
-                self.stats.rhs_evals_jacobian += 1;
-                self.system.rhs(t, y, scratch);
-                y[j] = saved;
-                for i in 0..y.len() {
-                    jac[(i, j)] = (scratch[i] - f0[i]) / delta;
-                }
-            }
-        }
-        jac.iter().all(|v| v.is_finite())
-    }
-}
-
 /// dst_i = Σ_j m_ij src_j for the three stage vectors (the T and T⁻¹ transformations).
 #[inline]
 fn transform<D: Dim>(
@@ -138,20 +89,6 @@ fn transform<D: Dim>(
         d1[r] = m[(1, 0)] * a + m[(1, 1)] * b + m[(1, 2)] * c;
         d2[r] = m[(2, 0)] * a + m[(2, 1)] * b + m[(2, 2)] * c;
     }
-}
-
-#[inline]
-fn rms_norm<D: Dim>(v: &OVector<f64, D>, scal: &OVector<f64, D>) -> f64
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let n = v.len() as f64;
-    (v.iter()
-        .zip(scal.iter())
-        .map(|(x, s)| (x / s) * (x / s))
-        .sum::<f64>()
-        / n)
-        .sqrt()
 }
 
 /// The size of a Newton increment (Δw₀, Δw₁ + iΔw₂), √((‖Δw₀‖² + ‖Δw₁‖² + ‖Δw₂‖²)/3) in the
@@ -198,8 +135,9 @@ struct Controls {
     cfac: f64,
 }
 
-/// Storage of one solve, allocated once.
-struct Work<D: Dim>
+/// Storage of one solve, allocated once; `R` and `C` factor the real and the complex matrix
+/// (dense, or banded when the system declares a band).
+struct Work<D: Dim, R: Factorization<f64, D>, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -211,10 +149,10 @@ where
     /// f(x, y) at the current step start.
     f0: OVector<f64, D>,
     scratch: OVector<f64, D>,
-    jac: OMatrix<f64, D, D>,
+    jac: R::Jacobian,
     /// γ̂/h I - J and (α + iβ)/h I - J, factored in place.
-    lu_real: Lu<f64, D>,
-    lu_complex: Lu<Complex<f64>, D>,
+    lu_real: R,
+    lu_complex: C,
     /// Stage increments, transformed stages, stage right-hand sides, Newton increments.
     z: [OVector<f64, D>; 3],
     w: [OVector<f64, D>; 3],
@@ -229,11 +167,11 @@ where
     yst: OVector<f64, D>,
 }
 
-impl<D: Dim> Work<D>
+impl<D: Dim, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>> Work<D, R, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    fn new(dim: D, t0: f64) -> Self {
+    fn new(dim: D, t0: f64, band: Option<crate::Band>) -> Self {
         let zeros = || OVector::<f64, D>::zeros_generic(dim, nalgebra::Const::<1>);
         Work {
             rtol: zeros(),
@@ -241,9 +179,9 @@ where
             scal: zeros(),
             f0: zeros(),
             scratch: zeros(),
-            jac: OMatrix::zeros_generic(dim, dim),
-            lu_real: Lu::new(dim),
-            lu_complex: Lu::new(dim),
+            jac: R::Jacobian::for_system(dim, band),
+            lu_real: R::for_system(dim, band),
+            lu_complex: C::for_system(dim, band),
             z: [zeros(), zeros(), zeros()],
             w: [zeros(), zeros(), zeros()],
             fz: [zeros(), zeros(), zeros()],
@@ -286,10 +224,11 @@ where
         let (alphn, betan) = (k.alpha / h, k.beta / h);
         let diag = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
         let jac = &self.jac;
-        self.lu_real.factor(|i, j| fac1 * diag(i, j) - jac[(i, j)])
-            && self
-                .lu_complex
-                .factor(|i, j| Complex::new(alphn * diag(i, j) - jac[(i, j)], betan * diag(i, j)))
+        self.lu_real
+            .factor(|i, j| fac1 * diag(i, j) - jac.entry(i, j))
+            && self.lu_complex.factor(|i, j| {
+                Complex::new(alphn * diag(i, j) - jac.entry(i, j), betan * diag(i, j))
+            })
     }
 
     /// Newton starting values: zero on the first step, else the previous step's collocation
@@ -356,7 +295,6 @@ impl Radau5 {
 
     fn controls(&self, t0: f64, t_end: f64, rtol_min: f64) -> Controls {
         let nit = self.max_newton;
-        let uround = f64::EPSILON;
         Controls {
             posneg: (t_end - t0).signum(),
             hmax: self
@@ -364,7 +302,7 @@ impl Radau5 {
                 .max_step
                 .unwrap_or(f64::INFINITY)
                 .min((t_end - t0).abs()),
-            fnewt: (10.0 * uround / rtol_min).max(0.03f64.min(rtol_min.sqrt())),
+            fnewt: newton_tolerance(rtol_min),
             nit,
             facl: 1.0 / self.step_ratio.0,
             facr: 1.0 / self.step_ratio.1,
@@ -377,7 +315,7 @@ impl Radau5 {
     }
 
     /// The local-error tolerances of the mapping into `work`; returns the smallest rtol.
-    fn map_tolerances<D: Dim>(&self, work: &mut Work<D>) -> f64
+    fn map_tolerances<D: Dim, R: Factorization<f64, D>, C>(&self, work: &mut Work<D, R, C>) -> f64
     where
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
@@ -399,10 +337,10 @@ impl Radau5 {
 /// Runs the simplified Newton iteration of one step of size h from (x, y): stage values in
 /// `work.z` (and `work.w`) on success.
 #[inline]
-fn newton<D: Dim, S: OdeSystem<D>>(
+fn newton<D: Dim, S: OdeSystem<D>, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>>(
     k: &RadauConstants,
     ctl: &Controls,
-    work: &mut Work<D>,
+    work: &mut Work<D, R, C>,
     counted: &mut Counted<'_, S>,
     (x, y, h): (f64, &OVector<f64, D>, f64),
     faccon: &mut f64,
@@ -499,9 +437,9 @@ where
 /// The embedded error estimate of the step just solved, filtered by (γ̂/h I - J)⁻¹, with
 /// RADAU5's second filtering after a rejection or on the first step.
 #[inline]
-fn error_estimate<D: Dim, S: OdeSystem<D>>(
+fn error_estimate<D: Dim, S: OdeSystem<D>, R: Factorization<f64, D>, C>(
     k: &RadauConstants,
-    work: &mut Work<D>,
+    work: &mut Work<D, R, C>,
     counted: &mut Counted<'_, S>,
     (x, y, h): (f64, &OVector<f64, D>, f64),
     refilter: bool,
@@ -544,13 +482,13 @@ where
 }
 
 /// One solve in progress: the state (x, y), the storage, the controller and the output.
-struct Run<'r, 'e, 'a, S, D: Dim>
+struct Run<'r, 'e, 'a, S, D: Dim, R: Factorization<f64, D>, C>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     solver: &'r Radau5,
     ctl: Controls,
-    work: Work<D>,
+    work: Work<D, R, C>,
     counted: Counted<'r, S>,
     st: StepState,
     tracker: EventTracker<'e, 'a, D>,
@@ -560,7 +498,8 @@ where
     t_end: f64,
 }
 
-impl<S, D: Dim> Run<'_, '_, '_, S, D>
+impl<S, D: Dim, R: Factorization<f64, D>, C: Factorization<Complex<f64>, D>>
+    Run<'_, '_, '_, S, D, R, C>
 where
     S: OdeSystem<D>,
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
@@ -640,7 +579,7 @@ where
             let Work {
                 f0, scratch, jac, ..
             } = &mut self.work;
-            if !self.counted.jacobian(self.x, &mut self.y, f0, scratch, jac) {
+            if !jac.evaluate(&mut self.counted, (self.x, &mut self.y, f0), scratch) {
                 return Err(IntegrationError::NonFiniteState {
                     t: self.x,
                     y: self.y.as_slice().to_vec(),
@@ -748,7 +687,7 @@ where
         if self.solver.options.dense_output {
             let mut dense = self.work.step.clone();
             dense.t_end = stop.unwrap_or(self.x);
-            self.sol.dense.push(dense);
+            self.sol.dense.push(DenseSegment::Radau(dense));
         }
         if let Some(te) = stop {
             let ye = self.work.step.eval(te);
@@ -777,14 +716,8 @@ where
     /// Ends the solution at (t, y).
     #[inline]
     fn finish_at(&mut self, t: f64, y: OVector<f64, D>, by_event: bool) {
-        if by_event && self.solver.options.save_steps {
-            self.sol.t.push(t);
-            self.sol.y.push(y.clone());
-        }
-        self.sol.t_end = t;
-        self.sol.y_end = y;
-        self.sol.stopped_by_event = by_event;
-        self.sol.stats = self.counted.stats;
+        let save = self.solver.options.save_steps;
+        self.sol.finish(t, y, by_event, save, self.counted.stats);
     }
 
     /// The step size after an accepted step, and whether the LU (and Jacobian) are renewed.
@@ -835,10 +768,41 @@ impl Solver for Radau5 {
     where
         DefaultAllocator: Allocator<D> + Allocator<D, D>,
     {
+        self.options.validate_problem(t0, t_end, y0.as_slice())?;
+        match system.band() {
+            Some(band) => {
+                band.check(y0.len())?;
+                self.solve_with::<D, S, BandFactor<f64, D>, BandFactor<Complex<f64>, D>>(
+                    system,
+                    (t0, y0, t_end),
+                    events,
+                )
+            }
+            None => self.solve_with::<D, S, Lu<f64, D>, Lu<Complex<f64>, D>>(
+                system,
+                (t0, y0, t_end),
+                events,
+            ),
+        }
+    }
+}
+
+impl Radau5 {
+    /// The solve with the factorizations `R` (real) and `C` (complex).
+    fn solve_with<D: Dim, S: OdeSystem<D>, R, C>(
+        &self,
+        system: &S,
+        (t0, y0, t_end): (f64, OVector<f64, D>, f64),
+        events: &[Event<'_, D>],
+    ) -> Result<Solution<D>, IntegrationError>
+    where
+        R: Factorization<f64, D>,
+        C: Factorization<Complex<f64>, D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
         let opts = &self.options;
-        opts.validate_problem(t0, t_end, y0.as_slice())?;
         let (dim, _) = y0.shape_generic();
-        let mut work = Work::new(dim, t0);
+        let mut work = Work::<D, R, C>::new(dim, t0, system.band());
         let rtol_min = self.map_tolerances(&mut work);
         let ctl = self.controls(t0, t_end, rtol_min);
         let mut counted = Counted {
@@ -853,20 +817,7 @@ impl Solver for Radau5 {
         }
         work.update_scal(&y0);
         let st = self.start_state(&ctl, t0, t_end)?;
-        let mut sol = Solution {
-            t_end: t0,
-            y_end: y0.clone(),
-            t: Vec::new(),
-            y: Vec::new(),
-            events: Vec::new(),
-            stopped_by_event: false,
-            stats: Stats::default(),
-            dense: Vec::new(),
-        };
-        if opts.save_steps {
-            sol.t.push(t0);
-            sol.y.push(y0.clone());
-        }
+        let sol = Solution::start(t0, &y0, opts.save_steps);
         let tracker = EventTracker::new(events, t0, &y0, ctl.posneg, opts.event_tolerance);
         let mut run = Run {
             solver: self,

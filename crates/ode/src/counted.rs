@@ -1,0 +1,224 @@
+//! Work-counted evaluations of a system (the right-hand side and its Jacobian, analytic or by
+//! forward differences) and the scaled RMS norm, shared by the implicit methods.
+
+use crate::linalg::BandMatrix;
+use crate::{OdeSystem, Stats};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, allocator::Allocator};
+
+/// The forward-difference increment of a component y_j, δ_j = √(ε_mach max(1e-5, |y_j|))
+/// (RADAU5's choice, Hairer & Wanner II §IV.8), in the units of y_j.
+#[inline]
+fn difference_step(y_j: f64) -> f64 {
+    (f64::EPSILON * y_j.abs().max(1e-5)).sqrt()
+}
+
+/// Counts right-hand-side evaluations of a system.
+pub(crate) struct Counted<'s, S> {
+    pub(crate) system: &'s S,
+    pub(crate) stats: Stats,
+}
+
+impl<S> Counted<'_, S> {
+    pub(crate) fn rhs<D: Dim>(
+        &mut self,
+        t: f64,
+        y: &OVector<f64, D>,
+        dy: &mut OVector<f64, D>,
+    ) -> bool
+    where
+        S: OdeSystem<D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
+        self.stats.rhs_evals += 1;
+        self.system.rhs(t, y, dy);
+        dy.iter().all(|v| v.is_finite())
+    }
+
+    pub(crate) fn jacobian<D: Dim>(
+        &mut self,
+        t: f64,
+        y: &mut OVector<f64, D>,
+        f0: &OVector<f64, D>,
+        scratch: &mut OVector<f64, D>,
+        jac: &mut OMatrix<f64, D, D>,
+    ) -> bool
+    where
+        S: OdeSystem<D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
+        self.stats.jacobian_evals += 1;
+        if self.system.has_jacobian() {
+            self.system.jacobian(t, y, jac);
+        } else {
+            // forward differences, column by column
+            for j in 0..y.len() {
+                let saved = y[j];
+                let delta = difference_step(saved);
+                y[j] = saved + delta;
+                self.stats.rhs_evals_jacobian += 1;
+                self.system.rhs(t, y, scratch);
+                y[j] = saved;
+                for i in 0..y.len() {
+                    jac[(i, j)] = (scratch[i] - f0[i]) / delta;
+                }
+            }
+        }
+        jac.iter().all(|v| v.is_finite())
+    }
+}
+
+/// √(Σ (v_i/s_i)²/n), the norm of the error tests (Hairer & Wanner, *Solving ODEs II*, §IV.8).
+#[inline]
+pub(crate) fn rms_norm<D: Dim>(v: &OVector<f64, D>, scal: &OVector<f64, D>) -> f64
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let n = v.len() as f64;
+    (v.iter()
+        .zip(scal.iter())
+        .map(|(x, s)| (x / s) * (x / s))
+        .sum::<f64>()
+        / n)
+        .sqrt()
+}
+
+/// The Newton stopping tolerance on the scaled increment, max(10 ε/rtol, min(0.03, √rtol))
+/// (RADAU5's FNEWT, Hairer & Wanner, *Solving ODEs II*, §IV.8; `ode15s` uses the same).
+#[inline]
+pub(crate) fn newton_tolerance(rtol_min: f64) -> f64 {
+    (10.0 * f64::EPSILON / rtol_min).max(0.03f64.min(rtol_min.sqrt()))
+}
+
+/// √(Σ (v_i w_i)²/n) with weights w_i = 1/s_i: [`rms_norm`] with the divisions done once per
+/// step (CVODE's weighted RMS norm, SUNDIALS §2.1).
+#[inline]
+pub(crate) fn weighted_rms<D: Dim>(v: &OVector<f64, D>, weight: &OVector<f64, D>) -> f64
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let sum: f64 = v
+        .iter()
+        .zip(weight.iter())
+        .map(|(x, w)| (x * w) * (x * w))
+        .sum();
+    (sum / v.len() as f64).sqrt()
+}
+
+impl<S> Counted<'_, S> {
+    /// The banded Jacobian at (t, y) into `jac`: the system's own
+    /// ([`OdeSystem::band_jacobian`]) or forward differences with the columns grouped by
+    /// j mod (lower + upper + 1), one evaluation of f per group instead of per column (Curtis,
+    /// Powell & Reid, J. Inst. Math. Appl. 13 (1974) 117–119), δ_j as for the dense differences.
+    pub(crate) fn band_jacobian<D: Dim>(
+        &mut self,
+        t: f64,
+        y: &mut OVector<f64, D>,
+        f0: &OVector<f64, D>,
+        scratch: &mut OVector<f64, D>,
+        jac: &mut BandMatrix,
+    ) -> bool
+    where
+        S: OdeSystem<D>,
+        DefaultAllocator: Allocator<D> + Allocator<D, D>,
+    {
+        self.stats.jacobian_evals += 1;
+        if self.system.has_jacobian() {
+            self.system.band_jacobian(t, y, jac);
+            return jac.is_finite();
+        }
+        let (n, band) = (y.len(), jac.band());
+        let width = band.lower + band.upper + 1;
+        let delta = difference_step;
+        for group in 0..width.min(n) {
+            let saved: Vec<(usize, f64)> = (group..n).step_by(width).map(|j| (j, y[j])).collect();
+            for &(j, v) in &saved {
+                y[j] = v + delta(v);
+            }
+            self.stats.rhs_evals_jacobian += 1;
+            self.system.rhs(t, y, scratch);
+            for &(j, v) in &saved {
+                y[j] = v;
+                let rows = j.saturating_sub(band.upper)..(j + band.lower + 1).min(n);
+                for i in rows {
+                    jac.set(i, j, (scratch[i] - f0[i]) / delta(v));
+                }
+            }
+        }
+        jac.is_finite()
+    }
+}
+
+/// Where an implicit method keeps its Jacobian: the dense N×N matrix, or the compact
+/// [`BandMatrix`] of a banded system (so that a banded solve needs O(N·bandwidth) memory).
+pub(crate) trait JacobianStore<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Storage for a system of dimension `dim` (and its band).
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self;
+    /// Entry (i, j).
+    fn entry(&self, i: usize, j: usize) -> f64;
+    /// Evaluates the Jacobian at (t, y), f0 = f(t, y), counting the work; false if not finite.
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        point: (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool
+    where
+        DefaultAllocator: Allocator<D, D>;
+}
+
+impl<D: Dim> JacobianStore<D> for OMatrix<f64, D, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn for_system(dim: D, _band: Option<crate::Band>) -> Self {
+        OMatrix::zeros_generic(dim, dim)
+    }
+    #[inline(always)]
+    fn entry(&self, i: usize, j: usize) -> f64 {
+        self[(i, j)]
+    }
+    #[inline]
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        (t, y, f0): (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool {
+        counted.jacobian(t, y, f0, scratch, self)
+    }
+}
+
+impl<D: Dim> JacobianStore<D> for BandMatrix
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn for_system(dim: D, band: Option<crate::Band>) -> Self {
+        let n = dim.value();
+        let full = n.saturating_sub(1);
+        BandMatrix::zeros(
+            n,
+            band.unwrap_or(crate::Band {
+                lower: full,
+                upper: full,
+            }),
+        )
+    }
+    #[inline]
+    fn entry(&self, i: usize, j: usize) -> f64 {
+        self.get(i, j)
+    }
+    fn evaluate<S: OdeSystem<D>>(
+        &mut self,
+        counted: &mut Counted<'_, S>,
+        (t, y, f0): (f64, &mut OVector<f64, D>, &OVector<f64, D>),
+        scratch: &mut OVector<f64, D>,
+    ) -> bool
+    where
+        DefaultAllocator: Allocator<D, D>,
+    {
+        counted.band_jacobian(t, y, f0, scratch, self)
+    }
+}
