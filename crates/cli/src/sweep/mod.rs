@@ -10,7 +10,7 @@ use crate::figure::{PlotSize, SweepSeries};
 use crate::output::write_atomic;
 use crate::plot::work_precision_svg;
 use granhydro_ode::problems::{Problem, mescd, scd};
-use granhydro_ode::{Dopri5, Options, Radau5, Solver, ToleranceMapping, run_solver};
+use granhydro_ode::{Bdf, Dopri5, Options, Radau5, Solver, ToleranceMapping, run_solver};
 use std::path::Path;
 use std::time::Instant;
 
@@ -69,6 +69,7 @@ pub const METHODS: &[Method] = &[
         ours(p, &radau5(t, ToleranceMapping::Direct))
     }),
     Method::ours("dopri5", |p, t| ours(p, &Dopri5::new(options(t)))),
+    Method::ours("bdf", |p, t| ours(p, &Bdf::new(options(t)))),
     #[cfg(feature = "peer")]
     Method::peer("de-radau5", crate::peer::de_radau5),
     #[cfg(feature = "peer")]
