@@ -33,16 +33,23 @@ static BASIS: LazyLock<([f64; NODES], [[f64; NODES]; NODES])> = LazyLock::new(||
     (points, t)
 });
 
-/// Σ_{m} a_m T_m(x) by Clenshaw's recurrence.
+/// (Σ_m a_m T_m(x), Σ_m c_m T_m(x)) for the antiderivative's and the integrand's
+/// coefficients, by Clenshaw's recurrence for both in one loop: two independent chains of
+/// multiply-adds, which the processor overlaps (Newton needs both at every iterate).
 #[inline]
-fn clenshaw(a: &[f64], x: f64) -> f64 {
-    let (mut b1, mut b2) = (0.0, 0.0);
-    for &am in a[1..].iter().rev() {
-        let b0 = am + 2.0 * x * b1 - b2;
-        b2 = b1;
-        b1 = b0;
+fn clenshaw_pair(a: &[f64; NODES + 1], c: &[f64; NODES], x: f64) -> (f64, f64) {
+    let (mut a1, mut a2) = (0.0, 0.0);
+    let (mut c1, mut c2) = (0.0, 0.0);
+    let two_x = 2.0 * x;
+    let a0 = a[NODES] + two_x * a1 - a2;
+    (a2, a1) = (a1, a0);
+    for m in (1..NODES).rev() {
+        let a0 = a[m] + two_x * a1 - a2;
+        let c0 = c[m] + two_x * c1 - c2;
+        (a2, a1) = (a1, a0);
+        (c2, c1) = (c1, c0);
     }
-    a[0] + x * b1 - b2
+    (a[0] + x * a1 - a2, c[0] + x * c1 - c2)
 }
 
 /// G(σ) = ∫_a^σ g(σ') dσ' on [a, b] for a positive smooth g, as Chebyshev series.
@@ -83,13 +90,15 @@ impl Antiderivative {
     }
 
     /// The interpolant of g at σ.
-    pub(crate) fn integrand(&self, sigma: f64) -> f64 {
-        clenshaw(&self.g, self.x(sigma))
+    #[cfg(test)]
+    fn integrand(&self, sigma: f64) -> f64 {
+        clenshaw_pair(&self.big, &self.g, self.x(sigma)).1
     }
 
     /// G(σ).
-    pub(crate) fn value(&self, sigma: f64) -> f64 {
-        clenshaw(&self.big, self.x(sigma))
+    #[cfg(test)]
+    fn value(&self, sigma: f64) -> f64 {
+        clenshaw_pair(&self.big, &self.g, self.x(sigma)).0
     }
 
     /// G(b), the integral over the whole interval.
@@ -108,7 +117,8 @@ impl Antiderivative {
         let round_off = 4.0 * f64::EPSILON * target.abs().max(self.total().abs());
         let mut sigma = start.clamp(lo, hi);
         for _ in 0..60 {
-            let f = self.value(sigma) - target;
+            let (value, integrand) = clenshaw_pair(&self.big, &self.g, self.x(sigma));
+            let f = value - target;
             if f.abs() <= round_off {
                 break;
             }
@@ -117,7 +127,7 @@ impl Antiderivative {
             } else {
                 hi = sigma;
             }
-            let step = f / self.integrand(sigma);
+            let step = f / integrand;
             if step.abs() <= 1e-9 * width {
                 // the last step: its error is of order step² / (b − a)
                 return (sigma - step).clamp(self.a, self.b);
