@@ -10,7 +10,7 @@ use std::time::Instant;
 /// Heights at which a profile is compared with the reference.
 const HEIGHTS: usize = 201;
 
-/// The largest relative deviation of n* and T* from `reference` at [`HEIGHTS`] heights evenly
+/// The largest relative deviation of n* and T* from `reference` at 201 heights evenly
 /// spaced from the floor to `z_max` (dimensionless); None where either profile does not reach
 /// a height.
 pub fn profile_error(p: &Profile, reference: &Profile, z_max: f64) -> Option<f64> {
