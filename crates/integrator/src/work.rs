@@ -59,7 +59,7 @@ pub struct WorkPoint {
 pub struct WorkMeasure {
     /// [`profile_error`] against the reference.
     pub error: f64,
-    /// Median wall time of one solve [s].
+    /// Median wall time of one solve, in seconds.
     pub seconds: f64,
     /// Shooting integrations.
     pub shots: usize,
