@@ -8,7 +8,7 @@
 //! a plot: `granhydro work-precision --example n60g15 --plot wp.svg`.
 
 use granhydro_closures::closure_by_name;
-use granhydro_integrator::work::{WorkPlan, work_precision};
+use granhydro_integrator::work::{WorkPlan, table, work_precision};
 use granhydro_integrator::{Bed, Drive, ProfileOptions};
 
 fn main() {
@@ -22,24 +22,5 @@ fn main() {
     )
     .expect("the reference solve");
     println!("Garzó–Dufty ε = 0.87, n_A* = 3.42, q0* = 3.4; reference: Radau tolerance 1e-13");
-    println!(
-        "{:>8} {:>7} {:>10} {:>10} {:>6} {:>8} {:>6} {:>6}",
-        "method", "tol", "error", "median ms", "shots", "f-evals", "jac", "LU"
-    );
-    for p in points {
-        match p.outcome {
-            Ok(m) => println!(
-                "{:>8} {:>7.0e} {:>10.2e} {:>10.3} {:>6} {:>8} {:>6} {:>6}",
-                p.method.name(),
-                p.tolerance,
-                m.error,
-                m.seconds * 1e3,
-                m.shots,
-                m.rhs_evals,
-                m.jacobians,
-                m.lu_decompositions
-            ),
-            Err(e) => println!("{:>8} {:>7.0e} error: {e}", p.method.name(), p.tolerance),
-        }
-    }
+    print!("{}", table(&points));
 }

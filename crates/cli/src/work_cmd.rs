@@ -10,7 +10,7 @@ use crate::plot::work_precision_svg;
 use crate::scene_args::{SceneArgs, label, profile_error, title};
 use clap::Args;
 use granhydro_integrator::Method;
-use granhydro_integrator::work::{WorkPlan, WorkPoint, work_precision};
+use granhydro_integrator::work::{WorkPlan, WorkPoint, table, work_precision};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -95,37 +95,12 @@ fn series(methods: &[Method], points: &[WorkPoint]) -> Vec<SweepSeries> {
 }
 
 fn text_report(heading: &str, plan: &WorkPlan, points: &[WorkPoint]) -> String {
-    let mut out = format!(
+    let out = format!(
         "{heading}\nerror: largest relative deviation of n* and T* at 201 heights up to the \
          99.9 % height from radau5 at tolerance {:.0e}; time: median of repeated solves\n",
         plan.reference_tolerance
     );
-    out += &format!(
-        "{:>8} {:>7} {:>10} {:>10} {:>6} {:>8} {:>6} {:>6}\n",
-        "method", "tol", "error", "median ms", "shots", "f-evals", "jac", "LU"
-    );
-    for p in points {
-        out += &match &p.outcome {
-            Ok(m) => format!(
-                "{:>8} {:>7.0e} {:>10.2e} {:>10.3} {:>6} {:>8} {:>6} {:>6}\n",
-                p.method.name(),
-                p.tolerance,
-                m.error,
-                m.seconds * 1e3,
-                m.shots,
-                m.rhs_evals,
-                m.jacobians,
-                m.lu_decompositions
-            ),
-            Err(e) => format!(
-                "{:>8} {:>7.0e} failed: {}\n",
-                p.method.name(),
-                p.tolerance,
-                crate::error::printable(&e.to_string())
-            ),
-        };
-    }
-    out
+    out + &crate::error::printable(&table(points))
 }
 
 fn json_report(heading: &str, plan: &WorkPlan, points: &[WorkPoint]) -> serde_json::Value {

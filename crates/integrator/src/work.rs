@@ -146,3 +146,29 @@ pub fn work_precision(
     }
     Ok(points)
 }
+
+/// The report as a text table, one row per point: method, tolerance, error, median time in
+/// ms, shots, f-evaluations, Jacobians, LU decompositions (a failed solve: its error).
+pub fn table(points: &[WorkPoint]) -> String {
+    let mut out = format!(
+        "{:>8} {:>7} {:>10} {:>10} {:>6} {:>8} {:>6} {:>6}\n",
+        "method", "tol", "error", "median ms", "shots", "f-evals", "jac", "LU"
+    );
+    for p in points {
+        out += &match &p.outcome {
+            Ok(m) => format!(
+                "{:>8} {:>7.0e} {:>10.2e} {:>10.3} {:>6} {:>8} {:>6} {:>6}\n",
+                p.method.name(),
+                p.tolerance,
+                m.error,
+                m.seconds * 1e3,
+                m.shots,
+                m.rhs_evals,
+                m.jacobians,
+                m.lu_decompositions
+            ),
+            Err(e) => format!("{:>8} {:>7.0e} failed: {e}\n", p.method.name(), p.tolerance),
+        };
+    }
+    out
+}
