@@ -31,13 +31,14 @@ pub fn grid() -> RGBAColor {
 
 /// Curve colours (Okabe & Ito's palette, distinguishable with the common colour-vision
 /// deficiencies), one per curve in order.
-pub const PALETTE: [RGBColor; 6] = [
+pub const PALETTE: [RGBColor; 7] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
 ];
 
 /// Dash patterns (SVG `stroke-dasharray`, pixels) of flagged curves, one per flagged curve in
@@ -124,17 +125,20 @@ pub enum Marker {
     TriangleDown,
     /// A plus sign (a filled cross of two bars).
     Plus,
+    /// The plus sign turned by 45°.
+    Cross,
 }
 
-/// One marker per series in order (with [`PALETTE`], six series differ in both shape and
-/// colour).
-pub const MARKERS: [Marker; 6] = [
+/// One marker per series in order (with [`PALETTE`], seven series differ in both shape and
+/// colour: the methods of `ivp --sweep` with its peers).
+pub const MARKERS: [Marker; 7] = [
     Marker::Circle,
     Marker::Square,
     Marker::Triangle,
     Marker::Diamond,
     Marker::TriangleDown,
     Marker::Plus,
+    Marker::Cross,
 ];
 
 /// A marker of radius `r` pixels centred at backend point `at`, filled.
@@ -173,28 +177,35 @@ pub fn marker_element(
             style,
         )
         .into_dyn(),
-        Marker::Plus => {
-            let w = px(0.35 * r);
-            Polygon::new(
-                vec![
-                    (x - w, y - d),
-                    (x + w, y - d),
-                    (x + w, y - w),
-                    (x + d, y - w),
-                    (x + d, y + w),
-                    (x + w, y + w),
-                    (x + w, y + d),
-                    (x - w, y + d),
-                    (x - w, y + w),
-                    (x - d, y + w),
-                    (x - d, y - w),
-                    (x - w, y - w),
-                ],
-                style,
-            )
-            .into_dyn()
-        }
+        Marker::Plus => Polygon::new(plus(at, r, 0.0), style).into_dyn(),
+        Marker::Cross => Polygon::new(plus(at, r, std::f64::consts::FRAC_PI_4), style).into_dyn(),
     }
+}
+
+/// The outline of a plus sign of radius r pixels (bars 0.7 r wide) centred at `at`, turned by
+/// `angle` radians.
+fn plus(at: (i32, i32), r: f64, angle: f64) -> Vec<(i32, i32)> {
+    let (w, (sin, cos)) = (0.35 * r, angle.sin_cos());
+    [
+        (-w, -r),
+        (w, -r),
+        (w, -w),
+        (r, -w),
+        (r, w),
+        (w, w),
+        (w, r),
+        (-w, r),
+        (-w, w),
+        (-r, w),
+        (-r, -w),
+        (-w, -w),
+    ]
+    .into_iter()
+    .map(|(u, v)| {
+        let (u, v) = (u * cos - v * sin, u * sin + v * cos);
+        (at.0 + px(u), at.1 + px(v))
+    })
+    .collect()
 }
 
 /// A legend entry's symbol.
