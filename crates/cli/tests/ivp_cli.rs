@@ -147,7 +147,7 @@ const PEERS: [&str; 3] = ["de-radau5", "diffsol-bdf", "diffsol-esdirk34"];
 
 /// Every method of the sweep: the peers only in builds with the `peer` feature.
 fn sweep_methods() -> Vec<&'static str> {
-    let mut m = vec!["radau5", "radau5-direct", "dopri5"];
+    let mut m = vec!["radau5", "radau5-direct", "dopri5", "bdf"];
     if cfg!(feature = "peer") {
         m.extend(PEERS);
     }
