@@ -4,7 +4,6 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::{check_outputs, write_atomic};
-use crate::plot::alpha_svg;
 use clap::{Args, Subcommand};
 use granhydro_experiment::derived::Experiment;
 use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
@@ -14,6 +13,7 @@ use granhydro_experiment::nmr::{
 use granhydro_experiment::shapes::{Curve, fit_cylinder, fit_stretched_exponential};
 use granhydro_experiment::table::Table;
 use granhydro_lsq::FitError;
+use granhydro_plot::alpha_svg;
 use granhydro_text::{decimals, short_number};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -266,7 +266,7 @@ pub struct AlphaArgs {
     pub plot: Option<PathBuf>,
     /// Size of the plot in pixels (default 800 wide).
     #[arg(long, value_name = "WxH", requires = "plot")]
-    pub plot_size: Option<crate::figure::PlotSize>,
+    pub plot_size: Option<granhydro_plot::PlotSize>,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -440,6 +440,11 @@ struct AlphaRow {
 }
 
 impl AlphaRow {
+    /// The row as a point of the α figure: (v, α, σ of α), where α was fitted.
+    fn point(&self) -> Option<(f64, f64, Option<f64>)> {
+        Some((self.v, self.alpha?, self.alpha_err))
+    }
+
     /// The row as JSON: missing (or non-finite) numbers are null.
     fn json(&self) -> serde_json::Value {
         let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
@@ -498,7 +503,8 @@ fn nmr_alpha(a: AlphaArgs) -> Result<(), CliError> {
     let rows = alpha_rows(&t, scale)?;
     let json: Vec<serde_json::Value> = rows.iter().map(AlphaRow::json).collect();
     if let Some(path) = &a.plot {
-        write_atomic(path, alpha_svg(&json, a.plot_size)?.as_bytes())?;
+        let points: Vec<_> = rows.iter().filter_map(AlphaRow::point).collect();
+        write_atomic(path, alpha_svg(&points, a.plot_size)?.as_bytes())?;
     }
     match a.format {
         Format::Json => out!("{}", serde_json::Value::Array(json)),

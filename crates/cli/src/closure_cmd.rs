@@ -120,16 +120,6 @@ pub fn check_distinct_closures<'a>(
     Ok(())
 }
 
-/// A closure with its parameters in words: "garzo-dufty (ε = 0.87, pair correlation
-/// carnahan-starling)", the pair correlation named for dense closures.
-pub fn closure_text(closure: &dyn Closure) -> String {
-    let pair = closure
-        .pair_correlation()
-        .map(|m| format!(", pair correlation {m}"))
-        .unwrap_or_default();
-    format!("{} (ε = {}{pair})", closure.name(), closure.restitution())
-}
-
 #[derive(Args, Debug)]
 pub struct EvalArgs {
     #[command(flatten)]
@@ -195,7 +185,7 @@ fn eval(args: EvalArgs) -> Result<(), CliError> {
         Format::Text => {
             out!(
                 "{} at n* = {}, T* = {} (dimensionless, m = d = g = 1)",
-                closure_text(closure.as_ref()),
+                granhydro_closures::describe(closure.as_ref()),
                 args.density,
                 args.temperature
             );

@@ -2,14 +2,14 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::PlotSize;
 use crate::output::{check_outputs, write_atomic};
-use crate::plot::profiles_svg;
-use crate::scene_args::{SceneArgs, drive_text, label, solve};
-use crate::solve_cmd::{curve, plot_height};
+use crate::scene_args::{SceneArgs, solve};
+use crate::solve_cmd::plot_height;
 use clap::Args;
 use granhydro_closures::{Validity, closure_like, registered};
 use granhydro_integrator::{Profile, Scene};
+use granhydro_plot::PlotSize;
+use granhydro_plot::{profile_curve, profiles_svg};
 use granhydro_text::decimals;
 use serde_json::json;
 use std::path::PathBuf;
@@ -100,14 +100,14 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
                 r.profile
                     .as_ref()
                     .ok()
-                    .map(|p| curve(r.name.to_string(), p, z_max))
+                    .map(|p| profile_curve(r.name.to_string(), p, z_max))
             })
             .collect();
         let title = format!(
             "{}: n_A* = {}, {}, ε = {}",
-            label(&scene),
+            scene.label(),
             granhydro_integrator::short_number(scene.bed.area_density()),
-            drive_text(&scene),
+            scene.bed.drive().describe(),
             scene.closure.restitution()
         );
         write_atomic(
@@ -146,9 +146,9 @@ struct Outcome {
 fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
     out!(
         "{}: n_A* = {}, {}, ε = {}",
-        label(scene),
+        scene.label(),
         granhydro_integrator::short_number(scene.bed.area_density()),
-        drive_text(scene),
+        scene.bed.drive().describe(),
         scene.closure.restitution()
     );
     out!(

@@ -44,6 +44,17 @@ impl From<granhydro_closures::ClosureError> for CliError {
     }
 }
 
+impl From<granhydro_plot::PlotError> for CliError {
+    /// Data that cannot be drawn and a build without plots are input errors (exit 2); a
+    /// drawing that failed is a numerical one (exit 1).
+    fn from(e: granhydro_plot::PlotError) -> Self {
+        match e {
+            granhydro_plot::PlotError::Failed(_) => CliError::Numerical(e.to_string()),
+            _ => CliError::Input(e.to_string()),
+        }
+    }
+}
+
 impl From<granhydro_sweep::SweepError> for CliError {
     fn from(e: granhydro_sweep::SweepError) -> Self {
         CliError::Input(e.to_string())

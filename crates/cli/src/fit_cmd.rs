@@ -2,15 +2,15 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::PlotSize;
 use crate::output::{check_outputs, write_atomic};
-use crate::plot::fit_svg;
 use clap::Args;
 use granhydro_closures::closure_like;
 use granhydro_fit::study::{
     FitProgress, Study, StudyFit, StudyFitError, check_interval_width, fit_study,
 };
 use granhydro_lsq::profile::Limit;
+use granhydro_plot::PlotSize;
+use granhydro_plot::fit_svg;
 use granhydro_text::decimals;
 use serde_json::json;
 use std::io::IsTerminal;

@@ -68,7 +68,7 @@ pub struct IvpArgs {
     pub plot: Option<std::path::PathBuf>,
     /// Size of the plot in pixels (default 900 wide).
     #[arg(long, value_name = "WxH", requires = "plot")]
-    pub plot_size: Option<crate::figure::PlotSize>,
+    pub plot_size: Option<granhydro_plot::PlotSize>,
 }
 
 pub fn run(args: IvpArgs) -> Result<(), CliError> {

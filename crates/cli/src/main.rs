@@ -37,22 +37,13 @@ mod analysis_cmd;
 mod closure_cmd;
 mod compare_cmd;
 mod error;
-mod figure;
 mod fit_cmd;
 mod ivp_cmd;
 mod limits;
 mod output;
 #[cfg(feature = "peer")]
 mod peer;
-#[cfg(feature = "plot")]
-mod plot;
-#[cfg(not(feature = "plot"))]
-#[path = "plot_off.rs"]
-mod plot;
-mod report_bed;
 mod report_cmd;
-mod report_fit;
-mod report_md;
 mod scene_args;
 mod simulate_cmd;
 mod solve_cmd;

@@ -1,7 +1,7 @@
 //! The bed a command runs on: a scene file, a built-in example, or flags.
 
 use crate::CliError;
-use crate::closure_cmd::{ClosureSpec, closure_text};
+use crate::closure_cmd::ClosureSpec;
 use crate::spec_file;
 use clap::Args;
 use granhydro_closures::Closure;
@@ -75,32 +75,6 @@ pub fn solve(scene: &Scene, closure: Option<&dyn Closure>) -> Result<Profile, Cl
         None => scene.solve(),
     }
     .map_err(profile_error)
-}
-
-/// "q0* = 3.4" or "T* = 2 (isothermal atmosphere)".
-pub fn drive_text(scene: &Scene) -> String {
-    scene.bed.drive().describe()
-}
-
-/// The scene's label: its name, or for a bed given by flags alone its closure's name.
-pub fn label(scene: &Scene) -> &str {
-    scene.name.as_deref().unwrap_or(scene.closure.name())
-}
-
-/// The title line of a scene: "N60 G15: garzo-dufty (ε = 0.87, pair correlation
-/// carnahan-starling), n_A* = 3.42, q0* = 3.4", without the label for a bed given by flags
-/// alone (it would only repeat the closure's name).
-pub fn title(scene: &Scene) -> String {
-    let bed = format!(
-        "{}, n_A* = {}, {}",
-        closure_text(scene.closure.as_ref()),
-        granhydro_integrator::short_number(scene.bed.area_density()),
-        drive_text(scene)
-    );
-    match &scene.name {
-        Some(name) => format!("{name}: {bed}"),
-        None => bed,
-    }
 }
 
 impl SceneArgs {
@@ -185,7 +159,7 @@ impl SceneArgs {
             spec.area_density = a;
         }
         if let Some(path) = &self.from_simulation {
-            let (area_density, floor) = crate::report_bed::read_summary(path)?;
+            let (area_density, floor) = granhydro_compare::read_summary(path)?;
             spec.area_density = area_density;
             spec.heat_input = Some(floor.heat_input);
             spec.temperature = None;

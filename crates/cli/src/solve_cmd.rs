@@ -2,12 +2,12 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::{Curve, PlotSize};
 use crate::output::{check_outputs, profile_csv, write_atomic};
-use crate::plot::profiles_svg;
-use crate::scene_args::{SceneArgs, solve, title};
+use crate::scene_args::{SceneArgs, solve};
 use clap::Args;
 use granhydro_integrator::{Drive, Profile, Scene};
+use granhydro_plot::profiles_svg;
+use granhydro_plot::{PlotSize, profile_curve};
 use granhydro_text::{decimals, short_number};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -40,43 +40,14 @@ pub struct SolveArgs {
     pub format: Format,
 }
 
-/// How far above the temperature minimum the default plot range reaches, in multiples of its
-/// height: the inversion is a region, not a point.
-const INVERSION_REACH: f64 = 1.5;
-
-/// The height plots and resampled CSVs go up to: `--z-max`, or the height below which 99.9 %
-/// of the grains lie, raised to show the temperature inversion (up to 1.5 times the height of
-/// the minimum), within the resolved profile.
+/// The height plots and resampled CSVs go up to: `--z-max`, or [`Profile::view_height`].
 pub fn plot_height(p: &Profile, z_max: Option<f64>) -> Result<f64, CliError> {
-    let s = &p.summary;
     match z_max {
         Some(z) if z.is_finite() && z > 0.0 => Ok(z),
         Some(z) => Err(CliError::Input(format!(
             "--z-max must be finite and > 0, got {z}"
         ))),
-        None => {
-            let mass = p
-                .height_of_mass_fraction(0.999)
-                .unwrap_or(s.resolved_top_height);
-            let inversion = s
-                .temperature_min_height
-                .map_or(0.0, |z| INVERSION_REACH * z);
-            Ok(mass.max(inversion.min(s.resolved_top_height)))
-        }
-    }
-}
-
-/// A profile's curve for plots: 400 heights up to `z_max`, marked where the profile leaves
-/// its closure's range of validity.
-pub fn curve(label: String, p: &Profile, z_max: f64) -> Curve {
-    Curve {
-        label,
-        points: p
-            .sample(400, z_max)
-            .iter()
-            .map(|pt| (pt.height, pt.density, pt.temperature))
-            .collect(),
-        outside_validity: p.warnings.clone(),
+        None => Ok(p.view_height()),
     }
 }
 
@@ -104,7 +75,7 @@ fn temperature_min_text(scene: &Scene, p: &Profile) -> String {
 fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
     let s = &p.summary;
     let st = &p.stats;
-    let mut out = format!("{}\n", title(scene));
+    let mut out = format!("{}\n", scene.title());
     let line = |label: &str, value: String| format!("  {label:<28} {value}\n");
     out += &line("bottom density n*(0)", decimals(s.bottom_density, 6));
     out += &line(
@@ -195,8 +166,8 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             write_atomic(path, profile_csv(&points).as_bytes())?;
         }
         if let Some(path) = &args.plot {
-            let curves = [curve(profile.closure.clone(), &profile, z_max)];
-            let svg = profiles_svg(&title(&scene), &curves, args.plot_size)?;
+            let curves = [profile_curve(profile.closure.clone(), &profile, z_max)];
+            let svg = profiles_svg(&scene.title(), &curves, args.plot_size)?;
             write_atomic(path, svg.as_bytes())?;
         }
     }

@@ -3,11 +3,11 @@
 //! (`--plot`, or `sweep plot` from finished results).
 
 use crate::CliError;
-use crate::figure::PlotSize;
 use crate::output::{check_outputs, write_atomic, write_atomic_with};
 use crate::sweep_map::{MapChoice, phase_map};
 use crate::sweep_run::{Plan, Tally, partial_path, run};
 use clap::{Args, Subcommand, ValueEnum};
+use granhydro_plot::PlotSize;
 use granhydro_sweep::{Format, Region, Shard, Sweep, merge};
 use std::path::{Path, PathBuf};
 
@@ -273,6 +273,6 @@ fn merge_cmd(args: MergeArgs) -> Result<(), CliError> {
 fn draw(sweep: &Sweep, results: &Path, plot: &Path, map: &MapArgs) -> Result<(), CliError> {
     let choice = MapChoice::new(sweep, map)?;
     let figure = phase_map(sweep, &choice, results)?;
-    let svg = crate::plot::phase_map_svg(&figure, map.plot_size)?;
+    let svg = granhydro_plot::phase_map_svg(&figure, map.plot_size)?;
     write_atomic(plot, svg.as_bytes())
 }

@@ -2,8 +2,8 @@
 //! the contoured quantity of each bed, read back from the results file.
 
 use crate::CliError;
-use crate::figure::{MapAxis, MapPanel, MapPoint, PhaseMap};
 use crate::sweep_cmd::MapArgs;
+use granhydro_plot::{MapAxis, MapPanel, MapPoint, PhaseMap};
 use granhydro_sweep::{
     Axis, Column, Region, ResultsReader, Sampling, Scale, Sweep, Value, number, parse_line,
 };

@@ -3,7 +3,7 @@
 use crate::CliError;
 use crate::output::{check_outputs, write_atomic};
 use crate::scene_args::SceneArgs;
-use crate::scene_args::{drive_text, solve};
+use crate::scene_args::solve;
 use clap::Args;
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::synth::{check_floor, check_noise, synthesize, to_csv};
@@ -89,7 +89,7 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
         data.z.len(),
         profile.closure,
         profile.area_density,
-        drive_text(&scene),
+        scene.bed.drive().describe(),
         args.noise * 100.0,
         args.seed,
         args.output.display()

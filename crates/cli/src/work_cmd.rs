@@ -4,13 +4,13 @@
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::{PlotSize, SweepSeries};
 use crate::output::{check_outputs, write_atomic};
-use crate::plot::work_precision_svg;
-use crate::scene_args::{SceneArgs, label, profile_error, title};
+use crate::scene_args::{SceneArgs, profile_error};
 use clap::Args;
 use granhydro_integrator::Method;
 use granhydro_integrator::work::{WorkPlan, WorkPoint, table, work_precision};
+use granhydro_plot::work_precision_svg;
+use granhydro_plot::{PlotSize, SweepSeries};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -52,11 +52,11 @@ pub fn run(args: WorkArgs) -> Result<(), CliError> {
     };
     let points = work_precision(&scene.bed, scene.closure.as_ref(), &scene.options, &plan)
         .map_err(profile_error)?;
-    let heading = title(&scene);
+    let heading = scene.title();
     if let Some(path) = &args.plot {
         let short = format!(
             "{} ({}, ε = {}): profile",
-            label(&scene),
+            scene.label(),
             scene.closure.name(),
             scene.closure.restitution()
         );

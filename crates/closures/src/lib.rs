@@ -113,6 +113,16 @@ pub use registry::{
 #[doc(hidden)]
 pub use inventory;
 
+/// A closure with its parameters in words: "garzo-dufty (ε = 0.87, pair correlation
+/// carnahan-starling)", the pair correlation named for dense closures.
+pub fn describe(closure: &dyn Closure) -> String {
+    let pair = closure
+        .pair_correlation()
+        .map(|m| format!(", pair correlation {m}"))
+        .unwrap_or_default();
+    format!("{} (ε = {}{pair})", closure.name(), closure.restitution())
+}
+
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

@@ -308,14 +308,32 @@ impl Study {
     /// Reads a study file and its data files.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
         let file = path.display().to_string();
+        let text = granhydro_experiment::table::read_input(path).map_err(|e| StudyError::File {
+            file: file.clone(),
+            message: format!("cannot read: {e}"),
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Study::from_toml(&text, &file, |name| {
+            Ok(ProfileData::read(&data_path(dir, name))?)
+        })
+    }
+
+    /// A study from the text of a study file, checked by its rules; `data` returns the data set
+    /// of each `file` the study names (as written: [`Study::load`] reads it relative to the
+    /// study file), so a caller that holds its data in memory needs no file; `source` names the
+    /// study in errors.
+    pub fn from_toml(
+        text: &str,
+        source: &str,
+        mut data: impl FnMut(&Path) -> Result<ProfileData, StudyError>,
+    ) -> Result<Study, StudyError> {
+        let file = source.to_owned();
         let bad = |message: String| StudyError::File {
             file: file.clone(),
             message,
         };
-        let text = granhydro_experiment::table::read_input(path)
-            .map_err(|e| bad(format!("cannot read: {e}")))?;
         let spec: StudyFile =
-            toml::from_str(&text).map_err(|e| bad(e.to_string().trim_end().to_owned()))?;
+            toml::from_str(text).map_err(|e| bad(e.to_string().trim_end().to_owned()))?;
         let mut fit_restitution = false;
         for name in &spec.fit {
             match name.as_str() {
@@ -327,7 +345,6 @@ impl Study {
                 }
             }
         }
-        let dir = path.parent().unwrap_or(Path::new("."));
         let mut datasets = Vec::new();
         for d in spec.dataset {
             if d.file.as_os_str().is_empty() {
@@ -336,7 +353,7 @@ impl Study {
                     d.name
                 )));
             }
-            let data = ProfileData::read(&data_path(dir, &d.file))?;
+            let data = data(&d.file)?;
             datasets.push(Dataset::new(
                 &file,
                 d.name,

@@ -70,7 +70,9 @@ pub mod work;
 pub use dilute::DiluteSolution;
 pub use error::ProfileError;
 pub use granhydro_ode::Method;
-pub use profile::{CONTINUATION_DEPTH, InvalidMesh, Point, Profile, ProfileStats, Summary};
+pub use profile::{
+    CONTINUATION_DEPTH, INVERSION_REACH, InvalidMesh, Point, Profile, ProfileStats, Summary,
+};
 pub use scene::{AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Scene, SceneSpec, short_number};
 pub use shooting::RootHint;
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from};

@@ -126,6 +126,10 @@ pub struct Profile {
     pub(crate) mesh: Mesh,
 }
 
+/// How far above the temperature minimum [`Profile::view_height`] reaches, as a multiple of the
+/// minimum's height: far enough that the inversion shows.
+pub const INVERSION_REACH: f64 = 1.5;
+
 impl Profile {
     /// The mesh of the solver, from the floor up (z* ascending).
     pub fn mesh(&self) -> Vec<Point> {
@@ -171,6 +175,20 @@ impl Profile {
     pub fn height_of_mass_fraction(&self, fraction: f64) -> Option<f64> {
         self.at_column_mass((1.0 - fraction) * self.area_density)
             .map(|p| p.height)
+    }
+
+    /// The height a figure or a resampled table of the profile goes up to, in d: the height
+    /// below which 99.9 % of the grains lie, raised to show the temperature inversion (up to
+    /// [`INVERSION_REACH`] times the height of the minimum), within the resolved profile.
+    pub fn view_height(&self) -> f64 {
+        let s = &self.summary;
+        let mass = self
+            .height_of_mass_fraction(0.999)
+            .unwrap_or(s.resolved_top_height);
+        let inversion = s
+            .temperature_min_height
+            .map_or(0.0, |z| INVERSION_REACH * z);
+        mass.max(inversion.min(s.resolved_top_height))
     }
 
     /// Number of mesh points.

@@ -300,6 +300,27 @@ impl Serialize for Scene {
 }
 
 impl Scene {
+    /// The scene's label: its name, or for a bed given by flags alone its closure's name.
+    pub fn label(&self) -> &str {
+        self.name.as_deref().unwrap_or(self.closure.name())
+    }
+
+    /// The title line of a scene: "N60 G15: garzo-dufty (ε = 0.87, pair correlation
+    /// carnahan-starling), n_A* = 3.42, q0* = 3.4", without the label for a bed without a name
+    /// (it would only repeat the closure's name).
+    pub fn title(&self) -> String {
+        let bed = format!(
+            "{}, n_A* = {}, {}",
+            granhydro_closures::describe(self.closure.as_ref()),
+            short_number(self.bed.area_density()),
+            self.bed.drive().describe()
+        );
+        match &self.name {
+            Some(name) => format!("{name}: {bed}"),
+            None => bed,
+        }
+    }
+
     /// Parses and checks a scene file's text.
     pub fn from_toml(text: &str) -> Result<Scene, ProfileError> {
         Scene::try_from(SceneSpec::from_toml(text)?)

@@ -6,11 +6,11 @@ mod ratio;
 
 use crate::CliError;
 use crate::closure_cmd::Format;
-use crate::figure::{PlotSize, SweepSeries};
 use crate::output::write_atomic;
-use crate::plot::work_precision_svg;
 use granhydro_ode::problems::{Problem, mescd, scd};
 use granhydro_ode::{Bdf, Dopri5, Options, Radau5, Solver, ToleranceMapping, run_solver};
+use granhydro_plot::work_precision_svg;
+use granhydro_plot::{PlotSize, SweepSeries};
 use std::path::Path;
 use std::time::Instant;
 

@@ -1,4 +1,4 @@
-//! SVG plots (the `plot` feature): profiles (n*(z*) and T*(z*) side by side, one curve per
+//! The drawing (the `svg` feature): profiles (n*(z*) and T*(z*) side by side, one curve per
 //! profile), fits, the work-precision sweep and the NMR α profile.
 //!
 //! Every figure is drawn on a [`svg::Canvas`] (sub-pixel coordinates, groups with dash
@@ -20,7 +20,7 @@ pub use phase_map::phase_map_svg;
 pub use series::xy_svg;
 pub use work_precision::work_precision_svg;
 
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::{Curve, PlotSize};
 use frame::{
     Entry, Frame, LineLook, Swatch, axis_range, draw_line, drawing_order, max_finite, mesh,
@@ -30,8 +30,8 @@ use plotters::prelude::*;
 use svg::{Canvas, px};
 
 /// A plotting failure as a CLI error.
-pub fn err(e: impl std::fmt::Display) -> CliError {
-    CliError::Numerical(format!("plotting failed: {e}"))
+pub fn err(e: impl std::fmt::Display) -> PlotError {
+    PlotError::Failed(format!("plotting failed: {e}"))
 }
 
 /// The y-range [0, top] of a panel: the largest value of the curves that are trusted (all of
@@ -105,7 +105,7 @@ pub fn profiles_svg(
     title: &str,
     curves: &[Curve],
     size: Option<PlotSize>,
-) -> Result<String, CliError> {
+) -> Result<String, PlotError> {
     let flagged: Vec<bool> = curves
         .iter()
         .map(|c| !c.outside_validity.is_empty())

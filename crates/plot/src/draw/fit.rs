@@ -7,7 +7,7 @@ use super::frame::{
     draw_line, drawing_order, error_bar_paths, grid, max_finite, mesh, min_finite, model_looks,
 };
 use super::svg::{Canvas, SvgBackend, px, upx};
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::PlotSize;
 use granhydro_fit::study::{Dataset, Study, StudyFit};
 use granhydro_fit::synth::model_at;
@@ -48,7 +48,7 @@ pub fn fit_svg(
     study: &Study,
     fits: &[StudyFit],
     size: Option<PlotSize>,
-) -> Result<String, CliError> {
+) -> Result<String, PlotError> {
     let flagged: Vec<bool> = fits.iter().map(|f| !f.warnings.is_empty()).collect();
     let names: Vec<&str> = fits.iter().map(|f| f.closure.as_str()).collect();
     let models = Models {
@@ -186,7 +186,7 @@ fn draw_values(
     k: usize,
     x: (f64, f64),
     models: &Models<'_>,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let (values, errors) = column(d, k);
     let curves: Vec<Vec<(f64, f64)>> = (0..models.fits.len())
         .map(|c| model_curve(&models.fits[c], i, k, x))
@@ -247,7 +247,7 @@ fn draw_data(
     z: &[f64],
     values: &[f64],
     errors: Option<&[f64]>,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let style = INK.stroke_width(upx(1.2));
     if let Some(e) = errors {
         for j in 0..z.len() {
@@ -322,7 +322,7 @@ fn draw_residuals(
     x: (f64, f64),
     models: &Models<'_>,
     last: bool,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let errors = column(d, k).1;
     let residuals = residuals(d, i, k, models);
     let limit = residual_limit(&residuals, models, errors.is_some());

@@ -1,22 +1,19 @@
 //! `REPORT.md`, its figures (`figures/*.svg`) and `report.json`: the numbers of a
-//! [`Report`], each with its statistical uncertainty, and the figures the issue asks for.
+//! [`Report`], each with its statistical uncertainty, and the figures of the comparison.
 
-use crate::CliError;
-use crate::figure::{XyFigure, XySeries};
-use crate::output::write_atomic;
-use crate::plot::{fit_svg, xy_svg};
-use crate::report_bed::PACKING_FRACTION;
-use crate::report_bed::{SimBed, read_velocities};
-use crate::report_cmd::{Group, Report};
-use crate::report_fit::{BEST_FLOOR_RANGE, FittedGroup, PREDICTED_FLOOR, residual_counts};
+use crate::CompareError;
+use crate::bed::PACKING_FRACTION;
+use crate::bed::{SimBed, read_velocities};
+use crate::fit::{BEST_FLOOR_RANGE, FittedGroup, PREDICTED_FLOOR, residual_counts};
+use crate::{Group, Report};
 use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
 use granhydro_experiment::nmr::{read_qspace, reduce_slice};
 use granhydro_experiment::shapes::{Curve, fit_stretched_exponential};
 use granhydro_fit::study::StudyModel;
 use granhydro_fit::synth::model_at;
+use granhydro_plot::{XyFigure, XySeries, fit_svg, xy_svg};
 use serde_json::json;
 use std::fmt::Write as _;
-use std::path::Path;
 
 /// The study's ⟨v_i⟩/v0 (Huan et al. 2004, Table I) by (N, Γ).
 const STUDY_RATIOS: [(usize, f64, f64); 4] = [
@@ -42,14 +39,12 @@ pub fn pm(value: f64, err: Option<f64>) -> String {
     }
 }
 
-fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Io(format!("cannot write {}: {e}", path.display()))
-}
+/// The figures of a report: (file name under `figures/`, SVG document), in the order drawn.
+pub type Figures = Vec<(String, String)>;
 
-/// Writes the report under `out`.
-pub fn write(report: &Report, out: &Path) -> Result<(), CliError> {
-    let figures = out.join("figures");
-    std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
+/// REPORT.md and its figures.
+pub fn markdown(report: &Report) -> Result<(String, Figures), CompareError> {
+    let mut figures = Figures::new();
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -61,23 +56,29 @@ pub fn write(report: &Report, out: &Path) -> Result<(), CliError> {
     );
     section_beds(&mut md, report);
     section_errors(&mut md, report);
-    let mut groups_json = Vec::new();
     for g in &report.groups {
-        section_group(&mut md, report, g, &figures)?;
-        groups_json.push(group_json(report, g));
+        section_group(&mut md, report, g, &mut figures)?;
     }
     section_impact(&mut md, report);
-    section_profiles(&mut md, report, &figures)?;
-    section_alpha(&mut md, report, &figures)?;
-    section_nmr(&mut md, report, &figures)?;
+    section_profiles(&mut md, report, &mut figures)?;
+    section_alpha(&mut md, report, &mut figures)?;
+    section_nmr(&mut md, report, &mut figures)?;
     section_findings(&mut md, report);
     if let Some(notes) = &report.notes {
         md.push_str(notes);
     }
-    write_atomic(&out.join("REPORT.md"), md.as_bytes())?;
-    let j = json!({ "knudsen_max": report.knudsen_max, "groups": groups_json });
-    let text = serde_json::to_string_pretty(&j).map_err(|e| CliError::Numerical(e.to_string()))?;
-    write_atomic(&out.join("report.json"), text.as_bytes())
+    Ok((md, figures))
+}
+
+/// `report.json`: the bound on the Knudsen number and, per group, its beds, fits and
+/// predictions.
+pub fn json(report: &Report) -> serde_json::Value {
+    let groups: Vec<_> = report
+        .groups
+        .iter()
+        .map(|g| group_json(report, g))
+        .collect();
+    json!({ "knudsen_max": report.knudsen_max, "groups": groups })
 }
 
 fn all_beds(report: &Report) -> impl Iterator<Item = (&Group, usize, &SimBed)> {
@@ -95,7 +96,7 @@ fn section_beds(md: &mut String, report: &Report) {
          centres above the floor's mean surface) and whose local Knudsen number \
          Kn = λ*/H_p (mean free path of eq. (B1) over the pressure scale height, from the \
          simulated column mass) stays at or below {} from there up: the continuum region. \
-         The rule and its reasons are in `crates/cli/src/report_bed.rs`.\n\n\
+         The rule and its reasons are in `crates/compare/src/bed.rs`.\n\n\
          | bed | N | ε | Γ | n_A* | A* [d] | fitted z [d] | bins | mass fitted | Kn at top | impulse balance | power balance |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|",
         report.knudsen_max
@@ -166,7 +167,7 @@ fn section_errors(md: &mut String, report: &Report) {
 }
 
 fn group_json(report: &Report, g: &Group) -> serde_json::Value {
-    let fits = |v: &[crate::report_fit::ClosureFit]| {
+    let fits = |v: &[crate::fit::ClosureFit]| {
         v.iter()
             .map(|c| match &c.outcome {
                 Ok(f) => json!({
@@ -213,8 +214,8 @@ fn section_group(
     md: &mut String,
     report: &Report,
     g: &Group,
-    figures: &Path,
-) -> Result<(), CliError> {
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
     let truth = g.beds[0].restitution;
     let _ = writeln!(
         md,
@@ -289,10 +290,7 @@ fn section_group(
         .collect();
     if !ok.is_empty() {
         let name = format!("fit-{}.svg", g.name);
-        write_atomic(
-            &figures.join(&name),
-            fit_svg(&g.free, &ok, None)?.as_bytes(),
-        )?;
+        figures.push((name.clone(), fit_svg(&g.free, &ok, None)?));
         let _ = writeln!(
             md,
             "![the fitted heights of {} with every closure (ε free)](figures/{name})\n",
@@ -309,8 +307,8 @@ fn prediction_figure(
     md: &mut String,
     report: &Report,
     g: &Group,
-    figures: &Path,
-) -> Result<(), CliError> {
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
     let b = &g.beds[0];
     let shown: Vec<_> = b
         .bins
@@ -380,7 +378,7 @@ fn prediction_figure(
             notes: Vec::new(),
         };
         let name = format!("predicted-{}-{quantity}.svg", b.name);
-        write_atomic(&figures.join(&name), xy_svg(&fig, None)?.as_bytes())?;
+        figures.push((name.clone(), xy_svg(&fig, None)?));
         let _ = writeln!(
             md,
             "![predicted {quantity} of {}](figures/{name})\n",
@@ -564,7 +562,11 @@ fn section_impact(md: &mut String, report: &Report) {
 
 /// Figures of the simulated profiles: T_z/T_x, the local Knudsen number and the pulls of the
 /// best closure's fit against height.
-fn section_profiles(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+fn section_profiles(
+    md: &mut String,
+    report: &Report,
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
     let mut aniso = Vec::new();
     let mut kn = Vec::new();
     let mut pulls = Vec::new();
@@ -656,7 +658,7 @@ fn section_profiles(md: &mut String, report: &Report, figures: &Path) -> Result<
         ),
     ];
     for (name, f) in &list {
-        write_atomic(&figures.join(name), xy_svg(f, None)?.as_bytes())?;
+        figures.push((name.to_string(), xy_svg(f, None)?));
     }
     let _ = writeln!(
         md,
@@ -714,7 +716,11 @@ fn best_closure(g: &Group, i: usize) -> Option<(usize, &FittedGroup)> {
         .min_by(|a, b| a.1.bed_chi2[i].total_cmp(&b.1.bed_chi2[i]))
 }
 
-fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+fn section_alpha(
+    md: &mut String,
+    report: &Report,
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
     let Some(g) = report.groups.first() else {
         return Ok(());
     };
@@ -756,7 +762,7 @@ fn section_alpha(md: &mut String, report: &Report, figures: &Path) -> Result<(),
         y_range: None,
         notes: Vec::new(),
     };
-    write_atomic(&figures.join("alpha.svg"), xy_svg(&fig, None)?.as_bytes())?;
+    figures.push(("alpha.svg".into(), xy_svg(&fig, None)?));
     let _ = writeln!(
         md,
         "## Velocity distributions\n\n\
@@ -784,7 +790,11 @@ fn slice_mean(b: &SimBed, z: f64, w: f64) -> Option<(f64, f64)> {
 }
 
 /// The virtual NMR chain: `nmr reduce` on each bed's q-space data against the simulated T_z.
-fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), CliError> {
+fn section_nmr(
+    md: &mut String,
+    report: &Report,
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
     if report.nmr.is_empty() {
         return Ok(());
     }
@@ -801,13 +811,13 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
     let mut series = Vec::new();
     for (b, dir) in &report.nmr {
         let (Some(dt), Some(width)) = (b.nmr_interval_ms, b.nmr_slice) else {
-            return Err(CliError::Input(format!(
+            return Err(CompareError::Input(format!(
                 "bed `{}` has no [nmr] table",
                 b.name
             )));
         };
         let slices =
-            read_qspace(&dir.join("nmr_z.csv")).map_err(|e| CliError::Input(e.to_string()))?;
+            read_qspace(&dir.join("nmr_z.csv")).map_err(|e| CompareError::Input(e.to_string()))?;
         let mut points = Vec::new();
         for s in &slices {
             let z = s.v / b.grain_diameter_mm;
@@ -857,7 +867,7 @@ fn section_nmr(md: &mut String, report: &Report, figures: &Path) -> Result<(), C
         y_range: None,
         notes: Vec::new(),
     };
-    write_atomic(&figures.join("nmr.svg"), xy_svg(&fig, None)?.as_bytes())?;
+    figures.push(("nmr.svg".into(), xy_svg(&fig, None)?));
     let _ = writeln!(
         md,
         "\n![NMR temperature over the true one](figures/nmr.svg)\n\n{}\n",

@@ -7,7 +7,7 @@ use super::frame::{
     min_finite,
 };
 use super::svg::{Canvas, px};
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::{PlotSize, XyFigure};
 use plotters::prelude::*;
 
@@ -50,14 +50,11 @@ fn y_range(fig: &XyFigure) -> Option<(f64, f64)> {
 }
 
 /// Renders the figure to SVG.
-pub fn xy_svg(fig: &XyFigure, size: Option<PlotSize>) -> Result<String, CliError> {
+pub fn xy_svg(fig: &XyFigure, size: Option<PlotSize>) -> Result<String, PlotError> {
     let xs = || fig.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
     let (Some(x0), Some(x1), Some((y0, y1))) = (min_finite(xs()), max_finite(xs()), y_range(fig))
     else {
-        return Err(CliError::Numerical(format!(
-            "{}: nothing to plot",
-            fig.title
-        )));
+        return Err(PlotError::Failed(format!("{}: nothing to plot", fig.title)));
     };
     let mut legend: Vec<Entry> = fig
         .series

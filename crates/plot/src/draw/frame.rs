@@ -4,7 +4,7 @@
 
 use super::err;
 use super::svg::{Canvas, SvgBackend, px, text_width, upx};
-use crate::CliError;
+use crate::PlotError;
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
@@ -323,7 +323,7 @@ impl Frame<'_> {
         root: &DrawingArea<SvgBackend, Shift>,
         size: (u32, u32),
         min_body: (f64, f64),
-    ) -> Result<DrawingArea<SvgBackend, Shift>, CliError> {
+    ) -> Result<DrawingArea<SvgBackend, Shift>, PlotError> {
         let (w, h) = (size.0 as f64, size.1 as f64);
         let side = w - 2.0 * FRAME_MARGIN;
         let body_h = h - self.height(w);
@@ -332,7 +332,7 @@ impl Frame<'_> {
                 min_body.0.max(w),
                 (self.height(min_body.0.max(w)) + min_body.1).ceil(),
             );
-            return Err(CliError::Input(format!(
+            return Err(PlotError::Input(format!(
                 "--plot-size {}x{} is too small for this figure: it needs at least {:.0}x{:.0} \
                  pixels",
                 size.0, size.1, need.0, need.1
@@ -382,7 +382,7 @@ fn draw_entry(
     e: &Entry,
     x: f64,
     y: f64,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let mid = (px(x + SWATCH / 2.0), px(y));
     match e.swatch {
         Swatch::Line(look) => {
@@ -440,7 +440,7 @@ pub fn draw_points(
     chart: &mut LinearChart<'_>,
     pts: &[(f64, f64, Option<f64>)],
     color: RGBColor,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     chart
         .draw_series(
             pts.iter()
@@ -578,7 +578,7 @@ pub fn draw_line<X, Y>(
     (lo, hi): (f64, f64),
     look: &LineLook,
     attributes: &[(&str, &str)],
-) -> Result<(), CliError>
+) -> Result<(), PlotError>
 where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
@@ -604,12 +604,12 @@ pub const MAX_AXIS_MAGNITUDE: f64 = 1e300;
 /// An axis range checked before a chart is built on it, the one rule for every plot: both ends
 /// finite and at most [`MAX_AXIS_MAGNITUDE`], and `lo < hi` by more than rounding (a range of
 /// zero width at 1.7e308, padded by 0.05, is still of zero width). `what` names the axis.
-pub fn axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, CliError> {
+pub fn axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, PlotError> {
     let scale = lo.abs().max(hi.abs());
     if scale <= MAX_AXIS_MAGNITUDE && hi - lo > 1e-12 * scale {
         Ok(lo..hi)
     } else {
-        Err(CliError::Input(format!(
+        Err(PlotError::Input(format!(
             "cannot plot: the {what} axis would span [{lo:e}, {hi:e}]; a plot needs a finite \
              range of nonzero width with values of magnitude at most {MAX_AXIS_MAGNITUDE:e} \
              (the data or results hold absurd values)"
@@ -620,7 +620,7 @@ pub fn axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, 
 /// A logarithmic axis range, checked by the rule of [`axis_range`] on the decades it spans
 /// (log10 of both ends, each of a normal positive number, so that a range reaching 0 or a
 /// subnormal is refused rather than laid out with billions of decades).
-pub fn log_axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, CliError> {
+pub fn log_axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, PlotError> {
     let decades = if lo.is_normal() && lo > 0.0 && hi.is_normal() && hi > 0.0 {
         (lo.log10(), hi.log10())
     } else {
@@ -629,7 +629,7 @@ pub fn log_axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f6
     axis_range(&format!("{what} (logarithmic)"), decades.0, decades.1)
         .map(|_| lo..hi)
         .map_err(|_| {
-            CliError::Input(format!(
+            PlotError::Input(format!(
                 "cannot plot: the {what} axis would span [{lo:e}, {hi:e}] on a logarithmic \
                  scale; a plot needs a range of nonzero width between {:e} and \
                  {MAX_AXIS_MAGNITUDE:e} (the data or results hold absurd values)",
@@ -641,13 +641,13 @@ pub fn log_axis_range(what: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f6
 /// Values drawn without an axis of their own (a map's contoured quantity), checked by the
 /// magnitude rule of [`axis_range`]: a non-finite value or one beyond [`MAX_AXIS_MAGNITUDE`]
 /// is an error rather than a silently empty or garbled drawing.
-pub fn check_magnitudes(what: &str, values: &[f64]) -> Result<(), CliError> {
+pub fn check_magnitudes(what: &str, values: &[f64]) -> Result<(), PlotError> {
     match values
         .iter()
         .find(|v| v.is_nan() || v.abs() > MAX_AXIS_MAGNITUDE)
     {
         None => Ok(()),
-        Some(v) => Err(CliError::Input(format!(
+        Some(v) => Err(PlotError::Input(format!(
             "cannot plot: {what} holds {v:e}; a plot draws values of magnitude at most \
              {MAX_AXIS_MAGNITUDE:e} (the data or results hold absurd values)"
         ))),

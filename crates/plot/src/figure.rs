@@ -1,10 +1,9 @@
-//! What plots are made of, independent of whether this build can draw them.
+//! What figures are made of: the typed data each `*_svg` function draws, and the figure size.
 
 use std::fmt;
 use std::str::FromStr;
 
 /// One curve: a label and (z*, n*, T*) samples.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct Curve {
     /// Legend label.
     pub label: String,
@@ -16,7 +15,6 @@ pub struct Curve {
 }
 
 /// One method of the work–precision sweep.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct SweepSeries {
     /// Method name.
     pub method: &'static str,
@@ -27,7 +25,6 @@ pub struct SweepSeries {
 }
 
 /// An axis of a phase map.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct MapAxis {
     /// Label with unit.
     pub label: String,
@@ -40,7 +37,6 @@ pub struct MapAxis {
 }
 
 /// One bed on a phase map.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct MapPoint {
     pub x: f64,
     pub y: f64,
@@ -50,14 +46,12 @@ pub struct MapPoint {
 }
 
 /// One closure's panel of a phase map.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct MapPanel {
     pub closure: String,
     pub points: Vec<MapPoint>,
 }
 
 /// A phase map: outcome regions over two axes, contours of one quantity, a panel per closure.
-#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 pub struct PhaseMap {
     pub title: String,
     pub x: MapAxis,

@@ -9,7 +9,7 @@ use super::frame::{
     pow10_label,
 };
 use super::svg::{Canvas, SvgBackend, px, upx};
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::{MapAxis, MapPanel, PhaseMap, PlotSize};
 use granhydro_sweep::Region;
 use plotters::coord::Shift;
@@ -185,7 +185,7 @@ fn levels(values: &[f64]) -> Vec<f64> {
 }
 
 /// Renders the phase map to an SVG document.
-pub fn phase_map_svg(map: &PhaseMap, size: Option<PlotSize>) -> Result<String, CliError> {
+pub fn phase_map_svg(map: &PhaseMap, size: Option<PlotSize>) -> Result<String, PlotError> {
     let n = map.panels.len().max(1);
     let cols = n.min(PER_ROW);
     let rows = n.div_ceil(cols);
@@ -261,7 +261,7 @@ fn draw_panel(
     map: &PhaseMap,
     panel: &MapPanel,
     levels: &[f64],
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let (xr, yr) = (extent(&map.x), extent(&map.y));
     axis_range(&map.x.label, xr.0, xr.1)?;
     axis_range(&map.y.label, yr.0, yr.1)?;
@@ -327,7 +327,7 @@ fn draw_cells(
     chart: &mut MapChart,
     map: &PhaseMap,
     panel: &MapPanel,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     for region in Region::ALL {
         let rects: Vec<_> = panel
             .points
@@ -356,7 +356,7 @@ fn draw_markers(
     chart: &mut MapChart,
     map: &PhaseMap,
     panel: &MapPanel,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     for region in Region::ALL {
         let color = region_color(region);
         let marks: Vec<_> = panel
@@ -480,7 +480,7 @@ fn draw_contour(
     level: f64,
     along: f64,
     placed: &mut Vec<(f64, f64)>,
-) -> Result<(), CliError> {
+) -> Result<(), PlotError> {
     let segs = segments(map, grid, level);
     if segs.is_empty() {
         return Ok(());

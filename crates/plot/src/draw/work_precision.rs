@@ -6,7 +6,7 @@ use super::frame::{
     mesh, min_finite, pow10_label,
 };
 use super::svg::{Canvas, px};
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::{PlotSize, SweepSeries};
 use plotters::prelude::*;
 
@@ -19,7 +19,7 @@ pub fn work_precision_svg(
     error_label: &str,
     series: &[SweepSeries],
     size: Option<PlotSize>,
-) -> Result<String, CliError> {
+) -> Result<String, PlotError> {
     let all: Vec<(f64, f64)> = series
         .iter()
         .flat_map(|s| s.points.iter().copied())
@@ -31,7 +31,7 @@ pub fn work_precision_svg(
         min_finite(all.iter().map(|p| p.1)),
         max_finite(all.iter().map(|p| p.1)),
     ) else {
-        return Err(CliError::Numerical("no successful run to plot".into()));
+        return Err(PlotError::Failed("no successful run to plot".into()));
     };
     let title = format!("{problem}: error against median wall time");
     let frame = sweep_frame(&title, series);
@@ -148,7 +148,7 @@ mod tests {
                 runs: 2,
             }];
             match work_precision_svg("rober", "error", &series, None) {
-                Err(CliError::Input(m)) => assert!(m.contains("cannot plot"), "{m}"),
+                Err(PlotError::Input(m)) => assert!(m.contains("cannot plot"), "{m}"),
                 Err(e) => panic!("not an input error: {e}"),
                 Ok(_) => panic!("an absurd range was plotted"),
             }

@@ -25,7 +25,7 @@
 //!
 //! The contact packing fraction of eq. (B1) is the study's φ0 = 0.60.
 
-use crate::CliError;
+use crate::CompareError;
 use granhydro_experiment::mfp::knudsen_number;
 use granhydro_experiment::table::{Table, read_text};
 use granhydro_sim::spec::{Config, Geometry, SimSpec};
@@ -113,12 +113,12 @@ pub struct SimBed {
     pub bins: Vec<Bin>,
 }
 
-fn input(what: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Input(format!("{}: {e}", what.display()))
+fn input(what: &Path, e: impl std::fmt::Display) -> CompareError {
+    CompareError::Input(format!("{}: {e}", what.display()))
 }
 
 /// The simulation file's validated configuration.
-pub fn read_config(path: &Path) -> Result<Config, CliError> {
+pub fn read_config(path: &Path) -> Result<Config, CompareError> {
     let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
     let spec = SimSpec::from_toml_str(&text).map_err(|e| input(path, e))?;
     spec.validate().map_err(|e| input(path, e))
@@ -126,7 +126,7 @@ pub fn read_config(path: &Path) -> Result<Config, CliError> {
 
 impl SimBed {
     /// Reads the bed `name`: simulation file `spec`, outputs in `dir`.
-    pub fn read(name: &str, spec: &Path, dir: &Path) -> Result<SimBed, CliError> {
+    pub fn read(name: &str, spec: &Path, dir: &Path) -> Result<SimBed, CompareError> {
         let config = read_config(spec)?;
         let Geometry::Bed {
             waveform:
@@ -224,12 +224,13 @@ impl SimBed {
 
 /// The profile of `profile.csv`, with the column mass above each bin centre (the sum of n w
 /// over the bins above plus half the bin's own) and the local Knudsen number.
-fn read_profile(path: &Path) -> Result<Vec<Bin>, CliError> {
-    let (text, file) = read_text(path).map_err(|e| CliError::Input(e.to_string()))?;
+fn read_profile(path: &Path) -> Result<Vec<Bin>, CompareError> {
+    let (text, file) = read_text(path).map_err(|e| CompareError::Input(e.to_string()))?;
     let names = [
         "z", "n", "T_z", "T_x", "n_err", "T_err", "T_z_err", "T_x_err",
     ];
-    let t = Table::parse(&text, &file, &names, &[]).map_err(|e| CliError::Input(e.to_string()))?;
+    let t =
+        Table::parse(&text, &file, &names, &[]).map_err(|e| CompareError::Input(e.to_string()))?;
     let mut bins: Vec<Bin> = (0..t.rows())
         .map(|r| Bin {
             z: t.get(r, "z"),
@@ -263,13 +264,13 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CliError> {
 }
 
 /// The floor's state from `summary.json`.
-fn read_floor(path: &Path) -> Result<FloorState, CliError> {
+fn read_floor(path: &Path) -> Result<FloorState, CompareError> {
     read_summary(path).map(|s| s.1)
 }
 
 /// The area density n_A* = N/area (the weight N m g over the density area, in the model's
 /// units) and the floor's state from the `summary.json` of a vibrated bed.
-pub fn read_summary(path: &Path) -> Result<(f64, FloorState), CliError> {
+pub fn read_summary(path: &Path) -> Result<(f64, FloorState), CompareError> {
     let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
         input(
@@ -324,10 +325,11 @@ pub struct VelocitySlice {
 }
 
 /// The velocity distributions of `velocities.csv`, by slice.
-pub fn read_velocities(path: &Path) -> Result<Vec<VelocitySlice>, CliError> {
-    let (text, file) = read_text(path).map_err(|e| CliError::Input(e.to_string()))?;
+pub fn read_velocities(path: &Path) -> Result<Vec<VelocitySlice>, CompareError> {
+    let (text, file) = read_text(path).map_err(|e| CompareError::Input(e.to_string()))?;
     let names = ["z_low", "z_high", "v", "pdf_v_z", "pdf_v_x", "samples"];
-    let t = Table::parse(&text, &file, &names, &[]).map_err(|e| CliError::Input(e.to_string()))?;
+    let t =
+        Table::parse(&text, &file, &names, &[]).map_err(|e| CompareError::Input(e.to_string()))?;
     let mut out: Vec<VelocitySlice> = Vec::new();
     for r in 0..t.rows() {
         let z_low = t.get(r, names[0]);

@@ -6,7 +6,7 @@ use super::frame::{
     min_finite,
 };
 use super::svg::{Canvas, px};
-use crate::CliError;
+use crate::PlotError;
 use crate::figure::PlotSize;
 use plotters::prelude::*;
 
@@ -35,27 +35,27 @@ fn references() -> [(f64, &'static str, LineLook); 2] {
     ]
 }
 
-/// The fitted points: (height, α, σ of α when known).
-fn points(rows: &[serde_json::Value]) -> Vec<(f64, f64, Option<f64>)> {
+/// The points that can be drawn: finite height and α, the error bar where it is a finite
+/// non-negative number.
+fn points(rows: &[(f64, f64, Option<f64>)]) -> Vec<(f64, f64, Option<f64>)> {
     rows.iter()
-        .filter_map(|r| {
-            let (v, a) = (r["v"].as_f64()?, r["alpha"].as_f64()?);
-            let e = r["alpha_err"]
-                .as_f64()
-                .filter(|e| e.is_finite() && *e >= 0.0);
-            (v.is_finite() && a.is_finite()).then_some((v, a, e))
-        })
+        .filter(|(v, a, _)| v.is_finite() && a.is_finite())
+        .map(|&(v, a, e)| (v, a, e.filter(|e| e.is_finite() && *e >= 0.0)))
         .collect()
 }
 
-/// The stretching exponent α against height, ±1σ, with the reference lines α = 2 and 3/2.
-pub fn alpha_svg(rows: &[serde_json::Value], size: Option<PlotSize>) -> Result<String, CliError> {
+/// The stretching exponent α against height, ±1σ, with the reference lines α = 2 and 3/2:
+/// `rows` are (height v in mm, α, σ of α where known), one per fitted slice of `nmr alpha`.
+pub fn alpha_svg(
+    rows: &[(f64, f64, Option<f64>)],
+    size: Option<PlotSize>,
+) -> Result<String, PlotError> {
     let pts = points(rows);
     let (Some(v0), Some(v1)) = (
         min_finite(pts.iter().map(|p| p.0)),
         max_finite(pts.iter().map(|p| p.0)),
     ) else {
-        return Err(CliError::Numerical("no fitted α to plot".into()));
+        return Err(PlotError::Failed("no fitted α to plot".into()));
     };
     let refs = references();
     let color = PALETTE[0];

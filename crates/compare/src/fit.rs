@@ -10,7 +10,7 @@
 //!   no parameter fitted, with the model's floor z0 = 1/2 (a grain centre on the floor's mean
 //!   surface), and again with z0 alone chosen to minimize the bed's χ² (one parameter).
 
-use crate::report_bed::SimBed;
+use crate::bed::SimBed;
 use granhydro_closures::closure_by_name;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
