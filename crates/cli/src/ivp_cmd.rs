@@ -127,7 +127,19 @@ pub fn run(args: IvpArgs) -> Result<(), CliError> {
         )),
     })?;
     let seconds = started.elapsed().as_secs_f64();
-    match args.format {
+    print_run(problem, method, (rtol, atol), &r, seconds, args.format)
+}
+
+/// Prints one solve: its end state against the reference, mescd and the work counts.
+fn print_run(
+    problem: Problem,
+    method: Method,
+    (rtol, atol): (f64, f64),
+    r: &RunResult,
+    seconds: f64,
+    format: Format,
+) -> Result<(), CliError> {
+    match format {
         Format::Json => {
             let obj = serde_json::json!({
                 "problem": problem.name(),

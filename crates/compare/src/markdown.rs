@@ -3,7 +3,7 @@
 
 use crate::CompareError;
 use crate::bed::PACKING_FRACTION;
-use crate::bed::{SimBed, read_velocities};
+use crate::bed::{Bin, SimBed, read_velocities};
 use crate::fit::{BEST_FLOOR_RANGE, FittedGroup, PREDICTED_FLOOR, residual_counts};
 use crate::{Group, Report};
 use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
@@ -560,22 +560,23 @@ fn section_impact(md: &mut String, report: &Report) {
     md.push('\n');
 }
 
-/// Figures of the simulated profiles: T_z/T_x, the local Knudsen number and the pulls of the
-/// best closure's fit against height.
-fn section_profiles(
-    md: &mut String,
-    report: &Report,
-    figures: &mut Figures,
-) -> Result<(), CompareError> {
+/// The bins the report's figures show: above the floor's reach, with n* ≥
+/// [`MIN_FIGURE_DENSITY`].
+fn shown_bins(b: &SimBed) -> Vec<&Bin> {
+    b.bins
+        .iter()
+        .filter(|x| x.n >= MIN_FIGURE_DENSITY && x.z - 0.5 * b.bin_width >= b.floor_reach())
+        .collect()
+}
+
+/// Per bed, the series of the profile figures: T_z/T_x with its error, the local Knudsen
+/// number, and the temperature pulls of the bed's best closure.
+fn profile_series(report: &Report) -> (Vec<XySeries>, Vec<XySeries>, Vec<XySeries>) {
     let mut aniso = Vec::new();
     let mut kn = Vec::new();
     let mut pulls = Vec::new();
     for (g, i, b) in all_beds(report) {
-        let shown: Vec<_> = b
-            .bins
-            .iter()
-            .filter(|x| x.n >= MIN_FIGURE_DENSITY && x.z - 0.5 * b.bin_width >= b.floor_reach())
-            .collect();
+        let shown = shown_bins(b);
         aniso.push(XySeries {
             label: b.name.clone(),
             points: shown
@@ -615,6 +616,17 @@ fn section_profiles(
             });
         }
     }
+    (aniso, kn, pulls)
+}
+
+/// Figures of the simulated profiles: T_z/T_x, the local Knudsen number and the pulls of the
+/// best closure's fit against height.
+fn section_profiles(
+    md: &mut String,
+    report: &Report,
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
+    let (aniso, kn, pulls) = profile_series(report);
     let fig =
         |title: &str, y: &str, series: Vec<XySeries>, refs: Vec<(f64, String)>, range| XyFigure {
             title: title.into(),

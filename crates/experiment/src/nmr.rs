@@ -219,19 +219,7 @@ pub fn reduce_slice(
     dt_ms: Option<f64>,
     grain_diameter_mm: Option<f64>,
 ) -> Result<Reduced, ReduceError> {
-    if !(1..=4).contains(&order) {
-        return Err(ReduceError::Input(InvalidInput {
-            name: "order",
-            value: order as f64,
-            expected: "1 to 4 (terms up to q^(2 order))".into(),
-        }));
-    }
-    if let Some(dt) = dt_ms {
-        positive("dt-ms", dt)?;
-    }
-    if let Some(d) = grain_diameter_mm {
-        positive("grain-diameter-mm", d)?;
-    }
+    check_reduce_options(order, dt_ms, grain_diameter_mm)?;
     let line_of = |i: usize| slice.lines.get(i).copied().unwrap_or(0);
     let bad = |i: usize, column: &'static str, problem: String| ReduceError::Slice {
         v: slice.v,
@@ -313,9 +301,51 @@ pub fn reduce_slice(
             ),
         ));
     }
+    Ok(widths(
+        slice.v,
+        &r.covariance,
+        (c0, c1),
+        idx.len(),
+        dt_ms,
+        grain_diameter_mm,
+    ))
+}
+
+/// The options of [`reduce_slice`]: the order 1 to 4, a positive Δt and grain diameter.
+fn check_reduce_options(
+    order: usize,
+    dt_ms: Option<f64>,
+    grain_diameter_mm: Option<f64>,
+) -> Result<(), ReduceError> {
+    if !(1..=4).contains(&order) {
+        return Err(ReduceError::Input(InvalidInput {
+            name: "order",
+            value: order as f64,
+            expected: "1 to 4 (terms up to q^(2 order))".into(),
+        }));
+    }
+    if let Some(dt) = dt_ms {
+        positive("dt-ms", dt)?;
+    }
+    if let Some(d) = grain_diameter_mm {
+        positive("grain-diameter-mm", d)?;
+    }
+    Ok(())
+}
+
+/// A slice's reduction from its fitted c0 > 0 and c1 < 0 (with their covariance `cov`, c0
+/// first): the density n = c0, the RMS displacement Δu_rms = (-2 c1/c0)^{1/2} in mm and, with
+/// Δt and d, the temperature T* = (Δu_rms/Δt)²/(g d).
+fn widths(
+    v: f64,
+    cov: &DMatrix<f64>,
+    (c0, c1): (f64, f64),
+    points: usize,
+    dt_ms: Option<f64>,
+    grain_diameter_mm: Option<f64>,
+) -> Reduced {
     let du = (-2.0 * c1 / c0).sqrt();
     // Error propagation with the (c0, c1) covariance: ∂du/∂c0 = c1/(c0² du), ∂du/∂c1 = -1/(c0 du).
-    let cov = &r.covariance;
     let g = [c1 / (c0 * c0 * du), -1.0 / (c0 * du)];
     let var =
         g[0] * g[0] * cov[(0, 0)] + 2.0 * g[0] * g[1] * cov[(0, 1)] + g[1] * g[1] * cov[(1, 1)];
@@ -328,16 +358,16 @@ pub fn reduce_slice(
         }
         _ => (None, None),
     };
-    Ok(Reduced {
-        v: slice.v,
+    Reduced {
+        v,
         density: c0,
         density_err: cov[(0, 0)].max(0.0).sqrt(),
         du_rms_mm: du,
         du_rms_err_mm: du_err,
         temperature,
         temperature_err,
-        points: idx.len(),
-    })
+        points,
+    }
 }
 
 /// The propagator p(Δu) = (1/2π) ∫ h(q) e^{-i q Δu} dq of a slice on `du` (trapezoidal rule on

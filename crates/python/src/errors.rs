@@ -425,3 +425,17 @@ pub fn sweep_error(e: &SweepError) -> PyErr {
     };
     raise(true, e.to_string(), kind, fields)
 }
+
+/// A figure that was not drawn: data that cannot be drawn (or a build without plots) is an
+/// `InputError` of kind `plot`, a drawing that failed a `SolveError` of kind `plot`.
+pub fn plot_error(e: &granhydro_plot::PlotError) -> PyErr {
+    let is_input = !matches!(e, granhydro_plot::PlotError::Failed(_));
+    raise(is_input, e.to_string(), "plot", Vec::new())
+}
+
+/// A comparison that failed: bad report input is an `InputError`, a comparison that cannot be
+/// made from the outputs a `SolveError`; both of kind `report`.
+pub fn compare_error(e: &granhydro_compare::CompareError) -> PyErr {
+    let is_input = matches!(e, granhydro_compare::CompareError::Input(_));
+    raise(is_input, e.to_string(), "report", Vec::new())
+}

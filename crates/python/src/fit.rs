@@ -206,6 +206,15 @@ struct FitState {
 #[pyclass(name = "FitResult", module = "granhydro", frozen)]
 pub struct PyFitResult {
     inner: Arc<FitState>,
+    /// The study and the fit as fitted, for its figure; none for a result restored from a
+    /// pickle (its data sets are not pickled).
+    pub drawable: Option<Arc<Drawable>>,
+}
+
+/// What the fit figure draws: the study (its data sets) and the fit.
+pub struct Drawable {
+    pub study: Arc<Study>,
+    pub fit: StudyFit,
 }
 
 #[pymethods]
@@ -442,12 +451,18 @@ impl PyFitResult {
         let state: FitState = serde_json::from_str(text).map_err(input)?;
         Ok(PyFitResult {
             inner: Arc::new(state),
+            drawable: None,
         })
     }
 
-    fn new(study: &Study, f: StudyFit, seconds: f64) -> PyResult<PyFitResult> {
+    fn new(study: &Arc<Study>, f: StudyFit, seconds: f64) -> PyResult<PyFitResult> {
         let fitted = crate::closure::owned(f.fitted_closure.as_ref())?;
+        let drawable = Some(Arc::new(Drawable {
+            study: Arc::clone(study),
+            fit: f.clone(),
+        }));
         Ok(PyFitResult {
+            drawable,
             inner: Arc::new(FitState {
                 closure: f.closure,
                 fitted_closure: fitted,

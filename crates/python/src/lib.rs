@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 mod closure;
 mod convert;
 mod errors;
+mod figures;
 mod fit;
 mod profile;
 mod sweep;
@@ -68,6 +69,9 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::synth, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::_profiles_svg, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::_fit_svg, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::_report, m)?)?;
     m.add_function(wrap_pyfunction!(_from_state, m)?)?;
     Ok(())
 }

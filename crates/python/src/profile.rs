@@ -184,6 +184,13 @@ impl PyScene {
         self.inner.name.clone()
     }
 
+    /// The title line of `granhydro solve` and of its plot: "N60 G15: garzo-dufty (ε = 0.87,
+    /// pair correlation carnahan-starling), n_A* = 3.42, q0* = 3.4".
+    #[getter]
+    fn title(&self) -> String {
+        self.inner.title()
+    }
+
     /// The closure.
     #[getter]
     fn closure(&self) -> PyResult<PyClosure> {

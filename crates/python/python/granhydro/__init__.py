@@ -25,8 +25,10 @@ immutable, thread-safe and pickles.
 
 from __future__ import annotations
 
+import json
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+import tempfile
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -51,15 +53,20 @@ __all__ = [
     "Closure",
     "Coefficients",
     "Dataset",
+    "Figure",
     "FitResult",
     "InputError",
     "Profile",
+    "Report",
     "Scene",
     "SolveError",
     "Sweep",
     "SweepResult",
     "closures",
     "fit",
+    "plot_fit",
+    "plot_profiles",
+    "report",
     "solve",
     "sweep",
     "synth",
@@ -180,3 +187,118 @@ def sweep(source: Union[str, "os.PathLike[str]", None] = None, *, scene: Any = N
     return s.run(beds, threads)
 
 
+
+
+def _write_whole(path: Union[str, "os.PathLike[str]"], data: bytes) -> None:
+    """Writes ``data`` to ``path`` through a temporary file in the same directory renamed over
+    it, so that no half-written file is ever left behind."""
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".granhydro-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _size(size: Union[str, Tuple[int, int], None]) -> Optional[str]:
+    """A figure size as the CLI's ``WxH`` (a tuple ``(W, H)`` is accepted too)."""
+    if size is None or isinstance(size, str):
+        return size
+    width, height = size
+    return f"{int(width)}x{int(height)}"
+
+
+class Figure:
+    """An SVG figure, byte for byte the one the CLI draws from the same inputs. ``svg`` is the
+    document; ``save(path)`` writes it whole; notebooks show it inline."""
+
+    def __init__(self, svg: str) -> None:
+        self.svg = svg
+
+    def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
+        """Writes the SVG document to ``path`` (UTF-8, written whole or not at all)."""
+        _write_whole(path, self.svg.encode("utf-8"))
+
+    def _repr_svg_(self) -> str:
+        return self.svg
+
+    def __str__(self) -> str:
+        return self.svg
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Figure) and other.svg == self.svg
+
+    def __repr__(self) -> str:
+        return f"<granhydro.Figure: {len(self.svg)} characters of SVG>"
+
+
+def plot_profiles(profiles: Union[Profile, Sequence[Profile]], *, title: Optional[str] = None,
+                  labels: Optional[Sequence[str]] = None, z_max: Optional[float] = None,
+                  size: Union[str, Tuple[int, int], None] = None) -> Figure:
+    """The profile figure of ``granhydro solve --plot`` and ``compare --plot``: n*(z*) and
+    T*(z*) side by side, one curve per profile (labelled by its closure unless ``labels`` are
+    given), up to ``z_max`` in d (default: where 99.9 % of the grains lie, raised to show a
+    temperature inversion). ``title`` defaults to the first profile's closure; the CLI's title
+    for a scene is ``scene.title``. ``size`` is ``"WxH"`` or ``(W, H)`` in pixels (320–8000)."""
+    if isinstance(profiles, Profile):
+        profiles = [profiles]
+    profiles = list(profiles)
+    if title is None:
+        title = profiles[0].closure.name if profiles else ""
+    return Figure(_granhydro._profiles_svg(profiles, title,
+                                           None if labels is None else list(labels),
+                                           z_max, _size(size)))
+
+
+def plot_fit(results: Union[FitResult, Sequence[FitResult]], *,
+             size: Union[str, Tuple[int, int], None] = None) -> Figure:
+    """The figure of ``granhydro fit --plot``: per data set the data with their error bars,
+    every fitted model and the residuals (data − model)/σ. ``results`` come from one
+    :func:`fit` call (``fit(study, closures=[...])`` fits several closures to one study)."""
+    if isinstance(results, FitResult):
+        results = [results]
+    return Figure(_granhydro._fit_svg(list(results), _size(size)))
+
+
+class Report:
+    """The theory comparison against the event-driven simulation, as ``granhydro report``
+    writes it: ``json`` (the contents of ``report.json`` as a dict), ``markdown`` (REPORT.md),
+    ``figures`` (name → :class:`Figure`, the files under ``figures/``), ``files`` (every output
+    file, path relative to the output directory → bytes, ``fits/GROUP/*`` included) and
+    ``save(directory)``."""
+
+    def __init__(self, files: Sequence[Tuple[str, bytes]]) -> None:
+        self.files: Dict[str, bytes] = {path: bytes(data) for path, data in files}
+        self.json: Dict[str, Any] = json.loads(self.files["report.json"].decode("utf-8"))
+        self.markdown: str = self.files["REPORT.md"].decode("utf-8")
+        self.figures: Dict[str, Figure] = {
+            path[len("figures/"):]: Figure(data.decode("utf-8"))
+            for path, data in self.files.items() if path.startswith("figures/")
+        }
+
+    def save(self, directory: Union[str, "os.PathLike[str]"]) -> None:
+        """Writes every output file under ``directory`` (created if missing), each written
+        whole."""
+        root = os.fspath(directory)
+        for path, data in self.files.items():
+            target = os.path.join(root, *path.split("/"))
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            _write_whole(target, data)
+
+    def __repr__(self) -> str:
+        groups = [g.get("name") for g in self.json.get("groups", [])]
+        return (f"<granhydro.Report: groups {groups}, {len(self.figures)} figures, "
+                f"{len(self.files)} files>")
+
+
+def report(config: Union[str, "os.PathLike[str]"]) -> Report:
+    """Runs the theory comparison of a report file (``granhydro report CONFIG``: the heights a
+    fit takes, joint fits of every closure with ε free and fixed, predictions from the
+    simulated heat input, REPORT.md, its figures and report.json) with the GIL released, and
+    returns it as a :class:`Report` (nothing is written; ``.save(directory)`` writes it)."""
+    return Report(_granhydro._report(os.fspath(config)))
