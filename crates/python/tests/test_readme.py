@@ -14,10 +14,10 @@ def python_blocks():
 
 
 def test_the_section_has_its_examples():
-    assert len(python_blocks()) == 2
+    assert len(python_blocks()) == 3
 
 
-@pytest.mark.parametrize("index", [0, 1])
+@pytest.mark.parametrize("index", [0, 1, 2])
 def test_readme_python_block(index, monkeypatch, capsys):
     pytest.importorskip("distributed")
     monkeypatch.chdir(REPO)
