@@ -183,3 +183,75 @@ fn a_group_of_beds_with_different_restitutions_is_refused() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("same true ε"), "{err}");
 }
+
+/// A report file on the committed simulation outputs of one bed (the dilute N = 20 bed, the
+/// quickest to fit), with `extra` lines at the top and groups `groups`.
+fn committed_report(dir: &Path, extra: &str, group: &str) -> PathBuf {
+    let src = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/report");
+    let path = dir.join("report.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "simulations = \"{src}/sim\"\ndata = \"{src}/data\"\nclosures = [\"garzo-dufty\"]\n\
+             {extra}[[group]]\nname = \"{group}\"\nbeds = [\"n20g15\"]\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// Issue 31, item 2: a group name that is no plain file name would put the study files
+/// outside `--output`: refused (exit 2) before anything is written.
+#[test]
+fn report_group_names_must_be_plain_file_names() {
+    let dir = tmp_dir("names");
+    for name in ["../../../escape", "/tmp/abs", "", ".."] {
+        let spec = committed_report(&dir, "", name);
+        let (code, _, err) = granhydro(&["report", spec.to_str().unwrap()]);
+        assert_eq!(code, 2, "{name:?}: {err}");
+        assert!(err.contains("plain file name"), "{name:?}: {err}");
+        assert!(!dir.join("fits").exists(), "{name:?}: fits/ was written");
+        assert!(!dir.join("REPORT.md").exists());
+    }
+}
+
+/// Issue 31, item 3: the notes file is an input, so a report whose REPORT.md would overwrite
+/// it is refused; and every output is checked before any is written (a read-only REPORT.md
+/// leaves no fits/ or figures/ behind).
+#[test]
+fn report_checks_every_output_before_writing_and_never_overwrites_an_input() {
+    let dir = tmp_dir("inputs");
+    std::fs::write(dir.join("REPORT.md"), "# notes by hand\n").unwrap();
+    let spec = committed_report(&dir, "notes = \"REPORT.md\"\n", "g");
+    let (code, _, err) = granhydro(&["report", spec.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is an input of this command"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("REPORT.md")).unwrap(),
+        "# notes by hand\n"
+    );
+    assert!(!dir.join("report.json").exists() && !dir.join("figures/fit-g.svg").exists());
+
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tmp_dir("readonly");
+        let spec = committed_report(&dir, "", "g");
+        let md = dir.join("REPORT.md");
+        std::fs::write(&md, "old\n").unwrap();
+        std::fs::set_permissions(&md, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let (code, _, err) = granhydro(&["report", spec.to_str().unwrap()]);
+        assert_eq!(code, 2, "{err}");
+        assert_eq!(std::fs::read_to_string(&md).unwrap(), "old\n");
+        assert!(
+            !dir.join("report.json").exists(),
+            "report.json was written: {err}"
+        );
+        assert!(
+            !dir.join("fits/g/study.toml").exists(),
+            "fits/ was written: {err}"
+        );
+        let figures = std::fs::read_dir(dir.join("figures")).map_or(0, |d| d.count());
+        assert_eq!(figures, 0, "figures were written: {err}");
+    }
+}
