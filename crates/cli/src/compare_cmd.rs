@@ -103,13 +103,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
                     .map(|p| profile_curve(r.name.to_string(), p, z_max))
             })
             .collect();
-        let title = format!(
-            "{}: n_A* = {}, {}, ε = {}",
-            scene.label(),
-            granhydro_integrator::short_number(scene.bed.area_density()),
-            scene.bed.drive().describe(),
-            scene.closure.restitution()
-        );
+        let title = heading(&scene);
         write_atomic(
             path,
             profiles_svg(&title, &curves, args.plot_size)?.as_bytes(),
@@ -142,15 +136,21 @@ struct Outcome {
     seconds: f64,
 }
 
-/// The text table: one row per closure.
-fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
-    out!(
+/// The heading of the table and the title of the plot: "N60 G15: n_A* = 3.42, q0* = 3.4, ε =
+/// 0.87" (the bed shared by every closure compared).
+fn heading(scene: &Scene) -> String {
+    format!(
         "{}: n_A* = {}, {}, ε = {}",
         scene.label(),
         granhydro_integrator::short_number(scene.bed.area_density()),
         scene.bed.drive().describe(),
         scene.closure.restitution()
-    );
+    )
+}
+
+/// The text table: one row per closure.
+fn print_table(scene: &Scene, results: &[Outcome]) -> Result<(), CliError> {
+    out!("{}", heading(scene));
     out!(
         "{:<24} {:>9} {:>9} {:>9} {:>13} {:>8} {:>9} {:>8} {:>8} {:>9} {:>8}",
         "closure",
