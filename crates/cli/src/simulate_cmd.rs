@@ -128,8 +128,9 @@ fn start(spec: &SimSpec, checkpoint: Option<&Path>) -> Result<Simulation, CliErr
 }
 
 /// The files `simulate` writes into its output directory.
-const OUTPUT_FILES: [&str; 5] = [
+const OUTPUT_FILES: [&str; 6] = [
     "profile.csv",
+    "phases.csv",
     "velocities.csv",
     "nmr_z.csv",
     "nmr_x.csv",
@@ -218,6 +219,17 @@ fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError
     if let Some(g) = &s.gas {
         v["gas"] = serde_json::to_value(g).map_err(|e| CliError::Numerical(e.to_string()))?;
     }
+    if let Some(ph) = &r.phases {
+        let harmonic = ph.com_harmonic();
+        v["phases"] = serde_json::json!({
+            "bins": ph.phases,
+            "period": ph.period,
+            "center_of_mass": ph.center_of_mass,
+            "center_of_mass_err": ph.center_of_mass_err,
+            "com_amplitude": harmonic.map(|h| h.0),
+            "com_phase_lag": harmonic.map(|h| h.1),
+        });
+    }
     Ok(v)
 }
 
@@ -278,7 +290,11 @@ fn print_text(r: &Results) -> Result<(), CliError> {
 /// Writes the output files into `dir`.
 fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result<(), CliError> {
     if let Some(p) = &r.profiles {
-        write_atomic(&dir.join("profile.csv"), profile_csv(p).as_bytes())?;
+        let text = profile_csv(p, r.phases.as_ref());
+        write_atomic(&dir.join("profile.csv"), text.as_bytes())?;
+    }
+    if let Some(ph) = &r.phases {
+        write_atomic(&dir.join("phases.csv"), phases_csv(ph).as_bytes())?;
     }
     if let Some(h) = &r.histograms {
         write_atomic(&dir.join("velocities.csv"), velocities_csv(h).as_bytes())?;
@@ -297,10 +313,18 @@ fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result
 }
 
 /// The profile in the fit's data format: z, n, T_z, T_x and their errors (`T_err` of T, which
-/// the fit uses; `T_z_err` and `T_x_err` of the components); bins without a temperature (no
-/// grain sampled) or without an error are left out.
-fn profile_csv(p: &granhydro_sim::Profiles) -> String {
-    let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err\n");
+/// the fit uses; `T_z_err` and `T_x_err` of the components), and on a vibrating floor the
+/// thermal temperatures T_z_th, T_th and their errors (`granhydro_sim::PhaseProfiles`); bins
+/// without a temperature (no grain sampled) or without an error are left out.
+fn profile_csv(
+    p: &granhydro_sim::Profiles,
+    phases: Option<&granhydro_sim::PhaseProfiles>,
+) -> String {
+    let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err");
+    if phases.is_some() {
+        out.push_str(",T_z_th,T_th,T_z_th_err,T_th_err");
+    }
+    out.push('\n');
     for i in 0..p.z.len() {
         let (Some(tz), Some(tx), Some(ne), Some(te), Some(tze), Some(txe)) = (
             p.t_z[i],
@@ -312,13 +336,62 @@ fn profile_csv(p: &granhydro_sim::Profiles) -> String {
         ) else {
             continue;
         };
-        if ne > 0.0 && te > 0.0 {
-            let _ = writeln!(
-                out,
-                "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e},{:.3e},{:.3e}",
-                p.z[i], p.n[i], tz, tx, ne, te, tze, txe
-            );
+        if !(ne > 0.0 && te > 0.0) {
+            continue;
         }
+        let thermal = match phases {
+            None => String::new(),
+            Some(ph) => match thermal_at(ph, i, p.z[i]) {
+                Some(t) => t,
+                None => continue,
+            },
+        };
+        let _ = writeln!(
+            out,
+            "{:.6},{:.8e},{:.8e},{:.8e},{:.3e},{:.3e},{:.3e},{:.3e}{thermal}",
+            p.z[i], p.n[i], tz, tx, ne, te, tze, txe
+        );
+    }
+    out
+}
+
+/// The thermal columns of height bin `i` (at `z`: the phase sums share the profile's bins), or
+/// `None` where a temperature or an error is missing.
+fn thermal_at(ph: &granhydro_sim::PhaseProfiles, i: usize, z: f64) -> Option<String> {
+    if ph.z.get(i).is_none_or(|zi| (zi - z).abs() > 1e-9) {
+        return None;
+    }
+    let t = ph.thermal[i]?;
+    Some(format!(
+        ",{:.8e},{:.8e},{:.3e},{:.3e}",
+        t.t_z_th, t.t_th, t.t_z_th_err?, t.t_th_err?
+    ))
+}
+
+/// The phase-resolved profile, one row per (height bin, phase bin) with grains: phase in
+/// cycles of the floor's period (0: the floor at its mean height moving up), n and u_z with
+/// their block errors, T_z = ⟨v_z²⟩ − u_z² and T_x in the cell, the grain-samples (the centre
+/// of mass per phase bin is in summary.json, `phases`).
+fn phases_csv(ph: &granhydro_sim::PhaseProfiles) -> String {
+    let mut out = String::from(
+        "z [d],phase [cycles],n [d^-3],n_err,u_z [(g d)^(1/2)],u_z_err,T_z [m g d],T_x [m g d],samples\n",
+    );
+    let cell =
+        |x: Option<f64>, digits: usize| x.map_or(String::new(), |v| format!("{v:.digits$e}"));
+    for c in ph.cells.iter().filter(|c| c.samples > 0.0) {
+        let _ = writeln!(
+            out,
+            "{:.6},{:.6},{:.8e},{},{},{},{},{},{}",
+            c.z,
+            c.phase,
+            c.n,
+            cell(c.n_err, 3),
+            cell(c.u_z, 8),
+            cell(c.u_z_err, 3),
+            cell(c.t_z, 8),
+            cell(c.t_x, 8),
+            c.samples
+        );
     }
     out
 }

@@ -107,7 +107,9 @@ pub mod sim;
 pub mod spec;
 pub mod walls;
 
-pub use observe::{NmrSignal, Profiles, SeriesPoint, VelocityHistograms};
+pub use observe::{
+    NmrSignal, PhaseCell, PhaseProfiles, Profiles, SeriesPoint, ThermalBin, VelocityHistograms,
+};
 pub use sim::{
     BedBalance, Checkpoint, CheckpointError, Dissipation, GasState, Progress, Results,
     ResultsError, SimError, Simulation, Summary,

@@ -18,6 +18,8 @@ fn run(seed: u64) -> RunSpec {
         blocks: None,
         initial_temperature: None,
         check_overlaps: None,
+        phase_bins: None,
+        sampling: None,
     }
 }
 

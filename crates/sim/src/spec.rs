@@ -178,6 +178,33 @@ pub struct RunSpec {
     pub initial_temperature: Option<f64>,
     /// Check every collision for overlaps with the colliding grains' neighbours (slow).
     pub check_overlaps: Option<bool>,
+    /// Phase bins of the floor's period for the phase-resolved profiles (bed on a vibrating
+    /// floor; default [`DEFAULT_PHASE_BINS`], at most [`MAX_PHASE_BINS`]).
+    pub phase_bins: Option<usize>,
+    /// When samples are taken: `spread` (default for a bed) or `regular` (the cube's default).
+    pub sampling: Option<Sampling>,
+}
+
+/// Phase bins of the phase-resolved profiles unless the spec says otherwise.
+pub const DEFAULT_PHASE_BINS: usize = 20;
+/// Most phase bins a spec may ask for.
+pub const MAX_PHASE_BINS: usize = 1000;
+
+/// The golden ratio's fractional part, (√5 − 1)/2: the step of the Weyl sequence that spreads
+/// the sampling instants over the floor's phases.
+const GOLDEN: f64 = 0.618_033_988_749_894_9;
+
+/// When the profiles and the time series are sampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sampling {
+    /// At t_k = k Δ. With Δ a divisor of the floor's period (1 ms at 50 Hz) every sample falls
+    /// on the same few phases, so a time average over them is not the average over the cycle.
+    Regular,
+    /// At t_k = (k + w_k) Δ with w_k = frac(k (√5 − 1)/2), a Weyl sequence: still one sample per
+    /// interval Δ and increasing in k, but its phases are equidistributed over any period
+    /// (Weyl's theorem), so a time average is the cycle average whatever Δ is.
+    Spread,
 }
 
 /// `[histograms]`.
@@ -346,6 +373,21 @@ pub struct RunConfig {
     pub initial_temperature: f64,
     /// Overlap checks on.
     pub check_overlaps: bool,
+    /// Phase bins of the phase-resolved profiles.
+    pub phase_bins: usize,
+    /// When samples are taken.
+    pub sampling: Sampling,
+}
+
+impl RunConfig {
+    /// The time of sample k (k = 0, 1, …), by [`RunConfig::sampling`].
+    pub fn sample_time(&self, k: u64) -> f64 {
+        let offset = match self.sampling {
+            Sampling::Regular => 0.0,
+            Sampling::Spread => (k as f64 * GOLDEN).fract(),
+        };
+        (k as f64 + offset) * self.sample_interval
+    }
 }
 
 /// Velocity-histogram settings, internal units.
@@ -563,6 +605,7 @@ impl SimSpec {
             duration,
             (sample_interval, "run.sample_interval"),
             tc,
+            Sampling::Regular,
         )
     }
 
@@ -573,9 +616,18 @@ impl SimSpec {
         duration: f64,
         sample: (f64, &'static str),
         tc: f64,
+        default_sampling: Sampling,
     ) -> Result<RunConfig, SpecError> {
         let (sample_interval, sample_field) = sample;
         let r = &self.run;
+        let phase_bins = r.phase_bins.unwrap_or(DEFAULT_PHASE_BINS);
+        if !(1..=MAX_PHASE_BINS).contains(&phase_bins) {
+            return Err(invalid(
+                "run.phase_bins",
+                phase_bins,
+                "between 1 and 1000 (bins of the floor's period)",
+            ));
+        }
         let blocks = r.blocks.unwrap_or(10);
         if !(2..=100_000).contains(&blocks) {
             return Err(invalid("run.blocks", blocks, "between 2 and 100000"));
@@ -607,6 +659,8 @@ impl SimSpec {
                 r.initial_temperature.unwrap_or(1.0),
             )?,
             check_overlaps: r.check_overlaps.unwrap_or(false),
+            phase_bins,
+            sampling: r.sampling.unwrap_or(default_sampling),
         })
     }
 
@@ -685,6 +739,7 @@ impl SimSpec {
             duration / t,
             (sample / t, "run.sample_interval_s"),
             tc / t,
+            Sampling::Spread,
         )
     }
 
@@ -992,5 +1047,68 @@ seed = 1
         assert!(matches!(e, SpecError::Unused { .. }), "{e}");
         let e = error_of(&text.replace("particles = 1000", "particles = 5"));
         assert!(e.to_string().contains("at least 3 d"), "{e}");
+    }
+
+    fn schedule(interval: f64, sampling: Sampling) -> RunConfig {
+        RunConfig {
+            warmup: 0.0,
+            duration: 1.0,
+            sample_interval: interval,
+            bin_width: 0.25,
+            seed: 1,
+            collapse_time: None,
+            blocks: 10,
+            initial_temperature: 1.0,
+            check_overlaps: false,
+            phase_bins: DEFAULT_PHASE_BINS,
+            sampling,
+        }
+    }
+
+    /// The time average over the samples of a phase-locked quantity f(φ) (a narrow peak inside
+    /// the first twentieth of the period, where a sampling interval of T/20 lands every time).
+    fn sampled_average(run: &RunConfig, period: f64, samples: u64) -> f64 {
+        let f = |phase: f64| (-((phase - 0.01) / 0.01).powi(2)).exp();
+        let sum: f64 = (0..samples)
+            .map(|k| f((run.sample_time(k) / period).rem_euclid(1.0)))
+            .sum();
+        sum / samples as f64
+    }
+
+    /// Issue 29: samples taken every T/20 (1 ms at 50 Hz) see 20 phases only, so a time
+    /// average of a phase-locked quantity depends on where they land; spread samples see the
+    /// cycle average whatever the interval.
+    #[test]
+    fn spread_sampling_averages_over_the_cycle_whatever_the_interval() {
+        let period = 20.0;
+        // the cycle average of f: ∫ exp(-((φ - 0.01)/0.01)²) dφ over [0, 1)
+        let exact = 0.01 * std::f64::consts::PI.sqrt() * 0.5 * (1.0 + libm_erf(1.0));
+        let locked = sampled_average(&schedule(1.0, Sampling::Regular), period, 200_000);
+        // every locked sample lands at phase 0 (f = e^-1) or where f vanishes: 12.6 % high
+        assert!((locked / exact - 1.0).abs() > 0.1, "{locked} vs {exact}");
+        for interval in [1.0, 0.7, 2.5, period / 3.0] {
+            let spread = sampled_average(&schedule(interval, Sampling::Spread), period, 200_000);
+            assert!(
+                (spread / exact - 1.0).abs() < 5e-3,
+                "interval {interval}: {spread} vs {exact}"
+            );
+        }
+        // one sample per interval, in order
+        let run = schedule(1.0, Sampling::Spread);
+        for k in 0..10_000 {
+            let (a, b) = (run.sample_time(k), run.sample_time(k + 1));
+            assert!(a >= k as f64 && a < (k + 1) as f64 && b > a, "{k}: {a} {b}");
+        }
+    }
+
+    /// erf by its continued-fraction-free series (enough for x = 1 to 1e-15).
+    fn libm_erf(x: f64) -> f64 {
+        let mut term = x;
+        let mut sum = x;
+        for n in 1..60 {
+            term *= -x * x / n as f64;
+            sum += term / (2 * n + 1) as f64;
+        }
+        2.0 / std::f64::consts::PI.sqrt() * sum
     }
 }

@@ -7,6 +7,7 @@
 pub mod blocks;
 pub mod histograms;
 pub mod nmr;
+pub mod phases;
 pub mod profiles;
 
 use crate::dynamics::{Dynamics, Particle};
@@ -14,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 pub use histograms::{HistogramSlice, VelocityHistograms};
 pub use nmr::{NmrSignal, NmrSlice};
+pub use phases::{PhaseCell, PhaseProfiles, ThermalBin};
 pub use profiles::Profiles;
 
 /// Collision sums over the measuring window (per unit grain mass; internal units).
@@ -129,6 +131,9 @@ pub struct Observer {
     pub temperature_sum: f64,
     /// Profile sums (bed).
     pub profiles: Option<profiles::ProfileSums>,
+    /// Phase-resolved sums (bed on a periodic floor; absent in checkpoints made before them).
+    #[serde(default)]
+    pub phases: Option<phases::PhaseSums>,
     /// Histogram counts (bed).
     pub histograms: Option<histograms::HistogramSums>,
     /// NMR sums (bed, if asked for).
@@ -150,15 +155,23 @@ impl Observer {
         if let Some(p) = self.profiles.as_mut() {
             p.begin_sample(t);
         }
+        let mut z_sum = 0.0;
         for q in particles {
             let r = dynamics.position_at(q, t);
             let v = dynamics.velocity_at(q, t);
+            z_sum += r[2];
             if let Some(p) = self.profiles.as_mut() {
+                p.add(t, r[2], v);
+            }
+            if let Some(p) = self.phases.as_mut() {
                 p.add(t, r[2], v);
             }
             if let Some(h) = self.histograms.as_mut() {
                 h.add(r[2], v);
             }
+        }
+        if let Some(p) = self.phases.as_mut() {
+            p.begin_sample(t, z_sum / particles.len().max(1) as f64);
         }
     }
 }

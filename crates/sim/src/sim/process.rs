@@ -3,7 +3,9 @@
 
 use super::{EventKind, SimError, Simulation};
 use crate::cells::{Crossing, NeighbourCell};
-use crate::observe::{WindowStart, histograms::HistogramSums, nmr::NmrSums, profiles::ProfileSums};
+use crate::observe::{
+    WindowStart, histograms::HistogramSums, nmr::NmrSums, phases::PhaseSums, profiles::ProfileSums,
+};
 use crate::pair;
 use crate::spec::Geometry;
 use crate::walls::{Cylinder, bounce};
@@ -240,10 +242,7 @@ impl Simulation {
         if self.observer.window.is_none() {
             events[0] = Some((run.warmup, GlobalKind::MeasureStart));
         }
-        events[1] = Some((
-            self.state.next_sample as f64 * run.sample_interval,
-            GlobalKind::Sample,
-        ));
+        events[1] = Some((run.sample_time(self.state.next_sample), GlobalKind::Sample));
         if let (Some(_), Some(nmr)) = (self.observer.window, self.config.nmr) {
             events[2] = Some((
                 run.warmup + self.state.next_snapshot as f64 * nmr.interval,
@@ -317,6 +316,9 @@ impl Simulation {
             let z_min = 0.5 - waveform.amplitude();
             let h = &self.config.histograms;
             o.profiles = Some(ProfileSums::new(run.bin_width, z_min, t, block));
+            o.phases = waveform.period().map(|period| {
+                PhaseSums::new(run.bin_width, z_min, period, run.phase_bins, t, block)
+            });
             o.histograms = Some(HistogramSums::new(
                 h.slice_width,
                 z_min,

@@ -5,7 +5,7 @@
 
 use super::Simulation;
 use crate::observe::{
-    NmrSignal, Profiles, SeriesPoint, Tally, VelocityHistograms, WindowStart, totals,
+    NmrSignal, PhaseProfiles, Profiles, SeriesPoint, Tally, VelocityHistograms, WindowStart, totals,
 };
 use crate::spec::{Config, Geometry, SiUnits};
 use serde::Serialize;
@@ -160,6 +160,8 @@ pub struct Results {
     pub summary: Summary,
     /// Height profiles (bed).
     pub profiles: Option<Profiles>,
+    /// Phase-resolved profiles and the thermal temperatures (bed on a vibrating floor).
+    pub phases: Option<PhaseProfiles>,
     /// Velocity histograms (bed).
     pub histograms: Option<VelocityHistograms>,
     /// Virtual NMR (bed, if asked for).
@@ -223,7 +225,7 @@ impl Simulation {
             return Err(not_measured);
         }
         let o = &self.observer;
-        let (bed, gas, profiles) = match self.config.geometry {
+        let (bed, gas, profiles, phases) = match self.config.geometry {
             Geometry::Bed {
                 density_area,
                 density_diameter,
@@ -232,8 +234,9 @@ impl Simulation {
                 Some(self.bed_balance(&window, density_area, density_diameter)),
                 None,
                 o.profiles.as_ref().map(|p| p.finish(now, density_area)),
+                o.phases.as_ref().map(|p| p.finish(now, density_area)),
             ),
-            Geometry::Cube { width } => (None, Some(self.gas_state(dt, width)), None),
+            Geometry::Cube { width } => (None, Some(self.gas_state(dt, width)), None, None),
         };
         Ok(Results {
             summary: Summary {
@@ -249,6 +252,7 @@ impl Simulation {
                 max_overlap: self.state.max_overlap,
             },
             profiles,
+            phases,
             histograms: o.histograms.as_ref().map(|h| h.finish()),
             nmr: o.nmr.as_ref().map(|n| n.finish(now)),
             series: o.series.clone(),
