@@ -20,13 +20,16 @@ run() { # NAME SPEC [ARGS...]
   granhydro simulate "$spec" --output "$dir" "$@" --format json >/dev/null
   trim "$dir"
 }
-# Keeps the committed cache small: the velocity distributions and the NMR signal of slices
-# starting below 12 d only (the report uses no higher ones), and no horizontal NMR signal.
+# Keeps the committed cache small: the velocity distributions, the phase-resolved table and the
+# NMR signal of slices starting below 12 d only (the report uses no higher ones), and no
+# horizontal NMR signal.
 trim() {
   local dir=$1 mm
   mm=$(awk -F' = ' '/^grain_diameter_mm/ {print 12 * $2}' "$spec")
   awk -F, 'NR == 1 || $1 + 0 < 12' "$dir/velocities.csv" > "$dir/velocities.tmp"
   mv "$dir/velocities.tmp" "$dir/velocities.csv"
+  awk -F, 'NR == 1 || $1 + 0 < 12' "$dir/phases.csv" > "$dir/phases.tmp"
+  mv "$dir/phases.tmp" "$dir/phases.csv"
   awk -F, -v top="$mm" 'NR == 1 || $1 + 0 < top' "$dir/nmr_z.csv" > "$dir/nmr_z.tmp"
   mv "$dir/nmr_z.tmp" "$dir/nmr_z.csv"
   rm -f "$dir/nmr_x.csv"
