@@ -58,6 +58,31 @@ pub struct Bin {
     pub column_mass: f64,
     /// Local Knudsen number (`None` where eq. (B1) is undefined: n* at or above n0*).
     pub knudsen: Option<f64>,
+    /// The thermal T_z,th (the variance of v_z about its phase-locked mean over the floor's
+    /// cycle, `granhydro_sim::PhaseProfiles`) with its block error, and the block error of
+    /// T_th = T_z,th/3 + 2T_x/3; `None` in outputs made before the phase-resolved profiles.
+    pub thermal: Option<Thermal>,
+}
+
+/// The thermal temperatures of a bin (m g d).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thermal {
+    /// T_z,th and its block error.
+    pub t_z: f64,
+    pub t_z_err: f64,
+    /// The block error of T_th.
+    pub t_err: f64,
+}
+
+/// Which temperature the comparison takes from the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Observable {
+    /// T = T_z/3 + 2T_x/3 with the all-phase T_z = m⟨v_z²⟩ at a fixed height: the phase-locked
+    /// motion of the bed (its compression wave, its rigid oscillation) included.
+    AllPhase,
+    /// T_th = T_z,th/3 + 2T_x/3: the phase-locked motion removed, the temperature the steady
+    /// theory describes.
+    Thermal,
 }
 
 impl Bin {
@@ -208,6 +233,22 @@ impl SimBed {
         out
     }
 
+    /// The bed as the comparison sees it with `observable`: for [`Observable::Thermal`] every
+    /// bin's T_z and its errors replaced by the thermal ones (T_x is unchanged: the bed has no
+    /// horizontal mean flow), or `None` where a bin has no thermal temperature.
+    pub fn observed(&self, observable: Observable) -> Option<SimBed> {
+        let mut bed = self.clone();
+        if observable == Observable::Thermal {
+            for b in &mut bed.bins {
+                let th = b.thermal?;
+                b.t_z = th.t_z;
+                b.t_z_err = th.t_z_err;
+                b.t_err = th.t_err;
+            }
+        }
+        Some(bed)
+    }
+
     /// The fitted bins as a data file in the format `granhydro fit` reads.
     pub fn fit_csv(&self, bins: &[usize]) -> String {
         let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err\n");
@@ -229,8 +270,8 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CompareError> {
     let names = [
         "z", "n", "T_z", "T_x", "n_err", "T_err", "T_z_err", "T_x_err",
     ];
-    let t =
-        Table::parse(&text, &file, &names, &[]).map_err(|e| CompareError::Input(e.to_string()))?;
+    let t = Table::parse(&text, &file, &names, &THERMAL_COLUMNS)
+        .map_err(|e| CompareError::Input(e.to_string()))?;
     let mut bins: Vec<Bin> = (0..t.rows())
         .map(|r| Bin {
             z: t.get(r, "z"),
@@ -243,6 +284,7 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CompareError> {
             t_x_err: t.get(r, "T_x_err"),
             column_mass: 0.0,
             knudsen: None,
+            thermal: thermal_of(&t, r),
         })
         .collect();
     let increasing = |w: &[Bin]| w[1].z.partial_cmp(&w[0].z) == Some(std::cmp::Ordering::Greater);
@@ -261,6 +303,18 @@ fn read_profile(path: &Path) -> Result<Vec<Bin>, CompareError> {
         b.knudsen = knudsen_number(b.n, b.column_mass, PACKING_FRACTION).ok();
     }
     Ok(bins)
+}
+
+/// The thermal columns of `profile.csv` (written by `simulate` on a vibrating floor).
+const THERMAL_COLUMNS: [&str; 3] = ["T_z_th", "T_z_th_err", "T_th_err"];
+
+/// Row `r`'s thermal temperatures, where the file has them.
+fn thermal_of(t: &Table, r: usize) -> Option<Thermal> {
+    THERMAL_COLUMNS.iter().all(|c| t.has(c)).then(|| Thermal {
+        t_z: t.get(r, THERMAL_COLUMNS[0]),
+        t_z_err: t.get(r, THERMAL_COLUMNS[1]),
+        t_err: t.get(r, THERMAL_COLUMNS[2]),
+    })
 }
 
 /// The floor's state from `summary.json`.

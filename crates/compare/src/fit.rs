@@ -14,7 +14,8 @@ use crate::bed::SimBed;
 use granhydro_closures::closure_by_name;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
-use granhydro_integrator::{Bed, Drive};
+use granhydro_fit::synth::model_at;
+use granhydro_integrator::{Bed, Drive, ProfileOptions, solve};
 use granhydro_lsq::Model;
 
 /// The variants of the height rule the report tries: (lower cut above the floor's reach in d,
@@ -221,6 +222,50 @@ pub fn predict(study: &Study, name: &str, beds: &[SimBed]) -> Vec<Result<Predict
             })
         })
         .collect()
+}
+
+/// How far a prediction with nothing fitted lies from a simulated bed: the RMS relative
+/// deviation of n and of T over the fitted heights (0.05 is 5 %).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredictionError {
+    /// (Σ_i ((n_model − n_i)/n_i)² / M)^{1/2} over the M fitted heights.
+    pub rms_n: f64,
+    /// The same for T (the bed's observable: all-phase T or thermal T_th).
+    pub rms_t: f64,
+}
+
+/// The prediction error of closure `name` (built like the study's closure `base`, at its ε:
+/// the true one) for `bed` over its heights `bins`: the profile solved from the bed's n_A* and
+/// simulated q0* at tolerance 1e-10, compared at z − [`PREDICTED_FLOOR`] (no parameter
+/// fitted).
+pub fn prediction_error(
+    name: &str,
+    base: &dyn granhydro_closures::Closure,
+    bed: &SimBed,
+    bins: &[usize],
+) -> Result<PredictionError, String> {
+    let closure = granhydro_closures::closure_like(name, base).map_err(|e| e.to_string())?;
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let profile = solve(
+        closure.as_ref(),
+        bed.area_density(),
+        bed.floor.heat_input,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
+    let (mut sn, mut st) = (0.0, 0.0);
+    for &i in bins {
+        let b = &bed.bins[i];
+        let (n, t) = model_at(&profile, b.z, PREDICTED_FLOOR)
+            .ok_or_else(|| format!("no model value at z = {} d", b.z))?;
+        sn += ((n - b.n) / b.n).powi(2);
+        st += ((t - b.temperature()) / b.temperature()).powi(2);
+    }
+    let m = bins.len().max(1) as f64;
+    Ok(PredictionError {
+        rms_n: (sn / m).sqrt(),
+        rms_t: (st / m).sqrt(),
+    })
 }
 
 /// The minimum of f on [a, b] by golden-section search to 1e-4 (f unimodal there; a bed's χ²

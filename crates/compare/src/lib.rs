@@ -50,9 +50,12 @@ pub mod bed;
 pub mod fit;
 pub mod markdown;
 mod spec;
+mod thermal;
 
-pub use bed::{Bin, FloorState, PACKING_FRACTION, SimBed, VelocitySlice, read_summary};
-pub use fit::{ClosureFit, FittedGroup, Predicted, VariantFit, VariantResult};
+pub use bed::{
+    Bin, FloorState, Observable, PACKING_FRACTION, SimBed, Thermal, VelocitySlice, read_summary,
+};
+pub use fit::{ClosureFit, FittedGroup, Predicted, PredictionError, VariantFit, VariantResult};
 pub use spec::{GroupSpec, ReportSpec};
 
 use granhydro_fit::data::ProfileData;
@@ -108,11 +111,30 @@ pub struct Group {
     pub fits_fixed: Vec<ClosureFit>,
     /// Per closure, per bed: the prediction from the simulated heat input.
     pub predictions: Vec<Vec<Result<Predicted, String>>>,
+    /// Per closure, per bed: the same prediction's RMS relative deviations of n and T over the
+    /// bed's fitted heights.
+    pub prediction_errors: Vec<Vec<Result<PredictionError, String>>>,
     /// The joint fits under other height rules.
     pub variants: Vec<VariantFit>,
-    /// The files `granhydro fit` reproduces the fits from, under `fits/NAME/`: (file name,
+    /// Which temperature of the simulation the fits take.
+    pub observable: Observable,
+    /// Where the study files go, relative to the report's directory: `fits/NAME` (all-phase
+    /// temperature) or `fits/NAME/thermal`.
+    pub fits_dir: PathBuf,
+    /// The files `granhydro fit` reproduces the fits from, under `fits_dir`: (file name,
     /// text): each bed's fitted heights, `study.toml` (ε free), `study-fixed.toml`.
     pub fit_files: Vec<(String, String)>,
+    /// The same comparison on the thermal temperature (`None` for the thermal group itself,
+    /// and for outputs without phase-resolved profiles). Rule variants are tried on the
+    /// all-phase temperature only.
+    pub thermal: Option<Box<Group>>,
+}
+
+impl Group {
+    /// The group and its thermal twin, if any.
+    pub fn with_thermal(&self) -> impl Iterator<Item = &Group> {
+        std::iter::once(self).chain(self.thermal.as_deref())
+    }
 }
 
 /// Everything the report says.
@@ -145,10 +167,9 @@ impl Report {
     /// `REPORT.md`, `report.json` (the pretty-printed [`Report::to_json`]).
     pub fn outputs(&self) -> Result<Vec<(PathBuf, Vec<u8>)>, CompareError> {
         let mut out = Vec::new();
-        for g in &self.groups {
+        for g in self.groups.iter().flat_map(Group::with_thermal) {
             for (name, text) in &g.fit_files {
-                let path = Path::new("fits").join(&g.name).join(name);
-                out.push((path, text.clone().into_bytes()));
+                out.push((g.fits_dir.join(name), text.clone().into_bytes()));
             }
         }
         let (md, figures) = markdown::markdown(self)?;
@@ -193,7 +214,19 @@ pub fn compare(spec: &ReportSpec, progress: &mut dyn FnMut(&str)) -> Result<Repo
             g.name,
             spec.closures.len()
         ));
-        groups.push(fit_group(g, beds, spec)?);
+        let thermal: Option<Vec<SimBed>> = beds
+            .iter()
+            .map(|b| b.observed(Observable::Thermal))
+            .collect();
+        let mut group = fit_group(g, beds, spec, Observable::AllPhase)?;
+        if let Some(beds) = thermal {
+            progress(&format!(
+                "report: fitting group `{}` on the thermal temperature",
+                g.name
+            ));
+            group.thermal = Some(Box::new(fit_group(g, beds, spec, Observable::Thermal)?));
+        }
+        groups.push(group);
     }
     let nmr = spec
         .nmr
@@ -229,10 +262,20 @@ pub fn compare(spec: &ReportSpec, progress: &mut dyn FnMut(&str)) -> Result<Repo
 /// closure (every closure is fitted by name in turn), each bed's fitted heights as
 /// `BED.csv`, its n_A* and simulated heat input, and the model's floor z0 =
 /// [`fit::PREDICTED_FLOOR`].
-fn study_text(group: &str, beds: &[SimBed], restitution: f64, fitted: bool) -> String {
+fn study_text(
+    group: &str,
+    beds: &[SimBed],
+    restitution: f64,
+    fitted: bool,
+    observable: Observable,
+) -> String {
     let mut s = format!(
-        "# Written by granhydro report: group `{group}`, ε {}. `granhydro fit` reproduces the \
+        "# Written by granhydro report: group `{group}`{}, ε {}. `granhydro fit` reproduces the \
          fit.\nclosure = {{ type = \"garzo-dufty\", restitution = {restitution} }}\nfit = [{}]\n",
+        match observable {
+            Observable::AllPhase => "",
+            Observable::Thermal => " on the thermal temperature",
+        },
         if fitted {
             "fitted"
         } else {
@@ -255,7 +298,12 @@ fn study_text(group: &str, beds: &[SimBed], restitution: f64, fitted: bool) -> S
 
 /// A group's data files and study files (as `fits/NAME/` will hold them), its studies built
 /// from them, and every fit.
-fn fit_group(g: &GroupSpec, beds: Vec<SimBed>, spec: &ReportSpec) -> Result<Group, CompareError> {
+fn fit_group(
+    g: &GroupSpec,
+    beds: Vec<SimBed>,
+    spec: &ReportSpec,
+    observable: Observable,
+) -> Result<Group, CompareError> {
     let truth = beds[0].restitution;
     if beds.iter().any(|b| b.restitution != truth) {
         return Err(CompareError::Input(format!(
@@ -283,7 +331,10 @@ fn fit_group(g: &GroupSpec, beds: Vec<SimBed>, spec: &ReportSpec) -> Result<Grou
     }
     // the studies are read from the texts `fits/NAME/` will hold, so that `granhydro fit` on
     // those files fits exactly these data
-    let dir = Path::new("fits").join(&g.name);
+    let dir = match observable {
+        Observable::AllPhase => Path::new("fits").join(&g.name),
+        Observable::Thermal => Path::new("fits").join(&g.name).join("thermal"),
+    };
     let load = |text: &str, file: &str| -> Result<Study, CompareError> {
         let source = dir.join(file).display().to_string();
         Study::from_toml(text, &source, |data| {
@@ -299,8 +350,8 @@ fn fit_group(g: &GroupSpec, beds: Vec<SimBed>, spec: &ReportSpec) -> Result<Grou
         })
         .map_err(|e| CompareError::Input(e.to_string()))
     };
-    let free_text = study_text(&g.name, &beds, spec.start_restitution, true);
-    let fixed_text = study_text(&g.name, &beds, truth, false);
+    let free_text = study_text(&g.name, &beds, spec.start_restitution, true, observable);
+    let fixed_text = study_text(&g.name, &beds, truth, false, observable);
     let free = load(&free_text, "study.toml")?;
     let fixed = load(&fixed_text, "study-fixed.toml")?;
     fit_files.push(("study.toml".into(), free_text));
@@ -312,7 +363,20 @@ fn fit_group(g: &GroupSpec, beds: Vec<SimBed>, spec: &ReportSpec) -> Result<Grou
         .iter()
         .map(|c| fit::predict(&fixed, c, &beds))
         .collect();
-    let variants = fit::rule_variants(&beds, &spec.closures, spec.start_restitution);
+    let prediction_errors = spec
+        .closures
+        .iter()
+        .map(|c| {
+            beds.iter()
+                .zip(&fitted)
+                .map(|(b, f)| fit::prediction_error(c, fixed.closure.as_ref(), b, f))
+                .collect()
+        })
+        .collect();
+    let variants = match observable {
+        Observable::AllPhase => fit::rule_variants(&beds, &spec.closures, spec.start_restitution),
+        Observable::Thermal => Vec::new(),
+    };
     Ok(Group {
         name: g.name.clone(),
         title: g.title.clone(),
@@ -323,7 +387,11 @@ fn fit_group(g: &GroupSpec, beds: Vec<SimBed>, spec: &ReportSpec) -> Result<Grou
         fits_free,
         fits_fixed,
         predictions,
+        prediction_errors,
         variants,
+        observable,
+        fits_dir: dir,
         fit_files,
+        thermal: None,
     })
 }

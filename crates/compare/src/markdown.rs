@@ -3,7 +3,7 @@
 
 use crate::CompareError;
 use crate::bed::PACKING_FRACTION;
-use crate::bed::{Bin, SimBed, read_velocities};
+use crate::bed::{Bin, Observable, SimBed, read_velocities};
 use crate::fit::{BEST_FLOOR_RANGE, FittedGroup, PREDICTED_FLOOR, residual_counts};
 use crate::{Group, Report};
 use granhydro_experiment::mfp::{crossover_time_ms, mean_free_path};
@@ -59,6 +59,7 @@ pub fn markdown(report: &Report) -> Result<(String, Figures), CompareError> {
     for g in &report.groups {
         section_group(&mut md, report, g, &mut figures)?;
     }
+    crate::thermal::section(&mut md, report, &mut figures)?;
     section_impact(&mut md, report);
     section_profiles(&mut md, report, &mut figures)?;
     section_alpha(&mut md, report, &mut figures)?;
@@ -78,7 +79,46 @@ pub fn json(report: &Report) -> serde_json::Value {
         .iter()
         .map(|g| group_json(report, g))
         .collect();
-    json!({ "knudsen_max": report.knudsen_max, "groups": groups })
+    json!({
+        "knudsen_max": report.knudsen_max,
+        "groups": groups,
+        "predictions": predictions_json(report),
+    })
+}
+
+/// One object per (model variant, bed) of every group: the prediction with nothing fitted (true
+/// ε, simulated q0*, z0 = 1/2) and its RMS relative deviations over the fitted heights.
+fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
+    let mut out = Vec::new();
+    for g in report.groups.iter().flat_map(Group::with_thermal) {
+        let observable = observable_name(g.observable);
+        for (c, per_bed) in report.closures.iter().zip(&g.prediction_errors) {
+            let variant = format!(
+                "{c} / no energy sink / simulated heat input at z0 = {PREDICTED_FLOOR} / one \
+                 temperature / {observable} T"
+            );
+            for (b, e) in g.beds.iter().zip(per_bed) {
+                let (rms_n, rms_t, error) = match e {
+                    Ok(e) => (Some(e.rms_n), Some(e.rms_t), None),
+                    Err(why) => (None, None, Some(why)),
+                };
+                out.push(json!({
+                    "variant": variant, "closure": c, "observable": observable,
+                    "group": g.name, "bed": b.name, "rms_n": rms_n, "rms_T": rms_t,
+                    "error": error,
+                }));
+            }
+        }
+    }
+    out
+}
+
+/// How report.json names an observable.
+pub(crate) fn observable_name(o: Observable) -> &'static str {
+    match o {
+        Observable::AllPhase => "all-phase",
+        Observable::Thermal => "thermal",
+    }
 }
 
 fn all_beds(report: &Report) -> impl Iterator<Item = (&Group, usize, &SimBed)> {
@@ -196,8 +236,10 @@ fn group_json(report: &Report, g: &Group) -> serde_json::Value {
             }).collect::<Vec<_>>() })
         })
         .collect();
-    json!({
+    let observable = observable_name(g.observable);
+    let mut j = json!({
         "name": g.name,
+        "observable": observable,
         "true_restitution": g.beds[0].restitution,
         "beds": g.beds.iter().map(|b| json!({
             "name": b.name, "heat_input": b.floor.heat_input, "power_input": b.floor.power_input,
@@ -207,7 +249,11 @@ fn group_json(report: &Report, g: &Group) -> serde_json::Value {
         "fits_free": fits(&g.fits_free),
         "fits_fixed": fits(&g.fits_fixed),
         "predictions": predictions,
-    })
+    });
+    if let Some(t) = &g.thermal {
+        j["thermal"] = group_json(report, t);
+    }
+    j
 }
 
 fn section_group(
@@ -562,7 +608,7 @@ fn section_impact(md: &mut String, report: &Report) {
 
 /// The bins the report's figures show: above the floor's reach, with n* ≥
 /// [`MIN_FIGURE_DENSITY`].
-fn shown_bins(b: &SimBed) -> Vec<&Bin> {
+pub(crate) fn shown_bins(b: &SimBed) -> Vec<&Bin> {
     b.bins
         .iter()
         .filter(|x| x.n >= MIN_FIGURE_DENSITY && x.z - 0.5 * b.bin_width >= b.floor_reach())
@@ -929,7 +975,7 @@ fn crossover_text(b: &SimBed) -> String {
 
 fn section_findings(md: &mut String, report: &Report) {
     let _ = writeln!(md, "## Findings (computed)\n");
-    for g in &report.groups {
+    for g in report.groups.iter().flat_map(Group::with_thermal) {
         let truth = g.beds[0].restitution;
         let best = g
             .fits_free
@@ -940,9 +986,13 @@ fn section_findings(md: &mut String, report: &Report) {
             let e = &f.fit.result.parameters[0];
             let _ = writeln!(
                 md,
-                "- {}: best joint fit by AIC `{}` (χ²/dof = {:.2}); its ε = {} against the true \
-                 {truth} (bias {:+.4}).",
+                "- {}{}: best joint fit by AIC `{}` (χ²/dof = {:.2}); its ε = {} against the \
+                 true {truth} (bias {:+.4}).",
                 g.title,
+                match g.observable {
+                    Observable::AllPhase => "",
+                    Observable::Thermal => ", thermal T_th",
+                },
                 c.closure,
                 f.fit.result.reduced_chi2,
                 pm(e.value, e.stderr),

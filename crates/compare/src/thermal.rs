@@ -1,0 +1,221 @@
+//! REPORT.md's comparison of the two temperatures a simulated bed offers: the all-phase T (what
+//! a fixed-height average over the floor's cycle sees, the bed's phase-locked motion included)
+//! and the thermal T_th (that motion removed: `granhydro_sim::observe::phases`), each fitted
+//! and predicted the same way, so the change of every statistic is what the observable buys.
+
+use crate::markdown::{Figures, pm, shown_bins};
+use crate::{CompareError, Group, Report, fit::FittedGroup, fit::residual_counts};
+use granhydro_plot::{XyFigure, XySeries, xy_svg};
+use std::fmt::Write as _;
+
+/// Heights (d) at which the table gives the coherent share.
+const SHARE_HEIGHTS: [f64; 6] = [0.5, 1.0, 1.5, 2.5, 4.0, 7.0];
+
+/// The coherent share (T_z − T_z,th)/T_z of the bin of `b` nearest z, if the bin has grains and
+/// thermal data (all-phase bed).
+fn share_at(g: &Group, i: usize, z: f64) -> Option<f64> {
+    let b = &g.beds[i];
+    let bin = b
+        .bins
+        .iter()
+        .min_by(|x, y| (x.z - z).abs().total_cmp(&(y.z - z).abs()))?;
+    let th = bin.thermal?;
+    ((bin.z - z).abs() <= b.bin_width).then(|| 1.0 - th.t_z / bin.t_z)
+}
+
+/// The section, for every group with a thermal twin.
+pub fn section(
+    md: &mut String,
+    report: &Report,
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
+    let groups: Vec<(&Group, &Group)> = report
+        .groups
+        .iter()
+        .filter_map(|g| g.thermal.as_deref().map(|t| (g, t)))
+        .collect();
+    if groups.is_empty() {
+        return Ok(());
+    }
+    let _ = writeln!(
+        md,
+        "## The thermal temperature: what the bed's phase-locked motion costs the fits\n\n\
+         The simulation bins every sample by height and by phase of the floor's cycle (20 \
+         bins; samples spread over the phases by a Weyl sequence, so that no time average locks \
+         to the drive). The all-phase T_z = m⟨v_z²⟩ at a fixed height contains the phase-locked \
+         mean velocity u_z(z, φ) — the compression wave that runs up the bed each cycle and the \
+         bed's rigid oscillation; the thermal T_z,th = m Σ_φ N_φ ⟨(v_z − u_z)²⟩_φ / Σ_φ N_φ removes \
+         it, and T_th = T_z,th/3 + 2T_x/3 is the temperature of the steady theory. The coherent \
+         share (T_z − T_z,th)/T_z of the all-phase T_z:\n"
+    );
+    let mut head = String::from("| bed |");
+    let mut rule = String::from("|---|");
+    for z in SHARE_HEIGHTS {
+        let _ = write!(head, " z = {z} d |");
+        rule.push_str("---|");
+    }
+    let _ = writeln!(md, "{head}\n{rule}");
+    for (g, _) in &groups {
+        for (i, b) in g.beds.iter().enumerate() {
+            let cells: Vec<String> = SHARE_HEIGHTS
+                .iter()
+                .map(|&z| share_at(g, i, z).map_or("–".into(), |s| format!("{:.1} %", 100.0 * s)))
+                .collect();
+            let _ = writeln!(md, "| {} | {} |", b.name, cells.join(" | "));
+        }
+    }
+    share_figure(md, &groups, figures)?;
+    for (g, t) in &groups {
+        comparison_table(md, report, g, t);
+    }
+    prediction_table(md, report, &groups);
+    Ok(())
+}
+
+/// RMS relative deviations of the predictions (nothing fitted) over each bed's fitted
+/// heights: n, T and T_th, per closure.
+fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)]) {
+    let _ = writeln!(
+        md,
+        "### Predictions with nothing fitted: RMS relative deviation over the fitted heights\n\n\
+         The profile from the true ε and the simulated q0* with the model's floor at z0 = 1/2, \
+         against each bed's fitted heights (`predictions` in report.json): RMS of (model − \
+         simulation)/simulation of n / of the all-phase T / of the thermal T_th, in %. The \
+         target of a predictive model is 5 %.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| bed | {} |\n|---|{}",
+        report.closures.join(" | "),
+        "---|".repeat(report.closures.len())
+    );
+    for (g, t) in groups {
+        for (i, b) in g.beds.iter().enumerate() {
+            let cells: Vec<String> = (0..report.closures.len())
+                .map(
+                    |k| match (&g.prediction_errors[k][i], &t.prediction_errors[k][i]) {
+                        (Ok(a), Ok(th)) => format!(
+                            "{:.0} / {:.0} / {:.0}",
+                            100.0 * a.rms_n,
+                            100.0 * a.rms_t,
+                            100.0 * th.rms_t
+                        ),
+                        _ => "failed".into(),
+                    },
+                )
+                .collect();
+            let _ = writeln!(md, "| {} | {} |", b.name, cells.join(" | "));
+        }
+    }
+    md.push('\n');
+}
+
+/// The highest height of the coherent-share figure, d (above it the share is below 1 %).
+const SHARE_FIGURE_TOP: f64 = 12.0;
+
+/// The coherent share against height, one series per bed of the first group.
+fn share_figure(
+    md: &mut String,
+    groups: &[(&Group, &Group)],
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
+    let Some((g, _)) = groups.first() else {
+        return Ok(());
+    };
+    let series = g
+        .beds
+        .iter()
+        .enumerate()
+        .map(|(i, b)| XySeries {
+            label: b.name.clone(),
+            points: shown_bins(b)
+                .iter()
+                .filter(|x| x.z <= SHARE_FIGURE_TOP)
+                .filter_map(|x| Some((x.z, 100.0 * share_at(g, i, x.z)?, None)))
+                .collect(),
+            line: true,
+        })
+        .collect();
+    let fig = XyFigure {
+        title: format!(
+            "{}: coherent share (T_z − T_z,th)/T_z of the phase-locked motion",
+            g.title
+        ),
+        x_label: "height z [d]".into(),
+        y_label: "coherent share [%]".into(),
+        series,
+        references: vec![(0.0, "none".into())],
+        y_range: None,
+        notes: Vec::new(),
+    };
+    figures.push(("thermal-share.svg".into(), xy_svg(&fig, None)?));
+    let _ = writeln!(
+        md,
+        "\n![coherent share of T_z](figures/thermal-share.svg)\n"
+    );
+    Ok(())
+}
+
+/// ε and its bias, χ²/dof and the mean fitted/simulated q0* of a joint fit (ε free).
+fn fit_cells(g: &Group, f: &Result<FittedGroup, String>) -> [String; 3] {
+    let Ok(f) = f else {
+        return ["failed".into(), String::new(), String::new()];
+    };
+    let e = &f.fit.result.parameters[0];
+    let layout = g.free.layout();
+    let ratio: f64 = g
+        .beds
+        .iter()
+        .enumerate()
+        .map(|(i, b)| f.fit.result.parameters[layout[i].heat_input].value / b.floor.heat_input)
+        .sum::<f64>()
+        / g.beds.len() as f64;
+    [
+        format!("{:.1}", f.fit.result.reduced_chi2),
+        format!(
+            "{} ({:+.3})",
+            pm(e.value, e.stderr),
+            e.value - g.beds[0].restitution
+        ),
+        format!("{ratio:.3}"),
+    ]
+}
+
+/// The mean over the group's beds of the prediction's χ²_b per residual (true ε, simulated q0*,
+/// z0 = 1/2) of closure k.
+fn prediction_cell(g: &Group, k: usize) -> String {
+    let res = residual_counts(&g.free);
+    let per_bed: Option<Vec<f64>> = g.predictions[k]
+        .iter()
+        .zip(&res)
+        .map(|(p, &r)| p.as_ref().ok().map(|p| p.chi2 / r as f64))
+        .collect();
+    per_bed.map_or("failed".into(), |v| {
+        format!("{:.0}", v.iter().sum::<f64>() / v.len() as f64)
+    })
+}
+
+/// Per closure: the joint fit (ε free) and the prediction, all-phase beside thermal.
+fn comparison_table(md: &mut String, report: &Report, g: &Group, t: &Group) {
+    let _ = writeln!(
+        md,
+        "### {}: all-phase T → thermal T_th\n\n\
+         Joint fits with ε free (true ε = {}; q0 ratio: the mean over the beds of fitted over \
+         simulated q0*) and predictions with nothing fitted (mean χ²_b per residual). Study files \
+         on the thermal temperature: `fits/{}/thermal/`.\n\n\
+         | closure | χ²/dof | → thermal | fitted ε (bias) | → thermal | q0 ratio | → thermal | prediction χ²_b/residual | → thermal |\n\
+         |---|---|---|---|---|---|---|---|---|",
+        g.title, g.beds[0].restitution, g.name
+    );
+    for (k, c) in report.closures.iter().enumerate() {
+        let [a_chi, a_eps, a_q] = fit_cells(g, &g.fits_free[k].outcome);
+        let [t_chi, t_eps, t_q] = fit_cells(t, &t.fits_free[k].outcome);
+        let _ = writeln!(
+            md,
+            "| {c} | {a_chi} | {t_chi} | {a_eps} | {t_eps} | {a_q} | {t_q} | {} | {} |",
+            prediction_cell(g, k),
+            prediction_cell(t, k)
+        );
+    }
+    md.push('\n');
+}
