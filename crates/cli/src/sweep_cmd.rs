@@ -150,15 +150,8 @@ fn sweep_cmd(args: RunArgs) -> Result<(), CliError> {
         Some(s) => s.parse::<Shard>()?,
         None => Shard::WHOLE,
     };
-    let threads = match args.threads {
-        Some(0) => {
-            return Err(CliError::Input(
-                "--threads 0: give a whole number of worker threads ≥ 1".into(),
-            ));
-        }
-        Some(k) => k,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = crate::limits::check_threads(args.threads, cores)?;
     let format = Format::from(args.format);
     let output = args
         .output

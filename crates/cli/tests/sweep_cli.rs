@@ -210,6 +210,11 @@ fn bad_input_exits_2_saying_what_is_valid() {
             vec![s(&good).into(), "--threads".into(), "0".into()],
             "--threads",
         ),
+        // issue 31, item 8: thousands of threads would drive a shared machine to a standstill
+        (
+            vec![s(&good).into(), "--threads".into(), "10000".into()],
+            "worker threads from 1 to",
+        ),
         (
             vec![s(&good).into(), "--output".into(), s(&good).into()],
             "is an input",

@@ -90,3 +90,29 @@ fn damaged_checkpoints_are_rejected() {
     cp.format = 99;
     assert!(Simulation::from_checkpoint(cp).is_err());
 }
+
+/// Issue 31, item 11: a checkpoint whose time is absurd (1e300) or whose measuring window
+/// starts after it is refused with a message, instead of a capacity overflow when the profiles
+/// are finished.
+#[test]
+fn a_checkpoint_with_an_absurd_time_is_refused() {
+    let mut sim = Simulation::new(&reference::study_bed(0.05, 0.1, 1)).expect("valid");
+    sim.run_to_end(None).expect("runs");
+    let json = sim.checkpoint().to_json().expect("serializes");
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        f(&mut v);
+        Checkpoint::from_json(&v.to_string()).expect("parses")
+    };
+    for bad in [1e300, -1.0] {
+        let cp = edit(&|v| v["state"]["time"] = bad.into());
+        let e = Simulation::from_checkpoint(cp).expect_err("rejected");
+        assert!(e.to_string().contains("time"), "{bad}: {e}");
+    }
+    let cp = edit(&|v| v["observer"]["window"]["time"] = 1e9.into());
+    let e = Simulation::from_checkpoint(cp).expect_err("rejected");
+    assert!(e.to_string().contains("measuring window"), "{e}");
+    // the untouched checkpoint resumes and its results are finite
+    let resumed = Simulation::from_checkpoint(Checkpoint::from_json(&json).unwrap()).unwrap();
+    assert!(resumed.results().is_ok());
+}

@@ -57,8 +57,20 @@ impl Checkpoint {
     }
 }
 
-/// Checks the stored state against the configuration: lengths, indices and finiteness.
-fn check_state(state: &State, n: usize, cells: usize) -> Result<(), CheckpointError> {
+/// How far beyond its schedule's end (warm-up plus duration) a checkpoint's time may lie: a run
+/// may be continued past its schedule with `run_for`, but not by this factor (a damaged
+/// checkpoint; the block sums would need a block per block-duration up to that time).
+pub const MAX_TIME_FACTOR: f64 = 1000.0;
+
+/// Checks the stored state against the configuration: lengths, indices and finiteness, the
+/// time within [`MAX_TIME_FACTOR`] of the schedule's `end`, the measuring window's start at or
+/// before it.
+fn check_state(
+    state: &State,
+    observer: &Observer,
+    (n, cells): (usize, usize),
+    end: f64,
+) -> Result<(), CheckpointError> {
     let bad = |what: &str| Err(CheckpointError::Inconsistent(what.to_string()));
     let lengths = [
         state.particles.len(),
@@ -72,8 +84,19 @@ fn check_state(state: &State, n: usize, cells: usize) -> Result<(), CheckpointEr
     if lengths.iter().any(|&l| l != n) {
         return bad("per-grain arrays do not match the number of grains");
     }
-    if !state.time.is_finite() {
-        return bad("time is not finite");
+    if !(state.time.is_finite() && state.time >= 0.0) {
+        return bad("time is not a finite non-negative number");
+    }
+    if state.time > MAX_TIME_FACTOR * end {
+        return bad(&format!(
+            "time {} lies more than {MAX_TIME_FACTOR} times beyond the run's end {end}",
+            state.time
+        ));
+    }
+    if let Some(w) = observer.window {
+        if !(w.time.is_finite() && (0.0..=state.time).contains(&w.time)) {
+            return bad("the measuring window starts after the checkpoint's time or before 0");
+        }
     }
     for p in &state.particles {
         let finite = p.position.iter().chain(&p.velocity).all(|x| x.is_finite());
@@ -118,7 +141,13 @@ impl Simulation {
         let config = checkpoint.spec.validate()?;
         let world = World::new(&config);
         let n = config.particles;
-        check_state(&checkpoint.state, n, world.grid.cell_count())?;
+        let end = config.run.warmup + config.run.duration;
+        check_state(
+            &checkpoint.state,
+            &checkpoint.observer,
+            (n, world.grid.cell_count()),
+            end,
+        )?;
         let state = checkpoint.state;
         let cells = CellList::new(&world.grid, &state.cells);
         let queue = EventQueue::from_times(state.scheduled.iter().map(|e| e.map(|e| e.time)));
