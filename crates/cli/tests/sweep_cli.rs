@@ -321,3 +321,70 @@ fn json_lines_and_a_phase_map_with_log_axes_regions_and_contours() {
     ]);
     assert_eq!(std::fs::read_to_string(&again).unwrap(), svg);
 }
+
+/// Issue 31, item 5: a row cut short but still ending in a newline (its first cells only) is
+/// refused by `merge` and by `--resume`, in CSV and JSON Lines, instead of passing its identity
+/// check and making a merged file that differs from the unsharded one.
+#[test]
+fn merge_and_resume_refuse_a_row_cut_short() {
+    for (format, ext) in [("csv", "csv"), ("jsonl", "jsonl")] {
+        let sweep = small(&format!("short-{ext}.toml"));
+        let parts: Vec<PathBuf> = (1..=2)
+            .map(|i| temp_path(&format!("short-{i}.{ext}")))
+            .collect();
+        for (i, p) in parts.iter().enumerate() {
+            let shard = format!("{}/2", i + 1);
+            run_ok(&[
+                "sweep",
+                s(&sweep),
+                "--shard",
+                &shard,
+                "--format",
+                format,
+                "--output",
+                s(p),
+                "--threads",
+                "1",
+            ]);
+        }
+        // the third row of the first part keeps its first six cells and its newline
+        let text = std::fs::read_to_string(&parts[0]).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        let cut: Vec<&str> = lines[3].split(',').take(6).collect();
+        lines[3] = cut.join(",");
+        std::fs::write(&parts[0], lines.join("\n") + "\n").unwrap();
+        let merged = temp_path(&format!("short-merged.{ext}"));
+        let _ = std::fs::remove_file(&merged);
+        let (code, _, err) = granhydro(&[
+            "sweep",
+            "merge",
+            s(&sweep),
+            "--output",
+            s(&merged),
+            s(&parts[0]),
+            s(&parts[1]),
+        ]);
+        assert_eq!(code, 2, "{format}: {err}");
+        assert!(err.contains("cut short"), "{format}: {err}");
+        assert!(!merged.exists(), "{format}: a merged file was written");
+        // the same row in a partial file: --resume refuses to continue from it
+        let partial = temp_path(&format!("short-resume.{ext}"));
+        let whole = format!("{}.partial", s(&partial));
+        std::fs::write(&whole, lines.join("\n") + "\n").unwrap();
+        let (code, _, err) = granhydro(&[
+            "sweep",
+            s(&sweep),
+            "--shard",
+            "1/2",
+            "--format",
+            format,
+            "--output",
+            s(&partial),
+            "--resume",
+            "--threads",
+            "1",
+        ]);
+        assert_eq!(code, 2, "{format}: {err}");
+        assert!(err.contains("cut short"), "{format}: {err}");
+    }
+}

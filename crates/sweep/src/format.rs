@@ -72,6 +72,31 @@ impl Format {
         self.render_cells(sweep, &sweep.columns(), &row.cells)
     }
 
+    /// Whether `line` (one row with its newline) is a whole row of `sweep`: in CSV as many
+    /// cells as the sweep has columns (quoted cells counted as one), in JSON Lines an object
+    /// with every column's key. A row cut short but still ending in a newline is not.
+    pub fn is_whole(self, sweep: &Sweep, line: &str) -> bool {
+        let columns = sweep.columns().len();
+        let line = line.strip_suffix('\n').unwrap_or(line);
+        match self {
+            Format::Csv => {
+                let (mut cells, mut quoted) = (1, false);
+                for ch in line.chars() {
+                    match ch {
+                        '"' => quoted = !quoted,
+                        ',' if !quoted => cells += 1,
+                        _ => {}
+                    }
+                }
+                !quoted && cells == columns
+            }
+            Format::Jsonl => {
+                serde_json::from_str::<serde_json::Map<String, serde_json::Value>>(line)
+                    .is_ok_and(|m| m.len() == columns)
+            }
+        }
+    }
+
     /// The start of the line of bed `index`: its identity cells (bed, axes, closure) and the
     /// separator after them. Every line of that bed starts with exactly this text.
     pub fn key_prefix(self, sweep: &Sweep, index: usize) -> String {

@@ -123,8 +123,22 @@ impl ResultsReader {
             };
         }
         let line = self.pending.take();
+        self.check_whole(sweep, line.as_deref())?;
         self.offset += line.as_ref().map_or(0, |l| l.len() as u64);
         Ok(line)
+    }
+
+    /// An error unless `line` is a whole row (every cell there: `Format::is_whole`).
+    fn check_whole(&self, sweep: &Sweep, line: Option<&str>) -> Result<(), SweepError> {
+        match line {
+            Some(l) if !self.format.is_whole(sweep, l) => Err(self.error(&format!(
+                "line {} is cut short or damaged: it does not hold the {} cells of a row of \
+                 this sweep; run the sweep (or its shard) again",
+                self.lines,
+                sweep.columns().len()
+            ))),
+            _ => Ok(()),
+        }
     }
 
     /// The next row, whichever bed it is (for reading finished results); `None` at the end.
