@@ -2,7 +2,8 @@
 # Regenerates the model curves of the study's Figs. 10, 9, 11 and
 # 12 of Huan et al. 2004 (Garzó–Dufty, ε = 0.87) as CSV and SVG in examples/output/, the closure
 # comparison on the N60 G15 bed, the joint fits of examples/study, the phase maps of the example
-# sweeps and the theory comparison against the simulation (examples/report/).
+# sweeps, the theory comparison against the simulation (examples/report/) and the picture of the
+# simulated bed (examples/output/trajectory-n60g15.svg).
 #
 # Runs from any directory; the binary is run through cargo, so a CARGO_TARGET_DIR (or a
 # configured target directory) is honoured.
@@ -35,3 +36,10 @@ granhydro sweep examples/sweeps/restitution-heat.toml --output examples/output/s
 # figures, study files and report.json), regenerated from the simulation outputs cached in
 # examples/report/data/; rerunning the simulations themselves is examples/report/simulate.sh.
 granhydro report examples/report/report.toml
+# The README's picture of the bed: the last cycle of a short run of the study's N60 Γ15 bed as
+# extended XYZ snapshots every 4 ms (simulate --trajectory), drawn by examples/trajectory/render.py.
+traj=$(mktemp -d)
+trap 'rm -rf "$traj"' EXIT
+granhydro simulate examples/trajectory/n60g15.toml --trajectory "$traj/n60g15.xyz" --every 0.004 \
+  --format json >/dev/null
+python3 examples/trajectory/render.py "$traj/n60g15.xyz" examples/output/trajectory-n60g15.svg --last 6

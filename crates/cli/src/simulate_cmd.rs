@@ -33,9 +33,40 @@ pub struct SimulateArgs {
     /// resumes from it (it must have been made from the same simulation file and seed).
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
+    /// Write snapshots of every grain (position, velocity, radius; the floor's height) to this
+    /// file in the extended XYZ format that OVITO and VMD read, every `--every` from t = 0 to
+    /// the end; at most 2·10⁶ grain-snapshots (frames × grains) per run.
+    #[arg(
+        long,
+        value_name = "FILE.xyz",
+        requires = "every",
+        conflicts_with = "checkpoint"
+    )]
+    pub trajectory: Option<PathBuf>,
+    /// Interval between snapshots: seconds for the vibrated bed, the simulation's time unit for
+    /// the periodic cube.
+    #[arg(
+        long,
+        value_name = "DT",
+        requires = "trajectory",
+        allow_negative_numbers = true
+    )]
+    pub every: Option<f64>,
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+}
+
+/// The most grain-snapshots (frames × grains) a trajectory may hold: about 270 MB of text.
+pub const MAX_TRAJECTORY_GRAIN_FRAMES: f64 = 2e6;
+
+/// Where the run stops to do something.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stop {
+    /// A tenth of the run: checkpoint, progress balance.
+    Chunk,
+    /// A trajectory snapshot.
+    Frame,
 }
 
 /// Runs `granhydro simulate`.
@@ -49,47 +80,18 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     if let Some(seed) = args.seed {
         spec.run.seed = Some(seed);
     }
+    let mut inputs = vec![args.spec.as_path()];
+    inputs.extend(args.checkpoint.as_deref());
     if let Some(dir) = &args.output {
-        let mut inputs = vec![args.spec.as_path()];
-        inputs.extend(args.checkpoint.as_deref());
         check_output_dir(dir, &inputs)?;
     }
+    check_outputs(&[("--trajectory", args.trajectory.as_deref())], &inputs)?;
     let mut sim = start(&spec, args.checkpoint.as_deref())?;
     let started = Instant::now();
-    let end = sim.config().run.warmup + sim.config().run.duration;
-    let chunks = 10;
-    let terminal = std::io::stderr().is_terminal();
-    // seconds per internal time unit, for a bed (the cube has no SI time)
-    let seconds_per_unit = sim.config().units.map(|u| u.time_s);
-    let mut balance: Option<f64> = None;
-    // Chunk boundaries by index: a boundary computed from the current time can round to a step
-    // below the time's resolution, which `run_for` cannot advance (an endless loop at 3.0 s of
-    // examples/sim/n60g15.toml with warmup + duration = 3 s).
-    for chunk in 1..=chunks {
-        let target = end * chunk as f64 / chunks as f64;
-        if sim.time() >= target {
-            continue;
-        }
-        let todo = target - sim.time();
-        let mut line = |p: &granhydro_sim::Progress| {
-            if terminal {
-                progress_line(seconds_per_unit, balance, p, started);
-            }
-        };
-        sim.run_for(todo.max(0.0), Some(&mut line))
-            .map_err(|e| CliError::Numerical(format!("simulation stopped: {e}")))?;
-        if let Some(file) = &args.checkpoint {
-            save_checkpoint(&sim, file)?;
-        }
-        if terminal && sim.time() > sim.config().run.warmup {
-            balance = sim
-                .results()
-                .ok()
-                .and_then(|r| r.summary.bed.and_then(|b| b.energy_balance_error));
-        }
-    }
-    if terminal {
-        warn!();
+    let stops = schedule(&sim, args.every)?;
+    let trajectory = run_schedule(&mut sim, &stops, args.checkpoint.as_deref(), started)?;
+    if let (Some(path), Some(frames)) = (&args.trajectory, &trajectory) {
+        write_atomic(path, frames.as_bytes())?;
     }
     let results = sim
         .results()
@@ -103,6 +105,89 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
         Format::Text => print_text(&results)?,
     }
     Ok(())
+}
+
+/// The run's stops in time order, each by index so that none rounds below the time's
+/// resolution (a boundary computed from the current time can, which `run_for` cannot advance:
+/// an endless loop at 3.0 s of examples/sim/n60g15.toml with warmup + duration = 3 s): the
+/// ten tenths of the run and, with `every` (s for a bed), a snapshot at every multiple of it
+/// from 0 to the end, within [`MAX_TRAJECTORY_GRAIN_FRAMES`].
+fn schedule(sim: &Simulation, every: Option<f64>) -> Result<Vec<(f64, Stop)>, CliError> {
+    let end = sim.config().run.warmup + sim.config().run.duration;
+    let mut stops: Vec<(f64, Stop)> = (1..=10)
+        .map(|k| (end * k as f64 / 10.0, Stop::Chunk))
+        .collect();
+    if let Some(every) = every {
+        let dt = every / sim.config().units.map_or(1.0, |u| u.time_s);
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CliError::Input(format!(
+                "--every {every}: give a positive, finite interval between snapshots"
+            )));
+        }
+        let frames = (end / dt).floor() + 1.0;
+        if frames * sim.config().particles as f64 > MAX_TRAJECTORY_GRAIN_FRAMES {
+            return Err(CliError::Input(format!(
+                "--every {every}: {frames} snapshots of {} grains exceed the limit of {} \
+                 grain-snapshots per trajectory: give a longer interval",
+                sim.config().particles,
+                MAX_TRAJECTORY_GRAIN_FRAMES
+            )));
+        }
+        stops.extend((0..frames as usize).map(|k| (k as f64 * dt, Stop::Frame)));
+    }
+    stops.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(stops)
+}
+
+/// Runs the simulation through its stops (a progress line on a terminal, a checkpoint at each
+/// tenth); returns the trajectory's text when the stops have snapshots.
+fn run_schedule(
+    sim: &mut Simulation,
+    stops: &[(f64, Stop)],
+    checkpoint: Option<&Path>,
+    started: Instant,
+) -> Result<Option<String>, CliError> {
+    let terminal = std::io::stderr().is_terminal();
+    // seconds per internal time unit, for a bed (the cube has no SI time)
+    let seconds_per_unit = sim.config().units.map(|u| u.time_s);
+    let mut balance: Option<f64> = None;
+    let mut frames: Option<String> = stops.iter().any(|s| s.1 == Stop::Frame).then(String::new);
+    for &(target, stop) in stops {
+        if stop == Stop::Chunk && sim.time() >= target {
+            continue; // a tenth a resumed run has passed
+        }
+        if sim.time() < target {
+            let mut line = |p: &granhydro_sim::Progress| {
+                if terminal {
+                    progress_line(seconds_per_unit, balance, p, started);
+                }
+            };
+            sim.run_for(target - sim.time(), Some(&mut line))
+                .map_err(|e| CliError::Numerical(format!("simulation stopped: {e}")))?;
+        }
+        match stop {
+            Stop::Frame => {
+                if let Some(f) = frames.as_mut() {
+                    f.push_str(&granhydro_sim::trajectory::xyz_frame(sim));
+                }
+            }
+            Stop::Chunk => {
+                if let Some(file) = checkpoint {
+                    save_checkpoint(sim, file)?;
+                }
+                if terminal && sim.time() > sim.config().run.warmup {
+                    balance = sim
+                        .results()
+                        .ok()
+                        .and_then(|r| r.summary.bed.and_then(|b| b.energy_balance_error));
+                }
+            }
+        }
+    }
+    if terminal {
+        warn!();
+    }
+    Ok(frames)
 }
 
 /// The simulation from the spec, or resumed from an existing checkpoint made from it.

@@ -176,3 +176,132 @@ fn a_run_ending_at_three_seconds_finishes() {
     };
     assert!(status.success());
 }
+
+/// One frame of an extended XYZ file, read by the format's published rules (the number of
+/// atoms; a comment line of key=value pairs, values optionally in double quotes, with
+/// `Properties` naming the columns as name:type:count; one line per atom), independently of
+/// the writer.
+struct Frame {
+    keys: std::collections::HashMap<String, String>,
+    /// (name, type, count) of each property.
+    properties: Vec<(String, String, usize)>,
+    rows: Vec<Vec<String>>,
+}
+
+fn parse_pairs(line: &str) -> std::collections::HashMap<String, String> {
+    let mut out = std::collections::HashMap::new();
+    let mut rest = line.trim();
+    while !rest.is_empty() {
+        let (key, after) = rest.split_once('=').expect("key=value");
+        let (value, tail) = match after.strip_prefix('"') {
+            Some(q) => {
+                let (v, t) = q.split_once('"').expect("closing quote");
+                (v.to_owned(), t)
+            }
+            None => match after.split_once(' ') {
+                Some((v, t)) => (v.to_owned(), t),
+                None => (after.to_owned(), ""),
+            },
+        };
+        out.insert(key.trim().to_owned(), value);
+        rest = tail.trim_start();
+    }
+    out
+}
+
+fn read_xyz(text: &str) -> Vec<Frame> {
+    let mut lines = text.lines();
+    let mut frames = Vec::new();
+    while let Some(count) = lines.next() {
+        let n: usize = count.trim().parse().expect("atom count");
+        let keys = parse_pairs(lines.next().expect("comment line"));
+        let spec: Vec<&str> = keys["Properties"].split(':').collect();
+        let properties = spec
+            .chunks(3)
+            .map(|c| (c[0].to_owned(), c[1].to_owned(), c[2].parse().unwrap()))
+            .collect();
+        let rows = (0..n)
+            .map(|_| {
+                let l = lines.next().expect("atom line");
+                l.split_whitespace().map(str::to_owned).collect()
+            })
+            .collect();
+        frames.push(Frame {
+            keys,
+            properties,
+            rows,
+        });
+    }
+    frames
+}
+
+/// Issue 32, item 3: `--trajectory FILE --every DT` writes extended XYZ snapshots from t = 0 to
+/// the end, which a reader of the published format reads back: every grain inside the tube and
+/// above the floor, times DT apart; the run itself is the same as without snapshots; a
+/// trajectory beyond the size limit is refused before the run.
+#[test]
+fn trajectories_read_back_as_extended_xyz() {
+    let text = BED
+        .replace("warmup_s = 0.5", "warmup_s = 0.05")
+        .replace("duration_s = 2.0", "duration_s = 0.2");
+    let spec = spec_file("traj.toml", &text);
+    let xyz = temp_path("traj.xyz");
+    let with = granhydro_json(&[
+        "simulate",
+        &spec,
+        "--trajectory",
+        xyz.to_str().unwrap(),
+        "--every",
+        "0.01",
+        "--format",
+        "json",
+    ]);
+    let without = granhydro_json(&["simulate", &spec, "--format", "json"]);
+    assert_eq!(with["collisions"], without["collisions"]);
+    assert_eq!(with["power_input"], without["power_input"]);
+    let frames = read_xyz(&std::fs::read_to_string(&xyz).unwrap());
+    assert_eq!(frames.len(), 26, "t = 0, 0.01, …, 0.25 s");
+    let radius_max = 0.5 * (9.0 / 1.84 - 1.0);
+    for (k, f) in frames.iter().enumerate() {
+        let names: Vec<_> = f.properties.iter().map(|p| (p.0.as_str(), p.2)).collect();
+        assert_eq!(
+            names,
+            [("species", 1), ("pos", 3), ("velo", 3), ("radius", 1)]
+        );
+        assert_eq!(f.properties[1].1, "R");
+        let time: f64 = f.keys["Time"].parse().unwrap();
+        assert!((time - 0.01 * k as f64).abs() < 1e-9, "{k}: {time}");
+        let floor: f64 = f.keys["floor_height"].parse().unwrap();
+        assert_eq!(f.keys["pbc"], "F F F");
+        assert_eq!(f.rows.len(), 60);
+        for r in &f.rows {
+            let v: Vec<f64> = r[1..].iter().map(|x| x.parse().unwrap()).collect();
+            assert_eq!(r[0], "G");
+            assert!(v.iter().all(|x| x.is_finite()));
+            assert!(
+                v[0].hypot(v[1]) <= radius_max + 1e-9,
+                "outside the tube: {r:?}"
+            );
+            assert!(
+                v[2] >= floor + 0.5 - 1e-9,
+                "below the floor: {r:?} (floor {floor})"
+            );
+            assert_eq!(v[6], 0.5);
+        }
+    }
+    // too many snapshots for the limit: refused, nothing written
+    let big = temp_path("traj-big.xyz");
+    let (code, _, err) = granhydro(&[
+        "simulate",
+        &spec,
+        "--trajectory",
+        big.to_str().unwrap(),
+        "--every",
+        "1e-9",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("grain-snapshots"), "{err}");
+    assert!(!big.exists());
+    let (code, _, err) = granhydro(&["simulate", &spec, "--trajectory", "x.xyz"]);
+    assert_eq!(code, 2, "{err}");
+}

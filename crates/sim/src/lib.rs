@@ -105,6 +105,7 @@ pub mod reference;
 pub mod rng;
 pub mod sim;
 pub mod spec;
+pub mod trajectory;
 pub mod walls;
 
 pub use observe::{
