@@ -126,6 +126,8 @@ pub struct SimBed {
     pub area: f64,
     /// d in mm.
     pub grain_diameter_mm: f64,
+    /// The floor's restitution ε_w.
+    pub floor_restitution: f64,
     /// Bin width, d.
     pub bin_width: f64,
     /// NMR observation interval Δt, ms (when the file has an `[nmr]` table).
@@ -160,6 +162,7 @@ impl SimBed {
                     angular_frequency,
                 },
             density_area,
+            floor_restitution,
             ..
         } = config.geometry
         else {
@@ -181,6 +184,7 @@ impl SimBed {
             omega: angular_frequency,
             area: density_area,
             grain_diameter_mm: units.length_mm,
+            floor_restitution,
             bin_width: config.run.bin_width,
             nmr_interval_ms: config.nmr.map(|n| n.interval * units.time_s * 1e3),
             nmr_slice: config.nmr.map(|n| n.slice_width),
@@ -202,6 +206,31 @@ impl SimBed {
     /// The peak floor velocity v0 = A ω = Γ g/ω, (g d)^{1/2}.
     pub fn peak_floor_velocity(&self) -> f64 {
         self.amplitude * self.omega
+    }
+
+    /// The heat input of the kinetic floor condition
+    /// ([`granhydro_integrator::floor::vibrating_floor_flux`]) from the bed's vertical state in
+    /// the bin at the floor's mean surface (grain centres at z = 1/2): contact density n_c =
+    /// p/T_z by the contact theorem (p the column mass above the bin centre) and T_z, with the
+    /// all-phase or the thermal T_z (`observable`); (the bin's height, q0*). `None` without such
+    /// a bin.
+    pub fn floor_condition(&self, observable: Observable) -> Option<(f64, f64)> {
+        let b = self
+            .bins
+            .iter()
+            .min_by(|x, y| (x.z - 0.5).abs().total_cmp(&(y.z - 0.5).abs()))
+            .filter(|b| (b.z - 0.5).abs() <= self.bin_width)?;
+        let t_z = match observable {
+            Observable::AllPhase => b.t_z,
+            Observable::Thermal => b.thermal?.t_z,
+        };
+        let q = granhydro_integrator::floor::vibrating_floor_flux(
+            b.column_mass / t_z,
+            t_z,
+            self.peak_floor_velocity(),
+            self.floor_restitution,
+        );
+        Some((b.z, q))
     }
 
     /// The lowest height a fit takes: the floor's reach for grain centres, A* + 1/2.

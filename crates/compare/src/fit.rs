@@ -232,27 +232,84 @@ pub struct PredictionError {
     pub rms_n: f64,
     /// The same for T (the bed's observable: all-phase T or thermal T_th).
     pub rms_t: f64,
+    /// The heat input q0* the prediction was solved with.
+    pub heat_input: f64,
+}
+
+/// Where a prediction takes its heat input from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FloorCondition {
+    /// The simulated q0* (the floor's measured input).
+    Simulated,
+    /// The kinetic floor condition, self-consistent with the model's own state at its floor
+    /// ([`self_consistent_heat_input`]): predicted from the drive alone.
+    Kinetic,
+}
+
+/// The floor conditions a report predicts with, in its order.
+pub const FLOOR_CONDITIONS: [FloorCondition; 2] =
+    [FloorCondition::Simulated, FloorCondition::Kinetic];
+
+/// The heat input of the kinetic floor condition made self-consistent with the model: the q0*
+/// for which the floor's input from the model's own state at its floor (T(0), and n_c =
+/// p(0)/T(0) = n_A*/T(0) by the contact theorem) is q0* itself,
+/// q0* = F(n_A*/T(0; q0*), T(0; q0*)) with F = `granhydro_integrator::floor::vibrating_floor_flux`
+/// at the bed's V and ε_w. F falls as T(0) rises and T(0) rises with q0*, so the root is
+/// unique; it is found by bisection on ln q0* in [1e-3, 1e4] to 3e-13 relative (45 halvings) (a solve that packs is a bed too
+/// cold: the floor's input exceeds q0* there). Nothing is fitted.
+pub fn self_consistent_heat_input(
+    closure: &dyn granhydro_closures::Closure,
+    bed: &SimBed,
+) -> Result<f64, String> {
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let excess = |q: f64| -> Result<f64, String> {
+        let t0 = match solve(closure, bed.area_density(), q, &options) {
+            Ok(p) => p.summary.bottom_temperature,
+            Err(e) if e.kind() == "reaches-packing" => return Ok(f64::INFINITY),
+            Err(e) => return Err(e.to_string()),
+        };
+        let f = granhydro_integrator::floor::vibrating_floor_flux(
+            bed.area_density() / t0,
+            t0,
+            bed.peak_floor_velocity(),
+            bed.floor_restitution,
+        );
+        Ok(f - q)
+    };
+    let (mut lo, mut hi) = (1e-3f64.ln(), 1e4f64.ln());
+    if excess(lo.exp())? <= 0.0 || excess(hi.exp())? >= 0.0 {
+        return Err("no heat input in [1e-3, 1e4] balances the floor condition".into());
+    }
+    for _ in 0..45 {
+        let mid = 0.5 * (lo + hi);
+        if excess(mid.exp())? > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok((0.5 * (lo + hi)).exp())
 }
 
 /// The prediction error of closure `name` (built like the study's closure `base`, at its ε:
 /// the true one) for `bed` over its heights `bins`: the profile solved from the bed's n_A* and
-/// simulated q0* at tolerance 1e-10, compared at z − [`PREDICTED_FLOOR`] (no parameter
-/// fitted).
+/// the heat input of the `floor` condition at tolerance 1e-10, compared at z −
+/// [`PREDICTED_FLOOR`] (no parameter fitted).
 pub fn prediction_error(
     name: &str,
     base: &dyn granhydro_closures::Closure,
     bed: &SimBed,
     bins: &[usize],
+    floor: FloorCondition,
 ) -> Result<PredictionError, String> {
     let closure = granhydro_closures::closure_like(name, base).map_err(|e| e.to_string())?;
+    let heat_input = match floor {
+        FloorCondition::Simulated => bed.floor.heat_input,
+        FloorCondition::Kinetic => self_consistent_heat_input(closure.as_ref(), bed)?,
+    };
     let options = ProfileOptions::with_tolerance(1e-10);
-    let profile = solve(
-        closure.as_ref(),
-        bed.area_density(),
-        bed.floor.heat_input,
-        &options,
-    )
-    .map_err(|e| e.to_string())?;
+    let profile = solve(closure.as_ref(), bed.area_density(), heat_input, &options)
+        .map_err(|e| e.to_string())?;
     let (mut sn, mut st) = (0.0, 0.0);
     for &i in bins {
         let b = &bed.bins[i];
@@ -265,6 +322,7 @@ pub fn prediction_error(
     Ok(PredictionError {
         rms_n: (sn / m).sqrt(),
         rms_t: (st / m).sqrt(),
+        heat_input,
     })
 }
 

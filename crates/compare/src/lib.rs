@@ -48,6 +48,7 @@
 
 pub mod bed;
 pub mod fit;
+mod floor;
 pub mod markdown;
 mod spec;
 mod thermal;
@@ -111,9 +112,9 @@ pub struct Group {
     pub fits_fixed: Vec<ClosureFit>,
     /// Per closure, per bed: the prediction from the simulated heat input.
     pub predictions: Vec<Vec<Result<Predicted, String>>>,
-    /// Per closure, per bed: the same prediction's RMS relative deviations of n and T over the
-    /// bed's fitted heights.
-    pub prediction_errors: Vec<Vec<Result<PredictionError, String>>>,
+    /// Per floor condition ([`fit::FLOOR_CONDITIONS`]), per closure, per bed: the prediction's
+    /// RMS relative deviations of n and T over the bed's fitted heights.
+    pub prediction_errors: Vec<Vec<Vec<Result<PredictionError, String>>>>,
     /// The joint fits under other height rules.
     pub variants: Vec<VariantFit>,
     /// Which temperature of the simulation the fits take.
@@ -363,13 +364,17 @@ fn fit_group(
         .iter()
         .map(|c| fit::predict(&fixed, c, &beds))
         .collect();
-    let prediction_errors = spec
-        .closures
+    let prediction_errors = fit::FLOOR_CONDITIONS
         .iter()
-        .map(|c| {
-            beds.iter()
-                .zip(&fitted)
-                .map(|(b, f)| fit::prediction_error(c, fixed.closure.as_ref(), b, f))
+        .map(|&floor| {
+            spec.closures
+                .iter()
+                .map(|c| {
+                    beds.iter()
+                        .zip(&fitted)
+                        .map(|(b, f)| fit::prediction_error(c, fixed.closure.as_ref(), b, f, floor))
+                        .collect()
+                })
                 .collect()
         })
         .collect();

@@ -60,6 +60,7 @@ pub fn markdown(report: &Report) -> Result<(String, Figures), CompareError> {
         section_group(&mut md, report, g, &mut figures)?;
     }
     crate::thermal::section(&mut md, report, &mut figures)?;
+    crate::floor::section(&mut md, report);
     section_impact(&mut md, report);
     section_profiles(&mut md, report, &mut figures)?;
     section_alpha(&mut md, report, &mut figures)?;
@@ -83,6 +84,7 @@ pub fn json(report: &Report) -> serde_json::Value {
         "knudsen_max": report.knudsen_max,
         "groups": groups,
         "predictions": predictions_json(report),
+        "floor_condition": crate::floor::json(report),
     })
 }
 
@@ -92,10 +94,19 @@ fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
     let mut out = Vec::new();
     for g in report.groups.iter().flat_map(Group::with_thermal) {
         let observable = observable_name(g.observable);
-        for (c, per_bed) in report.closures.iter().zip(&g.prediction_errors) {
+        let by_floor = crate::fit::FLOOR_CONDITIONS
+            .iter()
+            .zip(&g.prediction_errors);
+        for (c, floor, per_bed) in by_floor.flat_map(|(floor, per_closure)| {
+            report
+                .closures
+                .iter()
+                .zip(per_closure)
+                .map(move |(c, per_bed)| (c, floor_name(*floor), per_bed))
+        }) {
             let variant = format!(
-                "{c} / no energy sink / simulated heat input at z0 = {PREDICTED_FLOOR} / one \
-                 temperature / {observable} T"
+                "{c} / no energy sink / {floor} at z0 = {PREDICTED_FLOOR} / one temperature / \
+                 {observable} T"
             );
             for (b, e) in g.beds.iter().zip(per_bed) {
                 let (rms_n, rms_t, error) = match e {
@@ -103,14 +114,23 @@ fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
                     Err(why) => (None, None, Some(why)),
                 };
                 out.push(json!({
-                    "variant": variant, "closure": c, "observable": observable,
-                    "group": g.name, "bed": b.name, "rms_n": rms_n, "rms_T": rms_t,
-                    "error": error,
+                    "variant": variant, "closure": c, "floor_condition": floor,
+                    "observable": observable, "group": g.name, "bed": b.name,
+                    "heat_input": e.as_ref().ok().map(|e| e.heat_input),
+                    "rms_n": rms_n, "rms_T": rms_t, "error": error,
                 }));
             }
         }
     }
     out
+}
+
+/// How report.json names a floor condition.
+pub(crate) fn floor_name(f: crate::fit::FloorCondition) -> &'static str {
+    match f {
+        crate::fit::FloorCondition::Simulated => "simulated heat input",
+        crate::fit::FloorCondition::Kinetic => "kinetic floor condition",
+    }
 }
 
 /// How report.json names an observable.

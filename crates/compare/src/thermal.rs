@@ -73,41 +73,60 @@ pub fn section(
 }
 
 /// RMS relative deviations of the predictions (nothing fitted) over each bed's fitted
-/// heights: n, T and T_th, per closure.
+/// heights: n, T and T_th, per closure, with the simulated heat input and with the kinetic
+/// floor condition.
 fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)]) {
     let _ = writeln!(
         md,
         "### Predictions with nothing fitted: RMS relative deviation over the fitted heights\n\n\
-         The profile from the true ε and the simulated q0* with the model's floor at z0 = 1/2, \
-         against each bed's fitted heights (`predictions` in report.json): RMS of (model − \
-         simulation)/simulation of n / of the all-phase T / of the thermal T_th, in %. The \
-         target of a predictive model is 5 %.\n"
+         The profile from the true ε with the model's floor at z0 = 1/2, against each bed's \
+         fitted heights (`predictions` in report.json): RMS of (model − simulation)/simulation \
+         of n / of the all-phase T / of the thermal T_th, in %, with the simulated q0* and, \
+         below, with q0* from the kinetic floor condition made self-consistent with the \
+         model's own state at its floor (the drive alone: V, ε_w; `self_consistent_heat_input` \
+         in `crates/compare/src/fit.rs`). The target of a predictive model is 5 %.\n"
     );
-    let _ = writeln!(
-        md,
-        "| bed | {} |\n|---|{}",
-        report.closures.join(" | "),
-        "---|".repeat(report.closures.len())
-    );
-    for (g, t) in groups {
-        for (i, b) in g.beds.iter().enumerate() {
-            let cells: Vec<String> = (0..report.closures.len())
-                .map(
-                    |k| match (&g.prediction_errors[k][i], &t.prediction_errors[k][i]) {
-                        (Ok(a), Ok(th)) => format!(
-                            "{:.0} / {:.0} / {:.0}",
-                            100.0 * a.rms_n,
-                            100.0 * a.rms_t,
-                            100.0 * th.rms_t
-                        ),
-                        _ => "failed".into(),
-                    },
-                )
-                .collect();
-            let _ = writeln!(md, "| {} | {} |", b.name, cells.join(" | "));
+    for (f, floor) in crate::fit::FLOOR_CONDITIONS.iter().enumerate() {
+        let _ = writeln!(
+            md,
+            "{}:\n\n| bed | {} |\n|---|{}",
+            crate::markdown::floor_name(*floor),
+            report.closures.join(" | "),
+            "---|".repeat(report.closures.len())
+        );
+        for (g, t) in groups {
+            for (i, b) in g.beds.iter().enumerate() {
+                let cells: Vec<String> = (0..report.closures.len())
+                    .map(
+                        |k| match (&g.prediction_errors[f][k][i], &t.prediction_errors[f][k][i]) {
+                            (Ok(a), Ok(th)) => prediction_cell_text(a, th, *floor),
+                            _ => "failed".into(),
+                        },
+                    )
+                    .collect();
+                let _ = writeln!(md, "| {} | {} |", b.name, cells.join(" | "));
+            }
         }
+        md.push('\n');
     }
-    md.push('\n');
+}
+
+/// "n / T / T_th" in %, and for the kinetic floor condition the q0* it gave.
+fn prediction_cell_text(
+    a: &crate::fit::PredictionError,
+    th: &crate::fit::PredictionError,
+    floor: crate::fit::FloorCondition,
+) -> String {
+    let errors = format!(
+        "{:.0} / {:.0} / {:.0}",
+        100.0 * a.rms_n,
+        100.0 * a.rms_t,
+        100.0 * th.rms_t
+    );
+    match floor {
+        crate::fit::FloorCondition::Simulated => errors,
+        crate::fit::FloorCondition::Kinetic => format!("{errors} (q0* {:.2})", a.heat_input),
+    }
 }
 
 /// The highest height of the coherent-share figure, d (above it the share is below 1 %).
