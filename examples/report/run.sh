@@ -2,7 +2,7 @@
 # Regenerates the theory comparison in examples/report/ (REPORT.md, report.json, figures/ and
 # fits/) from the cached simulation outputs in examples/report/data/: `granhydro report` picks
 # the fitted heights, writes a study file per group of beds, fits every closure and draws the
-# figures (about ten seconds). With --simulate the simulations are run afresh first
+# figures (about half a minute). With --simulate the simulations are run afresh first
 # (examples/report/simulate.sh --force, about ten minutes).
 #
 # Runs from any directory; the binary is run through cargo, so a CARGO_TARGET_DIR (or a
