@@ -212,14 +212,9 @@ impl SimBed {
     /// ([`granhydro_integrator::floor::vibrating_floor_flux`]) from the bed's vertical state in
     /// the bin at the floor's mean surface (grain centres at z = 1/2): contact density n_c =
     /// p/T_z by the contact theorem (p the column mass above the bin centre) and T_z, with the
-    /// all-phase or the thermal T_z (`observable`); (the bin's height, q0*). `None` without such
-    /// a bin.
-    pub fn floor_condition(&self, observable: Observable) -> Option<(f64, f64)> {
-        let b = self
-            .bins
-            .iter()
-            .min_by(|x, y| (x.z - 0.5).abs().total_cmp(&(y.z - 0.5).abs()))
-            .filter(|b| (b.z - 0.5).abs() <= self.bin_width)?;
+    /// all-phase or the thermal T_z (`observable`); (the bin, q0*). `None` without such a bin.
+    pub fn floor_condition(&self, observable: Observable) -> Option<(&Bin, f64)> {
+        let b = self.bin_near(0.5)?;
         let t_z = match observable {
             Observable::AllPhase => b.t_z,
             Observable::Thermal => b.thermal?.t_z,
@@ -230,7 +225,15 @@ impl SimBed {
             self.peak_floor_velocity(),
             self.floor_restitution,
         );
-        Some((b.z, q))
+        Some((b, q))
+    }
+
+    /// The bin whose centre is nearest z, if it lies within a bin width of it.
+    pub fn bin_near(&self, z: f64) -> Option<&Bin> {
+        self.bins
+            .iter()
+            .min_by(|x, y| (x.z - z).abs().total_cmp(&(y.z - z).abs()))
+            .filter(|b| (b.z - z).abs() <= self.bin_width)
     }
 
     /// The lowest height a fit takes: the floor's reach for grain centres, A* + 1/2.

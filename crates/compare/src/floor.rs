@@ -28,22 +28,23 @@ pub fn section(md: &mut String, report: &Report) {
          |---|---|---|---|---|---|---|---|---|---|---|"
     );
     for b in beds(report) {
-        let (Some((z, all)), Some((_, th))) = (
+        let (Some((bin, all)), Some((_, th))) = (
             b.floor_condition(Observable::AllPhase),
             b.floor_condition(Observable::Thermal),
         ) else {
             let _ = writeln!(md, "| {} | no bin at the floor's mean surface |", b.name);
             continue;
         };
-        let t_z = b.bins.iter().find(|x| x.z == z).map_or(f64::NAN, |x| x.t_z);
         let q = b.floor.heat_input;
         let _ = writeln!(
             md,
-            "| {} | {:.1} | {:.2} | {} | {z:.2} | {t_z:.2} | {q:.3} | {all:.3} | {:.2} | {th:.3} | {:.2} |",
+            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {q:.3} | {all:.3} | {:.2} | {th:.3} | {:.2} |",
             b.name,
             b.gamma(),
             b.peak_floor_velocity(),
             b.floor_restitution,
+            bin.z,
+            bin.t_z,
             all / q,
             th / q
         );
@@ -60,7 +61,7 @@ pub fn json(report: &Report) -> Vec<serde_json::Value> {
             json!({
                 "bed": b.name,
                 "simulated_heat_input": b.floor.heat_input,
-                "bin_height": all.map(|x| x.0),
+                "bin_height": all.map(|x| x.0.z),
                 "predicted_heat_input": all.map(|x| x.1),
                 "predicted_heat_input_thermal": th.map(|x| x.1),
             })

@@ -14,13 +14,8 @@ const SHARE_HEIGHTS: [f64; 6] = [0.5, 1.0, 1.5, 2.5, 4.0, 7.0];
 /// The coherent share (T_z − T_z,th)/T_z of the bin of `b` nearest z, if the bin has grains and
 /// thermal data (all-phase bed).
 fn share_at(g: &Group, i: usize, z: f64) -> Option<f64> {
-    let b = &g.beds[i];
-    let bin = b
-        .bins
-        .iter()
-        .min_by(|x, y| (x.z - z).abs().total_cmp(&(y.z - z).abs()))?;
-    let th = bin.thermal?;
-    ((bin.z - z).abs() <= b.bin_width).then(|| 1.0 - th.t_z / bin.t_z)
+    let bin = g.beds[i].bin_near(z)?;
+    Some(1.0 - bin.thermal?.t_z / bin.t_z)
 }
 
 /// The section, for every group with a thermal twin.
