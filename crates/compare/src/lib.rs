@@ -297,6 +297,31 @@ fn study_text(
     s
 }
 
+/// Per floor condition, per closure, per bed: the prediction errors over the fitted heights,
+/// at the true ε of the `fixed` study.
+fn prediction_errors(
+    spec: &ReportSpec,
+    fixed: &Study,
+    beds: &[SimBed],
+    fitted: &[Vec<usize>],
+) -> Vec<Vec<Vec<Result<fit::PredictionError, String>>>> {
+    let base = fixed.closure.as_ref();
+    fit::FLOOR_CONDITIONS
+        .iter()
+        .map(|&floor| {
+            spec.closures
+                .iter()
+                .map(|c| {
+                    beds.iter()
+                        .zip(fitted)
+                        .map(|(b, f)| fit::prediction_error(c, base, b, f, floor))
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// A group's data files and study files (as `fits/NAME/` will hold them), its studies built
 /// from them, and every fit.
 fn fit_group(
@@ -364,20 +389,7 @@ fn fit_group(
         .iter()
         .map(|c| fit::predict(&fixed, c, &beds))
         .collect();
-    let prediction_errors = fit::FLOOR_CONDITIONS
-        .iter()
-        .map(|&floor| {
-            spec.closures
-                .iter()
-                .map(|c| {
-                    beds.iter()
-                        .zip(&fitted)
-                        .map(|(b, f)| fit::prediction_error(c, fixed.closure.as_ref(), b, f, floor))
-                        .collect()
-                })
-                .collect()
-        })
-        .collect();
+    let prediction_errors = prediction_errors(spec, &fixed, &beds, &fitted);
     let variants = match observable {
         Observable::AllPhase => fit::rule_variants(&beds, &spec.closures, spec.start_restitution),
         Observable::Thermal => Vec::new(),
