@@ -64,6 +64,74 @@ pub fn section(
         comparison_table(md, report, g, t);
     }
     prediction_table(md, report, &groups);
+    prediction_figure(md, report, &groups, figures)
+}
+
+/// The closures of the prediction-error figure (the dense ones; the dilute theories miss the
+/// dense beds' densities by factors).
+const FIGURE_CLOSURES: [&str; 3] = ["garzo-dufty", "elastic-enskog", "lun"];
+
+/// The prediction error per model variant (closure × floor condition, on T_th) and bed: the RMS
+/// relative deviations of n and of T_th, one panel each.
+fn prediction_figure(
+    md: &mut String,
+    report: &Report,
+    groups: &[(&Group, &Group)],
+    figures: &mut Figures,
+) -> Result<(), CompareError> {
+    let beds: Vec<(&Group, usize)> = groups
+        .iter()
+        .flat_map(|(_, t)| (0..t.beds.len()).map(move |i| (*t, i)))
+        .collect();
+    let mut panels = [Vec::new(), Vec::new()];
+    for (f, floor) in crate::fit::FLOOR_CONDITIONS.iter().enumerate() {
+        for c in FIGURE_CLOSURES {
+            let Some(k) = report.closures.iter().position(|x| x == c) else {
+                continue;
+            };
+            for (p, panel) in panels.iter_mut().enumerate() {
+                let points = beds
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(x, (g, i))| {
+                        let e = g.prediction_errors[f][k][*i].as_ref().ok()?;
+                        Some(((x + 1) as f64, 100.0 * [e.rms_n, e.rms_t][p], None))
+                    })
+                    .collect();
+                panel.push(XySeries {
+                    label: format!("{c}, {}", crate::markdown::floor_name(*floor)),
+                    points,
+                    line: true,
+                });
+            }
+        }
+    }
+    let names: Vec<String> = beds
+        .iter()
+        .enumerate()
+        .map(|(x, (g, i))| format!("{} {}", x + 1, g.beds[*i].name))
+        .collect();
+    let [n_series, t_series] = panels;
+    for (name, what, series) in [
+        ("prediction-error-n.svg", "n", n_series),
+        ("prediction-error-T.svg", "T_th", t_series),
+    ] {
+        let fig = XyFigure {
+            title: format!("prediction error of {what} per model variant, nothing fitted"),
+            x_label: "bed".into(),
+            y_label: format!("RMS relative deviation of {what} [%]"),
+            series,
+            references: vec![(5.0, "target 5 %".into())],
+            y_range: None,
+            notes: vec![format!("beds: {}", names.join(", "))],
+        };
+        figures.push((name.into(), xy_svg(&fig, None)?));
+    }
+    let _ = writeln!(
+        md,
+        "![prediction error of n per variant](figures/prediction-error-n.svg)\n\n\
+         ![prediction error of T_th per variant](figures/prediction-error-T.svg)\n"
+    );
     Ok(())
 }
 
