@@ -37,7 +37,7 @@ const STRIDE: usize = 4;
 
 /// Per-block sums in height × phase bins. A block's entries: the sampling instants of each of
 /// the P phase bins (0 … P−1), the summed centre-of-mass height of each (P … 2P−1), then per
-/// height bin k and phase bin j the [`STRIDE`] sums of cell (k, j) at 2P + STRIDE (k P + j).
+/// height bin k and phase bin j the four sums of cell (k, j) at 2P + 4 (k P + j).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PhaseSums {
     bin_width: f64,
