@@ -213,9 +213,10 @@ fn start(spec: &SimSpec, checkpoint: Option<&Path>) -> Result<Simulation, CliErr
 }
 
 /// The files `simulate` writes into its output directory.
-const OUTPUT_FILES: [&str; 6] = [
+const OUTPUT_FILES: [&str; 7] = [
     "profile.csv",
     "phases.csv",
+    "wall.csv",
     "velocities.csv",
     "nmr_z.csv",
     "nmr_x.csv",
@@ -381,6 +382,9 @@ fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result
     if let Some(ph) = &r.phases {
         write_atomic(&dir.join("phases.csv"), phases_csv(ph).as_bytes())?;
     }
+    if let Some(w) = &r.wall {
+        write_atomic(&dir.join("wall.csv"), wall_csv(w).as_bytes())?;
+    }
     if let Some(h) = &r.histograms {
         write_atomic(&dir.join("velocities.csv"), velocities_csv(h).as_bytes())?;
     }
@@ -451,6 +455,23 @@ fn thermal_at(ph: &granhydro_sim::PhaseProfiles, i: usize, z: f64) -> Option<Str
         ",{:.8e},{:.8e},{:.3e},{:.3e}",
         t.t_z_th, t.t_th, t.t_z_th_err?, t.t_th_err?
     ))
+}
+
+/// The side wall's collisions and losses by height (`granhydro_sim::WallProfile`: z in d,
+/// collisions and energy lost per time and volume in the hydrodynamic units), bins without an
+/// error left out.
+fn wall_csv(w: &granhydro_sim::WallProfile) -> String {
+    let mut out = String::from("z,collision_rate,loss,loss_err\n");
+    for i in 0..w.z.len() {
+        if let Some(err) = w.loss_err[i] {
+            let _ = writeln!(
+                out,
+                "{:.6},{:.8e},{:.8e},{:.3e}",
+                w.z[i], w.collision_rate[i], w.loss[i], err
+            );
+        }
+    }
+    out
 }
 
 /// The phase-resolved profile, one row per (height bin, phase bin) with grains: phase in

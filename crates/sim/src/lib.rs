@@ -110,6 +110,7 @@ pub mod walls;
 
 pub use observe::{
     NmrSignal, PhaseCell, PhaseProfiles, Profiles, SeriesPoint, ThermalBin, VelocityHistograms,
+    WallProfile,
 };
 pub use sim::{
     BedBalance, Checkpoint, CheckpointError, Dissipation, GasState, Progress, Results,

@@ -9,6 +9,7 @@ pub mod histograms;
 pub mod nmr;
 pub mod phases;
 pub mod profiles;
+pub mod wall;
 
 use crate::dynamics::{Dynamics, Particle};
 use serde::{Deserialize, Serialize};
@@ -17,6 +18,7 @@ pub use histograms::{HistogramSlice, VelocityHistograms};
 pub use nmr::{NmrSignal, NmrSlice};
 pub use phases::{PhaseCell, PhaseProfiles, ThermalBin};
 pub use profiles::Profiles;
+pub use wall::WallProfile;
 
 /// Collision sums over the measuring window (per unit grain mass; internal units).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -134,6 +136,9 @@ pub struct Observer {
     /// Phase-resolved sums (bed on a periodic floor; absent in checkpoints made before them).
     #[serde(default)]
     pub phases: Option<phases::PhaseSums>,
+    /// Side-wall collisions by height (bed in a tube; absent in checkpoints made before them).
+    #[serde(default)]
+    pub wall: Option<wall::WallSums>,
     /// Histogram counts (bed).
     pub histograms: Option<histograms::HistogramSums>,
     /// NMR sums (bed, if asked for).

@@ -5,6 +5,7 @@ use super::{EventKind, SimError, Simulation};
 use crate::cells::{Crossing, NeighbourCell};
 use crate::observe::{
     WindowStart, histograms::HistogramSums, nmr::NmrSums, phases::PhaseSums, profiles::ProfileSums,
+    wall::WallSums,
 };
 use crate::pair;
 use crate::spec::Geometry;
@@ -170,6 +171,10 @@ impl Simulation {
         self.state.counters.side_wall_collisions += 1;
         self.observer.tally.side_wall_collisions += 1;
         self.observer.tally.side_wall_dissipation += out.dissipated;
+        if let Some(w) = self.observer.wall.as_mut() {
+            let t = self.state.time;
+            w.add(t, self.world.dynamics.position_at(&p, t)[2], out.dissipated);
+        }
         if self.state.max_overlap.is_some() {
             self.check_overlaps(i);
         }
@@ -316,6 +321,10 @@ impl Simulation {
             let z_min = 0.5 - waveform.amplitude();
             let h = &self.config.histograms;
             o.profiles = Some(ProfileSums::new(run.bin_width, z_min, t, block));
+            o.wall = self
+                .world
+                .cylinder
+                .map(|_| WallSums::new(run.bin_width, z_min, t, block));
             o.phases = waveform.period().map(|period| {
                 PhaseSums::new(run.bin_width, z_min, period, run.phase_bins, t, block)
             });

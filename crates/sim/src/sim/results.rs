@@ -5,7 +5,8 @@
 
 use super::Simulation;
 use crate::observe::{
-    NmrSignal, PhaseProfiles, Profiles, SeriesPoint, Tally, VelocityHistograms, WindowStart, totals,
+    NmrSignal, PhaseProfiles, Profiles, SeriesPoint, Tally, VelocityHistograms, WallProfile,
+    WindowStart, totals,
 };
 use crate::spec::{Config, Geometry, SiUnits};
 use serde::Serialize;
@@ -162,6 +163,8 @@ pub struct Results {
     pub profiles: Option<Profiles>,
     /// Phase-resolved profiles and the thermal temperatures (bed on a vibrating floor).
     pub phases: Option<PhaseProfiles>,
+    /// The side wall's collisions and dissipation by height (bed in a tube).
+    pub wall: Option<WallProfile>,
     /// Velocity histograms (bed).
     pub histograms: Option<VelocityHistograms>,
     /// Virtual NMR (bed, if asked for).
@@ -253,6 +256,12 @@ impl Simulation {
             },
             profiles,
             phases,
+            wall: match self.config.geometry {
+                Geometry::Bed { density_area, .. } => {
+                    o.wall.as_ref().map(|w| w.finish(now, density_area))
+                }
+                Geometry::Cube { .. } => None,
+            },
             histograms: o.histograms.as_ref().map(|h| h.finish()),
             nmr: o.nmr.as_ref().map(|n| n.finish(now)),
             series: o.series.clone(),
