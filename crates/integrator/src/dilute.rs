@@ -185,6 +185,57 @@ pub(crate) struct DiluteTop<'c> {
     pub sigma_top: f64,
     /// Whether the closure has a packing pole (a dense theory).
     pub dense: bool,
+    /// The sinks' dilute term, if any: c in P_s → c n T^{3/2} (docs/physics/sinks.md §3).
+    pub sink: Option<SinkTop>,
+}
+
+/// The first-order effect at the top of a sink with dilute form P_s → c n T^{3/2} on the
+/// dilute solution √T ≈ a s^{2ν} (docs/physics/sinks.md §3): with dq/ds = P/n and
+/// 2(k − m) s d√T/ds = q − m √T, the sink adds
+///
+/// ```text
+/// q_s = c a³ s^{6ν+1}/(6ν + 1),   √T_s = c a³ s^{6ν+1} / ((6ν + 1) (2(k − m)(6ν + 1) + m))
+/// ```
+///
+/// (sinks.md eq. (S7)); the next terms are smaller by c a² s^{4ν+1} and by (b s)².
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SinkTop {
+    /// c.
+    pub c: f64,
+    /// 6ν + 1 (> 0: the sink's heat flux through the top is finite).
+    pub power: f64,
+    /// 2(k − m)(6ν + 1) + m.
+    pub denominator: f64,
+}
+
+impl SinkTop {
+    /// The top term of sinks with dilute coefficient c > 0 on the dilute solution `shape`; an
+    /// error where the sink's flux diverges at the free surface (ν ≤ -1/6).
+    pub fn new(c: f64, shape: &Shape, closure: &'static str) -> Result<SinkTop, ProfileError> {
+        let power = 6.0 * shape.nu + 1.0;
+        if power <= 0.0 {
+            return Err(ProfileError::SinkAtTop {
+                closure,
+                nu: shape.nu,
+            });
+        }
+        let (k, m) = (shape.limit.k, shape.limit.m);
+        Ok(SinkTop {
+            c,
+            power,
+            denominator: 2.0 * (k - m) * power + m,
+        })
+    }
+
+    /// (ln T, ln q) at σ for amplitude ln a, from the sink-free (ln T0, ln q0).
+    fn add(&self, ln_a: f64, sigma: f64, ln_t0: f64, ln_q0: f64) -> (f64, f64) {
+        // ln(c a³ s^{6ν+1}/(6ν+1))
+        let ln_qs = self.c.ln() + 3.0 * ln_a + self.power * sigma - self.power.ln();
+        let ln_q = ln_q0.max(ln_qs) + (-(ln_q0 - ln_qs).abs()).exp().ln_1p();
+        // √T = √T0 (1 + √T_s/√T0)
+        let ratio = (ln_qs - self.denominator.ln() - 0.5 * ln_t0).exp();
+        (ln_t0 + 2.0 * ratio.ln_1p(), ln_q)
+    }
 }
 
 /// A top state that is not a positive finite density (the value reached).
@@ -197,13 +248,24 @@ impl DiluteTop<'_> {
     /// Density below which a dense closure's top counts as dilute.
     const DILUTE_DENSITY: f64 = 1e-6;
 
+    /// (ln T*, ln q*) of the dilute solution at σ for amplitude ln a, with the sinks' top term.
+    fn ln_top(&self, ln_a: f64, sigma: f64) -> (f64, f64) {
+        let ln_t = self.shape.ln_temperature(ln_a, sigma);
+        let ln_q = self.shape.ln_heat_flux(ln_a, sigma);
+        match &self.sink {
+            None => (ln_t, ln_q),
+            Some(sink) => sink.add(ln_a, sigma, ln_t, ln_q),
+        }
+    }
+
     /// (σ, [ln n*, ln q*]) at the top for amplitude ln a.
     pub fn state(&self, ln_a: f64) -> Result<(f64, SVector<f64, 2>), TopOutOfRange> {
         let n_dilute = Self::DILUTE_DENSITY;
         let mut sigma = self.sigma_top;
         let mut n = f64::NAN;
         for _ in 0..6 {
-            let target = (sigma - self.shape.ln_temperature(ln_a, sigma)).exp(); // n f(n)
+            let (ln_t, ln_q) = self.ln_top(ln_a, sigma);
+            let target = (sigma - ln_t).exp(); // n f(n)
             n = target;
             if !(n.is_finite() && n > 0.0) {
                 return Err(TopOutOfRange { density: n });
@@ -218,7 +280,6 @@ impl DiluteTop<'_> {
                 }
             }
             if !self.dense || n <= n_dilute {
-                let ln_q = self.shape.ln_heat_flux(ln_a, sigma);
                 return Ok((sigma, SVector::<f64, 2>::new(n.ln(), ln_q)));
             }
             sigma += (n_dilute / n).ln() / (1.0 - 4.0 * self.shape.nu) - 1.0;

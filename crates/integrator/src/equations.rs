@@ -7,13 +7,15 @@
 //!
 //! ```text
 //! dn/ds = (κ/f - q) / (κ T (1 + n f'/f) - n μ)     (Huan et al. 2004 eq. (10) divided by -n)
-//! dq/ds = P_c / n
+//! dq/ds = (P_c + P_s) / n
 //! ```
 //!
-//! so dℓ/dσ = (s/n) dn/ds, dλ/dσ = s P_c/(n q), and d ln T/dσ = 1 - (1 + n f'/f) dℓ/dσ.
+//! with P_s the model's energy sinks (docs/physics/sinks.md eq. (S1); none in the study's
+//! model), so dℓ/dσ = (s/n) dn/ds, dλ/dσ = s (P_c + P_s)/(n q), and d ln T/dσ = 1 - (1 + n f'/f) dℓ/dσ.
 //! n μ is used instead of μ, so the top (n → 0) is regular; in the dilute limit the right-hand
 //! side tends to constants (power laws in s are straight lines in σ).
 
+use crate::Sinks;
 use granhydro_closures::{Closure, ClosureError, Domain, State};
 use granhydro_ode::OdeSystem;
 use granhydro_ode::nalgebra::{Const, OVector};
@@ -86,9 +88,11 @@ impl Fault {
     }
 }
 
-/// The profile equations for one closure.
+/// The profile equations for one closure and its sinks.
 pub(crate) struct ProfileOde<'c> {
     pub closure: &'c dyn Closure,
+    /// The model's energy sinks (empty: the collisional cooling alone).
+    pub sinks: &'c Sinks,
     /// Densities at or above this make the right-hand side fail (the packing pole).
     pub n_max: f64,
     /// The closure's declared domain (`closure.domain()`, read once).
@@ -143,7 +147,12 @@ impl ProfileOde<'_> {
         let den = c.kappa * t * g - c.n_mu;
         let num = c.kappa / f - q;
         let dl = (s / n) * num / den;
-        let dlam = s * c.pc / (n * q);
+        let loss = if self.sinks.is_empty() {
+            c.pc
+        } else {
+            c.pc + self.sinks.loss(self.closure, state)
+        };
+        let dlam = s * loss / (n * q);
         let dtheta = 1.0 - g * dl;
         let ok = den > 0.0 && t > 0.0 && dl.is_finite() && dlam.is_finite() && dtheta.is_finite();
         ok.then_some(Local {

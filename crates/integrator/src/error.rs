@@ -36,6 +36,30 @@ pub enum ProfileError {
     /// and the line.
     #[error("{0}")]
     Scene(String),
+    /// A sink whose heat flux diverges at the free surface: its dilute form c n T^{3/2}
+    /// integrates to a finite flux only for a dilute exponent ν > -1/6
+    /// (docs/physics/sinks.md §3).
+    #[error(
+        "no free surface with the sinks: `{closure}` has the dilute exponent ν = {nu}, so a \
+         sink ∝ n T^{{3/2}} would carry an infinite heat flux out through the top (the sinks \
+         need ν > -1/6; drop the sink or use a closure whose top is less hot)"
+    )]
+    SinkAtTop {
+        /// The closure.
+        closure: &'static str,
+        /// Its dilute exponent ν.
+        nu: f64,
+    },
+    /// A lossy sink in an isothermal atmosphere (no heat input replaces what it takes).
+    #[error(
+        "the sink {sink} takes energy out of the bed, so an isothermal atmosphere at a fixed \
+         temperature is no steady state: give a heat input q0* (and ε < 1) instead of a \
+         temperature, or drop the sink"
+    )]
+    SinkWithoutHeatInput {
+        /// The sink's description.
+        sink: String,
+    },
     /// ε = 1 with q0 > 0: no dissipation, so no steady state (docs/physics/model.md §4.3).
     #[error(
         "no steady state without dissipation: `{closure}` has ε = 1 (P_c = 0), so the heat input \
@@ -210,7 +234,8 @@ impl ProfileError {
             | ProfileError::Drive { .. }
             | ProfileError::Scene(_)
             | ProfileError::Closure(_)
-            | ProfileError::NoDissipation { .. } => true,
+            | ProfileError::NoDissipation { .. }
+            | ProfileError::SinkWithoutHeatInput { .. } => true,
             _ => false,
         }
     }
@@ -225,6 +250,8 @@ impl ProfileError {
             ProfileError::Scene(_) => "scene",
             ProfileError::NoDissipation { .. } => "no-dissipation",
             ProfileError::NoFreeSurface { .. } => "no-free-surface",
+            ProfileError::SinkAtTop { .. } => "sink-at-top",
+            ProfileError::SinkWithoutHeatInput { .. } => "sink-without-heat-input",
             ProfileError::ReachesPacking { .. } => "reaches-packing",
             ProfileError::Collapse { .. } => "collapse",
             ProfileError::FluxUnderflow { .. } => "flux-underflow",

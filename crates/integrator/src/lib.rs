@@ -65,6 +65,7 @@ pub mod floor;
 mod profile;
 mod scene;
 mod shooting;
+pub mod sink;
 mod solve;
 pub mod work;
 
@@ -76,4 +77,5 @@ pub use profile::{
 };
 pub use scene::{AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Scene, SceneSpec, short_number};
 pub use shooting::RootHint;
-pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from};
+pub use sink::{SideWall, Sink, Sinks};
+pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from, solve_with_sinks};

@@ -9,12 +9,16 @@
 //! closure = { type = "garzo-dufty", restitution = 0.87 }
 //! area_density = 3.42                    # n_A* = N d² / (π D²/4)
 //! heat_input = 3.4                       # q0*; or `temperature = T*` for an elastic bed
+//! [[sinks]]                              # optional energy sinks (docs/physics/sinks.md)
+//! type = "side-wall"
+//! diameter = 4.891                       # the tube's inner diameter D, d
+//! restitution = 0.9                      # ε_sw
 //! [solver]                               # optional: any field of ProfileOptions
 //! tolerance = 1e-8
 //! method = "radau5"                      # or "bdf", "dopri5"
 //! ```
 
-use crate::{Profile, ProfileError, ProfileOptions, solve::check_positive};
+use crate::{Profile, ProfileError, ProfileOptions, Sinks, solve::check_positive};
 use granhydro_closures::Closure;
 use serde::{Deserialize, Serialize};
 
@@ -162,9 +166,26 @@ impl Bed {
         options: &ProfileOptions,
         hint: Option<crate::RootHint>,
     ) -> Result<Profile, ProfileError> {
+        self.solve_with_sinks(closure, &Sinks::none(), options, hint)
+    }
+
+    /// [`Bed::solve_from`] for a closure and energy sinks ([`crate::solve_with_sinks`]); a
+    /// temperature-driven bed admits only sinks without loss.
+    pub fn solve_with_sinks(
+        &self,
+        closure: &dyn Closure,
+        sinks: &Sinks,
+        options: &ProfileOptions,
+        hint: Option<crate::RootHint>,
+    ) -> Result<Profile, ProfileError> {
         match self.drive {
             Drive::HeatInput(q0) => {
-                crate::solve_from(closure, self.area_density, q0, options, hint)
+                crate::solve_with_sinks(closure, sinks, self.area_density, q0, options, hint)
+            }
+            Drive::Temperature(_) if sinks.dilute_coefficient() > 0.0 => {
+                Err(ProfileError::SinkWithoutHeatInput {
+                    sink: sinks.describe(),
+                })
             }
             Drive::Temperature(t) => {
                 crate::isothermal_atmosphere(closure, self.area_density, t, options)
@@ -193,6 +214,9 @@ pub struct SceneSpec {
     /// T* of the isothermal atmosphere (ε = 1 only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature: Option<f64>,
+    /// Energy sinks besides the collisional cooling (none where absent).
+    #[serde(default, skip_serializing_if = "Sinks::is_empty")]
+    pub sinks: Sinks,
     /// Solver options (defaults where absent).
     #[serde(default)]
     pub solver: ProfileOptions,
@@ -207,6 +231,7 @@ impl SceneSpec {
             area_density,
             heat_input: None,
             temperature: None,
+            sinks: Sinks::none(),
             solver: ProfileOptions::default(),
         }
     }
@@ -239,6 +264,8 @@ pub struct Scene {
     pub closure: Box<dyn Closure>,
     /// The bed.
     pub bed: Bed,
+    /// The energy sinks besides the collisional cooling.
+    pub sinks: Sinks,
     /// Solver options.
     pub options: ProfileOptions,
 }
@@ -262,6 +289,7 @@ impl TryFrom<SceneSpec> for Scene {
             name: s.name,
             closure: s.closure,
             bed: Bed::new(s.area_density, drive)?,
+            sinks: s.sinks,
             options: s.solver,
         })
     }
@@ -278,6 +306,8 @@ struct SceneKeys<'a> {
     heat_input: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     temperature: Option<f64>,
+    #[serde(skip_serializing_if = "Sinks::is_empty")]
+    sinks: &'a Sinks,
     solver: &'a ProfileOptions,
 }
 
@@ -293,6 +323,7 @@ impl Serialize for Scene {
             area_density: self.bed.area_density,
             heat_input,
             temperature,
+            sinks: &self.sinks,
             solver: &self.options,
         }
         .serialize(serializer)
@@ -309,12 +340,16 @@ impl Scene {
     /// carnahan-starling), n_A* = 3.42, q0* = 3.4", without the label for a bed without a name
     /// (it would only repeat the closure's name).
     pub fn title(&self) -> String {
-        let bed = format!(
+        let mut bed = format!(
             "{}, n_A* = {}, {}",
             granhydro_closures::describe(self.closure.as_ref()),
             short_number(self.bed.area_density()),
             self.bed.drive().describe()
         );
+        if !self.sinks.is_empty() {
+            bed.push_str(", sinks: ");
+            bed.push_str(&self.sinks.describe());
+        }
         match &self.name {
             Some(name) => format!("{name}: {bed}"),
             None => bed,
@@ -328,11 +363,12 @@ impl Scene {
 
     /// Solves the scene with its own closure.
     pub fn solve(&self) -> Result<Profile, ProfileError> {
-        self.bed.solve(self.closure.as_ref(), &self.options)
+        self.solve_with(self.closure.as_ref())
     }
 
-    /// Solves the same bed with another closure.
+    /// Solves the same bed (with its sinks) with another closure.
     pub fn solve_with(&self, closure: &dyn Closure) -> Result<Profile, ProfileError> {
-        self.bed.solve(closure, &self.options)
+        self.bed
+            .solve_with_sinks(closure, &self.sinks, &self.options, None)
     }
 }

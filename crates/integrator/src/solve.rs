@@ -2,7 +2,8 @@
 //! an elastic bed at a given temperature; both end in one profile builder that computes heights,
 //! the summary and the identity residuals, and refuses a profile that fails them.
 
-use crate::dilute::{self, DiluteTop, Shape};
+use crate::Sinks;
+use crate::dilute::{self, DiluteTop, Shape, SinkTop};
 use crate::equations::{AtmosphereOde, ProfileOde};
 use crate::profile::{Mesh, Node};
 use crate::shooting::{Cold, Integrate, NoRoot, RootHint, Run, Shooter};
@@ -257,6 +258,27 @@ pub fn solve_from(
     options: &ProfileOptions,
     hint: Option<RootHint>,
 ) -> Result<Profile, ProfileError> {
+    solve_with_sinks(
+        closure,
+        &Sinks::none(),
+        area_density,
+        heat_input,
+        options,
+        hint,
+    )
+}
+
+/// [`solve_from`] for a model with energy sinks besides the collisional cooling
+/// (docs/physics/sinks.md): the same shooting on dq/dz = -P_c - Σ P_s, with the sinks' dilute
+/// form in the top state, and the energy identity q0 = ∫ (P_c + Σ P_s) dz checked.
+pub fn solve_with_sinks(
+    closure: &dyn Closure,
+    sinks: &Sinks,
+    area_density: f64,
+    heat_input: f64,
+    options: &ProfileOptions,
+    hint: Option<RootHint>,
+) -> Result<Profile, ProfileError> {
     options.validate()?;
     check_positive("area density n_A*", area_density)?;
     if !(heat_input.is_finite() && heat_input >= 0.0) {
@@ -278,12 +300,19 @@ pub fn solve_from(
     let limit = closure.dilute_limit();
     let (nu, b) = dilute::exponents(&limit, closure.name(), Some(e))?;
     let shape = Shape { limit, nu, b };
+    let c = sinks.dilute_coefficient();
+    let sink = if c > 0.0 {
+        Some(SinkTop::new(c, &shape, closure.name())?)
+    } else {
+        None
+    };
     let sigma_a = area_density.ln();
     let sigma_top = (options.top_mass_fraction * area_density).ln();
     let cap = packing_cap(closure, options);
     let mut shooter = Shooter {
         ode: ProfileOde {
             closure,
+            sinks,
             n_max: closure.max_density(),
             domain: closure.domain(),
             fault: std::cell::Cell::new(None),
@@ -293,6 +322,7 @@ pub fn solve_from(
             shape,
             sigma_top,
             dense: closure.max_density().is_finite(),
+            sink,
         },
         integrate: Integrate {
             method: options.method,
@@ -329,7 +359,10 @@ pub fn solve_from(
         tolerance: options.tolerance,
     };
     let d = |sigma: f64, y: [f64; 3]| ode.local(sigma, y[0], y[1]).map(|p| p.d);
-    let loss = |p: &crate::Point| closure.evaluate(State::new(p.density, p.temperature)).pc;
+    let loss = |p: &crate::Point| {
+        let state = State::new(p.density, p.temperature);
+        closure.evaluate(state).pc + sinks.loss(closure, state)
+    };
     let mesh = Mesh {
         nodes,
         z: Vec::new(),
