@@ -53,6 +53,7 @@ fn main() {
             fit_restitution: true,
             tolerance: 1e-10,
             profile_intervals: None,
+            sinks: granhydro_integrator::Sinks::none(),
             datasets,
         };
         let mut times = Vec::new();

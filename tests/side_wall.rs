@@ -105,3 +105,62 @@ fn side_wall_loss_per_height_against_the_simulation() {
         assert!(r < 0.75, "N20 at z = {z}: ratio with T_th {r}");
     }
 }
+
+#[test]
+fn the_models_wall_takes_the_simulated_share_of_the_heat_input() {
+    // Solved from the simulated n_A* and q0* with the side wall, the model's wall loss
+    // ∫ P_wall dz (Simpson on the dense output up to the resolved top) is the share of q0* the
+    // simulated wall takes, side-wall dissipation / (total − floor): measured 28.4 / 28.1 %,
+    // 24.4 / 22.9 %, 21.7 / 19.6 %, 26.6 / 24.8 % in N45, N60, N80, N60 Γ18 (Garzó–Dufty,
+    // ε = 0.87), and 47.2 / 51.9 % in the dilute N20.
+    let gd = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+    let wall = SideWall::new(9.0 / 1.84, 0.9).unwrap();
+    let sinks = granhydro_integrator::Sinks::new(vec![Box::new(wall)]);
+    for (bed, within) in [
+        ("n45g15", 0.03),
+        ("n60g15", 0.03),
+        ("n80g15", 0.03),
+        ("n60g18", 0.03),
+        ("n20g15", 0.06),
+    ] {
+        let dir = format!("{}/examples/report/data/{bed}", env!("CARGO_MANIFEST_DIR"));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(format!("{dir}/summary.json")).unwrap())
+                .unwrap();
+        let get = |a: &str, b: &str| s[a][b].as_f64().unwrap();
+        let (area_density, q0) = (
+            get("bed", "weight") / get("bed", "area"),
+            get("bed", "heat_input"),
+        );
+        let d = &s["dissipation"];
+        let [side, total, floor] = ["side_wall", "total", "floor"].map(|k| d[k].as_f64().unwrap());
+        let simulated = side / (total - floor);
+        let bed_ = granhydro_integrator::Bed::new(
+            area_density,
+            granhydro_integrator::Drive::HeatInput(q0),
+        )
+        .unwrap();
+        let options = granhydro_integrator::ProfileOptions::default();
+        let p = bed_
+            .solve_with_sinks(gd.as_ref(), &sinks, &options, None)
+            .unwrap();
+        let top = p.summary.resolved_top_height;
+        let steps = 4000;
+        let h = top / steps as f64;
+        let loss = |z: f64| {
+            let x = p.at_height(z).unwrap();
+            wall.loss(gd.as_ref(), State::new(x.density, x.temperature))
+        };
+        let integral: f64 = (0..steps)
+            .map(|k| {
+                let z = k as f64 * h;
+                h / 6.0 * (loss(z) + 4.0 * loss(z + 0.5 * h) + loss(z + h))
+            })
+            .sum();
+        let model = integral / q0;
+        assert!(
+            (model - simulated).abs() < within,
+            "{bed}: model {model}, simulated {simulated}"
+        );
+    }
+}

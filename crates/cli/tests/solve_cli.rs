@@ -467,3 +467,36 @@ fn work_precision_refuses_a_meaningless_budget() {
         assert!(err.contains("--budget"), "{err}");
     }
 }
+
+#[test]
+fn a_scene_with_a_side_wall_solves_with_it() {
+    // examples/n60g15-wall.toml: the study's bed with its tube's wall (docs/physics/sinks.md)
+    let (code, out, err) = granhydro(&["solve", &examples("n60g15-wall.toml")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("sinks: side wall (D = 4.891 d, ε_sw = 0.9)"),
+        "{out}"
+    );
+    let wall = granhydro_json(&["solve", &examples("n60g15-wall.toml"), "--format", "json"]);
+    let open = granhydro_json(&["solve", &examples("n60g15.toml"), "--format", "json"]);
+    assert!(wall["energy_residual"].as_f64().unwrap() < 1e-6);
+    let t = |v: &serde_json::Value| v["bottom_temperature"].as_f64().unwrap();
+    assert!(
+        t(&wall) < t(&open),
+        "the wall takes heat: {} against {}",
+        t(&wall),
+        t(&open)
+    );
+    // a bad wall is an input error naming the key and what is valid
+    let text = std::fs::read_to_string(examples("n60g15-wall.toml"))
+        .unwrap()
+        .replace("diameter = 4.891", "diameter = 1.0");
+    let bad = tmp("bad-wall.toml");
+    std::fs::write(&bad, text).unwrap();
+    let (code, _, err) = granhydro(&["solve", bad.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("side-wall diameter D") && err.contains("> 1"),
+        "{err}"
+    );
+}

@@ -28,7 +28,8 @@
 use crate::CompareError;
 use granhydro_experiment::mfp::knudsen_number;
 use granhydro_experiment::table::{Table, read_text};
-use granhydro_sim::spec::{Config, Geometry, SimSpec};
+use granhydro_integrator::{SideWall, Sinks};
+use granhydro_sim::spec::{Config, Geometry, Side, SimSpec};
 use granhydro_sim::walls::Waveform;
 use std::path::Path;
 
@@ -128,6 +129,8 @@ pub struct SimBed {
     pub grain_diameter_mm: f64,
     /// The floor's restitution ε_w.
     pub floor_restitution: f64,
+    /// The tube's side wall (`None` for a periodic box): D in d and ε_sw.
+    pub tube: Option<SideWall>,
     /// Bin width, d.
     pub bin_width: f64,
     /// NMR observation interval Δt, ms (when the file has an `[nmr]` table).
@@ -163,6 +166,7 @@ impl SimBed {
                 },
             density_area,
             floor_restitution,
+            side,
             ..
         } = config.geometry
         else {
@@ -176,6 +180,13 @@ impl SimBed {
             .units
             .ok_or_else(|| input(spec, "a bed has SI units"))?;
         let bins = read_profile(&dir.join("profile.csv"))?;
+        let tube = match side {
+            Side::Tube {
+                diameter,
+                restitution,
+            } => Some(SideWall::new(diameter, restitution).map_err(|e| input(spec, e))?),
+            Side::Periodic { .. } => None,
+        };
         Ok(SimBed {
             name: name.to_owned(),
             particles: config.particles,
@@ -185,12 +196,26 @@ impl SimBed {
             area: density_area,
             grain_diameter_mm: units.length_mm,
             floor_restitution,
+            tube,
             bin_width: config.run.bin_width,
             nmr_interval_ms: config.nmr.map(|n| n.interval * units.time_s * 1e3),
             nmr_slice: config.nmr.map(|n| n.slice_width),
             floor: read_floor(&dir.join("summary.json"))?,
             bins,
         })
+    }
+
+    /// The energy sinks of the bed in the model `sink` ([`crate::fit::SinkChoice`]): none, or
+    /// its tube's side wall (an error for a bed in a periodic box, which has no wall).
+    pub fn sinks(&self, sink: crate::fit::SinkChoice) -> Result<Sinks, String> {
+        match (sink, self.tube) {
+            (crate::fit::SinkChoice::None, _) => Ok(Sinks::none()),
+            (crate::fit::SinkChoice::SideWall, Some(wall)) => Ok(Sinks::new(vec![Box::new(wall)])),
+            (crate::fit::SinkChoice::SideWall, None) => Err(format!(
+                "bed `{}` has periodic sides: there is no side wall to take energy",
+                self.name
+            )),
+        }
     }
 
     /// n_A* = N/area, grains per d².

@@ -15,7 +15,7 @@ use granhydro_closures::closure_by_name;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
 use granhydro_fit::synth::model_at;
-use granhydro_integrator::{Bed, Drive, ProfileOptions, solve};
+use granhydro_integrator::{Bed, Drive, Profile, ProfileOptions, Sinks, solve_with_sinks};
 use granhydro_lsq::Model;
 
 /// The variants of the height rule the report tries: (lower cut above the floor's reach in d,
@@ -79,6 +79,7 @@ fn variant_study(
         fit_restitution: true,
         tolerance: 1e-10,
         profile_intervals: None,
+        sinks: Sinks::none(),
         datasets,
     })
 }
@@ -246,24 +247,73 @@ pub enum FloorCondition {
     Kinetic,
 }
 
-/// The floor conditions a report predicts with, in its order.
-pub const FLOOR_CONDITIONS: [FloorCondition; 2] =
-    [FloorCondition::Simulated, FloorCondition::Kinetic];
+/// Which energy sinks a prediction's model has besides the collisional cooling
+/// (docs/physics/sinks.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SinkChoice {
+    /// None: the study's model.
+    None,
+    /// The bed's tube ([`SimBed::sinks`]; sinks.md eq. (S5)).
+    SideWall,
+}
 
-/// The heat input of the kinetic floor condition made self-consistent with the model: the q0*
-/// for which the floor's input from the model's own state at its floor (T(0), and n_c =
-/// p(0)/T(0) = n_A*/T(0) by the contact theorem) is q0* itself,
+/// A model variant of the predictions (the closure is chosen beside it): its sinks and its
+/// floor condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variant {
+    /// The energy sinks.
+    pub sink: SinkChoice,
+    /// Where the heat input comes from.
+    pub floor: FloorCondition,
+}
+
+/// The model variants a report predicts with, in its order.
+pub const VARIANTS: [Variant; 4] = [
+    Variant {
+        sink: SinkChoice::None,
+        floor: FloorCondition::Simulated,
+    },
+    Variant {
+        sink: SinkChoice::None,
+        floor: FloorCondition::Kinetic,
+    },
+    Variant {
+        sink: SinkChoice::SideWall,
+        floor: FloorCondition::Simulated,
+    },
+    Variant {
+        sink: SinkChoice::SideWall,
+        floor: FloorCondition::Kinetic,
+    },
+];
+
+/// The profile of a prediction with nothing fitted and the heat input it was solved with.
+#[derive(Clone, Debug)]
+pub struct PredictedProfile {
+    /// The profile.
+    pub profile: Profile,
+    /// q0*.
+    pub heat_input: f64,
+}
+
+/// The tolerance of every prediction's solve.
+const PREDICTION_TOLERANCE: f64 = 1e-10;
+
+/// The heat input of the kinetic floor condition made self-consistent with the model (closure
+/// and `sinks`): the q0* for which the floor's input from the model's own state at its floor
+/// (T(0), and n_c = p(0)/T(0) = n_A*/T(0) by the contact theorem) is q0* itself,
 /// q0* = F(n_A*/T(0; q0*), T(0; q0*)) with F = `granhydro_integrator::floor::vibrating_floor_flux`
 /// at the bed's V and ε_w. F falls as T(0) rises and T(0) rises with q0*, so the root is
 /// unique; it is found by bisection on ln q0* in [1e-3, 1e4] to 3e-13 relative (45 halvings) (a solve that packs is a bed too
 /// cold: the floor's input exceeds q0* there). Nothing is fitted.
 pub fn self_consistent_heat_input(
     closure: &dyn granhydro_closures::Closure,
+    sinks: &Sinks,
     bed: &SimBed,
 ) -> Result<f64, String> {
-    let options = ProfileOptions::with_tolerance(1e-10);
+    let options = ProfileOptions::with_tolerance(PREDICTION_TOLERANCE);
     let excess = |q: f64| -> Result<f64, String> {
-        let t0 = match solve(closure, bed.area_density(), q, &options) {
+        let t0 = match solve_with_sinks(closure, sinks, bed.area_density(), q, &options, None) {
             Ok(p) => p.summary.bottom_temperature,
             Err(e) if e.kind() == "reaches-packing" => return Ok(f64::INFINITY),
             Err(e) => return Err(e.to_string()),
@@ -291,29 +341,48 @@ pub fn self_consistent_heat_input(
     Ok((0.5 * (lo + hi)).exp())
 }
 
-/// The prediction error of closure `name` (built like the study's closure `base`, at its ε:
-/// the true one) for `bed` over its heights `bins`: the profile solved from the bed's n_A* and
-/// the heat input of the `floor` condition at tolerance 1e-10, compared at z −
-/// [`PREDICTED_FLOOR`] (no parameter fitted).
-pub fn prediction_error(
+/// The prediction of closure `name` (built like the study's closure `base`, at its ε: the true
+/// one) for `bed` in model `variant`: the profile solved from the bed's n_A* and the heat input
+/// of the variant's floor condition at tolerance 1e-10, nothing fitted.
+pub fn predicted_profile(
     name: &str,
     base: &dyn granhydro_closures::Closure,
     bed: &SimBed,
-    bins: &[usize],
-    floor: FloorCondition,
-) -> Result<PredictionError, String> {
+    variant: Variant,
+) -> Result<PredictedProfile, String> {
     let closure = granhydro_closures::closure_like(name, base).map_err(|e| e.to_string())?;
-    let heat_input = match floor {
+    let sinks = bed.sinks(variant.sink)?;
+    let heat_input = match variant.floor {
         FloorCondition::Simulated => bed.floor.heat_input,
-        FloorCondition::Kinetic => self_consistent_heat_input(closure.as_ref(), bed)?,
+        FloorCondition::Kinetic => self_consistent_heat_input(closure.as_ref(), &sinks, bed)?,
     };
-    let options = ProfileOptions::with_tolerance(1e-10);
-    let profile = solve(closure.as_ref(), bed.area_density(), heat_input, &options)
-        .map_err(|e| e.to_string())?;
+    let options = ProfileOptions::with_tolerance(PREDICTION_TOLERANCE);
+    let profile = solve_with_sinks(
+        closure.as_ref(),
+        &sinks,
+        bed.area_density(),
+        heat_input,
+        &options,
+        None,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(PredictedProfile {
+        profile,
+        heat_input,
+    })
+}
+
+/// The prediction error of `predicted` against `bed` (as its observable sees it) over its
+/// heights `bins`, the model compared at z − [`PREDICTED_FLOOR`].
+pub fn prediction_error(
+    predicted: &PredictedProfile,
+    bed: &SimBed,
+    bins: &[usize],
+) -> Result<PredictionError, String> {
     let (mut sn, mut st) = (0.0, 0.0);
     for &i in bins {
         let b = &bed.bins[i];
-        let (n, t) = model_at(&profile, b.z, PREDICTED_FLOOR)
+        let (n, t) = model_at(&predicted.profile, b.z, PREDICTED_FLOOR)
             .ok_or_else(|| format!("no model value at z = {} d", b.z))?;
         sn += ((n - b.n) / b.n).powi(2);
         st += ((t - b.temperature()) / b.temperature()).powi(2);
@@ -322,7 +391,7 @@ pub fn prediction_error(
     Ok(PredictionError {
         rms_n: (sn / m).sqrt(),
         rms_t: (st / m).sqrt(),
-        heat_input,
+        heat_input: predicted.heat_input,
     })
 }
 

@@ -110,10 +110,14 @@ pub struct Group {
     /// The fits of every closure, ε free and fixed.
     pub fits_free: Vec<ClosureFit>,
     pub fits_fixed: Vec<ClosureFit>,
+    /// The fits of every closure with ε free in the model with the beds' side wall
+    /// (docs/physics/sinks.md eq. (S5); `study-wall.toml`), or why there are none (beds in
+    /// different tubes, or without one).
+    pub fits_wall: Result<Vec<ClosureFit>, String>,
     /// Per closure, per bed: the prediction from the simulated heat input.
     pub predictions: Vec<Vec<Result<Predicted, String>>>,
-    /// Per floor condition ([`fit::FLOOR_CONDITIONS`]), per closure, per bed: the prediction's
-    /// RMS relative deviations of n and T over the bed's fitted heights.
+    /// Per model variant ([`fit::VARIANTS`]), per closure, per bed: the prediction's RMS
+    /// relative deviations of n and T over the bed's fitted heights.
     pub prediction_errors: Vec<Vec<Vec<Result<PredictionError, String>>>>,
     /// The joint fits under other height rules.
     pub variants: Vec<VariantFit>,
@@ -219,13 +223,14 @@ pub fn compare(spec: &ReportSpec, progress: &mut dyn FnMut(&str)) -> Result<Repo
             .iter()
             .map(|b| b.observed(Observable::Thermal))
             .collect();
-        let mut group = fit_group(g, beds, spec, Observable::AllPhase)?;
+        let (mut group, predicted) = fit_group(g, beds, spec, Observable::AllPhase, None)?;
         if let Some(beds) = thermal {
             progress(&format!(
                 "report: fitting group `{}` on the thermal temperature",
                 g.name
             ));
-            group.thermal = Some(Box::new(fit_group(g, beds, spec, Observable::Thermal)?));
+            let (twin, _) = fit_group(g, beds, spec, Observable::Thermal, Some(&predicted))?;
+            group.thermal = Some(Box::new(twin));
         }
         groups.push(group);
     }
@@ -257,6 +262,21 @@ pub fn compare(spec: &ReportSpec, progress: &mut dyn FnMut(&str)) -> Result<Repo
         seeds,
         data: spec.data.clone(),
     })
+}
+
+/// The `[[sinks]]` table of a study of `beds` in the model with their side wall: the tube all
+/// of them share, or why there is none.
+fn side_wall_toml(beds: &[SimBed]) -> Result<String, String> {
+    let tube = beds[0].tube;
+    if beds.iter().any(|b| b.tube != tube) {
+        return Err("the group's beds are in different tubes; a study has one set of sinks".into());
+    }
+    let wall = tube.ok_or_else(|| format!("bed `{}` has no side wall", beds[0].name))?;
+    Ok(format!(
+        "\n[[sinks]]\ntype = \"side-wall\"\ndiameter = {}\nrestitution = {}\n",
+        wall.diameter(),
+        wall.restitution()
+    ))
 }
 
 /// The study file of a group, ε fitted from `restitution` or fixed at it: the Garzó–Dufty
@@ -297,27 +317,85 @@ fn study_text(
     s
 }
 
-/// Per floor condition, per closure, per bed: the prediction errors over the fitted heights,
-/// at the true ε of the `fixed` study.
+/// Per model variant ([`fit::VARIANTS`]), per closure, per bed: the prediction with nothing
+/// fitted at the true ε of the `fixed` study. Solved once for a group and scored against both
+/// observables (the beds' n_A*, drive and tube do not depend on the observable); the solves
+/// run in parallel.
+type Predictions = Vec<Vec<Vec<Result<fit::PredictedProfile, String>>>>;
+
+fn solve_predictions(spec: &ReportSpec, fixed: &Study, beds: &[SimBed]) -> Predictions {
+    use rayon::prelude::*;
+    let base = fixed.closure.as_ref();
+    let jobs: Vec<(usize, usize, usize)> = (0..fit::VARIANTS.len())
+        .flat_map(|v| {
+            (0..spec.closures.len()).flat_map(move |c| (0..beds.len()).map(move |b| (v, c, b)))
+        })
+        .collect();
+    let mut solved: Vec<Result<fit::PredictedProfile, String>> = jobs
+        .par_iter()
+        .map(|&(v, c, b)| {
+            fit::predicted_profile(&spec.closures[c], base, &beds[b], fit::VARIANTS[v])
+        })
+        .collect::<Vec<_>>();
+    let mut out: Predictions = Vec::new();
+    for _ in fit::VARIANTS {
+        let mut per_closure = Vec::new();
+        for _ in &spec.closures {
+            per_closure.push(solved.drain(..beds.len()).collect());
+        }
+        out.push(per_closure);
+    }
+    out
+}
+
+/// The prediction errors of `predicted` against `beds` (as their observable sees them) over
+/// their `fitted` heights, indexed like `predicted`.
 fn prediction_errors(
-    spec: &ReportSpec,
-    fixed: &Study,
+    predicted: &Predictions,
     beds: &[SimBed],
     fitted: &[Vec<usize>],
 ) -> Vec<Vec<Vec<Result<fit::PredictionError, String>>>> {
-    let base = fixed.closure.as_ref();
-    fit::FLOOR_CONDITIONS
+    predicted
         .iter()
-        .map(|&floor| {
-            spec.closures
+        .map(|per_closure| {
+            per_closure
                 .iter()
-                .map(|c| {
-                    beds.iter()
-                        .zip(fitted)
-                        .map(|(b, f)| fit::prediction_error(c, base, b, f, floor))
+                .map(|per_bed| {
+                    per_bed
+                        .iter()
+                        .zip(beds.iter().zip(fitted))
+                        .map(|(p, (b, f))| {
+                            p.as_ref()
+                                .map_err(Clone::clone)
+                                .and_then(|p| fit::prediction_error(p, b, f))
+                        })
                         .collect()
                 })
                 .collect()
+        })
+        .collect()
+}
+
+/// Each bed's fitted heights as the data file `BED.csv` of its study; an error for a bed with
+/// fewer than three.
+fn data_files(
+    beds: &[SimBed],
+    fitted: &[Vec<usize>],
+    knudsen_max: f64,
+) -> Result<Vec<(String, String)>, CompareError> {
+    beds.iter()
+        .zip(fitted)
+        .map(|(b, f)| {
+            if f.len() < 3 {
+                return Err(CompareError::Numerical(format!(
+                    "bed `{}`: only {} heights pass the fit's rule (above the floor's reach \
+                     {:.2} d, Kn ≤ {knudsen_max}): simulate longer or relax knudsen_max",
+                    b.name,
+                    f.len(),
+                    b.floor_reach(),
+                )));
+            }
+            Ok((format!("{}.csv", b.name), b.fit_csv(f)))
         })
         .collect()
 }
@@ -329,7 +407,8 @@ fn fit_group(
     beds: Vec<SimBed>,
     spec: &ReportSpec,
     observable: Observable,
-) -> Result<Group, CompareError> {
+    predicted: Option<&Predictions>,
+) -> Result<(Group, Predictions), CompareError> {
     let truth = beds[0].restitution;
     if beds.iter().any(|b| b.restitution != truth) {
         return Err(CompareError::Input(format!(
@@ -341,20 +420,7 @@ fn fit_group(
         .iter()
         .map(|b| b.fitted_bins(spec.knudsen_max))
         .collect();
-    let mut fit_files = Vec::new();
-    for (b, f) in beds.iter().zip(&fitted) {
-        if f.len() < 3 {
-            return Err(CompareError::Numerical(format!(
-                "bed `{}`: only {} heights pass the fit's rule (above the floor's reach {:.2} d, \
-                 Kn ≤ {}): simulate longer or relax knudsen_max",
-                b.name,
-                f.len(),
-                b.floor_reach(),
-                spec.knudsen_max
-            )));
-        }
-        fit_files.push((format!("{}.csv", b.name), b.fit_csv(f)));
-    }
+    let mut fit_files = data_files(&beds, &fitted, spec.knudsen_max)?;
     // the studies are read from the texts `fits/NAME/` will hold, so that `granhydro fit` on
     // those files fits exactly these data
     let dir = match observable {
@@ -380,21 +446,32 @@ fn fit_group(
     let fixed_text = study_text(&g.name, &beds, truth, false, observable);
     let free = load(&free_text, "study.toml")?;
     let fixed = load(&fixed_text, "study-fixed.toml")?;
+    let wall_text = side_wall_toml(&beds).map(|sinks| free_text.clone() + &sinks);
+    let wall = wall_text
+        .as_ref()
+        .map_err(Clone::clone)
+        .and_then(|text| load(text, "study-wall.toml").map_err(|e| e.to_string()));
     fit_files.push(("study.toml".into(), free_text));
     fit_files.push(("study-fixed.toml".into(), fixed_text));
+    fit_files.extend(wall_text.map(|text| ("study-wall.toml".into(), text)));
     let fits_free = fit::fit_closures(&free, &spec.closures);
     let fits_fixed = fit::fit_closures(&fixed, &spec.closures);
+    let fits_wall = wall.map(|study| fit::fit_closures(&study, &spec.closures));
     let predictions = spec
         .closures
         .iter()
         .map(|c| fit::predict(&fixed, c, &beds))
         .collect();
-    let prediction_errors = prediction_errors(spec, &fixed, &beds, &fitted);
+    let predicted = match predicted {
+        Some(p) => p.clone(),
+        None => solve_predictions(spec, &fixed, &beds),
+    };
+    let prediction_errors = prediction_errors(&predicted, &beds, &fitted);
     let variants = match observable {
         Observable::AllPhase => fit::rule_variants(&beds, &spec.closures, spec.start_restitution),
         Observable::Thermal => Vec::new(),
     };
-    Ok(Group {
+    let group = Group {
         name: g.name.clone(),
         title: g.title.clone(),
         beds,
@@ -403,6 +480,7 @@ fn fit_group(
         fixed,
         fits_free,
         fits_fixed,
+        fits_wall,
         predictions,
         prediction_errors,
         variants,
@@ -410,5 +488,6 @@ fn fit_group(
         fits_dir: dir,
         fit_files,
         thermal: None,
-    })
+    };
+    Ok((group, predicted))
 }

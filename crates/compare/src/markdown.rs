@@ -89,36 +89,31 @@ pub fn json(report: &Report) -> serde_json::Value {
 }
 
 /// One object per (model variant, bed) of every group: the prediction with nothing fitted (true
-/// ε, simulated q0*, z0 = 1/2) and its RMS relative deviations over the fitted heights.
+/// ε, z0 = 1/2; the variant's sinks and heat input) and its RMS relative deviations over the
+/// fitted heights.
 fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
     let mut out = Vec::new();
     for g in report.groups.iter().flat_map(Group::with_thermal) {
         let observable = observable_name(g.observable);
-        let by_floor = crate::fit::FLOOR_CONDITIONS
-            .iter()
-            .zip(&g.prediction_errors);
-        for (c, floor, per_bed) in by_floor.flat_map(|(floor, per_closure)| {
-            report
-                .closures
-                .iter()
-                .zip(per_closure)
-                .map(move |(c, per_bed)| (c, floor_name(*floor), per_bed))
-        }) {
-            let variant = format!(
-                "{c} / no energy sink / {floor} at z0 = {PREDICTED_FLOOR} / one temperature / \
-                 {observable} T"
-            );
-            for (b, e) in g.beds.iter().zip(per_bed) {
-                let (rms_n, rms_t, error) = match e {
-                    Ok(e) => (Some(e.rms_n), Some(e.rms_t), None),
-                    Err(why) => (None, None, Some(why)),
-                };
-                out.push(json!({
-                    "variant": variant, "closure": c, "floor_condition": floor,
-                    "observable": observable, "group": g.name, "bed": b.name,
-                    "heat_input": e.as_ref().ok().map(|e| e.heat_input),
-                    "rms_n": rms_n, "rms_T": rms_t, "error": error,
-                }));
+        for (variant, per_closure) in crate::fit::VARIANTS.iter().zip(&g.prediction_errors) {
+            let (sink, floor) = (sink_name(variant.sink), floor_name(variant.floor));
+            for (c, per_bed) in report.closures.iter().zip(per_closure) {
+                let name = format!(
+                    "{c} / {sink} / {floor} at z0 = {PREDICTED_FLOOR} / one temperature / \
+                     {observable} T"
+                );
+                for (b, e) in g.beds.iter().zip(per_bed) {
+                    let (rms_n, rms_t, error) = match e {
+                        Ok(e) => (Some(e.rms_n), Some(e.rms_t), None),
+                        Err(why) => (None, None, Some(why)),
+                    };
+                    out.push(json!({
+                        "variant": name, "closure": c, "sink": sink, "floor_condition": floor,
+                        "observable": observable, "group": g.name, "bed": b.name,
+                        "heat_input": e.as_ref().ok().map(|e| e.heat_input),
+                        "rms_n": rms_n, "rms_T": rms_t, "error": error,
+                    }));
+                }
             }
         }
     }
@@ -131,6 +126,19 @@ pub(crate) fn floor_name(f: crate::fit::FloorCondition) -> &'static str {
         crate::fit::FloorCondition::Simulated => "simulated heat input",
         crate::fit::FloorCondition::Kinetic => "kinetic floor condition",
     }
+}
+
+/// How report.json names a model's sinks.
+pub(crate) fn sink_name(s: crate::fit::SinkChoice) -> &'static str {
+    match s {
+        crate::fit::SinkChoice::None => "no energy sink",
+        crate::fit::SinkChoice::SideWall => "side wall",
+    }
+}
+
+/// A variant in a table or a legend: "side wall, kinetic floor condition".
+pub(crate) fn variant_label(v: crate::fit::Variant) -> String {
+    format!("{}, {}", sink_name(v.sink), floor_name(v.floor))
 }
 
 /// How report.json names an observable.
@@ -268,6 +276,10 @@ fn group_json(report: &Report, g: &Group) -> serde_json::Value {
         "residuals": residual_counts(&g.free),
         "fits_free": fits(&g.fits_free),
         "fits_fixed": fits(&g.fits_fixed),
+        "fits_side_wall": match &g.fits_wall {
+            Ok(f) => json!(fits(f)),
+            Err(why) => json!({ "error": why }),
+        },
         "predictions": predictions,
     });
     if let Some(t) = &g.thermal {

@@ -63,13 +63,14 @@ pub fn section(
     for (g, t) in &groups {
         comparison_table(md, report, g, t);
     }
+    wall_fit_table(md, report, &groups);
     prediction_table(md, report, &groups);
     prediction_figure(md, report, &groups, figures)
 }
 
-/// The closures of the prediction-error figure (the dense ones; the dilute theories miss the
-/// dense beds' densities by factors).
-const FIGURE_CLOSURES: [&str; 3] = ["garzo-dufty", "elastic-enskog", "lun"];
+/// The closures of the prediction-error figure (two dense ones, in every model variant: eight
+/// series; the dilute theories miss the dense beds' densities by factors).
+const FIGURE_CLOSURES: [&str; 2] = ["garzo-dufty", "elastic-enskog"];
 
 /// The prediction error per model variant (closure × floor condition, on T_th) and bed: the RMS
 /// relative deviations of n and of T_th, one panel each.
@@ -84,7 +85,7 @@ fn prediction_figure(
         .flat_map(|(_, t)| (0..t.beds.len()).map(move |i| (*t, i)))
         .collect();
     let mut panels = [Vec::new(), Vec::new()];
-    for (f, floor) in crate::fit::FLOOR_CONDITIONS.iter().enumerate() {
+    for (f, variant) in crate::fit::VARIANTS.iter().enumerate() {
         for c in FIGURE_CLOSURES {
             let Some(k) = report.closures.iter().position(|x| x == c) else {
                 continue;
@@ -99,7 +100,7 @@ fn prediction_figure(
                     })
                     .collect();
                 panel.push(XySeries {
-                    label: format!("{c}, {}", crate::markdown::floor_name(*floor)),
+                    label: format!("{c}, {}", crate::markdown::variant_label(*variant)),
                     points,
                     line: true,
                 });
@@ -144,16 +145,19 @@ fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)
         "### Predictions with nothing fitted: RMS relative deviation over the fitted heights\n\n\
          The profile from the true ε with the model's floor at z0 = 1/2, against each bed's \
          fitted heights (`predictions` in report.json): RMS of (model − simulation)/simulation \
-         of n / of the all-phase T / of the thermal T_th, in %, with the simulated q0* and, \
-         below, with q0* from the kinetic floor condition made self-consistent with the \
-         model's own state at its floor (the drive alone: V, ε_w; `self_consistent_heat_input` \
-         in `crates/compare/src/fit.rs`). The target of a predictive model is 5 %.\n"
+         of n / of the all-phase T / of the thermal T_th, in %, per model variant: without an \
+         energy sink (the study's model) and with the tube's side wall (sinks.md eq. (S5), the \
+         bed's D and ε_sw), each with the simulated q0* and with q0* from the kinetic floor \
+         condition made self-consistent with the model's own state at its floor (the drive \
+         alone: V, ε_w; `self_consistent_heat_input` in `crates/compare/src/fit.rs`). The \
+         target of a predictive model is 5 %.\n"
     );
-    for (f, floor) in crate::fit::FLOOR_CONDITIONS.iter().enumerate() {
+    for (f, variant) in crate::fit::VARIANTS.iter().enumerate() {
+        let floor = &variant.floor;
         let _ = writeln!(
             md,
             "{}:\n\n| bed | {} |\n|---|{}",
-            crate::markdown::floor_name(*floor),
+            crate::markdown::variant_label(*variant),
             report.closures.join(" | "),
             "---|".repeat(report.closures.len())
         );
@@ -261,6 +265,45 @@ fn fit_cells(g: &Group, f: &Result<FittedGroup, String>) -> [String; 3] {
         ),
         format!("{ratio:.3}"),
     ]
+}
+
+/// Per group and closure: the joint fit (ε free) in the model with the beds' side wall, on
+/// both temperatures, beside the fit without it.
+fn wall_fit_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)]) {
+    let _ = writeln!(
+        md,
+        "### Joint fits with the side wall\n\n\
+         The same joint fits (ε free, z0 and q0* per bed) in the model whose energy balance \
+         has the tube's side wall besides the collisional cooling (docs/physics/sinks.md eq. \
+         (S5), the simulation's D and ε_sw; `study-wall.toml` beside each group's study files), \
+         on the all-phase T and on the thermal T_th; \"no sink\" repeats the fit without it on \
+         T_th.\n\n\
+         | group | closure | χ²/dof | thermal | no sink, thermal | fitted ε (bias) | thermal | no sink, thermal | q0 ratio | thermal | no sink, thermal |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (g, t) in groups {
+        let (Ok(wall), Ok(wall_t)) = (&g.fits_wall, &t.fits_wall) else {
+            let why = g.fits_wall.as_ref().err().or(t.fits_wall.as_ref().err());
+            let _ = writeln!(
+                md,
+                "| {} | – | {} |",
+                g.name,
+                why.map_or("", |w| w.as_str())
+            );
+            continue;
+        };
+        for (k, c) in report.closures.iter().enumerate() {
+            let [a_chi, a_eps, a_q] = fit_cells(g, &wall[k].outcome);
+            let [t_chi, t_eps, t_q] = fit_cells(t, &wall_t[k].outcome);
+            let [n_chi, n_eps, n_q] = fit_cells(t, &t.fits_free[k].outcome);
+            let _ = writeln!(
+                md,
+                "| {} | {c} | {a_chi} | {t_chi} | {n_chi} | {a_eps} | {t_eps} | {n_eps} | {a_q} | {t_q} | {n_q} |",
+                g.name
+            );
+        }
+    }
+    md.push('\n');
 }
 
 /// The mean over the group's beds of the prediction's χ²_b per residual (true ε, simulated q0*,

@@ -8,6 +8,10 @@
 //! fit = ["restitution"]                                    # shared parameters to fit
 //! tolerance = 1e-10                                        # profile tolerance (optional)
 //! profile_intervals = 1                                    # s-σ likelihood intervals (optional)
+//! [[sinks]]                 # energy sinks of every data set's bed (optional;
+//! type = "side-wall"        # docs/physics/sinks.md): the study's tube, D in d
+//! diameter = 4.891
+//! restitution = 0.9
 //! [[dataset]]
 //! name = "N60 G15"
 //! file = "n60g15.csv"
@@ -79,7 +83,7 @@
 //! use granhydro_experiment::rng::SplitMix64;
 //! use granhydro_fit::study::{Dataset, Study, fit_study};
 //! use granhydro_fit::synth::synthesize;
-//! use granhydro_integrator::{Bed, Drive, ProfileOptions};
+//! use granhydro_integrator::{Bed, Drive, ProfileOptions, Sinks};
 //!
 //! // twin data: the N60 G15 bed from Garzó–Dufty at ε = 0.87, 3 % noise, floor at 0.6 d
 //! let truth = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
@@ -93,6 +97,7 @@
 //!     fit_restitution: true,
 //!     tolerance: 1e-10,
 //!     profile_intervals: None,
+//!     sinks: Sinks::none(),
 //!     datasets: vec![Dataset {
 //!         name: "N60 G15".into(),
 //!         bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),
@@ -110,7 +115,7 @@ use crate::data::ProfileData;
 use crate::synth::model_at;
 use granhydro_closures::{Closure, ClosureError, closure_like};
 use granhydro_experiment::table::DataError;
-use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions, RootHint};
+use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions, RootHint, Sinks};
 use granhydro_lsq::profile::{IntervalOptions, Limit, profile_fit};
 use granhydro_lsq::{
     Difference, FitError, FitOptions, FitResult, Model, ModelError, Parameter, fit,
@@ -185,6 +190,8 @@ struct StudyFile {
     tolerance: Option<f64>,
     #[serde(default)]
     profile_intervals: Option<f64>,
+    #[serde(default)]
+    sinks: Sinks,
     dataset: Vec<DatasetSpec>,
 }
 
@@ -276,6 +283,9 @@ pub struct Study {
     /// Profile-likelihood intervals of this many standard deviations for every fitted
     /// parameter (see [Uncertainties](self#uncertainties)); None: standard errors only.
     pub profile_intervals: Option<f64>,
+    /// The energy sinks of every data set's bed besides the collisional cooling
+    /// (docs/physics/sinks.md; none in the study's model).
+    pub sinks: Sinks,
     /// The data sets.
     pub datasets: Vec<Dataset>,
 }
@@ -364,14 +374,16 @@ impl Study {
                 data,
             )?);
         }
-        Study::new(
+        let mut study = Study::new(
             &file,
             spec.closure,
             fit_restitution,
             spec.tolerance,
             spec.profile_intervals,
             datasets,
-        )
+        )?;
+        study.sinks = spec.sinks;
+        Ok(study)
     }
 
     /// A study from its parts, checked by the rules of a study file: at least one data set,
@@ -416,6 +428,7 @@ impl Study {
             fit_restitution,
             tolerance,
             profile_intervals,
+            sinks: Sinks::none(),
             datasets,
         })
     }
@@ -850,7 +863,7 @@ fn solve_dataset(
     study.datasets[i]
         .bed
         .with_drive(Drive::HeatInput(q0))
-        .and_then(|bed| bed.solve_from(closure, options, hint))
+        .and_then(|bed| bed.solve_with_sinks(closure, &study.sinks, options, hint))
         .map_err(|err| ModelError::with_source(context(study, i, e, q0), err))
 }
 

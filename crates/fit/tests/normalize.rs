@@ -79,6 +79,7 @@ fn too_little_mass_in_the_measured_range_is_a_clear_error() {
         fit_restitution: true,
         tolerance: 1e-10,
         profile_intervals: None,
+        sinks: granhydro_integrator::Sinks::none(),
         datasets: vec![Dataset {
             name: "top only".into(),
             bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),

@@ -61,6 +61,7 @@ fn study(name: &str, seed: u64) -> Study {
         fit_restitution: true,
         tolerance: 1e-10,
         profile_intervals: None,
+        sinks: granhydro_integrator::Sinks::none(),
         datasets,
     }
 }

@@ -268,17 +268,14 @@ pub fn solve_from(
     )
 }
 
-/// [`solve_from`] for a model with energy sinks besides the collisional cooling
-/// (docs/physics/sinks.md): the same shooting on dq/dz = -P_c - Σ P_s, with the sinks' dilute
-/// form in the top state, and the energy identity q0 = ∫ (P_c + Σ P_s) dz checked.
-pub fn solve_with_sinks(
+/// The inputs of a heat-driven solve: valid options, n_A* > 0, a dissipative closure (ε < 1)
+/// and q0* > 0.
+fn check_heat_driven(
     closure: &dyn Closure,
-    sinks: &Sinks,
     area_density: f64,
     heat_input: f64,
     options: &ProfileOptions,
-    hint: Option<RootHint>,
-) -> Result<Profile, ProfileError> {
+) -> Result<(), ProfileError> {
     options.validate()?;
     check_positive("area density n_A*", area_density)?;
     if !(heat_input.is_finite() && heat_input >= 0.0) {
@@ -296,7 +293,22 @@ pub fn solve_with_sinks(
             heat_input,
         });
     }
-    check_positive("heat input q0*", heat_input)?;
+    check_positive("heat input q0*", heat_input)
+}
+
+/// [`solve_from`] for a model with energy sinks besides the collisional cooling
+/// (docs/physics/sinks.md): the same shooting on dq/dz = -P_c - Σ P_s, with the sinks' dilute
+/// form in the top state, and the energy identity q0 = ∫ (P_c + Σ P_s) dz checked.
+pub fn solve_with_sinks(
+    closure: &dyn Closure,
+    sinks: &Sinks,
+    area_density: f64,
+    heat_input: f64,
+    options: &ProfileOptions,
+    hint: Option<RootHint>,
+) -> Result<Profile, ProfileError> {
+    check_heat_driven(closure, area_density, heat_input, options)?;
+    let e = closure.restitution();
     let limit = closure.dilute_limit();
     let (nu, b) = dilute::exponents(&limit, closure.name(), Some(e))?;
     let shape = Shape { limit, nu, b };

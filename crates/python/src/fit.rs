@@ -498,15 +498,16 @@ fn matrix<'py>(
 }
 
 /// `granhydro.fit(study=None, *, datasets=None, closure=None, closures=None,
-/// fit_restitution=True, tolerance=None, profile_intervals=None)`: the joint fit of a study
-/// file (path), or of `datasets` (a list of `Dataset`) with `closure` (a `Closure`; its ε is
-/// the start value of the shared ε). `closures` (a list of names) fits each of them in turn,
+/// fit_restitution=True, tolerance=None, profile_intervals=None, sinks=None)`: the joint fit
+/// of a study file (path), or of `datasets` (a list of `Dataset`) with `closure` (a `Closure`;
+/// its ε is the start value of the shared ε); `sinks` (a list of dicts, as a study file's
+/// `[[sinks]]`) replaces the study's energy sinks. `closures` (a list of names) fits each of them in turn,
 /// each at the study's ε start and pair correlation: a list of `FitResult`, one per closure;
 /// without it a single `FitResult` for the study's own closure. The GIL is released while
 /// fitting.
 #[pyfunction]
 #[pyo3(signature = (study=None, *, datasets=None, closure=None, closures=None,
-    fit_restitution=true, tolerance=None, profile_intervals=None))]
+    fit_restitution=true, tolerance=None, profile_intervals=None, sinks=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
     py: Python<'_>,
@@ -517,6 +518,7 @@ pub fn fit(
     fit_restitution: bool,
     tolerance: Option<f64>,
     profile_intervals: Option<f64>,
+    sinks: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
     let mut study = match (study, datasets) {
         (Some(path), None) => {
@@ -550,6 +552,9 @@ pub fn fit(
             ));
         }
     };
+    if let Some(s) = sinks {
+        study.sinks = crate::profile::sinks_arg(s)?;
+    }
     if let Some(s) = profile_intervals {
         granhydro_fit::study::check_interval_width(s)
             .map_err(|why| input(format!("profile_intervals = {s}: {why}")))?;

@@ -39,6 +39,20 @@ pub struct SceneKeys<'a, 'py> {
     pub tolerance: Option<f64>,
     pub method: Option<String>,
     pub name: Option<String>,
+    /// Energy sinks: a list of their tables as dicts (docs/physics/sinks.md).
+    pub sinks: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// Energy sinks from a list of dicts of their keys (`[{"type": "side-wall", "diameter": 4.891,
+/// "restitution": 0.9}]`), checked by the sinks' own rules.
+pub fn sinks_arg(obj: &Bound<'_, PyAny>) -> PyResult<granhydro_integrator::Sinks> {
+    let value = to_json(obj, "sinks")?;
+    serde_json::from_value(value).map_err(|e| {
+        input(format!(
+            "sinks: {e}; give a list of dicts such as [{{\"type\": \"side-wall\", \
+             \"diameter\": 4.891, \"restitution\": 0.9}}]"
+        ))
+    })
 }
 
 /// A closure from a `Closure` or a registered name (with its default parameters).
@@ -145,6 +159,9 @@ pub fn build_scene(source: Option<&Bound<'_, PyAny>>, keys: SceneKeys<'_, '_>) -
     if keys.name.is_some() {
         spec.name = keys.name;
     }
+    if let Some(sinks) = keys.sinks {
+        spec.sinks = sinks_arg(sinks)?;
+    }
     Scene::try_from(spec).map_err(|e| profile_error(&e))
 }
 
@@ -152,7 +169,7 @@ pub fn build_scene(source: Option<&Bound<'_, PyAny>>, keys: SceneKeys<'_, '_>) -
 impl PyScene {
     #[new]
     #[pyo3(signature = (source=None, *, closure=None, area_density=None, heat_input=None,
-        temperature=None, tolerance=None, method=None, name=None))]
+        temperature=None, tolerance=None, method=None, name=None, sinks=None))]
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         source: Option<&Bound<'_, PyAny>>,
@@ -163,6 +180,7 @@ impl PyScene {
         tolerance: Option<f64>,
         method: Option<String>,
         name: Option<String>,
+        sinks: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyScene> {
         let keys = SceneKeys {
             closure,
@@ -172,6 +190,7 @@ impl PyScene {
             tolerance,
             method,
             name,
+            sinks,
         };
         Ok(PyScene {
             inner: Arc::new(build_scene(source, keys)?),
@@ -463,13 +482,13 @@ impl PyProfile {
 }
 
 /// `granhydro.solve(source=None, *, closure=..., area_density=..., heat_input=... |
-/// temperature=..., tolerance=..., method=..., name=...)`: the steady profile of a scene (a
+/// temperature=..., tolerance=..., method=..., name=..., sinks=...)`: the steady profile of a scene (a
 /// `Scene`, a scene file path or a dict of its keys; keywords override its fields) or of a
 /// closure and a bed given by keywords. The first argument may also be the closure. The GIL
 /// is released during the solve.
 #[pyfunction]
 #[pyo3(signature = (source=None, *, closure=None, area_density=None, heat_input=None,
-    temperature=None, tolerance=None, method=None, name=None))]
+    temperature=None, tolerance=None, method=None, name=None, sinks=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -481,6 +500,7 @@ pub fn solve(
     tolerance: Option<f64>,
     method: Option<String>,
     name: Option<String>,
+    sinks: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyProfile> {
     // A closure (or its name) given first is the closure of a bed by keywords.
     let (source, closure) = match source {
@@ -495,6 +515,7 @@ pub fn solve(
             .all(Option::is_none)
         && method.is_none()
         && name.is_none()
+        && sinks.is_none()
     {
         return solve_scene(py, &scene.get().inner);
     }
@@ -506,6 +527,7 @@ pub fn solve(
         tolerance,
         method,
         name,
+        sinks,
     };
     let scene = Arc::new(build_scene(source, keys)?);
     solve_scene(py, &scene)

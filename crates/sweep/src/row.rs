@@ -506,7 +506,7 @@ impl Sweep {
         let p = self.params(&values, closure);
         let solved = catch_unwind(AssertUnwindSafe(|| {
             let (c, bed, options) = self.build(&values, closure, &p)?;
-            bed.solve(c.as_ref(), &options)
+            bed.solve_with_sinks(c.as_ref(), &self.base.sinks, &options, None)
         }));
         let result = solved.map_err(|payload| {
             payload

@@ -340,3 +340,41 @@ fn a_sweep_over_a_scene_in_memory_has_the_rows_of_its_file() {
     let e = sweep(axes).unwrap_err();
     assert!(e.to_string().contains("`base` is missing"), "{e}");
 }
+
+#[test]
+fn a_base_scene_with_a_side_wall_sweeps_every_bed_with_it() {
+    // the base's energy sinks (docs/physics/sinks.md) apply to every bed of the sweep
+    let wall = "\n[[sinks]]\ntype = \"side-wall\"\ndiameter = 4.891\nrestitution = 0.9\n";
+    let axes = "[axes]\nheat_input = { log = [2.0, 8.0], points = 3 }\n";
+    let base =
+        |sinks: &str| granhydro_integrator::Scene::from_toml(&format!("{BED}{sinks}")).unwrap();
+    let in_tube =
+        Sweep::from_toml_with_base(axes, std::path::Path::new("in memory"), base(wall)).unwrap();
+    let open =
+        Sweep::from_toml_with_base(axes, std::path::Path::new("in memory"), base("")).unwrap();
+    let columns = in_tube.columns();
+    let t0 = columns
+        .iter()
+        .position(|c| c.key(&in_tube) == "bottom_temperature")
+        .unwrap();
+    for (k, q0) in [2.0, 4.0, 8.0f64].into_iter().enumerate() {
+        let (row, plain) = (in_tube.run(k), open.run(k));
+        let granhydro_sweep::Cell::Number(t) = row.cells[t0] else {
+            panic!("row {k}: no bottom temperature");
+        };
+        let granhydro_sweep::Cell::Number(t_open) = plain.cells[t0] else {
+            panic!("row {k}: no bottom temperature");
+        };
+        let mut scene = base(wall);
+        scene.bed =
+            granhydro_integrator::Bed::new(3.42, granhydro_integrator::Drive::HeatInput(q0))
+                .unwrap();
+        let direct = scene.solve().unwrap().summary.bottom_temperature;
+        assert!(
+            (t / direct - 1.0).abs() < 1e-12,
+            "row {k}: {t} against {direct}"
+        );
+        // the wall takes heat: the floor of the same bed is colder in the tube
+        assert!(t < t_open, "row {k}: {t} in the tube, {t_open} without");
+    }
+}

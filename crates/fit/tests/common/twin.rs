@@ -134,6 +134,7 @@ pub fn study_of(
         fit_restitution: true,
         tolerance: 1e-10,
         profile_intervals: None,
+        sinks: granhydro_integrator::Sinks::none(),
         datasets,
     }
 }

@@ -83,6 +83,7 @@ class Scene:
         tolerance: Optional[float] = None,
         method: Optional[str] = None,
         name: Optional[str] = None,
+        sinks: Optional[Sequence[Dict[str, Any]]] = None,
     ) -> None: ...
     @property
     def name(self) -> Optional[str]: ...
@@ -136,6 +137,7 @@ def solve(
     tolerance: Optional[float] = None,
     method: Optional[str] = None,
     name: Optional[str] = None,
+    sinks: Optional[Sequence[Dict[str, Any]]] = None,
 ) -> Profile: ...
 
 class Dataset:
@@ -226,6 +228,7 @@ def fit(
     fit_restitution: bool = True,
     tolerance: Optional[float] = None,
     profile_intervals: Optional[float] = None,
+    sinks: Optional[Sequence[Dict[str, Any]]] = None,
 ) -> FitResult: ...
 @overload
 def fit(
@@ -237,6 +240,7 @@ def fit(
     fit_restitution: bool = True,
     tolerance: Optional[float] = None,
     profile_intervals: Optional[float] = None,
+    sinks: Optional[Sequence[Dict[str, Any]]] = None,
 ) -> List[FitResult]: ...
 
 def synth(
