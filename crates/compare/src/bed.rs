@@ -28,7 +28,7 @@
 use crate::CompareError;
 use granhydro_experiment::mfp::knudsen_number;
 use granhydro_experiment::table::{Table, read_text};
-use granhydro_integrator::{SideWall, Sinks};
+use granhydro_integrator::{FloorCondition, SideWall, SineFloor, Sinks, SmallAmplitudeFloor};
 use granhydro_sim::spec::{Config, Geometry, Side, SimSpec};
 use granhydro_sim::walls::Waveform;
 use std::path::Path;
@@ -233,24 +233,42 @@ impl SimBed {
         self.amplitude * self.omega
     }
 
-    /// The heat input of the kinetic floor condition
-    /// ([`granhydro_integrator::floor::vibrating_floor_flux`]) from the bed's vertical state in
-    /// the bin at the floor's mean surface (grain centres at z = 1/2): contact density n_c =
-    /// p/T_z by the contact theorem (p the column mass above the bin centre) and T_z, with the
-    /// all-phase or the thermal T_z (`observable`); (the bin, q0*). `None` without such a bin.
-    pub fn floor_condition(&self, observable: Observable) -> Option<(&Bin, f64)> {
+    /// The bed's floor as the model layer's floor condition `kind` (its V = Aω and ε_w);
+    /// `None` for the simulated heat input, which no condition predicts.
+    pub fn floor_model(
+        &self,
+        kind: crate::fit::FloorCondition,
+    ) -> Result<Option<Box<dyn FloorCondition>>, String> {
+        let (v, e) = (self.peak_floor_velocity(), self.floor_restitution);
+        let floor: Box<dyn FloorCondition> = match kind {
+            crate::fit::FloorCondition::Simulated => return Ok(None),
+            crate::fit::FloorCondition::Kinetic => {
+                Box::new(SineFloor::new(v, e).map_err(|e| e.to_string())?)
+            }
+            crate::fit::FloorCondition::SmallAmplitude => {
+                Box::new(SmallAmplitudeFloor::new(v, e).map_err(|e| e.to_string())?)
+            }
+        };
+        Ok(Some(floor))
+    }
+
+    /// The heat input of floor condition `kind` (`Kinetic` or `SmallAmplitude`,
+    /// [`Self::floor_model`]) from the bed's vertical state in the bin at the floor's mean
+    /// surface (grain centres at z = 1/2): contact density n_c = p/T_z by the contact theorem
+    /// (p the column mass above the bin centre) and T_z, with the all-phase or the thermal T_z
+    /// (`observable`); (the bin, q0*). `None` without such a bin or for the simulated input.
+    pub fn floor_condition(
+        &self,
+        observable: Observable,
+        kind: crate::fit::FloorCondition,
+    ) -> Option<(&Bin, f64)> {
         let b = self.bin_near(0.5)?;
         let t_z = match observable {
             Observable::AllPhase => b.t_z,
             Observable::Thermal => b.thermal?.t_z,
         };
-        let q = granhydro_integrator::floor::vibrating_floor_flux(
-            b.column_mass / t_z,
-            t_z,
-            self.peak_floor_velocity(),
-            self.floor_restitution,
-        );
-        Some((b, q))
+        let floor = self.floor_model(kind).ok()??;
+        Some((b, floor.heat_input(b.column_mass / t_z, t_z)))
     }
 
     /// The bin whose centre is nearest z, if it lies within a bin width of it.

@@ -15,7 +15,9 @@ use granhydro_closures::closure_by_name;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
 use granhydro_fit::synth::model_at;
-use granhydro_integrator::{Bed, Drive, Profile, ProfileOptions, Sinks, solve_with_sinks};
+use granhydro_integrator::{
+    Bed, Drive, Profile, ProfileOptions, Sinks, solve_floor, solve_with_sinks,
+};
 use granhydro_lsq::Model;
 
 /// The variants of the height rule the report tries: (lower cut above the floor's reach in d,
@@ -242,9 +244,13 @@ pub struct PredictionError {
 pub enum FloorCondition {
     /// The simulated q0* (the floor's measured input).
     Simulated,
-    /// The kinetic floor condition, self-consistent with the model's own state at its floor
-    /// ([`self_consistent_heat_input`]): predicted from the drive alone.
+    /// The kinetic floor condition of a sine floor (`granhydro_integrator::SineFloor`, the
+    /// full collision integral), self-consistent with the model's own state at its floor
+    /// (`granhydro_integrator::solve_floor`): predicted from the drive alone.
     Kinetic,
+    /// Its small-amplitude (V²) form (`granhydro_integrator::SmallAmplitudeFloor`), made
+    /// self-consistent the same way.
+    SmallAmplitude,
 }
 
 /// Which energy sinks a prediction's model has besides the collisional cooling
@@ -267,25 +273,29 @@ pub struct Variant {
     pub floor: FloorCondition,
 }
 
-/// The model variants a report predicts with, in its order.
-pub const VARIANTS: [Variant; 4] = [
-    Variant {
+/// The model variants a report predicts with, in its order: every sink choice with every
+/// floor condition.
+pub const VARIANTS: [Variant; 6] = {
+    let sinks = [SinkChoice::None, SinkChoice::SideWall];
+    let floors = [
+        FloorCondition::Simulated,
+        FloorCondition::Kinetic,
+        FloorCondition::SmallAmplitude,
+    ];
+    let mut out = [Variant {
         sink: SinkChoice::None,
         floor: FloorCondition::Simulated,
-    },
-    Variant {
-        sink: SinkChoice::None,
-        floor: FloorCondition::Kinetic,
-    },
-    Variant {
-        sink: SinkChoice::SideWall,
-        floor: FloorCondition::Simulated,
-    },
-    Variant {
-        sink: SinkChoice::SideWall,
-        floor: FloorCondition::Kinetic,
-    },
-];
+    }; 6];
+    let mut i = 0;
+    while i < 6 {
+        out[i] = Variant {
+            sink: sinks[i / 3],
+            floor: floors[i % 3],
+        };
+        i += 1;
+    }
+    out
+};
 
 /// The profile of a prediction with nothing fitted and the heat input it was solved with.
 #[derive(Clone, Debug)]
@@ -299,48 +309,6 @@ pub struct PredictedProfile {
 /// The tolerance of every prediction's solve.
 const PREDICTION_TOLERANCE: f64 = 1e-10;
 
-/// The heat input of the kinetic floor condition made self-consistent with the model (closure
-/// and `sinks`): the q0* for which the floor's input from the model's own state at its floor
-/// (T(0), and n_c = p(0)/T(0) = n_A*/T(0) by the contact theorem) is q0* itself,
-/// q0* = F(n_A*/T(0; q0*), T(0; q0*)) with F = `granhydro_integrator::floor::vibrating_floor_flux`
-/// at the bed's V and ε_w. F falls as T(0) rises and T(0) rises with q0*, so the root is
-/// unique; it is found by bisection on ln q0* in [1e-3, 1e4] to 3e-13 relative (45 halvings) (a solve that packs is a bed too
-/// cold: the floor's input exceeds q0* there). Nothing is fitted.
-pub fn self_consistent_heat_input(
-    closure: &dyn granhydro_closures::Closure,
-    sinks: &Sinks,
-    bed: &SimBed,
-) -> Result<f64, String> {
-    let options = ProfileOptions::with_tolerance(PREDICTION_TOLERANCE);
-    let excess = |q: f64| -> Result<f64, String> {
-        let t0 = match solve_with_sinks(closure, sinks, bed.area_density(), q, &options, None) {
-            Ok(p) => p.summary.bottom_temperature,
-            Err(e) if e.kind() == "reaches-packing" => return Ok(f64::INFINITY),
-            Err(e) => return Err(e.to_string()),
-        };
-        let f = granhydro_integrator::floor::vibrating_floor_flux(
-            bed.area_density() / t0,
-            t0,
-            bed.peak_floor_velocity(),
-            bed.floor_restitution,
-        );
-        Ok(f - q)
-    };
-    let (mut lo, mut hi) = (1e-3f64.ln(), 1e4f64.ln());
-    if excess(lo.exp())? <= 0.0 || excess(hi.exp())? >= 0.0 {
-        return Err("no heat input in [1e-3, 1e4] balances the floor condition".into());
-    }
-    for _ in 0..45 {
-        let mid = 0.5 * (lo + hi);
-        if excess(mid.exp())? > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok((0.5 * (lo + hi)).exp())
-}
-
 /// The prediction of closure `name` (built like the study's closure `base`, at its ε: the true
 /// one) for `bed` in model `variant`: the profile solved from the bed's n_A* and the heat input
 /// of the variant's floor condition at tolerance 1e-10, nothing fitted.
@@ -352,23 +320,16 @@ pub fn predicted_profile(
 ) -> Result<PredictedProfile, String> {
     let closure = granhydro_closures::closure_like(name, base).map_err(|e| e.to_string())?;
     let sinks = bed.sinks(variant.sink)?;
-    let heat_input = match variant.floor {
-        FloorCondition::Simulated => bed.floor.heat_input,
-        FloorCondition::Kinetic => self_consistent_heat_input(closure.as_ref(), &sinks, bed)?,
-    };
     let options = ProfileOptions::with_tolerance(PREDICTION_TOLERANCE);
-    let profile = solve_with_sinks(
-        closure.as_ref(),
-        &sinks,
-        bed.area_density(),
-        heat_input,
-        &options,
-        None,
-    )
+    let (c, n_a) = (closure.as_ref(), bed.area_density());
+    let profile = match bed.floor_model(variant.floor)? {
+        None => solve_with_sinks(c, &sinks, n_a, bed.floor.heat_input, &options, None),
+        Some(floor) => solve_floor(c, &sinks, n_a, floor.as_ref(), &options),
+    }
     .map_err(|e| e.to_string())?;
     Ok(PredictedProfile {
+        heat_input: profile.heat_input,
         profile,
-        heat_input,
     })
 }
 

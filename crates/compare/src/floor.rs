@@ -3,6 +3,7 @@
 //! input the simulation measured.
 
 use crate::bed::{Observable, SimBed};
+use crate::fit::FloorCondition;
 use crate::{Group, Report};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -12,6 +13,9 @@ fn beds(report: &Report) -> impl Iterator<Item = &SimBed> {
     report.groups.iter().flat_map(|g: &Group| g.beds.iter())
 }
 
+/// The floor conditions the section tests.
+const CONDITIONS: [FloorCondition; 2] = [FloorCondition::Kinetic, FloorCondition::SmallAmplitude];
+
 /// The section.
 pub fn section(md: &mut String, report: &Report) {
     let _ = writeln!(
@@ -20,33 +24,40 @@ pub fn section(md: &mut String, report: &Report) {
          The heat input a sinusoidal floor (peak velocity V = Aω, restitution ε_w) gives a gas \
          that is Maxwellian and uncorrelated with the floor's phase at its floor \
          (`crates/integrator/src/floor.rs`: the phase-averaged collision integral, no \
-         small-amplitude expansion), evaluated with the simulated vertical state in the bin at \
-         the floor's mean surface (grain centres at z = 1/2): contact density n_c = p/T_z (the \
-         contact theorem, p the column mass) and T_z, all-phase or thermal; against the \
-         simulated q0* (the floor's power less its own loss, per area).\n\n\
-         | bed | Γ | V [(g d)^½] | ε_w | bin z [d] | T_z | q0* simulated | predicted (all-phase T_z) | ratio | predicted (thermal T_z,th) | ratio |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|"
+         small-amplitude expansion — \"sine\" — and its second-order form in V, the dilute \
+         theories' V² law less the floor's loss — \"small-amplitude\"), evaluated with the \
+         simulated vertical state in the bin at the floor's mean surface (grain centres at z = \
+         1/2): contact density n_c = p/T_z (the contact theorem, p the column mass) and T_z, \
+         all-phase or thermal; as a ratio to the simulated q0* (the floor's power less its own \
+         loss, per area).\n\n\
+         | bed | Γ | V [(g d)^½] | ε_w | bin z [d] | T_z | q0* simulated | sine, all-phase T_z | ratio | sine, thermal T_z,th | ratio | small-amplitude, all-phase | ratio | small-amplitude, thermal | ratio |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for b in beds(report) {
-        let (Some((bin, all)), Some((_, th))) = (
-            b.floor_condition(Observable::AllPhase),
-            b.floor_condition(Observable::Thermal),
-        ) else {
+        let predicted: Option<Vec<(&crate::bed::Bin, f64)>> = CONDITIONS
+            .iter()
+            .flat_map(|&k| [Observable::AllPhase, Observable::Thermal].map(|o| (o, k)))
+            .map(|(o, k)| b.floor_condition(o, k))
+            .collect();
+        let Some(predicted) = predicted else {
             let _ = writeln!(md, "| {} | no bin at the floor's mean surface |", b.name);
             continue;
         };
-        let q = b.floor.heat_input;
+        let q0 = b.floor.heat_input;
+        let cells: String = predicted
+            .iter()
+            .map(|(_, q)| format!(" {q:.3} | {:.2} |", q / q0))
+            .collect();
+        let bin = predicted[0].0;
         let _ = writeln!(
             md,
-            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {q:.3} | {all:.3} | {:.2} | {th:.3} | {:.2} |",
+            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {q0:.3} |{cells}",
             b.name,
             b.gamma(),
             b.peak_floor_velocity(),
             b.floor_restitution,
             bin.z,
             bin.t_z,
-            all / q,
-            th / q
         );
     }
     md.push('\n');
@@ -56,14 +67,23 @@ pub fn section(md: &mut String, report: &Report) {
 pub fn json(report: &Report) -> Vec<serde_json::Value> {
     beds(report)
         .map(|b| {
-            let all = b.floor_condition(Observable::AllPhase);
-            let th = b.floor_condition(Observable::Thermal);
+            let at = |o, k| b.floor_condition(o, k);
+            let (all, th) = (
+                at(Observable::AllPhase, FloorCondition::Kinetic),
+                at(Observable::Thermal, FloorCondition::Kinetic),
+            );
+            let (small, small_th) = (
+                at(Observable::AllPhase, FloorCondition::SmallAmplitude),
+                at(Observable::Thermal, FloorCondition::SmallAmplitude),
+            );
             json!({
                 "bed": b.name,
                 "simulated_heat_input": b.floor.heat_input,
                 "bin_height": all.map(|x| x.0.z),
                 "predicted_heat_input": all.map(|x| x.1),
                 "predicted_heat_input_thermal": th.map(|x| x.1),
+                "small_amplitude_heat_input": small.map(|x| x.1),
+                "small_amplitude_heat_input_thermal": small_th.map(|x| x.1),
             })
         })
         .collect()

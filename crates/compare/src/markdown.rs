@@ -125,6 +125,7 @@ pub(crate) fn floor_name(f: crate::fit::FloorCondition) -> &'static str {
     match f {
         crate::fit::FloorCondition::Simulated => "simulated heat input",
         crate::fit::FloorCondition::Kinetic => "kinetic floor condition",
+        crate::fit::FloorCondition::SmallAmplitude => "small-amplitude floor condition",
     }
 }
 

@@ -68,9 +68,9 @@ pub fn section(
     prediction_figure(md, report, &groups, figures)
 }
 
-/// The closures of the prediction-error figure (two dense ones, in every model variant: eight
+/// The closures of the prediction-error figure (Garzó–Dufty in every model variant: six
 /// series; the dilute theories miss the dense beds' densities by factors).
-const FIGURE_CLOSURES: [&str; 2] = ["garzo-dufty", "elastic-enskog"];
+const FIGURE_CLOSURES: [&str; 1] = ["garzo-dufty"];
 
 /// The prediction error per model variant (closure × floor condition, on T_th) and bed: the RMS
 /// relative deviations of n and of T_th, one panel each.
@@ -192,7 +192,9 @@ fn prediction_cell_text(
     );
     match floor {
         crate::fit::FloorCondition::Simulated => errors,
-        crate::fit::FloorCondition::Kinetic => format!("{errors} (q0* {:.2})", a.heat_input),
+        crate::fit::FloorCondition::Kinetic | crate::fit::FloorCondition::SmallAmplitude => {
+            format!("{errors} (q0* {:.2})", a.heat_input)
+        }
     }
 }
 

@@ -50,6 +50,20 @@ pub enum ProfileError {
         /// Its dilute exponent ν.
         nu: f64,
     },
+    /// No heat input in the floor condition's bracket balances it against the model's floor
+    /// state (`floor::solve_floor`).
+    #[error(
+        "the floor condition {floor} balances no heat input q0* in [{low}, {high}]: at the ends \
+         the floor's input from the model's own floor state does not change sign (a bed the \
+         floor cannot fluidize, or one it heats beyond the solver's range)"
+    )]
+    FloorUnbalanced {
+        /// The floor condition's description.
+        floor: String,
+        /// The bracket.
+        low: f64,
+        high: f64,
+    },
     /// A lossy sink in an isothermal atmosphere (no heat input replaces what it takes).
     #[error(
         "the sink {sink} takes energy out of the bed, so an isothermal atmosphere at a fixed \
@@ -251,6 +265,7 @@ impl ProfileError {
             ProfileError::NoDissipation { .. } => "no-dissipation",
             ProfileError::NoFreeSurface { .. } => "no-free-surface",
             ProfileError::SinkAtTop { .. } => "sink-at-top",
+            ProfileError::FloorUnbalanced { .. } => "floor-unbalanced",
             ProfileError::SinkWithoutHeatInput { .. } => "sink-without-heat-input",
             ProfileError::ReachesPacking { .. } => "reaches-packing",
             ProfileError::Collapse { .. } => "collapse",

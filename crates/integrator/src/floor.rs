@@ -28,7 +28,30 @@
 //! For hard spheres at a hard wall the contact theorem gives n_c = p/T, p the normal pressure:
 //! in a bed at rest on average, the weight of the grains above (the column mass, p* = n_A* at
 //! the floor). Units: m = d = g = 1; T in m g d, velocities in (g d)^{1/2}, q0 in m (g/d)^{3/2}.
+//!
+//! # The small-amplitude form
+//!
+//! Expanding the collision integral to second order in the floor's velocity (g(u − w) = g(w) −
+//! u g'(w) + u² g''(w)/2, ⟨u⟩ = 0, ⟨u²⟩ = V²/2, and ∫_0^∞ g w dw = (T/2π)^{1/2}, ∫_0^∞ g w³ dw =
+//! 2 T (T/2π)^{1/2} with their derivatives integrated by parts) gives
+//!
+//!   q0 ≈ n_c (T/2π)^{1/2} [ (1 + ε_w) (1 − ¾ (1 − ε_w)) V² − (1 − ε_w²) T ],
+//!
+//! the energy input ∝ V² T^{1/2} of the dilute theories of vibrated beds (McNamara & Luding
+//! 1998, Kumaran 1999) less the floor's inelastic loss: [`small_amplitude_floor_flux`]. It is
+//! exact as V/T^{1/2} → 0 (a test against the full integral) and a model beyond.
+//!
+//! # Floor conditions in the model layer
+//!
+//! A [`FloorCondition`] gives the heat input from the bed's state at the floor, registered by
+//! name like a closure: [`SineFloor`] (the full integral, `"sine-floor"`) and
+//! [`SmallAmplitudeFloor`] (its V² form, `"small-amplitude-floor"`). [`solve_floor`] makes a
+//! condition self-consistent with a model's own profile: the q0* for which the input from the
+//! profile's floor state (T(0), n_c = n_A*/T(0)) is q0* itself. Nothing is fitted.
 
+use crate::{Profile, ProfileError, ProfileOptions, Sinks};
+use granhydro_closures::Closure;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Phase points of the average over the floor's cycle (trapezoidal rule, spectrally accurate
@@ -63,6 +86,200 @@ pub fn vibrating_floor_flux(n_c: f64, temperature: f64, v: f64, restitution: f64
     n_c * total / PHASES as f64
 }
 
+/// The small-amplitude form of [`vibrating_floor_flux`] (the module's formula, second order in
+/// V): n_c (T/2π)^{1/2} [(1 + ε_w)(1 − ¾(1 − ε_w)) V² − (1 − ε_w²) T], same arguments and units.
+pub fn small_amplitude_floor_flux(n_c: f64, temperature: f64, v: f64, restitution: f64) -> f64 {
+    let e = restitution;
+    let drive = (1.0 + e) * (1.0 - 0.75 * (1.0 - e)) * v * v;
+    n_c * (temperature / (2.0 * PI)).sqrt() * (drive - (1.0 - e * e) * temperature)
+}
+
+/// A floor condition: the heat input q0* (m (g/d)^{3/2}) a floor gives a bed whose state next
+/// to it is the contact density `n_c` (per d³) and temperature `temperature` (m g d).
+#[typetag::serde(tag = "type")]
+pub trait FloorCondition: std::fmt::Debug + Send + Sync {
+    /// q0*(n_c, T).
+    fn heat_input(&self, n_c: f64, temperature: f64) -> f64;
+
+    /// One line for titles and tables, e.g. "sine floor (V = 3.49, ε_w = 0.9)".
+    fn describe(&self) -> String;
+
+    /// The registered name (the `type` key of its table).
+    fn name(&self) -> &'static str {
+        self.typetag_name()
+    }
+}
+
+/// The keys of a vibrating floor: its velocity amplitude V = Aω = Γ g/ω, in (g d)^{1/2} (for
+/// Γ = 15 at 50 Hz with 1.84 mm grains: V = 15/ω* with ω* = 2π · 50 Hz · (d/g)^{1/2} = 4.30, so
+/// V = 3.49), and its restitution ε_w.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FloorKeys {
+    velocity_amplitude: f64,
+    restitution: f64,
+}
+
+impl FloorKeys {
+    fn checked(self) -> Result<FloorKeys, ProfileError> {
+        if !(self.velocity_amplitude.is_finite() && self.velocity_amplitude >= 0.0) {
+            return Err(ProfileError::InvalidInput {
+                name: "floor velocity amplitude V",
+                value: self.velocity_amplitude,
+                expected: "finite and ≥ 0 (V = Aω = Γ g/ω, in (g d)^(1/2))",
+            });
+        }
+        if !(0.0..=1.0).contains(&self.restitution) {
+            return Err(ProfileError::InvalidInput {
+                name: "floor restitution ε_w",
+                value: self.restitution,
+                expected: "between 0 and 1",
+            });
+        }
+        Ok(self)
+    }
+
+    fn describe(&self, what: &str) -> String {
+        format!(
+            "{what} (V = {}, ε_w = {})",
+            crate::short_number(self.velocity_amplitude),
+            crate::short_number(self.restitution)
+        )
+    }
+}
+
+/// A sinusoidally vibrating floor with the full collision integral ([`vibrating_floor_flux`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "FloorKeys", into = "FloorKeys")]
+pub struct SineFloor(FloorKeys);
+
+/// A vibrating floor in the small-amplitude form ([`small_amplitude_floor_flux`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "FloorKeys", into = "FloorKeys")]
+pub struct SmallAmplitudeFloor(FloorKeys);
+
+macro_rules! floor_keys {
+    ($t:ty) => {
+        impl TryFrom<FloorKeys> for $t {
+            type Error = ProfileError;
+            fn try_from(k: FloorKeys) -> Result<$t, ProfileError> {
+                k.checked().map(Self)
+            }
+        }
+        impl From<$t> for FloorKeys {
+            fn from(f: $t) -> FloorKeys {
+                f.0
+            }
+        }
+        impl $t {
+            /// A floor of velocity amplitude V ≥ 0 ((g d)^{1/2}) and restitution ε_w ∈ [0, 1].
+            pub fn new(velocity_amplitude: f64, restitution: f64) -> Result<$t, ProfileError> {
+                FloorKeys {
+                    velocity_amplitude,
+                    restitution,
+                }
+                .checked()
+                .map(Self)
+            }
+        }
+    };
+}
+floor_keys!(SineFloor);
+floor_keys!(SmallAmplitudeFloor);
+
+#[typetag::serde(name = "sine-floor")]
+impl FloorCondition for SineFloor {
+    fn heat_input(&self, n_c: f64, temperature: f64) -> f64 {
+        vibrating_floor_flux(
+            n_c,
+            temperature,
+            self.0.velocity_amplitude,
+            self.0.restitution,
+        )
+    }
+
+    fn describe(&self) -> String {
+        self.0.describe("sine floor")
+    }
+}
+
+#[typetag::serde(name = "small-amplitude-floor")]
+impl FloorCondition for SmallAmplitudeFloor {
+    fn heat_input(&self, n_c: f64, temperature: f64) -> f64 {
+        small_amplitude_floor_flux(
+            n_c,
+            temperature,
+            self.0.velocity_amplitude,
+            self.0.restitution,
+        )
+    }
+
+    fn describe(&self) -> String {
+        self.0.describe("small-amplitude floor")
+    }
+}
+
+/// The bracket of ln q0* [`solve_floor`] bisects, and its halvings (3e-13 relative).
+const FLOOR_BRACKET: (f64, f64) = (1e-3, 1e4);
+const FLOOR_HALVINGS: usize = 45;
+
+/// The profile of a bed (closure, sinks, n_A*) whose heat input is the floor condition's,
+/// self-consistent with the profile's own floor state: q0* = F(n_A*/T(0; q0*), T(0; q0*)), n_c
+/// = p(0)/T(0) by the contact theorem. F falls as T(0) rises and T(0) rises with q0*, so the
+/// root is unique; it is found by bisection on ln q0* in [1e-3, 1e4] to 3e-13 relative (45
+/// halvings; a solve that packs is a bed too cold: the floor's input exceeds q0* there), and
+/// checked: the floor's input from the root's profile equals its q0* to 1e-6 (a jump of the
+/// sign where the beds pack is no root).
+pub fn solve_floor(
+    closure: &dyn Closure,
+    sinks: &Sinks,
+    area_density: f64,
+    floor: &dyn FloorCondition,
+    options: &ProfileOptions,
+) -> Result<Profile, ProfileError> {
+    let excess = |q: f64| -> Result<f64, ProfileError> {
+        let t0 = match crate::solve_with_sinks(closure, sinks, area_density, q, options, None) {
+            Ok(p) => p.summary.bottom_temperature,
+            Err(ProfileError::ReachesPacking { .. }) => return Ok(f64::INFINITY),
+            Err(e) => return Err(e),
+        };
+        Ok(floor.heat_input(area_density / t0, t0) - q)
+    };
+    let (mut lo, mut hi) = (FLOOR_BRACKET.0.ln(), FLOOR_BRACKET.1.ln());
+    if excess(lo.exp())? <= 0.0 || excess(hi.exp())? >= 0.0 {
+        return Err(ProfileError::FloorUnbalanced {
+            floor: floor.describe(),
+            low: FLOOR_BRACKET.0,
+            high: FLOOR_BRACKET.1,
+        });
+    }
+    for _ in 0..FLOOR_HALVINGS {
+        let mid = 0.5 * (lo + hi);
+        if excess(mid.exp())? > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let q = (0.5 * (lo + hi)).exp();
+    let profile = crate::solve_with_sinks(closure, sinks, area_density, q, options, None)?;
+    // The bisection also closes on a jump of the sign, where the beds below q pack: that is no
+    // balance (a floor at rest, say, whose input is a loss at every q).
+    let t0 = profile.summary.bottom_temperature;
+    if (floor.heat_input(area_density / t0, t0) / q - 1.0).abs() > FLOOR_BALANCE {
+        return Err(ProfileError::FloorUnbalanced {
+            floor: floor.describe(),
+            low: FLOOR_BRACKET.0,
+            high: FLOOR_BRACKET.1,
+        });
+    }
+    Ok(profile)
+}
+
+/// How closely the floor's input must equal the heat input at the root (the profile's own
+/// tolerance is 1e-8 or tighter, and 45 halvings fix q0* to 3e-13).
+const FLOOR_BALANCE: f64 = 1e-6;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,6 +301,31 @@ mod tests {
             let exact = v * v * (2.0 * t / PI).sqrt();
             let q = vibrating_floor_flux(1.0, t, v, 1.0);
             assert!((q / exact - 1.0).abs() < 1e-5, "{t}: {q} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn the_small_amplitude_form_is_the_full_integral_at_small_amplitude() {
+        // relative difference O((V²/T)²): falls a hundredfold for a tenfold smaller V
+        for (t, e) in [(2.0, 0.9), (5.0, 0.6), (1.0, 1.0)] {
+            let gap = |v: f64| {
+                let full =
+                    vibrating_floor_flux(1.0, t, v, e) - vibrating_floor_flux(1.0, t, 0.0, e);
+                let small = small_amplitude_floor_flux(1.0, t, v, e)
+                    - small_amplitude_floor_flux(1.0, t, 0.0, e);
+                (small / full - 1.0).abs()
+            };
+            let (a, b) = (gap(0.1), gap(0.01));
+            assert!(
+                a < 1e-2 && b < 1e-3 * 1.5 && a / b > 50.0,
+                "{t} {e}: {a} {b}"
+            );
+            // and the static floor's loss exactly (none for an elastic floor)
+            let (small, full) = (
+                small_amplitude_floor_flux(1.0, t, 0.0, e),
+                vibrating_floor_flux(1.0, t, 0.0, e),
+            );
+            assert!((small - full).abs() <= 1e-9 * full.abs() + 1e-15, "{t} {e}");
         }
     }
 

@@ -1,0 +1,56 @@
+//! The floor conditions of the model layer (`granhydro_integrator::floor`): by name, checked,
+//! and made self-consistent with a model's own floor state.
+
+use granhydro_closures::closure_by_name;
+use granhydro_integrator::{
+    FloorCondition, ProfileError, ProfileOptions, SineFloor, Sinks, SmallAmplitudeFloor,
+    solve_floor,
+};
+
+#[test]
+fn floor_conditions_are_read_by_name_and_checked() {
+    let f: Box<dyn FloorCondition> = serde_json::from_str(
+        r#"{"type": "sine-floor", "velocity_amplitude": 3.49, "restitution": 0.9}"#,
+    )
+    .unwrap();
+    assert_eq!(f.name(), "sine-floor");
+    assert_eq!(f.describe(), "sine floor (V = 3.49, ε_w = 0.9)");
+    let back: Box<dyn FloorCondition> =
+        serde_json::from_str(&serde_json::to_string(&f).unwrap()).unwrap();
+    assert_eq!(back.heat_input(0.3, 10.0), f.heat_input(0.3, 10.0));
+    let bad = serde_json::from_str::<Box<dyn FloorCondition>>(
+        r#"{"type": "small-amplitude-floor", "velocity_amplitude": 3.49, "restitution": 1.5}"#,
+    )
+    .unwrap_err();
+    assert!(bad.to_string().contains("floor restitution ε_w"), "{bad}");
+    assert!(SineFloor::new(-1.0, 0.9).is_err() && SineFloor::new(f64::NAN, 0.9).is_err());
+}
+
+#[test]
+fn the_self_consistent_heat_input_balances_the_models_floor() {
+    // the study's N60 Γ15 bed: V = 15/ω*, ω* = 2π 50 Hz (1.84 mm / g)^{1/2}
+    let omega = 2.0 * std::f64::consts::PI * 50.0 * (1.84e-3f64 / 9.81).sqrt();
+    let v = 15.0 / omega;
+    let gd = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+    let options = ProfileOptions::with_tolerance(1e-10);
+    let n_a = 60.0 / (std::f64::consts::PI * (8.7f64 / 1.84).powi(2) / 4.0);
+    let floors: [Box<dyn FloorCondition>; 2] = [
+        Box::new(SineFloor::new(v, 0.9).unwrap()),
+        Box::new(SmallAmplitudeFloor::new(v, 0.9).unwrap()),
+    ];
+    let mut inputs = Vec::new();
+    for floor in &floors {
+        let p = solve_floor(gd.as_ref(), &Sinks::none(), n_a, floor.as_ref(), &options).unwrap();
+        let t0 = p.summary.bottom_temperature;
+        let input = floor.heat_input(n_a / t0, t0);
+        // the floor's input from the profile's own floor state is the profile's heat input
+        assert!((input / p.heat_input - 1.0).abs() < 1e-9, "{input} vs {}", p.heat_input);
+        inputs.push(p.heat_input);
+    }
+    // the V² form gives less than the full integral at Γ = 15 (V ≈ T(0)^{1/2} there)
+    assert!(inputs[1] < inputs[0], "{inputs:?}");
+    // a floor at rest only takes energy: no heat input balances it
+    let rest = SineFloor::new(0.0, 0.9).unwrap();
+    let e = solve_floor(gd.as_ref(), &Sinks::none(), n_a, &rest, &options).unwrap_err();
+    assert!(matches!(e, ProfileError::FloorUnbalanced { .. }), "{e}");
+}
