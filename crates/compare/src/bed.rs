@@ -256,19 +256,24 @@ impl SimBed {
     /// [`Self::floor_model`]) from the bed's vertical state in the bin at the floor's mean
     /// surface (grain centres at z = 1/2): contact density n_c = p/T_z by the contact theorem
     /// (p the column mass above the bin centre) and T_z, with the all-phase or the thermal T_z
-    /// (`observable`); (the bin, q0*). `None` without such a bin or for the simulated input.
+    /// (`observable`); (the bin, q0*), or why there is none: no such bin, no thermal data, or
+    /// the simulated input (which no condition predicts).
     pub fn floor_condition(
         &self,
         observable: Observable,
         kind: crate::fit::FloorCondition,
-    ) -> Option<(&Bin, f64)> {
-        let b = self.bin_near(0.5)?;
+    ) -> Result<(&Bin, f64), String> {
+        let b = self
+            .bin_near(0.5)
+            .ok_or("no bin at the floor's mean surface")?;
         let t_z = match observable {
             Observable::AllPhase => b.t_z,
-            Observable::Thermal => b.thermal?.t_z,
+            Observable::Thermal => b.thermal.ok_or("no thermal temperature")?.t_z,
         };
-        let floor = self.floor_model(kind).ok()??;
-        Some((b, floor.heat_input(b.column_mass / t_z, t_z)))
+        let floor = self
+            .floor_model(kind)?
+            .ok_or("the simulated heat input is no floor condition")?;
+        Ok((b, floor.heat_input(b.column_mass / t_z, t_z)))
     }
 
     /// The bin whose centre is nearest z, if it lies within a bin width of it.

@@ -34,14 +34,17 @@ pub fn section(md: &mut String, report: &Report) {
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for b in beds(report) {
-        let predicted: Option<Vec<(&crate::bed::Bin, f64)>> = CONDITIONS
+        let predicted: Result<Vec<(&crate::bed::Bin, f64)>, String> = CONDITIONS
             .iter()
             .flat_map(|&k| [Observable::AllPhase, Observable::Thermal].map(|o| (o, k)))
             .map(|(o, k)| b.floor_condition(o, k))
             .collect();
-        let Some(predicted) = predicted else {
-            let _ = writeln!(md, "| {} | no bin at the floor's mean surface |", b.name);
-            continue;
+        let predicted = match predicted {
+            Ok(p) => p,
+            Err(why) => {
+                let _ = writeln!(md, "| {} | {why} |", b.name);
+                continue;
+            }
         };
         let q0 = b.floor.heat_input;
         let cells: String = predicted
@@ -67,7 +70,7 @@ pub fn section(md: &mut String, report: &Report) {
 pub fn json(report: &Report) -> Vec<serde_json::Value> {
     beds(report)
         .map(|b| {
-            let at = |o, k| b.floor_condition(o, k);
+            let at = |o, k| b.floor_condition(o, k).ok();
             let (all, th) = (
                 at(Observable::AllPhase, FloorCondition::Kinetic),
                 at(Observable::Thermal, FloorCondition::Kinetic),

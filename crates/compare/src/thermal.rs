@@ -147,10 +147,11 @@ fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)
          fitted heights (`predictions` in report.json): RMS of (model − simulation)/simulation \
          of n / of the all-phase T / of the thermal T_th, in %, per model variant: without an \
          energy sink (the study's model) and with the tube's side wall (sinks.md eq. (S5), the \
-         bed's D and ε_sw), each with the simulated q0* and with q0* from the kinetic floor \
-         condition made self-consistent with the model's own state at its floor (the drive \
-         alone: V, ε_w; `self_consistent_heat_input` in `crates/compare/src/fit.rs`). The \
-         target of a predictive model is 5 %.\n"
+         bed's D and ε_sw), each with the simulated q0* and with q0* from a floor condition made \
+         self-consistent with the model's own state at its floor (the drive alone: V, ε_w; \
+         `granhydro_integrator::solve_floor`): the kinetic one (the full collision integral of \
+         a sine floor) and its small-amplitude (V²) form. The target of a predictive model is \
+         5 %.\n"
     );
     for (f, variant) in crate::fit::VARIANTS.iter().enumerate() {
         let floor = &variant.floor;

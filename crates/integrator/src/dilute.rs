@@ -210,8 +210,16 @@ pub(crate) struct SinkTop {
 
 impl SinkTop {
     /// The top term of sinks with dilute coefficient c > 0 on the dilute solution `shape`; an
-    /// error where the sink's flux diverges at the free surface (ν ≤ -1/6).
+    /// error where the sink's flux diverges at the free surface (ν ≤ -1/6), or for c < 0 (a
+    /// source, which the top's logarithms do not describe).
     pub fn new(c: f64, shape: &Shape, closure: &'static str) -> Result<SinkTop, ProfileError> {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(ProfileError::InvalidInput {
+                name: "sinks' dilute coefficient c",
+                value: c,
+                expected: "finite and ≥ 0 (a sink takes energy: P_s → c n T^(3/2) at the top)",
+            });
+        }
         let power = 6.0 * shape.nu + 1.0;
         if power <= 0.0 {
             return Err(ProfileError::SinkAtTop {
@@ -219,6 +227,8 @@ impl SinkTop {
                 nu: shape.nu,
             });
         }
+        // 2(k − m)(6ν + 1) + m = 2(k − 2m) ≥ 0.2 k > 0 where 6ν + 1 > 0 (m < 0.4 k), so its
+        // logarithm in `add` is finite
         let (k, m) = (shape.limit.k, shape.limit.m);
         Ok(SinkTop {
             c,

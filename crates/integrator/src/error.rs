@@ -52,17 +52,15 @@ pub enum ProfileError {
     },
     /// No heat input in the floor condition's bracket balances it against the model's floor
     /// state (`floor::solve_floor`).
-    #[error(
-        "the floor condition {floor} balances no heat input q0* in [{low}, {high}]: at the ends \
-         the floor's input from the model's own floor state does not change sign (a bed the \
-         floor cannot fluidize, or one it heats beyond the solver's range)"
-    )]
+    #[error("the floor condition {floor} balances no heat input q0* in [{low}, {high}]: {why}")]
     FloorUnbalanced {
         /// The floor condition's description.
         floor: String,
         /// The bracket.
         low: f64,
         high: f64,
+        /// Why not.
+        why: &'static str,
     },
     /// A lossy sink in an isothermal atmosphere (no heat input replaces what it takes).
     #[error(

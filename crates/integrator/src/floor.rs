@@ -129,13 +129,7 @@ impl FloorKeys {
                 expected: "finite and ≥ 0 (V = Aω = Γ g/ω, in (g d)^(1/2))",
             });
         }
-        if !(0.0..=1.0).contains(&self.restitution) {
-            return Err(ProfileError::InvalidInput {
-                name: "floor restitution ε_w",
-                value: self.restitution,
-                expected: "between 0 and 1",
-            });
-        }
+        crate::solve::check_restitution("floor restitution ε_w", self.restitution)?;
         Ok(self)
     }
 
@@ -251,6 +245,9 @@ pub fn solve_floor(
             floor: floor.describe(),
             low: FLOOR_BRACKET.0,
             high: FLOOR_BRACKET.1,
+            why: "at the ends the floor's input from the model's own floor state does not \
+                  change sign (a bed the floor cannot fluidize, or one it heats beyond the \
+                  solver's range)",
         });
     }
     for _ in 0..FLOOR_HALVINGS {
@@ -271,6 +268,8 @@ pub fn solve_floor(
             floor: floor.describe(),
             low: FLOOR_BRACKET.0,
             high: FLOOR_BRACKET.1,
+            why: "the sign changes only where the beds below pack, and the floor's input \
+                  there is not the heat input (a floor that cannot fluidize the bed)",
         });
     }
     Ok(profile)
@@ -306,7 +305,7 @@ mod tests {
 
     #[test]
     fn the_small_amplitude_form_is_the_full_integral_at_small_amplitude() {
-        // relative difference O((V²/T)²): falls a hundredfold for a tenfold smaller V
+        // relative difference O(V²/T): falls a hundredfold for a tenfold smaller V
         for (t, e) in [(2.0, 0.9), (5.0, 0.6), (1.0, 1.0)] {
             let gap = |v: f64| {
                 let full =

@@ -182,7 +182,7 @@ impl Bed {
             Drive::HeatInput(q0) => {
                 crate::solve_with_sinks(closure, sinks, self.area_density, q0, options, hint)
             }
-            Drive::Temperature(_) if sinks.dilute_coefficient() > 0.0 => {
+            Drive::Temperature(_) if sinks.take_energy() => {
                 Err(ProfileError::SinkWithoutHeatInput {
                     sink: sinks.describe(),
                 })

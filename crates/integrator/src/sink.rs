@@ -35,9 +35,13 @@ pub trait Sink: Debug + Send + Sync {
     /// of state and pair correlation give the dense-gas factors), in m g^{3/2} d^{-1/2} per d³.
     fn loss(&self, closure: &dyn Closure, state: State) -> f64;
 
-    /// c in P_s → c n* T*^{3/2} as n* → 0: the sink's dilute form, integrated in closed form
-    /// at the top of a shot (docs/physics/sinks.md §3).
+    /// c ≥ 0 in P_s → c n* T*^{3/2} as n* → 0: the sink's dilute form, integrated in closed
+    /// form at the top of a shot (docs/physics/sinks.md §3).
     fn dilute_coefficient(&self) -> f64;
+
+    /// Whether the sink takes energy at some state (an elastic wall takes none): a bed held at
+    /// a temperature admits only sinks that do not.
+    fn takes_energy(&self) -> bool;
 
     /// One line for titles and tables, e.g. "side wall (D = 4.89 d, ε_sw = 0.9)".
     fn describe(&self) -> String;
@@ -82,6 +86,11 @@ impl Sinks {
     /// Σ c of the dilute forms.
     pub fn dilute_coefficient(&self) -> f64 {
         self.0.iter().map(|s| s.dilute_coefficient()).sum()
+    }
+
+    /// Whether any sink takes energy.
+    pub fn take_energy(&self) -> bool {
+        self.iter().any(Sink::takes_energy)
     }
 
     /// "side wall (D = 4.89 d, ε_sw = 0.9)", joined with " + "; "none" without sinks.
@@ -158,13 +167,7 @@ impl SideWall {
                 expected: "finite and > 1 (the tube's inner diameter in grain diameters)",
             });
         }
-        if !(0.0..=1.0).contains(&restitution) {
-            return Err(ProfileError::InvalidInput {
-                name: "side-wall restitution ε_sw",
-                value: restitution,
-                expected: "between 0 and 1",
-            });
-        }
+        crate::solve::check_restitution("side-wall restitution ε_sw", restitution)?;
         Ok(SideWall {
             diameter,
             restitution,
@@ -198,6 +201,10 @@ impl Sink for SideWall {
 
     fn dilute_coefficient(&self) -> f64 {
         self.rate()
+    }
+
+    fn takes_energy(&self) -> bool {
+        self.restitution < 1.0
     }
 
     fn describe(&self) -> String {

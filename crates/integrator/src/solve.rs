@@ -130,6 +130,19 @@ pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<(), ProfileEr
     }
 }
 
+/// A wall's or floor's restitution `name` must lie in [0, 1].
+pub(crate) fn check_restitution(name: &'static str, v: f64) -> Result<(), ProfileError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(ProfileError::InvalidInput {
+            name,
+            value: v,
+            expected: "between 0 and 1",
+        })
+    }
+}
+
 /// The densest fluid state n* of a profile: the closure's packing density (random close packing,
 /// or the pole of its pair correlation where that lies below), or the maximum solid fraction the
 /// options ask for (at most the pole); None for dilute theories, which have no packing.
@@ -313,10 +326,10 @@ pub fn solve_with_sinks(
     let (nu, b) = dilute::exponents(&limit, closure.name(), Some(e))?;
     let shape = Shape { limit, nu, b };
     let c = sinks.dilute_coefficient();
-    let sink = if c > 0.0 {
-        Some(SinkTop::new(c, &shape, closure.name())?)
-    } else {
+    let sink = if c == 0.0 {
         None
+    } else {
+        Some(SinkTop::new(c, &shape, closure.name())?)
     };
     let sigma_a = area_density.ln();
     let sigma_top = (options.top_mass_fraction * area_density).ln();

@@ -44,7 +44,11 @@ fn the_self_consistent_heat_input_balances_the_models_floor() {
         let t0 = p.summary.bottom_temperature;
         let input = floor.heat_input(n_a / t0, t0);
         // the floor's input from the profile's own floor state is the profile's heat input
-        assert!((input / p.heat_input - 1.0).abs() < 1e-9, "{input} vs {}", p.heat_input);
+        assert!(
+            (input / p.heat_input - 1.0).abs() < 1e-9,
+            "{input} vs {}",
+            p.heat_input
+        );
         inputs.push(p.heat_input);
     }
     // the V² form gives less than the full integral at Γ = 15 (V ≈ T(0)^{1/2} there)

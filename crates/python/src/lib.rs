@@ -67,6 +67,7 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closure::_coefficients, m)?)?;
     m.add_function(wrap_pyfunction!(closure::_evaluate_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::solve_floor, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::synth, m)?)?;
     m.add_function(wrap_pyfunction!(figures::_profiles_svg, m)?)?;

@@ -532,3 +532,58 @@ pub fn solve(
     let scene = Arc::new(build_scene(source, keys)?);
     solve_scene(py, &scene)
 }
+
+/// `granhydro.solve_floor(closure, *, area_density, floor, sinks=None, tolerance=1e-10)`: the
+/// steady profile of a bed whose heat input is a floor condition's (a dict of its keys, e.g.
+/// `{"type": "sine-floor", "velocity_amplitude": 3.49, "restitution": 0.9}`;
+/// docs: `granhydro_integrator::floor`), made self-consistent with the profile's own floor
+/// state: nothing fitted, q0* predicted from the drive (`Profile.heat_input`). The GIL is
+/// released during the solves.
+#[pyfunction]
+#[pyo3(signature = (closure, *, area_density, floor, sinks=None, tolerance=None))]
+pub fn solve_floor(
+    py: Python<'_>,
+    closure: &Bound<'_, PyAny>,
+    area_density: f64,
+    floor: &Bound<'_, PyAny>,
+    sinks: Option<&Bound<'_, PyAny>>,
+    tolerance: Option<f64>,
+) -> PyResult<PyProfile> {
+    let closure = closure_arg(closure)?;
+    let floor: Box<dyn granhydro_integrator::FloorCondition> =
+        serde_json::from_value(to_json(floor, "floor")?).map_err(|e| {
+            input(format!(
+                "floor: {e}; give a dict such as {{\"type\": \"sine-floor\", \
+                 \"velocity_amplitude\": 3.49, \"restitution\": 0.9}}"
+            ))
+        })?;
+    let sinks = match sinks {
+        Some(s) => sinks_arg(s)?,
+        None => granhydro_integrator::Sinks::none(),
+    };
+    let options = granhydro_integrator::ProfileOptions::with_tolerance(tolerance.unwrap_or(1e-10));
+    let c = crate::closure::owned(closure.as_ref())?;
+    let (result, seconds) = py
+        .detach(move || {
+            guarded(|| {
+                let start = Instant::now();
+                let r = granhydro_integrator::solve_floor(
+                    closure.as_ref(),
+                    &sinks,
+                    area_density,
+                    floor.as_ref(),
+                    &options,
+                );
+                (r, start.elapsed().as_secs_f64())
+            })
+        })
+        .map_err(internal)?;
+    let profile = result.map_err(|e| profile_error(&e))?;
+    Ok(PyProfile {
+        inner: Arc::new(Stored {
+            profile,
+            closure: c,
+            seconds: Some(seconds),
+        }),
+    })
+}

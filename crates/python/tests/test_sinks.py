@@ -46,3 +46,21 @@ def test_a_twin_experiment_with_the_wall_recovers_the_truth():
     r = gh.fit(datasets=[ds], closure=truth.with_restitution(0.8), sinks=TUBE)
     assert r.converged
     assert abs(r.parameters["restitution"] - 0.87) < 3 * r.stderr["restitution"]
+
+
+def test_q0_from_the_drive_with_a_floor_condition():
+    # the study's N60 Γ15 floor: V = Γ g/ω = 15/ω*, ω* = 2π 50 Hz (1.84 mm/g)^{1/2}
+    omega = 2 * np.pi * 50 * np.sqrt(1.84e-3 / 9.81)
+    floor = {"type": "sine-floor", "velocity_amplitude": 15 / omega, "restitution": 0.9}
+    gd = gh.Closure("garzo-dufty", restitution=0.87)
+    p = gh.solve_floor(gd, area_density=3.42, floor=floor)
+    walled = gh.solve_floor(gd, area_density=3.42, floor=floor, sinks=TUBE)
+    small = gh.solve_floor(gd, area_density=3.42, floor=dict(floor, type="small-amplitude-floor"))
+    # predicted, not given: the wall's loss is made up by a larger input from a colder floor
+    assert 1.0 < p.heat_input < 100.0 and walled.heat_input > p.heat_input
+    assert small.heat_input < p.heat_input
+    # and the profile is the ordinary solve at that heat input
+    same = gh.solve(gd, area_density=3.42, heat_input=p.heat_input, tolerance=1e-10)
+    assert np.allclose(same.T, p.T, rtol=1e-12)
+    with pytest.raises(gh.InputError):
+        gh.solve_floor(gd, area_density=3.42, floor=dict(floor, restitution=2.0))

@@ -46,6 +46,7 @@ from ._granhydro import (
     closures,
     fit,
     solve,
+    solve_floor,
     synth,
 )
 
@@ -68,6 +69,7 @@ __all__ = [
     "plot_profiles",
     "report",
     "solve",
+    "solve_floor",
     "sweep",
     "synth",
 ]

@@ -140,6 +140,15 @@ def solve(
     sinks: Optional[Sequence[Dict[str, Any]]] = None,
 ) -> Profile: ...
 
+def solve_floor(
+    closure: Union[Closure, str],
+    *,
+    area_density: float,
+    floor: Dict[str, Any],
+    sinks: Optional[Sequence[Dict[str, Any]]] = None,
+    tolerance: Optional[float] = None,
+) -> Profile: ...
+
 class Dataset:
     """One measured profile for a fit."""
     def __init__(
