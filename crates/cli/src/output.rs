@@ -1,6 +1,7 @@
 //! Files the CLI writes, and the one place their rules are checked (README, "Reliability"):
 //!
-//! - a regular file is written whole to a temporary file next to it and renamed over it, so no
+//! - a regular file is written whole to a temporary file next to it (`.NAME.tmp-PID`; those a
+//!   killed run left behind are removed by the next write of NAME) and renamed over it, so no
 //!   half-written file is ever left behind; the file's permission bits are kept;
 //! - a symbolic link is followed and its target written that way (the link stays a link);
 //! - a file with several hard links is rewritten in place, so every link sees the new content;
@@ -291,11 +292,9 @@ fn replace(
     let name = path
         .file_name()
         .ok_or_else(|| cannot(path, "not a file path"))?;
-    let tmp = dir_of(path).join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
+    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    remove_stale_temporaries(dir_of(path), &prefix);
+    let tmp = dir_of(path).join(format!("{prefix}{}", std::process::id()));
     let result = File::create(&tmp)
         .and_then(|file| {
             set_mode(&file, mode)?;
@@ -309,6 +308,32 @@ fn replace(
         return Err(cannot(path, e));
     }
     Ok(())
+}
+
+/// Removes the temporary files `PREFIXPID` in `dir` that a killed run left behind: those whose
+/// process no longer runs (Linux: no `/proc/PID`). Another live run's temporary file stays;
+/// elsewhere nothing is removed.
+fn remove_stale_temporaries(dir: &Path, prefix: &str) {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(prefix))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let regular = entry.file_type().is_ok_and(|t| t.is_file());
+        if regular && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 #[cfg(unix)]

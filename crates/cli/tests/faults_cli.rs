@@ -610,3 +610,24 @@ fn fit_refuses_to_plot_over_its_data_file() {
     assert!(err.contains("is an input of this command"), "{err}");
     assert_eq!(std::fs::read_to_string(dir.join("d.csv")).unwrap(), data);
 }
+
+/// Issue 31, item 6: a run killed while writing leaves `.NAME.tmp-PID`; the next write of NAME
+/// removes it, and leaves a live run's temporary file alone.
+#[test]
+#[cfg(target_os = "linux")]
+fn a_killed_runs_temporary_file_is_removed_by_the_next_write() {
+    let out = temp_path("stale-tmp.csv");
+    let dir = out.parent().unwrap();
+    let name = out.file_name().unwrap().to_str().unwrap();
+    // 4194305 is above Linux's largest pid (2^22): no such process runs
+    let stale = dir.join(format!(".{name}.tmp-4194305"));
+    let live = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&stale, "half a file").unwrap();
+    std::fs::write(&live, "another run's file").unwrap();
+    let (code, _, err) = solve_to(&out);
+    assert_eq!(code, 0, "{err}");
+    assert!(!stale.exists(), "the dead run's temporary file is removed");
+    assert!(live.exists(), "a live run's temporary file stays");
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("z [d]"));
+    std::fs::remove_file(&live).unwrap();
+}
