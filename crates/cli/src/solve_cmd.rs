@@ -77,6 +77,9 @@ fn text_summary(scene: &Scene, p: &Profile, seconds: f64) -> String {
     let st = &p.stats;
     let mut out = format!("{}\n", scene.title());
     let line = |label: &str, value: String| format!("  {label:<28} {value}\n");
+    if matches!(scene.bed.drive(), Drive::Floor(_)) {
+        out += &line("heat input q0* (floor)", decimals(p.heat_input, 6));
+    }
     out += &line("bottom density n*(0)", decimals(s.bottom_density, 6));
     out += &line(
         "bottom temperature T*(0)",

@@ -211,7 +211,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     for (text, found, valid) in [
         (
             "heat_input = 3.4\ntemperature = 2\n",
-            "both",
+            "more than one",
             "give exactly one",
         ),
         (
@@ -499,4 +499,22 @@ fn a_scene_with_a_side_wall_solves_with_it() {
         err.contains("side-wall diameter D") && err.contains("> 1"),
         "{err}"
     );
+}
+
+#[test]
+fn a_scene_with_a_floor_condition_predicts_its_heat_input() {
+    // examples/n60g15-drive.toml: q0* from the sine floor, nothing fitted
+    let (code, out, err) = granhydro(&["solve", &examples("n60g15-drive.toml")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("q0* from the sine floor (V = 3.4862, ε_w = 0.9)"),
+        "{out}"
+    );
+    assert!(out.contains("heat input q0* (floor)"), "{out}");
+    let v = granhydro_json(&["solve", &examples("n60g15-drive.toml"), "--format", "json"]);
+    let q0 = v["heat_input"].as_f64().unwrap();
+    // the simulated N60 Γ15 bed takes q0* = 7.6 from its floor; the condition with the wall
+    // predicts 25 % more (examples/report/REPORT.md)
+    assert!(q0 > 7.0 && q0 < 12.0, "{q0}");
+    assert!(v["energy_residual"].as_f64().unwrap() < 1e-6);
 }

@@ -20,13 +20,15 @@ pub enum ProfileError {
         /// The valid range.
         expected: &'static str,
     },
-    /// A scene gives both or neither of `heat_input` and `temperature`.
+    /// A scene gives more than one or none of `heat_input`, `temperature` and `floor`.
     #[error(
-        "the scene gives {found} of `heat_input` and `temperature`: give exactly one \
-         (heat_input q0* > 0, or temperature T* > 0 for an elastic bed with ε = 1)"
+        "the scene gives {found} of `heat_input`, `temperature` and `floor`: give exactly one \
+         (heat_input q0* > 0; temperature T* > 0 for an elastic bed with ε = 1; or a floor \
+         condition such as floor = {{ type = \"sine-floor\", velocity_amplitude = 3.49, \
+         restitution = 0.9 }} that predicts q0*)"
     )]
     Drive {
-        /// "both" or "neither".
+        /// "more than one" or "neither".
         found: &'static str,
     },
     /// The closure rejected a state or its parameters.

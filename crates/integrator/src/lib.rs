@@ -76,7 +76,9 @@ pub use granhydro_ode::Method;
 pub use profile::{
     CONTINUATION_DEPTH, INVERSION_REACH, InvalidMesh, Point, Profile, ProfileStats, Summary,
 };
-pub use scene::{AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Scene, SceneSpec, short_number};
+pub use scene::{
+    AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Floor, Scene, SceneSpec, short_number,
+};
 pub use shooting::RootHint;
 pub use sink::{SideWall, Sink, Sinks};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from, solve_with_sinks};

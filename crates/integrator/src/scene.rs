@@ -8,7 +8,9 @@
 //! name = "N60 G15"                       # optional label
 //! closure = { type = "garzo-dufty", restitution = 0.87 }
 //! area_density = 3.42                    # n_A* = N d² / (π D²/4)
-//! heat_input = 3.4                       # q0*; or `temperature = T*` for an elastic bed
+//! heat_input = 3.4                       # q0*; or `temperature = T*` for an elastic bed, or
+//!                                        # floor = { type = "sine-floor", velocity_amplitude
+//!                                        # = 3.49, restitution = 0.9 } to predict q0*
 //! [[sinks]]                              # optional energy sinks (docs/physics/sinks.md)
 //! type = "side-wall"
 //! diameter = 4.891                       # the tube's inner diameter D, d
@@ -23,7 +25,7 @@ use granhydro_closures::Closure;
 use serde::{Deserialize, Serialize};
 
 /// What keeps the bed fluid.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Drive {
@@ -31,30 +33,81 @@ pub enum Drive {
     HeatInput(f64),
     /// The temperature T* of an isothermal atmosphere (units of m g d); needs ε = 1.
     Temperature(f64),
+    /// A floor condition: the heat input predicted from the drive, self-consistent with the
+    /// profile's own floor state ([`crate::solve_floor`]); needs ε < 1.
+    Floor(Floor),
+}
+
+/// A floor condition held by a [`Drive`]: shared, compared and (de)serialized as its table.
+#[derive(Clone, Debug)]
+pub struct Floor(std::sync::Arc<dyn crate::FloorCondition>);
+
+impl Floor {
+    /// The condition.
+    pub fn new(condition: Box<dyn crate::FloorCondition>) -> Floor {
+        Floor(std::sync::Arc::from(condition))
+    }
+
+    /// The condition.
+    pub fn condition(&self) -> &dyn crate::FloorCondition {
+        self.0.as_ref()
+    }
+}
+
+impl PartialEq for Floor {
+    /// The same condition with the same keys.
+    fn eq(&self, other: &Floor) -> bool {
+        serde_json::to_value(self.condition()).ok() == serde_json::to_value(other.condition()).ok()
+    }
+}
+
+impl Serialize for Floor {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.condition().serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Floor {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Floor, D::Error> {
+        Box::<dyn crate::FloorCondition>::deserialize(deserializer).map(Floor::new)
+    }
 }
 
 impl Drive {
-    /// The drive from the two optional keys of a file or of flags: exactly one must be given.
+    /// The drive from the optional keys of a file or of flags: exactly one must be given.
     pub fn from_keys(
         heat_input: Option<f64>,
         temperature: Option<f64>,
     ) -> Result<Drive, ProfileError> {
-        match (heat_input, temperature) {
-            (Some(q0), None) => Ok(Drive::HeatInput(q0)),
-            (None, Some(t)) => Ok(Drive::Temperature(t)),
-            (q0, _) => Err(ProfileError::Drive {
-                found: if q0.is_some() { "both" } else { "neither" },
+        Drive::from_all_keys(heat_input, temperature, None)
+    }
+
+    /// [`Drive::from_keys`] with a floor condition among the keys.
+    pub fn from_all_keys(
+        heat_input: Option<f64>,
+        temperature: Option<f64>,
+        floor: Option<Floor>,
+    ) -> Result<Drive, ProfileError> {
+        match (heat_input, temperature, floor) {
+            (Some(q0), None, None) => Ok(Drive::HeatInput(q0)),
+            (None, Some(t), None) => Ok(Drive::Temperature(t)),
+            (None, None, Some(f)) => Ok(Drive::Floor(f)),
+            (None, None, None) => Err(ProfileError::Drive { found: "neither" }),
+            _ => Err(ProfileError::Drive {
+                found: "more than one",
             }),
         }
     }
 
-    /// "q0* = 3.4" or "T* = 2 (isothermal atmosphere)".
+    /// "q0* = 3.4", "T* = 2 (isothermal atmosphere)" or "q0* from the sine floor (V = 3.49,
+    /// ε_w = 0.9)".
     pub fn describe(&self) -> String {
         match self {
             Drive::HeatInput(q) => format!("q0* = {}", short_number(*q)),
             Drive::Temperature(t) => {
                 format!("T* = {} (isothermal atmosphere)", short_number(*t))
             }
+            Drive::Floor(f) => format!("q0* from the {}", f.condition().describe()),
         }
     }
 }
@@ -71,7 +124,7 @@ pub const AREA_DENSITY_RANGE: (f64, f64) = (1e-30, 1e6);
 pub const DRIVE_RANGE: (f64, f64) = (1e-30, 1e30);
 
 /// A bed: grains per unit base area and what drives it, checked once here.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "BedKeys")]
 pub struct Bed {
     area_density: f64,
@@ -97,14 +150,13 @@ impl Bed {
     /// temperature T* > 0.
     pub fn new(area_density: f64, drive: Drive) -> Result<Bed, ProfileError> {
         check_positive("area density n_A*", area_density)?;
-        match drive {
-            Drive::HeatInput(q0) => check_positive("heat input q0*", q0)?,
-            Drive::Temperature(t) => check_positive("temperature T*", t)?,
-        }
-        let (name, value) = match drive {
-            Drive::HeatInput(q0) => ("heat input q0*", q0),
-            Drive::Temperature(t) => ("temperature T*", t),
+        let (name, value) = match &drive {
+            Drive::HeatInput(q0) => ("heat input q0*", *q0),
+            Drive::Temperature(t) => ("temperature T*", *t),
+            // the condition's keys are checked where it is built; its q0* is the solver's
+            Drive::Floor(_) => ("area density n_A*", area_density),
         };
+        check_positive(name, value)?;
         for (name, value, (lo, hi), expected) in [
             (
                 "area density n_A*",
@@ -140,7 +192,7 @@ impl Bed {
 
     /// The drive.
     pub fn drive(&self) -> Drive {
-        self.drive
+        self.drive.clone()
     }
 
     /// The same bed with another drive (checked).
@@ -178,9 +230,12 @@ impl Bed {
         options: &ProfileOptions,
         hint: Option<crate::RootHint>,
     ) -> Result<Profile, ProfileError> {
-        match self.drive {
+        match &self.drive {
             Drive::HeatInput(q0) => {
-                crate::solve_with_sinks(closure, sinks, self.area_density, q0, options, hint)
+                crate::solve_with_sinks(closure, sinks, self.area_density, *q0, options, hint)
+            }
+            Drive::Floor(f) => {
+                crate::solve_floor(closure, sinks, self.area_density, f.condition(), options)
             }
             Drive::Temperature(_) if sinks.take_energy() => {
                 Err(ProfileError::SinkWithoutHeatInput {
@@ -188,7 +243,7 @@ impl Bed {
                 })
             }
             Drive::Temperature(t) => {
-                crate::isothermal_atmosphere(closure, self.area_density, t, options)
+                crate::isothermal_atmosphere(closure, self.area_density, *t, options)
             }
         }
     }
@@ -214,6 +269,10 @@ pub struct SceneSpec {
     /// T* of the isothermal atmosphere (ε = 1 only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature: Option<f64>,
+    /// A floor condition that predicts q0* from the drive (`crate::floor`), instead of
+    /// `heat_input`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<Floor>,
     /// Energy sinks besides the collisional cooling (none where absent).
     #[serde(default, skip_serializing_if = "Sinks::is_empty")]
     pub sinks: Sinks,
@@ -231,6 +290,7 @@ impl SceneSpec {
             area_density,
             heat_input: None,
             temperature: None,
+            floor: None,
             sinks: Sinks::none(),
             solver: ProfileOptions::default(),
         }
@@ -273,7 +333,7 @@ pub struct Scene {
 impl TryFrom<SceneSpec> for Scene {
     type Error = ProfileError;
     fn try_from(s: SceneSpec) -> Result<Scene, ProfileError> {
-        let drive = Drive::from_keys(s.heat_input, s.temperature)?;
+        let drive = Drive::from_all_keys(s.heat_input, s.temperature, s.floor)?;
         s.solver.validate()?;
         if let Some(name) = s
             .name
@@ -306,6 +366,8 @@ struct SceneKeys<'a> {
     heat_input: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     temperature: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    floor: Option<&'a Floor>,
     #[serde(skip_serializing_if = "Sinks::is_empty")]
     sinks: &'a Sinks,
     solver: &'a ProfileOptions,
@@ -313,9 +375,10 @@ struct SceneKeys<'a> {
 
 impl Serialize for Scene {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let (heat_input, temperature) = match self.bed.drive {
-            Drive::HeatInput(q) => (Some(q), None),
-            Drive::Temperature(t) => (None, Some(t)),
+        let (heat_input, temperature, floor) = match &self.bed.drive {
+            Drive::HeatInput(q) => (Some(*q), None, None),
+            Drive::Temperature(t) => (None, Some(*t), None),
+            Drive::Floor(f) => (None, None, Some(f)),
         };
         SceneKeys {
             name: &self.name,
@@ -323,6 +386,7 @@ impl Serialize for Scene {
             area_density: self.bed.area_density,
             heat_input,
             temperature,
+            floor,
             sinks: &self.sinks,
             solver: &self.options,
         }

@@ -58,3 +58,42 @@ fn the_self_consistent_heat_input_balances_the_models_floor() {
     let e = solve_floor(gd.as_ref(), &Sinks::none(), n_a, &rest, &options).unwrap_err();
     assert!(matches!(e, ProfileError::FloorUnbalanced { .. }), "{e}");
 }
+
+#[test]
+fn a_scene_names_its_floor_and_solves_through_it() {
+    let text = r#"
+        closure = { type = "garzo-dufty", restitution = 0.87 }
+        area_density = 3.42
+        floor = { type = "sine-floor", velocity_amplitude = 3.4862, restitution = 0.9 }
+    "#;
+    let scene = granhydro_integrator::Scene::from_toml(text).unwrap();
+    assert!(
+        scene
+            .title()
+            .ends_with("q0* from the sine floor (V = 3.4862, ε_w = 0.9)")
+    );
+    let p = scene.solve().unwrap();
+    let floor = SineFloor::new(3.4862, 0.9).unwrap();
+    let direct = solve_floor(
+        scene.closure.as_ref(),
+        &Sinks::none(),
+        3.42,
+        &floor,
+        &scene.options,
+    )
+    .unwrap();
+    assert_eq!(p.heat_input, direct.heat_input);
+    // the scene reads back from its own serialization, floor and all
+    let again: granhydro_integrator::Scene =
+        serde_json::from_str(&serde_json::to_string(&scene).unwrap()).unwrap();
+    assert_eq!(again.bed, scene.bed);
+    // exactly one drive
+    let both = format!("{text}\nheat_input = 3.4\n");
+    let e = granhydro_integrator::Scene::from_toml(&both).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("more than one of `heat_input`, `temperature` and `floor`"),
+        "{e}"
+    );
+    assert!(e.is_input());
+}

@@ -64,3 +64,14 @@ def test_q0_from_the_drive_with_a_floor_condition():
     assert np.allclose(same.T, p.T, rtol=1e-12)
     with pytest.raises(gh.InputError):
         gh.solve_floor(gd, area_density=3.42, floor=dict(floor, restitution=2.0))
+
+
+def test_a_scene_dict_may_name_its_floor():
+    floor = {"type": "sine-floor", "velocity_amplitude": 3.4862, "restitution": 0.9}
+    scene = gh.Scene({"closure": {"type": "garzo-dufty", "restitution": 0.87},
+                      "area_density": 3.42, "floor": floor, "sinks": TUBE})
+    assert "q0* from the sine floor (V = 3.4862, ε_w = 0.9)" in scene.title
+    p = scene.solve()
+    same = gh.solve_floor(gh.Closure("garzo-dufty", restitution=0.87), area_density=3.42,
+                          floor=floor, sinks=TUBE, tolerance=1e-8)
+    assert p.heat_input == same.heat_input

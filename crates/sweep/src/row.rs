@@ -426,13 +426,15 @@ impl Sweep {
             Param::HeatInput,
             Param::Temperature,
         ] {
+            // a base driven by a floor condition has no drive column: its q0* is a result
             let base_drive = match self.base.bed.drive() {
-                Drive::HeatInput(_) => Param::HeatInput,
-                _ => Param::Temperature,
+                Drive::HeatInput(_) => Some(Param::HeatInput),
+                Drive::Temperature(_) => Some(Param::Temperature),
+                _ => None,
             };
             let is_drive = matches!(p, Param::HeatInput | Param::Temperature);
             let wanted = if is_drive {
-                !drive_swept && p == base_drive
+                !drive_swept && Some(p) == base_drive
             } else {
                 p.axis().is_none_or(|a| !swept(a))
             };
@@ -496,7 +498,7 @@ impl Sweep {
             }
         }
         options.validate()?;
-        Ok((c, Bed::new(p.area_density, p.drive)?, options))
+        Ok((c, Bed::new(p.area_density, p.drive.clone())?, options))
     }
 
     /// Solves bed `index` and returns its row. Never fails: a numerical failure of the bed
@@ -579,11 +581,11 @@ impl Sweep {
 /// A bed parameter's cell.
 fn param_cell(q: Param, p: &Params) -> Cell {
     let n_layers = layers(p.area_density, STUDY_PACKING_FRACTION);
-    let v = match (q, p.drive) {
+    let v = match (q, &p.drive) {
         (Param::Restitution, _) => p.restitution,
         (Param::AreaDensity, _) => p.area_density,
         (Param::Layers, _) => n_layers,
-        (Param::HeatInput, Drive::HeatInput(x)) | (Param::Temperature, Drive::Temperature(x)) => x,
+        (Param::HeatInput, Drive::HeatInput(x)) | (Param::Temperature, Drive::Temperature(x)) => *x,
         (Param::FluidizationNumber, _) => fluidization_number(n_layers, p.restitution),
         _ => return Cell::Empty,
     };
