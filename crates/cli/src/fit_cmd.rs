@@ -24,7 +24,9 @@ pub struct FitArgs {
     #[arg(value_name = "STUDY.toml")]
     pub study: PathBuf,
     /// Comma-separated closures to fit (default: the study's). Several give the theory
-    /// comparison: a table of χ², AIC, BIC, ε and q0 per closure.
+    /// comparison: a table of χ², AIC, BIC, ε and q0 per closure; a closure that cannot be
+    /// fitted is reported with its reason (text, and an entry with `error` and `kind` in the
+    /// JSON array), and the run fails only when none is fitted.
     #[arg(long, value_delimiter = ',')]
     pub closures: Option<Vec<String>>,
     /// Output format.
@@ -118,24 +120,38 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     };
     let mut fits = Vec::new();
     let mut outputs = Vec::new();
+    let mut failed: Vec<(String, CliError)> = Vec::new();
     for name in &names {
         let t = Instant::now();
         let f = fit_study(&study, name.as_deref(), Some(&progress));
         if shown.replace(false) {
             warn!();
         }
-        let f = f.map_err(|e| {
-            let message = format!(
-                "fit with {}: {e}",
-                name.as_deref().unwrap_or(study.closure.name())
-            );
-            match e {
-                StudyFitError::Setup(_) => CliError::Input(message),
-                _ => CliError::Numerical(message),
+        let closure = name.as_deref().unwrap_or(study.closure.name()).to_owned();
+        match f {
+            Ok(f) => {
+                outputs.push(fit_json(&f, t.elapsed().as_secs_f64()));
+                fits.push(f);
             }
-        })?;
-        outputs.push(fit_json(&f, t.elapsed().as_secs_f64()));
-        fits.push(f);
+            Err(e) => {
+                let message = format!("fit with {closure}: {e}");
+                let error = match e {
+                    StudyFitError::Setup(_) => CliError::Input(message),
+                    _ => CliError::Numerical(message),
+                };
+                // a comparison reports every closure: a failed one carries its reason
+                outputs.push(serde_json::json!({
+                    "closure": closure,
+                    "error": error.to_string(),
+                    "kind": if error.exit_code() == 2 { "input" } else { "numerical" },
+                }));
+                failed.push((closure, error));
+            }
+        }
+    }
+    if fits.is_empty() {
+        // nothing was fitted: the first failure decides the exit code
+        return Err(failed.remove(0).1);
     }
     if let Some(path) = &args.plot {
         write_atomic(path, fit_svg(&study, &fits, args.plot_size)?.as_bytes())?;
@@ -148,7 +164,12 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
                 out!("{}", serde_json::Value::Array(outputs));
             }
         }
-        Format::Text => print_text(&study, &fits)?,
+        Format::Text => {
+            print_text(&study, &fits)?;
+            for (closure, error) in &failed {
+                out!("{closure}: not fitted: {error}");
+            }
+        }
     }
     Ok(())
 }

@@ -250,3 +250,57 @@ fn undetermined_errors_and_the_stopping_reason_are_said_in_words() {
     let v = granhydro_json(&["fit", study.to_str().unwrap(), "--format", "json"]);
     assert!(v["parameters"][0]["stderr"].is_null(), "{v}");
 }
+
+/// Issue 31, "comparison runs": with `normalize = true` Sela–Goldhirsch's start model puts no
+/// mass in N80's measured heights, so it cannot be fitted; the comparison still reports every
+/// closure (the failed one with its reason) and exits 0, and fails only when none is fitted.
+#[test]
+fn a_comparison_reports_a_closure_that_cannot_be_fitted_and_goes_on() {
+    let dir = tmp_dir().join("normalized");
+    std::fs::create_dir_all(&dir).unwrap();
+    let examples = PathBuf::from(study()).parent().unwrap().to_path_buf();
+    for name in ["n45g15.csv", "n60g15.csv", "n80g15.csv", "n60g18.csv"] {
+        std::fs::copy(examples.join(name), dir.join(name)).unwrap();
+    }
+    let text = std::fs::read_to_string(study())
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("floor = ") {
+                format!("{l}\nnormalize = true")
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let v = granhydro_json(&[
+        "fit",
+        p,
+        "--closures",
+        "garzo-dufty,sela-goldhirsch",
+        "--format",
+        "json",
+    ]);
+    let entries = v.as_array().unwrap();
+    assert_eq!(entries.len(), 2);
+    assert_eq!(entries[0]["closure"], "garzo-dufty");
+    assert!(entries[0]["error"].is_null() && entries[0]["chi2"].is_number());
+    assert_eq!(entries[1]["closure"], "sela-goldhirsch");
+    assert_eq!(entries[1]["kind"], "input");
+    let why = entries[1]["error"].as_str().unwrap();
+    assert!(why.contains("normalizing needs"), "{why}");
+    let (code, out, _) = granhydro(&["fit", p, "--closures", "garzo-dufty,sela-goldhirsch"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("sela-goldhirsch: not fitted: fit with sela-goldhirsch:"),
+        "{out}"
+    );
+    // alone, the closure that cannot be fitted is the run's error
+    let (code, _, err) = granhydro(&["fit", p, "--closures", "sela-goldhirsch"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("normalizing needs"), "{err}");
+}
