@@ -61,10 +61,39 @@ impl From<granhydro_sweep::SweepError> for CliError {
     }
 }
 
-/// One line on stdout (the `out!` macro); a write failure is a [`CliError::Io`].
+/// One line on stdout (the `out!` macro); a write failure is a [`CliError::Io`], and so is a
+/// closed stdout (`>&-`), whose writes Rust's standard library would silently drop.
 pub fn stdout_line(args: fmt::Arguments) -> Result<(), CliError> {
+    if stdout_closed() {
+        return Err(CliError::Io(
+            "cannot write to standard output: it is closed (the output would be lost)".into(),
+        ));
+    }
     writeln!(std::io::stdout().lock(), "{args}").map_err(stdout_error)
 }
+
+/// Whether the program was started with file descriptor 1 closed (Linux; elsewhere never).
+/// Rust's runtime reopens a closed standard descriptor on /dev/null before `main`, so the state
+/// is recorded by a constructor that runs before it ([`record_stdout`]).
+pub fn stdout_closed() -> bool {
+    STDOUT_WAS_CLOSED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+static STDOUT_WAS_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Records whether descriptor 1 is open, before Rust's runtime initializes (an `.init_array`
+/// constructor, run by the loader before `main`).
+#[cfg(target_os = "linux")]
+extern "C" fn record_stdout() {
+    // SAFETY: F_GETFD on a descriptor number only queries the process's descriptor table
+    let closed = unsafe { libc::fcntl(1, libc::F_GETFD) } == -1;
+    STDOUT_WAS_CLOSED.store(closed, std::sync::atomic::Ordering::Relaxed);
+}
+
+#[cfg(target_os = "linux")]
+#[used]
+#[unsafe(link_section = ".init_array")]
+static RECORD_STDOUT: extern "C" fn() = record_stdout;
 
 /// Flushes stdout at the end of a command, so that a failure of the last write is reported.
 pub fn flush_stdout() -> Result<(), CliError> {

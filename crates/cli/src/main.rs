@@ -129,8 +129,21 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            let printed = e.print();
+            if e.use_stderr() {
+                return ExitCode::from(2);
+            }
+            // --help and --version go to stdout: a full or closed one is a failure (exit 1)
+            let failed = printed
+                .and_then(|()| std::io::Write::flush(&mut std::io::stdout()))
+                .is_err()
+                || error::stdout_closed();
+            return ExitCode::from(if failed {
+                warn!("error: cannot write to standard output");
+                1
+            } else {
+                0
+            });
         }
     };
     let result = match cli.command {

@@ -43,6 +43,12 @@ fn cannot(path: &Path, why: impl std::fmt::Display) -> CliError {
     CliError::Input(format!("cannot write {}: {why}", path.display()))
 }
 
+/// A target that was opened but whose writing failed (a full disk, an I/O error): not the
+/// user's input, exit 1.
+fn failed_writing(path: &Path, why: impl std::fmt::Display) -> CliError {
+    CliError::Io(format!("cannot write {}: {why}", path.display()))
+}
+
 /// The directory a path is in ("." for a bare name).
 fn dir_of(path: &Path) -> &Path {
     path.parent()
@@ -255,7 +261,7 @@ pub fn write_atomic_with(
             let mut w = BufWriter::new(file);
             fill(&mut w)
                 .and_then(|()| w.flush())
-                .map_err(|e| cannot(&path, e))
+                .map_err(|e| failed_writing(&path, e))
         }
         Target::Replace { path, mode } => replace(&path, mode, fill),
     }
@@ -295,9 +301,9 @@ fn replace(
     let prefix = format!(".{}.tmp-", name.to_string_lossy());
     remove_stale_temporaries(dir_of(path), &prefix);
     let tmp = dir_of(path).join(format!("{prefix}{}", std::process::id()));
-    let result = File::create(&tmp)
-        .and_then(|file| {
-            set_mode(&file, mode)?;
+    let file = File::create(&tmp).map_err(|e| cannot(path, e))?;
+    let result = set_mode(&file, mode)
+        .and_then(|()| {
             let mut w = BufWriter::new(file);
             fill(&mut w)?;
             w.into_inner().map_err(|e| e.into_error())?.sync_all()
@@ -305,7 +311,7 @@ fn replace(
         .and_then(|()| std::fs::rename(&tmp, path));
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(cannot(path, e));
+        return Err(failed_writing(path, e));
     }
     Ok(())
 }

@@ -42,6 +42,13 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
         .output
         .clone()
         .unwrap_or_else(|| args.spec.parent().unwrap_or(Path::new(".")).to_path_buf());
+    if out.exists() && !out.is_dir() {
+        // checked before the comparison runs: --output names a directory
+        return Err(CliError::Input(format!(
+            "--output {}: not a directory (give the directory the report is written into)",
+            out.display()
+        )));
+    }
     let report = compare(&spec, &mut |line| warn!("{line}"))?;
     let files = report.outputs()?;
     let targets: Vec<PathBuf> = files.iter().map(|(p, _)| out.join(p)).collect();

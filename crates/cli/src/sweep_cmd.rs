@@ -251,6 +251,7 @@ fn merge_cmd(args: MergeArgs) -> Result<(), CliError> {
         }
     })
     .map_err(|e| match &merged {
+        Err(m @ granhydro_sweep::SweepError::Write { .. }) => CliError::Io(m.to_string()),
         Err(m) => CliError::Input(m.to_string()),
         Ok(_) => e,
     })?;

@@ -631,3 +631,49 @@ fn a_killed_runs_temporary_file_is_removed_by_the_next_write() {
     assert!(std::fs::read_to_string(&out).unwrap().starts_with("z [d]"));
     std::fs::remove_file(&live).unwrap();
 }
+
+/// Issue 31, item 12: a full disk or a closed stdout is a failure (exit 1), not bad input and
+/// not success; a report into a file that is not a directory is bad input (exit 2), refused
+/// before the comparison runs.
+#[test]
+fn full_disks_and_closed_stdouts_exit_1_and_bad_targets_exit_2() {
+    let run = |args: &[&str]| granhydro(args).0;
+    // a full disk behind --output: the target opened, its writing failed
+    assert_eq!(
+        run(&["solve", "--example", "n45g15", "--output", "/dev/full"]),
+        1
+    );
+    // --help and --version on a full stdout
+    for flag in ["--help", "--version"] {
+        let (code, err) = on_full_device(&[flag], false);
+        assert_eq!(code, 1, "{flag}: {err}");
+    }
+    // a closed stdout (`>&-`): Rust would put it on /dev/null and the output would be lost
+    let closed = |args: &[&str]| {
+        let mut cmd = std::process::Command::new("sh");
+        cmd.arg("-c")
+            .arg("exec \"$0\" \"$@\" >&-")
+            .arg(env!("CARGO_BIN_EXE_granhydro"))
+            .args(args);
+        let out = cmd.output().unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = closed(&["solve", "--example", "n45g15"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("standard output: it is closed"), "{err}");
+    assert_eq!(closed(&["--version"]).0, 1);
+    // but /dev/null is a choice: the output is thrown away on purpose
+    let (code, _, err) = granhydro(&["solve", "--example", "n45g15", "--output", "/dev/null"]);
+    assert_eq!(code, 0, "{err}");
+    // a report into a file that is not a directory
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/report/report.toml"
+    );
+    let (code, _, err) = granhydro(&["report", spec, "--output", "/dev/null"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a directory"), "{err}");
+}

@@ -96,6 +96,12 @@ fn four_shards_merge_into_exactly_the_unsharded_result() {
         s(&parts[1]),
     ]);
     assert!(code == 2 && err.contains("is an input"), "{err}");
+    // a full disk is a failure of the write, not of the parts (issue 31, item 12)
+    let mut full = vec!["sweep", "merge", s(&sweep), "--output", "/dev/full"];
+    full.extend(parts.iter().map(|p| s(p)));
+    let (code, _, err) = granhydro(&full);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("cannot write the merged results"), "{err}");
 }
 
 #[test]

@@ -18,6 +18,12 @@ pub enum SweepError {
         /// The operating system's message.
         message: String,
     },
+    /// Writing the merged results failed (a full disk, an I/O error): not the input's fault.
+    #[error("cannot write the merged results: {message}")]
+    Write {
+        /// The operating system's message.
+        message: String,
+    },
     /// A file is not valid TOML or has keys a sweep file does not have.
     #[error("{}: {}", path.display(), message.trim_end())]
     Parse {

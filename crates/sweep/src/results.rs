@@ -180,9 +180,7 @@ pub fn merge(sweep: &Sweep, parts: &[PathBuf], out: &mut impl Write) -> Result<u
         return Err(r.error("is in another format than the first part"));
     }
     let n = readers.len();
-    let write_error = |e: std::io::Error| SweepError::Read {
-        what: "merged output",
-        path: PathBuf::from("(output)"),
+    let write_error = |e: std::io::Error| SweepError::Write {
         message: e.to_string(),
     };
     out.write_all(format.header(sweep).as_bytes())
