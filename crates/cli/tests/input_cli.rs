@@ -508,3 +508,23 @@ fn item11_nmr_reduce_names_file_line_and_column_and_prints_extremes_short() {
     );
     assert!(row.len() < 200, "{row}");
 }
+
+/// Issue 31, item 13: the no-free-surface message of a very inelastic bed does not contradict
+/// itself (m/k ≥ 1 makes ν = -m/(4(k − m)) positive, so "ν = 1.49 … needs ν > -1" was wrong),
+/// and a tiny ε prints as a number, not as 300 digits.
+#[test]
+fn the_no_free_surface_message_is_consistent_and_short() {
+    let (code, _, err) = granhydro(&["solve", "--example", "n60g15", "--restitution", "0.01"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("m/k = 1.2012 ≥ 1"), "{err}");
+    assert!(!err.contains("ν = 1."), "{err}");
+    let (_, _, err) = granhydro(&["solve", "--example", "n60g15", "--restitution", "1e-300"]);
+    assert!(err.contains("at ε = 1e-300,"), "{err}");
+    assert!(err.len() < 400, "{err}");
+    // where ν is defined the message still quotes it
+    let (_, _, err) = granhydro(&["solve", "--example", "n60g15", "--restitution", "0.3"]);
+    assert!(
+        err.contains("(ν = -1.6058); a heat flux that vanishes at the top needs ν > -1"),
+        "{err}"
+    );
+}

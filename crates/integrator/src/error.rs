@@ -305,7 +305,7 @@ fn limit_origin(model: &str, limit_phi: f64, pole_phi: f64) -> String {
 
 /// " at ε = …" where ε is known.
 fn at_restitution(e: Option<f64>) -> String {
-    e.map_or_else(String::new, |e| format!(" at ε = {e}"))
+    e.map_or_else(String::new, |e| format!(" at ε = {}", short_number(e)))
 }
 
 /// Which condition of a free surface a dilute limit breaks, with its numbers (the first of:
@@ -322,6 +322,13 @@ fn free_surface_failure(k: f64, z: f64, ratio: f64, nu: f64) -> String {
             "the collisional loss P_c/(n*² T*^(3/2)) → Z = {} is not > 0, so the heat input is \
              not dissipated",
             short_number(z)
+        )
+    } else if ratio.is_finite() && ratio >= 1.0 {
+        // ν = -m/(4(k − m)) changes sign at m = k: quote the condition on m/k alone
+        format!(
+            "nμ/(κT) = m/k = {} ≥ 1, where the dilute solution has no decaying top at all; a \
+             heat flux that vanishes at the top needs m/k < 4/5 (ν = -m/(4(k − m)) > -1)",
+            decimals(ratio, 4)
         )
     } else if ratio.is_finite() {
         format!(
