@@ -400,7 +400,8 @@ fn nmr_propagator(a: PropagatorArgs) -> Result<(), CliError> {
     let slices = read_qspace(&a.data).map_err(data_error)?;
     let mut out = String::from("v [mm],du [mm],p\n");
     for s in &slices {
-        let du = displacement_grid(s, a.points);
+        let du = displacement_grid(s, a.points)
+            .map_err(|why| CliError::Input(format!("{}: {why}", a.data.display())))?;
         for (u, p) in du.iter().zip(propagator(s, &du)) {
             let _ = writeln!(out, "{},{:.8e},{:.8e}", s.v, u, p);
         }

@@ -333,3 +333,22 @@ fn nmr_reduce_explains_a_temperature_it_did_not_compute() {
         "{out}"
     );
 }
+
+/// Issue 31, item 13: a q-space file with one q per slice resolves no displacement; it was
+/// written as 258 rows of `du = NaN`, and is now refused, no file written.
+#[test]
+fn a_propagator_needs_two_q_values_per_slice() {
+    let data = common::temp_path("one-q.csv");
+    std::fs::write(&data, "v,q,h_re\n1,0,1\n2,0,1\n").unwrap();
+    let out = common::temp_path("one-q-propagator.csv");
+    let (code, _, err) = common::granhydro(&[
+        "nmr",
+        "propagator",
+        data.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("single distinct q value"), "{err}");
+    assert!(!out.exists());
+}

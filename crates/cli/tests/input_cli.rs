@@ -528,3 +528,15 @@ fn the_no_free_surface_message_is_consistent_and_short() {
         "{err}"
     );
 }
+
+/// Issue 31, item 13: a JSON scene with a UTF-8 byte-order mark reads like its TOML twin.
+#[test]
+fn a_json_scene_with_a_byte_order_mark_is_read() {
+    let path = temp_path("bom.json");
+    let text = "\u{feff}{\"closure\": {\"type\": \"garzo-dufty\", \"restitution\": 0.87}, \
+                \"area_density\": 3.42, \"heat_input\": 3.4}";
+    std::fs::write(&path, text).unwrap();
+    let (code, out, err) = granhydro(&["solve", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("bottom temperature"), "{out}");
+}

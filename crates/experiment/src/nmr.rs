@@ -391,15 +391,24 @@ pub fn propagator(slice: &Slice, du: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The Δu grid the q grid resolves: `points` values over ±π/Δq (Δq the mean q spacing).
-pub fn displacement_grid(slice: &Slice, points: usize) -> Vec<f64> {
+/// The Δu grid the q grid resolves: `points` values over ±π/Δq (Δq the mean q spacing), or
+/// why there is none: a slice with fewer than two distinct q values resolves no displacement
+/// (Δq = 0 would make the grid infinite).
+pub fn displacement_grid(slice: &Slice, points: usize) -> Result<Vec<f64>, String> {
     let (lo, hi) = slice
         .q
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), &q| (a.min(q), b.max(q)));
     let dq = (hi - lo) / (slice.q.len().max(2) - 1) as f64;
     let umax = std::f64::consts::PI / dq;
-    (0..points)
+    if !(umax.is_finite() && umax > 0.0) {
+        return Err(format!(
+            "the slice at v = {} mm has a single distinct q value: the propagator needs at least \
+             two (its Δu range is ±π/Δq)",
+            granhydro_text::short_number(slice.v)
+        ));
+    }
+    Ok((0..points)
         .map(|i| -umax + 2.0 * umax * i as f64 / (points.max(2) - 1) as f64)
-        .collect()
+        .collect())
 }

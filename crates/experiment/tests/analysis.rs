@@ -185,7 +185,7 @@ fn gaussian_propagator_gives_back_density_and_rms_displacement() {
     let t = (s / 1.38).powi(2) / (9.80665 * 1.84e-3);
     assert!((r.temperature.unwrap() / t - 1.0).abs() < 1e-3);
     // The propagator by Fourier transform.
-    let du = displacement_grid(&slice, 201);
+    let du = displacement_grid(&slice, 201).unwrap();
     let p = propagator(&slice, &du);
     for (u, pu) in du.iter().zip(&p) {
         let exact = n / ((2.0 * PI).sqrt() * s) * (-(u / s).powi(2) / 2.0).exp();
@@ -246,7 +246,7 @@ fn stretched_exponential_propagator_gives_back_rms_and_alpha() {
     assert!((r.du_rms_mm / rms - 1.0).abs() < 1e-3);
     assert!((r.density - 1.0).abs() < 1e-3);
     // Back to the propagator and its stretching exponent.
-    let du = displacement_grid(&slice, 241);
+    let du = displacement_grid(&slice, 241).unwrap();
     let prop = propagator(&slice, &du);
     let curve = Curve {
         x: du.clone(),

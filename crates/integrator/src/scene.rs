@@ -305,6 +305,8 @@ impl SceneSpec {
     /// "garzo-dufty", "restitution": 0.87}, "area_density": 3.42, "heat_input": 3.4}`); errors
     /// name the offending key and line.
     pub fn from_json(text: &str) -> Result<SceneSpec, ProfileError> {
+        // a UTF-8 byte-order mark is accepted, as in TOML scenes and CSV data
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         serde_json::from_str(text).map_err(scene_error)
     }
 }
