@@ -163,14 +163,18 @@ impl SceneArgs {
             spec.area_density = area_density;
             spec.heat_input = Some(floor.heat_input);
             spec.temperature = None;
+            spec.floor = None;
         }
+        // a drive flag replaces the scene's drive, whichever it was (a floor condition too)
         if self.heat_input.is_some() {
             spec.heat_input = self.heat_input;
             spec.temperature = None;
+            spec.floor = None;
         }
         if self.temperature.is_some() {
             spec.temperature = self.temperature;
             spec.heat_input = None;
+            spec.floor = None;
         }
         if let Some(t) = self.tolerance {
             spec.solver.tolerance = t;

@@ -517,4 +517,14 @@ fn a_scene_with_a_floor_condition_predicts_its_heat_input() {
     // predicts 25 % more (examples/report/REPORT.md)
     assert!(q0 > 7.0 && q0 < 12.0, "{q0}");
     assert!(v["energy_residual"].as_f64().unwrap() < 1e-6);
+    // a drive flag replaces the floor, as it replaces a heat input
+    let given = granhydro_json(&[
+        "solve",
+        &examples("n60g15-drive.toml"),
+        "--heat-input",
+        "3.4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(given["heat_input"].as_f64(), Some(3.4));
 }

@@ -54,6 +54,8 @@ fn _from_state(py: Python<'_>, kind: &str, state: &str) -> PyResult<Py<PyAny>> {
 #[pymodule]
 fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // the package's version is the workspace's (Cargo.toml), one number for Rust and Python
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("SolveError", py.get_type::<errors::SolveError>())?;
     m.add_class::<closure::PyClosure>()?;

@@ -142,13 +142,16 @@ pub fn build_scene(source: Option<&Bound<'_, PyAny>>, keys: SceneKeys<'_, '_>) -
              of an elastic closure)",
         ));
     }
+    // a drive keyword replaces the scene's drive, whichever it was (a floor condition too)
     if keys.heat_input.is_some() {
         spec.heat_input = keys.heat_input;
         spec.temperature = None;
+        spec.floor = None;
     }
     if keys.temperature.is_some() {
         spec.temperature = keys.temperature;
         spec.heat_input = None;
+        spec.floor = None;
     }
     if let Some(t) = keys.tolerance {
         spec.solver.tolerance = t;

@@ -75,3 +75,14 @@ def test_a_scene_dict_may_name_its_floor():
     same = gh.solve_floor(gh.Closure("garzo-dufty", restitution=0.87), area_density=3.42,
                           floor=floor, sinks=TUBE, tolerance=1e-8)
     assert p.heat_input == same.heat_input
+
+
+def test_the_package_has_the_workspace_version():
+    # issue 31, item 17: `granhydro.__version__` is Cargo.toml's version
+    import re
+
+    from conftest import REPO
+
+    cargo = (REPO / "Cargo.toml").read_text(encoding="utf-8")
+    version = re.search(r'^version = "([^"]+)"', cargo, re.M).group(1)
+    assert gh.__version__ == version

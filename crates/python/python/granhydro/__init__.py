@@ -34,6 +34,7 @@ import numpy as np
 
 from . import _granhydro
 from ._granhydro import (
+    __version__,
     Closure,
     Coefficients,
     Dataset,
@@ -51,6 +52,7 @@ from ._granhydro import (
 )
 
 __all__ = [
+    "__version__",
     "Closure",
     "Coefficients",
     "Dataset",

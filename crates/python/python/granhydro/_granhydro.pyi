@@ -12,6 +12,8 @@ _Path = Union[str, "os.PathLike[str]"]
 _ArrayLike = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
 
+__version__: str
+
 class InputError(ValueError):
     """Bad input; ``kind`` names the error, its fields are attributes (all in ``fields``)."""
     kind: str
