@@ -29,8 +29,11 @@ fuzz_target!(|data: &[u8]| {
                 "{r:?}"
             );
         }
-        let du = displacement_grid(s, 9);
-        let p = propagator(s, &du);
-        assert_eq!(p.len(), du.len());
+        // a slice whose q values do not span a range has no grid (an error, not NaN)
+        if let Ok(du) = displacement_grid(s, 9) {
+            assert!(du.iter().all(|u| u.is_finite()), "{du:?}");
+            let p = propagator(s, &du);
+            assert_eq!(p.len(), du.len());
+        }
     }
 });
