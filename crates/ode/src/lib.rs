@@ -41,6 +41,7 @@
 //! ```
 
 mod bdf;
+mod bvp;
 mod counted;
 mod error;
 mod events;
@@ -61,6 +62,7 @@ mod tableau;
 pub use nalgebra;
 
 pub use bdf::{BDF_MAX_ORDER, Bdf};
+pub use bvp::{BvpError, BvpOptions, BvpSolution, BvpStats, BvpSystem, solve_bvp};
 pub use error::IntegrationError;
 pub use events::{Direction, Event, EventFn, EventHit};
 pub use explicit::Dopri5;
