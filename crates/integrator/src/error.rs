@@ -220,6 +220,20 @@ pub enum ProfileError {
         /// Height of the resolved top, z*.
         top_height: f64,
     },
+    /// The collocation solve of the two-temperature equations failed (docs/physics/two-temperature.md).
+    #[error(
+        "the two-temperature profile was not solved (n_A* = {area_density:?}, q0* = \
+         {heat_input:?}): {source}"
+    )]
+    BoundaryValue {
+        /// n_A*.
+        area_density: f64,
+        /// q0*.
+        heat_input: f64,
+        /// The collocation solver's error.
+        #[source]
+        source: granhydro_ode::BvpError,
+    },
     /// A non-finite number appeared in the profile.
     #[error("non-finite {quantity}{}", at(column_mass))]
     NonFinite {
@@ -273,6 +287,7 @@ impl ProfileError {
             ProfileError::Integration { .. } => "integration",
             ProfileError::NoConvergence { .. } => "no-convergence",
             ProfileError::Unresolved { .. } => "unresolved",
+            ProfileError::BoundaryValue { .. } => "boundary-value",
             ProfileError::NonFinite { .. } => "non-finite",
         }
     }

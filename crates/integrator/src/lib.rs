@@ -67,6 +67,7 @@ mod scene;
 mod shooting;
 pub mod sink;
 mod solve;
+pub mod two_temperature;
 pub mod work;
 
 pub use dilute::DiluteSolution;
@@ -80,5 +81,8 @@ pub use scene::{
     AREA_DENSITY_RANGE, Bed, DRIVE_RANGE, Drive, Floor, Scene, SceneSpec, short_number,
 };
 pub use shooting::RootHint;
-pub use sink::{SideWall, Sink, Sinks};
+pub use sink::{Motion, SideWall, Sink, Sinks};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from, solve_with_sinks};
+pub use two_temperature::{
+    TwoTemperatureOptions, TwoTemperaturePoint, TwoTemperatureProfile, solve_two_temperature,
+};

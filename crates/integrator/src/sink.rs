@@ -46,10 +46,29 @@ pub trait Sink: Debug + Send + Sync {
     /// One line for titles and tables, e.g. "side wall (D = 4.89 d, ε_sw = 0.9)".
     fn describe(&self) -> String;
 
+    /// Which motion the sink takes its energy from, for a model that carries the vertical and
+    /// horizontal temperatures apart (docs/physics/two-temperature.md §4): its loss is
+    /// evaluated at that motion's temperature and taken from that motion's energy. Default:
+    /// all of it, evaluated at the mean temperature and shared as the degrees of freedom.
+    fn motion(&self) -> Motion {
+        Motion::All
+    }
+
     /// The registered name (the `type` key of its table).
     fn name(&self) -> &'static str {
         self.typetag_name()
     }
+}
+
+/// The motion a sink takes its energy from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// The vertical motion (temperature T_z).
+    Vertical,
+    /// The horizontal motion (temperature T_x = T_y).
+    Horizontal,
+    /// All of it (the mean temperature T = (T_z + 2 T_x)/3).
+    All,
 }
 
 /// The sinks of a model, in the order given; (de)serializes as the list of their tables.
@@ -205,6 +224,11 @@ impl Sink for SideWall {
 
     fn takes_energy(&self) -> bool {
         self.restitution < 1.0
+    }
+
+    /// A wall collision reverses the velocity normal to the wall, which is horizontal.
+    fn motion(&self) -> Motion {
+        Motion::Horizontal
     }
 
     fn describe(&self) -> String {
