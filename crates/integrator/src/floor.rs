@@ -231,24 +231,70 @@ pub fn solve_floor(
     floor: &dyn FloorCondition,
     options: &ProfileOptions,
 ) -> Result<Profile, ProfileError> {
-    let excess = |q: f64| -> Result<f64, ProfileError> {
-        let t0 = match crate::solve_with_sinks(closure, sinks, area_density, q, options, None) {
-            Ok(p) => p.summary.bottom_temperature,
-            Err(ProfileError::ReachesPacking { .. }) => return Ok(f64::INFINITY),
-            Err(e) => return Err(e),
-        };
-        Ok(floor.heat_input(area_density / t0, t0) - q)
+    let solve = |q: f64| crate::solve_with_sinks(closure, sinks, area_density, q, options, None);
+    let q = balance(floor, area_density, None, |q| match solve(q) {
+        Ok(p) => Ok(Some(p.summary.bottom_temperature)),
+        Err(ProfileError::ReachesPacking { .. }) => Ok(None),
+        Err(e) => Err(e),
+    })?;
+    solve(q)
+}
+
+/// [`solve_floor`] for the two-temperature model (docs/physics/two-temperature.md): the floor
+/// meets the vertical motion, so its input is F(n_c, T_z(0)) with n_c = P_zz(0)/T_z(0) = n_A/T_z(0)
+/// by the contact theorem for the momentum flux of the vertical velocities; the same bisection
+/// and check, bracketed by factors of 2 from the one-temperature model's root (the extremes of
+/// the full bracket, beds at q0* = 1e4, are beyond the collocation's first guess).
+pub fn solve_floor_two_temperature(
+    closure: &dyn Closure,
+    sinks: &Sinks,
+    area_density: f64,
+    floor: &dyn FloorCondition,
+    options: &ProfileOptions,
+    two: &crate::TwoTemperatureOptions,
+) -> Result<crate::TwoTemperatureProfile, ProfileError> {
+    let solve =
+        |q: f64| crate::solve_two_temperature(closure, sinks, area_density, q, options, two, None);
+    let start = solve_floor(closure, sinks, area_density, floor, options)?.heat_input;
+    let q = balance(floor, area_density, Some(start), |q| match solve(q) {
+        Ok(p) => Ok(Some(p.points()[0].vertical_temperature)),
+        Err(ProfileError::ReachesPacking { .. }) => Ok(None),
+        Err(e) => Err(e),
+    })?;
+    solve(q)
+}
+
+/// The heat input q0* at which `floor`'s input from the model's floor temperature T0(q0*)
+/// (`bottom`: None where the model packs, a bed too cold) equals q0*: bisection on ln q0* in
+/// [`FLOOR_BRACKET`] (or, from `start`, in the first bracket of factors of 2 around it inside
+/// that one), then the check at the root.
+fn balance(
+    floor: &dyn FloorCondition,
+    area_density: f64,
+    start: Option<f64>,
+    mut bottom: impl FnMut(f64) -> Result<Option<f64>, ProfileError>,
+) -> Result<f64, ProfileError> {
+    let mut excess = |q: f64| -> Result<f64, ProfileError> {
+        Ok(match bottom(q)? {
+            Some(t0) => floor.heat_input(area_density / t0, t0) - q,
+            None => f64::INFINITY,
+        })
     };
-    let (mut lo, mut hi) = (FLOOR_BRACKET.0.ln(), FLOOR_BRACKET.1.ln());
+    let unbalanced = |why: &'static str| ProfileError::FloorUnbalanced {
+        floor: floor.describe(),
+        low: FLOOR_BRACKET.0,
+        high: FLOOR_BRACKET.1,
+        why,
+    };
+    let (mut lo, mut hi) = match start {
+        Some(q) => bracket(&mut excess, q)?,
+        None => (FLOOR_BRACKET.0.ln(), FLOOR_BRACKET.1.ln()),
+    };
     if excess(lo.exp())? <= 0.0 || excess(hi.exp())? >= 0.0 {
-        return Err(ProfileError::FloorUnbalanced {
-            floor: floor.describe(),
-            low: FLOOR_BRACKET.0,
-            high: FLOOR_BRACKET.1,
-            why: "at the ends the floor's input from the model's own floor state does not \
-                  change sign (a bed the floor cannot fluidize, or one it heats beyond the \
-                  solver's range)",
-        });
+        return Err(unbalanced(
+            "at the ends the floor's input from the model's own floor state does not change \
+             sign (a bed the floor cannot fluidize, or one it heats beyond the solver's range)",
+        ));
     }
     for _ in 0..FLOOR_HALVINGS {
         let mid = 0.5 * (lo + hi);
@@ -259,20 +305,39 @@ pub fn solve_floor(
         }
     }
     let q = (0.5 * (lo + hi)).exp();
-    let profile = crate::solve_with_sinks(closure, sinks, area_density, q, options, None)?;
     // The bisection also closes on a jump of the sign, where the beds below q pack: that is no
     // balance (a floor at rest, say, whose input is a loss at every q).
-    let t0 = profile.summary.bottom_temperature;
-    if (floor.heat_input(area_density / t0, t0) / q - 1.0).abs() > FLOOR_BALANCE {
-        return Err(ProfileError::FloorUnbalanced {
-            floor: floor.describe(),
-            low: FLOOR_BRACKET.0,
-            high: FLOOR_BRACKET.1,
-            why: "the sign changes only where the beds below pack, and the floor's input \
-                  there is not the heat input (a floor that cannot fluidize the bed)",
-        });
+    if (excess(q)? / q).abs() > FLOOR_BALANCE {
+        return Err(unbalanced(
+            "the sign changes only where the beds below pack, and the floor's input there is \
+             not the heat input (a floor that cannot fluidize the bed)",
+        ));
     }
-    Ok(profile)
+    Ok(q)
+}
+
+/// (ln q_lo, ln q_hi) with q_hi = 2 q_lo around a sign change of `excess` found by steps of 2
+/// from q (inside [`FLOOR_BRACKET`]; the ends of that bracket where no change is found).
+fn bracket(
+    excess: &mut impl FnMut(f64) -> Result<f64, ProfileError>,
+    q: f64,
+) -> Result<(f64, f64), ProfileError> {
+    let (lowest, highest) = (FLOOR_BRACKET.0.ln(), FLOOR_BRACKET.1.ln());
+    let step = std::f64::consts::LN_2;
+    let mut x = q.ln().clamp(lowest, highest);
+    let up = excess(x.exp())? > 0.0;
+    while (up && x < highest) || (!up && x > lowest) {
+        let next = if up {
+            (x + step).min(highest)
+        } else {
+            (x - step).max(lowest)
+        };
+        if (excess(next.exp())? > 0.0) != up {
+            return Ok(if up { (x, next) } else { (next, x) });
+        }
+        x = next;
+    }
+    Ok((lowest, highest))
 }
 
 /// How closely the floor's input must equal the heat input at the root (the profile's own

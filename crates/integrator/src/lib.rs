@@ -72,7 +72,9 @@ pub mod work;
 
 pub use dilute::DiluteSolution;
 pub use error::ProfileError;
-pub use floor::{FloorCondition, SineFloor, SmallAmplitudeFloor, solve_floor};
+pub use floor::{
+    FloorCondition, SineFloor, SmallAmplitudeFloor, solve_floor, solve_floor_two_temperature,
+};
 pub use granhydro_ode::Method;
 pub use profile::{
     CONTINUATION_DEPTH, INVERSION_REACH, InvalidMesh, Point, Profile, ProfileStats, Summary,

@@ -222,3 +222,28 @@ fn bad_options_are_input_errors_that_say_what_is_valid() {
     .unwrap_err();
     assert!(e.is_input() && e.to_string().contains("(0, 1e-2)"), "{e}");
 }
+
+#[test]
+fn a_floor_condition_balances_at_the_vertical_temperature() {
+    use granhydro_integrator::{FloorCondition, SineFloor, solve_floor_two_temperature};
+    // the study's drive: Γ = 15 at 50 Hz with 1.84 mm grains, V = 15/4.30, ε_w = 0.9
+    let floor = SineFloor::new(15.0 / 4.30, 0.9).unwrap();
+    let p = solve_floor_two_temperature(
+        gd().as_ref(),
+        &tube(),
+        3.417,
+        &floor,
+        &ProfileOptions::default(),
+        &TwoTemperatureOptions::default(),
+    )
+    .unwrap();
+    let bottom = p.points()[0];
+    let t_z = bottom.vertical_temperature;
+    let input = floor.heat_input(3.417 / t_z, t_z);
+    assert!(
+        (input / p.heat_input - 1.0).abs() < 1e-6,
+        "{input} against {}",
+        p.heat_input
+    );
+    assert!((bottom.vertical_flux / p.heat_input - 1.0).abs() < 1e-9);
+}
