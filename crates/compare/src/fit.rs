@@ -16,7 +16,8 @@ use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
 use granhydro_fit::synth::model_at;
 use granhydro_integrator::{
-    Bed, Drive, Profile, ProfileOptions, Sinks, solve_floor, solve_with_sinks,
+    Bed, Drive, Profile, ProfileOptions, Sinks, TwoTemperatureOptions, TwoTemperatureProfile,
+    solve_floor, solve_floor_two_temperature, solve_two_temperature, solve_with_sinks,
 };
 use granhydro_lsq::Model;
 
@@ -235,6 +236,10 @@ pub struct PredictionError {
     pub rms_n: f64,
     /// The same for T (the bed's observable: all-phase T or thermal T_th).
     pub rms_t: f64,
+    /// For a two-temperature prediction, the same for T_z (all-phase or thermal, as the bed's
+    /// observable) and for T_x.
+    pub rms_t_z: Option<f64>,
+    pub rms_t_x: Option<f64>,
     /// The heat input q0* the prediction was solved with.
     pub heat_input: f64,
 }
@@ -263,19 +268,34 @@ pub enum SinkChoice {
     SideWall,
 }
 
-/// A model variant of the predictions (the closure is chosen beside it): its sinks and its
-/// floor condition.
+/// Which temperatures a prediction's model carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Temperatures {
+    /// One isotropic T (the study's model).
+    One,
+    /// T_z and T_x apart, with their collisional exchange (docs/physics/two-temperature.md).
+    Two,
+}
+
+/// A model variant of the predictions (the closure is chosen beside it): its sinks, its floor
+/// condition and its temperature model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Variant {
     /// The energy sinks.
     pub sink: SinkChoice,
     /// Where the heat input comes from.
     pub floor: FloorCondition,
+    /// One temperature or two.
+    pub temperatures: Temperatures,
 }
 
-/// The model variants a report predicts with, in its order: every sink choice with every
-/// floor condition.
-pub const VARIANTS: [Variant; 6] = {
+/// The number of model variants: 2 sink choices × 3 floor conditions × 2 temperature models.
+pub const VARIANT_COUNT: usize = 12;
+
+/// The model variants a report predicts with, in its order: every temperature model with every
+/// sink choice with every floor condition.
+pub const VARIANTS: [Variant; VARIANT_COUNT] = {
+    let temperatures = [Temperatures::One, Temperatures::Two];
     let sinks = [SinkChoice::None, SinkChoice::SideWall];
     let floors = [
         FloorCondition::Simulated,
@@ -285,23 +305,61 @@ pub const VARIANTS: [Variant; 6] = {
     let mut out = [Variant {
         sink: SinkChoice::None,
         floor: FloorCondition::Simulated,
-    }; 6];
+        temperatures: Temperatures::One,
+    }; VARIANT_COUNT];
     let mut i = 0;
-    while i < 6 {
+    while i < VARIANT_COUNT {
         out[i] = Variant {
-            sink: sinks[i / 3],
+            sink: sinks[(i / 3) % 2],
             floor: floors[i % 3],
+            temperatures: temperatures[i / 6],
         };
         i += 1;
     }
     out
 };
 
+/// The solved model of a prediction.
+#[derive(Clone, Debug)]
+pub enum ModelProfile {
+    /// One temperature.
+    One(Profile),
+    /// Two temperatures.
+    Two(TwoTemperatureProfile),
+}
+
+/// A model's state at one height: n, T and, where it carries them, (T_z, T_x).
+struct ModelState {
+    n: f64,
+    t: f64,
+    parts: Option<(f64, f64)>,
+}
+
+/// The model's state at height z of the bed, its floor at `floor` (z0): the one-temperature
+/// model through [`model_at`] (continued below its floor and held at its resolved top); the
+/// two-temperature one held at its ends.
+fn model_state(model: &ModelProfile, z: f64, floor: f64) -> Option<ModelState> {
+    match model {
+        ModelProfile::One(p) => {
+            model_at(p, z, floor).map(|(n, t)| ModelState { n, t, parts: None })
+        }
+        ModelProfile::Two(p) => {
+            let top = p.points().last()?.height;
+            let a = p.at_height((z - floor).clamp(0.0, top))?;
+            Some(ModelState {
+                n: a.density,
+                t: a.temperature,
+                parts: Some((a.vertical_temperature, a.horizontal_temperature)),
+            })
+        }
+    }
+}
+
 /// The profile of a prediction with nothing fitted and the heat input it was solved with.
 #[derive(Clone, Debug)]
 pub struct PredictedProfile {
-    /// The profile.
-    pub profile: Profile,
+    /// The solved model.
+    pub model: ModelProfile,
     /// q0*.
     pub heat_input: f64,
 }
@@ -322,15 +380,25 @@ pub fn predicted_profile(
     let sinks = bed.sinks(variant.sink)?;
     let options = ProfileOptions::with_tolerance(PREDICTION_TOLERANCE);
     let (c, n_a) = (closure.as_ref(), bed.area_density());
-    let profile = match bed.floor_model(variant.floor)? {
-        None => solve_with_sinks(c, &sinks, n_a, bed.floor.heat_input, &options, None),
-        Some(floor) => solve_floor(c, &sinks, n_a, floor.as_ref(), &options),
+    let floor = bed.floor_model(variant.floor)?;
+    let two = TwoTemperatureOptions::default();
+    let q0 = bed.floor.heat_input;
+    let (heat_input, model) = match (variant.temperatures, floor) {
+        (Temperatures::One, None) => solve_with_sinks(c, &sinks, n_a, q0, &options, None)
+            .map(|p| (p.heat_input, ModelProfile::One(p))),
+        (Temperatures::One, Some(f)) => solve_floor(c, &sinks, n_a, f.as_ref(), &options)
+            .map(|p| (p.heat_input, ModelProfile::One(p))),
+        (Temperatures::Two, None) => {
+            solve_two_temperature(c, &sinks, n_a, q0, &options, &two, None)
+                .map(|p| (p.heat_input, ModelProfile::Two(p)))
+        }
+        (Temperatures::Two, Some(f)) => {
+            solve_floor_two_temperature(c, &sinks, n_a, f.as_ref(), &options, &two)
+                .map(|p| (p.heat_input, ModelProfile::Two(p)))
+        }
     }
     .map_err(|e| e.to_string())?;
-    Ok(PredictedProfile {
-        heat_input: profile.heat_input,
-        profile,
-    })
+    Ok(PredictedProfile { model, heat_input })
 }
 
 /// The prediction error of `predicted` against `bed` (as its observable sees it) over its
@@ -340,18 +408,28 @@ pub fn prediction_error(
     bed: &SimBed,
     bins: &[usize],
 ) -> Result<PredictionError, String> {
-    let (mut sn, mut st) = (0.0, 0.0);
+    let (mut sn, mut st, mut sz, mut sx) = (0.0, 0.0, 0.0, 0.0);
+    let mut two = false;
+    let sq = |model: f64, sim: f64| ((model - sim) / sim).powi(2);
     for &i in bins {
         let b = &bed.bins[i];
-        let (n, t) = model_at(&predicted.profile, b.z, PREDICTED_FLOOR)
+        let ModelState { n, t, parts } = model_state(&predicted.model, b.z, PREDICTED_FLOOR)
             .ok_or_else(|| format!("no model value at z = {} d", b.z))?;
-        sn += ((n - b.n) / b.n).powi(2);
-        st += ((t - b.temperature()) / b.temperature()).powi(2);
+        sn += sq(n, b.n);
+        st += sq(t, b.temperature());
+        if let Some((t_z, t_x)) = parts {
+            two = true;
+            sz += sq(t_z, b.t_z);
+            sx += sq(t_x, b.t_x);
+        }
     }
     let m = bins.len().max(1) as f64;
+    let rms = |sum: f64| (sum / m).sqrt();
     Ok(PredictionError {
-        rms_n: (sn / m).sqrt(),
-        rms_t: (st / m).sqrt(),
+        rms_n: rms(sn),
+        rms_t: rms(st),
+        rms_t_z: two.then(|| rms(sz)),
+        rms_t_x: two.then(|| rms(sx)),
         heat_input: predicted.heat_input,
     })
 }

@@ -97,9 +97,10 @@ fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
         let observable = observable_name(g.observable);
         for (variant, per_closure) in crate::fit::VARIANTS.iter().zip(&g.prediction_errors) {
             let (sink, floor) = (sink_name(variant.sink), floor_name(variant.floor));
+            let temperatures = temperatures_name(variant.temperatures);
             for (c, per_bed) in report.closures.iter().zip(per_closure) {
                 let name = format!(
-                    "{c} / {sink} / {floor} at z0 = {PREDICTED_FLOOR} / one temperature / \
+                    "{c} / {sink} / {floor} at z0 = {PREDICTED_FLOOR} / {temperatures} / \
                      {observable} T"
                 );
                 for (b, e) in g.beds.iter().zip(per_bed) {
@@ -107,11 +108,14 @@ fn predictions_json(report: &Report) -> Vec<serde_json::Value> {
                         Ok(e) => (Some(e.rms_n), Some(e.rms_t), None),
                         Err(why) => (None, None, Some(why)),
                     };
+                    let ok = e.as_ref().ok();
                     out.push(json!({
                         "variant": name, "closure": c, "sink": sink, "floor_condition": floor,
+                        "temperature_model": temperatures,
                         "observable": observable, "group": g.name, "bed": b.name,
-                        "heat_input": e.as_ref().ok().map(|e| e.heat_input),
+                        "heat_input": ok.map(|e| e.heat_input),
                         "rms_n": rms_n, "rms_T": rms_t, "error": error,
+                        "rms_Tz": ok.and_then(|e| e.rms_t_z), "rms_Tx": ok.and_then(|e| e.rms_t_x),
                     }));
                 }
             }
@@ -137,9 +141,22 @@ pub(crate) fn sink_name(s: crate::fit::SinkChoice) -> &'static str {
     }
 }
 
-/// A variant in a table or a legend: "side wall, kinetic floor condition".
+/// How report.json names a temperature model.
+pub(crate) fn temperatures_name(t: crate::fit::Temperatures) -> &'static str {
+    match t {
+        crate::fit::Temperatures::One => "one temperature",
+        crate::fit::Temperatures::Two => "two temperatures",
+    }
+}
+
+/// A variant in a table or a legend: "side wall, kinetic floor condition, two temperatures".
 pub(crate) fn variant_label(v: crate::fit::Variant) -> String {
-    format!("{}, {}", sink_name(v.sink), floor_name(v.floor))
+    format!(
+        "{}, {}, {}",
+        sink_name(v.sink),
+        floor_name(v.floor),
+        temperatures_name(v.temperatures)
+    )
 }
 
 /// How report.json names an observable.

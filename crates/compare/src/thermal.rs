@@ -72,7 +72,43 @@ pub fn section(
 /// series; the dilute theories miss the dense beds' densities by factors).
 const FIGURE_CLOSURES: [&str; 1] = ["garzo-dufty"];
 
-/// The prediction error per model variant (closure × floor condition, on T_th) and bed: the RMS
+/// The model variants of the prediction-error figure, each adding one ingredient to the one
+/// before: the study's model, the side wall, the second temperature, q0* from the drive
+/// (all twelve are in the tables and in report.json).
+const FIGURE_VARIANTS: [crate::fit::Variant; 4] = {
+    use crate::fit::{FloorCondition, SinkChoice, Temperatures, Variant};
+    const fn v(sink: SinkChoice, floor: FloorCondition, temperatures: Temperatures) -> Variant {
+        Variant {
+            sink,
+            floor,
+            temperatures,
+        }
+    }
+    [
+        v(
+            SinkChoice::None,
+            FloorCondition::Simulated,
+            Temperatures::One,
+        ),
+        v(
+            SinkChoice::SideWall,
+            FloorCondition::Simulated,
+            Temperatures::One,
+        ),
+        v(
+            SinkChoice::SideWall,
+            FloorCondition::Simulated,
+            Temperatures::Two,
+        ),
+        v(
+            SinkChoice::SideWall,
+            FloorCondition::Kinetic,
+            Temperatures::Two,
+        ),
+    ]
+};
+
+/// The prediction error per model variant ([`FIGURE_VARIANTS`], on T_th) and bed: the RMS
 /// relative deviations of n and of T_th, one panel each.
 fn prediction_figure(
     md: &mut String,
@@ -86,6 +122,9 @@ fn prediction_figure(
         .collect();
     let mut panels = [Vec::new(), Vec::new()];
     for (f, variant) in crate::fit::VARIANTS.iter().enumerate() {
+        if !FIGURE_VARIANTS.contains(variant) {
+            continue;
+        }
         for c in FIGURE_CLOSURES {
             let Some(k) = report.closures.iter().position(|x| x == c) else {
                 continue;
@@ -150,8 +189,10 @@ fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)
          bed's D and ε_sw), each with the simulated q0* and with q0* from a floor condition made \
          self-consistent with the model's own state at its floor (the drive alone: V, ε_w; \
          `granhydro_integrator::solve_floor`): the kinetic one (the full collision integral of \
-         a sine floor) and its small-amplitude (V²) form. The target of a predictive model is \
-         5 %.\n"
+         a sine floor) and its small-amplitude (V²) form; each in the study's one-temperature \
+         model and in the two-temperature model (docs/physics/two-temperature.md, where the \
+         floor meets T_z and the wall T_x), whose cells add the RMS deviations of T_z,th and of \
+         T_x (thermal). The target of a predictive model is 5 %.\n"
     );
     for (f, variant) in crate::fit::VARIANTS.iter().enumerate() {
         let floor = &variant.floor;
@@ -179,18 +220,22 @@ fn prediction_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)
     }
 }
 
-/// "n / T / T_th" in %, and for the kinetic floor condition the q0* it gave.
+/// "n / T / T_th" in %, for a two-temperature model "; T_z,th / T_x", and for a floor
+/// condition the q0* it gave.
 fn prediction_cell_text(
     a: &crate::fit::PredictionError,
     th: &crate::fit::PredictionError,
     floor: crate::fit::FloorCondition,
 ) -> String {
-    let errors = format!(
+    let mut errors = format!(
         "{:.0} / {:.0} / {:.0}",
         100.0 * a.rms_n,
         100.0 * a.rms_t,
         100.0 * th.rms_t
     );
+    if let (Some(z), Some(x)) = (th.rms_t_z, th.rms_t_x) {
+        errors.push_str(&format!("; {:.0} / {:.0}", 100.0 * z, 100.0 * x));
+    }
     match floor {
         crate::fit::FloorCondition::Simulated => errors,
         crate::fit::FloorCondition::Kinetic | crate::fit::FloorCondition::SmallAmplitude => {

@@ -51,6 +51,7 @@
 
 use crate::{Profile, ProfileError, ProfileOptions, Sinks};
 use granhydro_closures::Closure;
+use granhydro_ode::{Sample, brent_with_ftol};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -213,15 +214,17 @@ impl FloorCondition for SmallAmplitudeFloor {
     }
 }
 
-/// The bracket of ln q0* [`solve_floor`] bisects, and its halvings (3e-13 relative).
+/// The bracket of q0* [`solve_floor`] searches, and the root's tolerance in ln q0* (Brent's
+/// method, at most [`FLOOR_ITERATIONS`] evaluations: bisection's 45 is its worst case).
 const FLOOR_BRACKET: (f64, f64) = (1e-3, 1e4);
-const FLOOR_HALVINGS: usize = 45;
+const FLOOR_TOLERANCE: f64 = 3e-13;
+const FLOOR_ITERATIONS: usize = 100;
 
 /// The profile of a bed (closure, sinks, n_A*) whose heat input is the floor condition's,
 /// self-consistent with the profile's own floor state: q0* = F(n_A*/T(0; q0*), T(0; q0*)), n_c
 /// = p(0)/T(0) by the contact theorem. F falls as T(0) rises and T(0) rises with q0*, so the
-/// root is unique; it is found by bisection on ln q0* in [1e-3, 1e4] to 3e-13 relative (45
-/// halvings; a solve that packs is a bed too cold: the floor's input exceeds q0* there), and
+/// root is unique; it is found by Brent's method on ln q0* in [1e-3, 1e4] to 3e-13 relative (a
+/// solve that packs is a bed too cold: the floor's input exceeds q0* there), and
 /// checked: the floor's input from the root's profile equals its q0* to 1e-6 (a jump of the
 /// sign where the beds pack is no root).
 pub fn solve_floor(
@@ -265,9 +268,9 @@ pub fn solve_floor_two_temperature(
 }
 
 /// The heat input q0* at which `floor`'s input from the model's floor temperature T0(q0*)
-/// (`bottom`: None where the model packs, a bed too cold) equals q0*: bisection on ln q0* in
+/// (`bottom`: None where the model packs, a bed too cold) equals q0*: the root in ln q0* in
 /// [`FLOOR_BRACKET`] (or, from `start`, in the first bracket of factors of 2 around it inside
-/// that one), then the check at the root.
+/// that one) by Brent's method, then the check at the root.
 fn balance(
     floor: &dyn FloorCondition,
     area_density: f64,
@@ -286,26 +289,37 @@ fn balance(
         high: FLOOR_BRACKET.1,
         why,
     };
-    let (mut lo, mut hi) = match start {
+    let (lo, hi) = match start {
         Some(q) => bracket(&mut excess, q)?,
         None => (FLOOR_BRACKET.0.ln(), FLOOR_BRACKET.1.ln()),
     };
-    if excess(lo.exp())? <= 0.0 || excess(hi.exp())? >= 0.0 {
+    let (f_lo, f_hi) = (excess(lo.exp())?, excess(hi.exp())?);
+    if f_lo <= 0.0 || f_hi >= 0.0 {
         return Err(unbalanced(
             "at the ends the floor's input from the model's own floor state does not change \
              sign (a bed the floor cannot fluidize, or one it heats beyond the solver's range)",
         ));
     }
-    for _ in 0..FLOOR_HALVINGS {
-        let mid = 0.5 * (lo + hi);
-        if excess(mid.exp())? > 0.0 {
-            lo = mid;
+    // a bed that packs is known only to lie on the cold side (+)
+    let sample = |v: f64| {
+        if v.is_finite() {
+            Sample::Value(v)
         } else {
-            hi = mid;
+            Sample::Sign(1.0)
         }
-    }
-    let q = (0.5 * (lo + hi)).exp();
-    // The bisection also closes on a jump of the sign, where the beds below q pack: that is no
+    };
+    let root = brent_with_ftol(
+        |x| excess(x.exp()).map(sample),
+        (lo, hi),
+        // a packed end takes the other end's magnitude: a finite value on its known side
+        (if f_lo.is_finite() { f_lo } else { f_hi.abs() }, f_hi),
+        FLOOR_TOLERANCE,
+        0.0,
+        FLOOR_ITERATIONS,
+    )?
+    .ok_or_else(|| unbalanced("the root search on ln q0* did not converge"))?;
+    let q = root.x.exp();
+    // The search also closes on a jump of the sign, where the beds below q pack: that is no
     // balance (a floor at rest, say, whose input is a loss at every q).
     if (excess(q)? / q).abs() > FLOOR_BALANCE {
         return Err(unbalanced(
@@ -341,7 +355,7 @@ fn bracket(
 }
 
 /// How closely the floor's input must equal the heat input at the root (the profile's own
-/// tolerance is 1e-8 or tighter, and 45 halvings fix q0* to 3e-13).
+/// tolerance is 1e-8 or tighter, and the root search fixes q0* to 3e-13).
 const FLOOR_BALANCE: f64 = 1e-6;
 
 #[cfg(test)]
