@@ -8,11 +8,18 @@ use libfuzzer_sys::fuzz_target;
 fn check(scene: Scene) {
     let n_a = scene.bed.area_density();
     assert!(n_a.is_finite() && n_a > 0.0, "accepted n_A* = {n_a}");
-    let x = match scene.bed.drive() {
-        Drive::HeatInput(x) | Drive::Temperature(x) => x,
+    match scene.bed.drive() {
+        Drive::HeatInput(x) | Drive::Temperature(x) => {
+            assert!(x.is_finite() && x > 0.0, "accepted drive {x}")
+        }
+        // a floor condition's keys are checked when it is built
+        Drive::Floor(_) => {}
         other => panic!("a drive this target does not know: {other:?}"),
-    };
-    assert!(x.is_finite() && x > 0.0, "accepted drive {x}");
+    }
+    scene
+        .temperature_model
+        .validate()
+        .expect("an accepted scene's temperature model is valid");
     scene
         .options
         .validate()

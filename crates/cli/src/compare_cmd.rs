@@ -44,7 +44,7 @@ pub struct CompareArgs {
 /// Runs `granhydro compare`.
 pub fn run(args: CompareArgs) -> Result<(), CliError> {
     check_outputs(&[("--plot", args.plot.as_deref())], &args.bed.inputs())?;
-    let scene = args.bed.resolve()?;
+    let scene = args.bed.resolve_one_temperature("compare")?;
     let names: Vec<String> = match &args.closures {
         Some(list) => list.iter().map(|s| s.trim().to_owned()).collect(),
         None => registered().iter().map(|i| i.name.to_owned()).collect(),

@@ -47,6 +47,7 @@ mod report_cmd;
 mod scene_args;
 mod simulate_cmd;
 mod solve_cmd;
+mod solve_two;
 mod spec_file;
 mod sweep;
 mod sweep_cmd;

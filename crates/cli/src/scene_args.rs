@@ -153,6 +153,21 @@ impl SceneArgs {
         Scene::try_from(spec).map_err(profile_error)
     }
 
+    /// [`SceneArgs::resolve`] for a `command` that solves the one-temperature model only: a
+    /// scene of another temperature model is an input error that says so.
+    pub fn resolve_one_temperature(&self, command: &str) -> Result<Scene, CliError> {
+        let scene = self.resolve()?;
+        if !scene.temperature_model.is_isotropic() {
+            return Err(CliError::Input(format!(
+                "`granhydro {command}` solves the one-temperature model only, and this scene's \
+                 temperature model is `{}`: solve it with `granhydro solve`, or remove its \
+                 temperature_model",
+                scene.temperature_model.name()
+            )));
+        }
+        Ok(scene)
+    }
+
     /// The bed and solver flags, each replacing its field of the scene.
     fn override_bed_and_solver(&self, spec: &mut SceneSpec) -> Result<(), CliError> {
         if let Some(a) = self.area_density {

@@ -3,9 +3,9 @@
 use crate::CliError;
 use crate::closure_cmd::Format;
 use crate::output::{check_outputs, profile_csv, write_atomic};
-use crate::scene_args::{SceneArgs, solve};
+use crate::scene_args::SceneArgs;
 use clap::Args;
-use granhydro_integrator::{Drive, Profile, Scene};
+use granhydro_integrator::{Drive, ModelProfile, Profile, Scene};
 use granhydro_plot::profiles_svg;
 use granhydro_plot::{PlotSize, profile_curve};
 use granhydro_text::{decimals, short_number};
@@ -156,10 +156,25 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     }
     let scene = args.bed.resolve()?;
     let start = Instant::now();
-    let profile = solve(&scene, None)?;
+    let solved = scene
+        .solve_model()
+        .map_err(crate::scene_args::profile_error)?;
     let seconds = start.elapsed().as_secs_f64();
+    match solved {
+        ModelProfile::One(profile) => report(&args, &scene, &profile, seconds),
+        ModelProfile::Two(p) => crate::solve_two::report(&args, &scene, &p, seconds),
+    }
+}
+
+/// Writes the outputs of a one-temperature profile that `args` asks for and prints the summary.
+fn report(
+    args: &SolveArgs,
+    scene: &Scene,
+    profile: &Profile,
+    seconds: f64,
+) -> Result<(), CliError> {
     if args.output.is_some() || args.plot.is_some() {
-        let z_max = plot_height(&profile, args.z_max)?;
+        let z_max = plot_height(profile, args.z_max)?;
         if let Some(path) = &args.output {
             let points = if args.points == 0 {
                 profile.mesh()
@@ -169,7 +184,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             write_atomic(path, profile_csv(&points).as_bytes())?;
         }
         if let Some(path) = &args.plot {
-            let curves = [profile_curve(profile.closure.clone(), &profile, z_max)];
+            let curves = [profile_curve(profile.closure.clone(), profile, z_max)];
             let svg = profiles_svg(&scene.title(), &curves, args.plot_size)?;
             write_atomic(path, svg.as_bytes())?;
         }
@@ -181,7 +196,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         ),
         Format::Text => out!(
             "{}",
-            text_summary(&scene, &profile, seconds).trim_end_matches('\n')
+            text_summary(scene, profile, seconds).trim_end_matches('\n')
         ),
     }
     Ok(())

@@ -78,7 +78,7 @@ pub fn run(args: SynthArgs) -> Result<(), CliError> {
     check_noise(args.noise).map_err(|e| CliError::Input(format!("synth: {e}")))?;
     check_floor(args.floor)
         .map_err(|why| CliError::Input(format!("--floor {why}, got {}", args.floor)))?;
-    let scene = args.bed.resolve()?;
+    let scene = args.bed.resolve_one_temperature("synth")?;
     let profile = solve(&scene, None)?;
     let mut rng = SplitMix64::new(args.seed);
     let data = synthesize(&profile, &heights, args.floor, args.noise, &mut rng)

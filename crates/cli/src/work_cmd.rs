@@ -45,7 +45,7 @@ pub fn run(args: WorkArgs) -> Result<(), CliError> {
             args.budget
         )));
     }
-    let scene = args.bed.resolve()?;
+    let scene = args.bed.resolve_one_temperature("work")?;
     let plan = WorkPlan {
         budget: args.budget,
         ..WorkPlan::default()

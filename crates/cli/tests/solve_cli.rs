@@ -528,3 +528,92 @@ fn a_scene_with_a_floor_condition_predicts_its_heat_input() {
     ]);
     assert_eq!(given["heat_input"].as_f64(), Some(3.4));
 }
+
+#[test]
+fn a_two_temperature_scene_writes_both_temperatures() {
+    // examples/n60g15-two.toml: side wall, sine floor, two temperatures
+    let csv = tmp("two-temperature.csv");
+    let (code, out, err) = granhydro(&[
+        "solve",
+        &examples("n60g15-two.toml"),
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("two temperatures (T_z, T_x)") && out.contains("T_z/T_x"),
+        "{out}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("z [d],n [d^-3],T [m g d],T_z [m g d],T_x [m g d]")
+    );
+    let floor: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let v = granhydro_json(&["solve", &examples("n60g15-two.toml"), "--format", "json"]);
+    let q0 = v["heat_input"].as_f64().unwrap();
+    assert_eq!(v["temperature_model"], "two-temperature");
+    // the floor feeds the vertical motion only: q_z(0) = q0*, q_x(0) = 0, T_z > T_x there;
+    // T is their mean
+    assert!(floor[0] == 0.0 && (floor[5] / q0 - 1.0).abs() < 1e-9 && floor[6].abs() < 1e-9);
+    assert!(
+        floor[3] > floor[4] && ((floor[3] + 2.0 * floor[4]) / 3.0 / floor[2] - 1.0).abs() < 1e-12
+    );
+    // the simulated bed takes q0* = 7.61 from its floor (examples/report/REPORT.md)
+    assert!(q0 > 7.0 && q0 < 9.0, "{q0}");
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.split(',').all(|x| x.parse::<f64>().unwrap().is_finite()))
+    );
+}
+
+#[test]
+fn a_two_temperature_scene_that_cannot_apply_is_an_input_error() {
+    let dir = tmp("two-temperature-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        (
+            "temperature = 1.0\nclosure = { type = \"elastic-enskog\" }\n",
+            "is isotropic",
+        ),
+        (
+            "heat_input = 3.4\nclosure = { type = \"garzo-dufty\", restitution = 0.87 }\n\
+             temperature_model = { type = \"two-temperature\", exchange_scale = -1 }\n",
+            "exchange_scale",
+        ),
+    ];
+    for (i, (body, message)) in cases.iter().enumerate() {
+        let path = dir.join(format!("case{i}.toml"));
+        let mut text = format!("area_density = 3.42\n{body}");
+        if !body.contains("temperature_model") {
+            text.push_str("temperature_model = { type = \"two-temperature\" }\n");
+        }
+        std::fs::write(&path, text).unwrap();
+        let (code, _, err) = granhydro(&["solve", path.to_str().unwrap()]);
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert!(err.contains(message), "case {i}: {err}");
+    }
+    // a product that solves one temperature only says so
+    let path = dir.join("two.toml");
+    std::fs::write(
+        &path,
+        "area_density = 3.42\nheat_input = 3.4\nclosure = { type = \"garzo-dufty\", \
+         restitution = 0.87 }\ntemperature_model = { type = \"two-temperature\" }\n",
+    )
+    .unwrap();
+    let (code, _, err) = granhydro(&["compare", path.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`granhydro compare` solves the one-temperature model only"),
+        "{err}"
+    );
+}

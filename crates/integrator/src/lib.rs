@@ -67,6 +67,7 @@ mod scene;
 mod shooting;
 pub mod sink;
 mod solve;
+pub mod temperature_model;
 pub mod two_temperature;
 pub mod work;
 
@@ -85,6 +86,7 @@ pub use scene::{
 pub use shooting::RootHint;
 pub use sink::{Motion, SideWall, Sink, Sinks};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from, solve_with_sinks};
+pub use temperature_model::{ModelProfile, OneTemperature, TemperatureModel};
 pub use two_temperature::{
     TwoTemperatureOptions, TwoTemperaturePoint, TwoTemperatureProfile, solve_two_temperature,
 };

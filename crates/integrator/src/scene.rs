@@ -20,6 +20,7 @@
 //! method = "radau5"                      # or "bdf", "dopri5"
 //! ```
 
+use crate::{ModelProfile, OneTemperature, TemperatureModel};
 use crate::{Profile, ProfileError, ProfileOptions, Sinks, solve::check_positive};
 use granhydro_closures::Closure;
 use serde::{Deserialize, Serialize};
@@ -276,9 +277,26 @@ pub struct SceneSpec {
     /// Energy sinks besides the collisional cooling (none where absent).
     #[serde(default, skip_serializing_if = "Sinks::is_empty")]
     pub sinks: Sinks,
+    /// The temperature model (`crate::temperature_model`; the study's one temperature where
+    /// absent).
+    #[serde(
+        default = "one_temperature",
+        skip_serializing_if = "is_one_temperature"
+    )]
+    pub temperature_model: Box<dyn TemperatureModel>,
     /// Solver options (defaults where absent).
     #[serde(default)]
     pub solver: ProfileOptions,
+}
+
+fn one_temperature() -> Box<dyn TemperatureModel> {
+    Box::new(OneTemperature {})
+}
+
+// serde's `skip_serializing_if` hands the field itself by reference
+#[allow(clippy::borrowed_box)]
+fn is_one_temperature(m: &Box<dyn TemperatureModel>) -> bool {
+    m.is_isotropic()
 }
 
 impl SceneSpec {
@@ -292,6 +310,7 @@ impl SceneSpec {
             temperature: None,
             floor: None,
             sinks: Sinks::none(),
+            temperature_model: one_temperature(),
             solver: ProfileOptions::default(),
         }
     }
@@ -328,6 +347,8 @@ pub struct Scene {
     pub bed: Bed,
     /// The energy sinks besides the collisional cooling.
     pub sinks: Sinks,
+    /// The temperature model.
+    pub temperature_model: Box<dyn TemperatureModel>,
     /// Solver options.
     pub options: ProfileOptions,
 }
@@ -337,6 +358,7 @@ impl TryFrom<SceneSpec> for Scene {
     fn try_from(s: SceneSpec) -> Result<Scene, ProfileError> {
         let drive = Drive::from_all_keys(s.heat_input, s.temperature, s.floor)?;
         s.solver.validate()?;
+        s.temperature_model.validate()?;
         if let Some(name) = s
             .name
             .as_deref()
@@ -352,6 +374,7 @@ impl TryFrom<SceneSpec> for Scene {
             closure: s.closure,
             bed: Bed::new(s.area_density, drive)?,
             sinks: s.sinks,
+            temperature_model: s.temperature_model,
             options: s.solver,
         })
     }
@@ -372,6 +395,8 @@ struct SceneKeys<'a> {
     floor: Option<&'a Floor>,
     #[serde(skip_serializing_if = "Sinks::is_empty")]
     sinks: &'a Sinks,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    temperature_model: Option<&'a dyn TemperatureModel>,
     solver: &'a ProfileOptions,
 }
 
@@ -390,6 +415,7 @@ impl Serialize for Scene {
             temperature,
             floor,
             sinks: &self.sinks,
+            temperature_model: Some(self.temperature_model.as_ref()).filter(|m| !m.is_isotropic()),
             solver: &self.options,
         }
         .serialize(serializer)
@@ -416,6 +442,10 @@ impl Scene {
             bed.push_str(", sinks: ");
             bed.push_str(&self.sinks.describe());
         }
+        if !self.temperature_model.is_isotropic() {
+            bed.push_str(", ");
+            bed.push_str(&self.temperature_model.describe());
+        }
         match &self.name {
             Some(name) => format!("{name}: {bed}"),
             None => bed,
@@ -432,9 +462,25 @@ impl Scene {
         self.solve_with(self.closure.as_ref())
     }
 
-    /// Solves the same bed (with its sinks) with another closure.
+    /// Solves the same bed (with its sinks) with another closure, in the one-temperature model
+    /// (a scene of another temperature model is an error here: [`Scene::solve_model`] solves
+    /// it).
     pub fn solve_with(&self, closure: &dyn Closure) -> Result<Profile, ProfileError> {
+        if !self.temperature_model.is_isotropic() {
+            return Err(ProfileError::Scene(format!(
+                "this scene's temperature model is `{}`, and this product solves the \
+                 one-temperature model only (`granhydro solve` and Python's solve_model solve \
+                 every model)",
+                self.temperature_model.name()
+            )));
+        }
         self.bed
             .solve_with_sinks(closure, &self.sinks, &self.options, None)
+    }
+
+    /// Solves the scene in its temperature model.
+    pub fn solve_model(&self) -> Result<ModelProfile, ProfileError> {
+        self.temperature_model
+            .solve(self.closure.as_ref(), &self.sinks, &self.bed, &self.options)
     }
 }

@@ -294,8 +294,9 @@ impl TwoTemperatureProfile {
         &self.points
     }
 
-    /// The state at height z* (linear in z* between mesh points, whose spacing the collocation
-    /// residual sets); None above the resolved top or below the floor.
+    /// The state at height z* (n, T_z, T_x and s log-linear, the fluxes linear in z* between
+    /// mesh points, whose spacing the collocation residual sets; T their mean); None above the
+    /// resolved top or below the floor.
     pub fn at_height(&self, z: f64) -> Option<TwoTemperaturePoint> {
         let p = &self.points;
         if z.is_nan() || z < 0.0 || z > p[p.len() - 1].height {
@@ -310,13 +311,15 @@ impl TwoTemperatureProfile {
         };
         let mix = |u: f64, v: f64| u + w * (v - u);
         let ln_mix = |u: f64, v: f64| (u.ln() + w * (v.ln() - u.ln())).exp();
+        let t_z = ln_mix(a.vertical_temperature, b.vertical_temperature);
+        let t_x = ln_mix(a.horizontal_temperature, b.horizontal_temperature);
         Some(TwoTemperaturePoint {
             height: z,
             column_mass: ln_mix(a.column_mass, b.column_mass),
             density: ln_mix(a.density, b.density),
-            vertical_temperature: ln_mix(a.vertical_temperature, b.vertical_temperature),
-            horizontal_temperature: ln_mix(a.horizontal_temperature, b.horizontal_temperature),
-            temperature: ln_mix(a.temperature, b.temperature),
+            vertical_temperature: t_z,
+            horizontal_temperature: t_x,
+            temperature: (t_z + 2.0 * t_x) / 3.0,
             vertical_flux: mix(a.vertical_flux, b.vertical_flux),
             horizontal_flux: mix(a.horizontal_flux, b.horizontal_flux),
         })

@@ -247,3 +247,44 @@ fn a_floor_condition_balances_at_the_vertical_temperature() {
     );
     assert!((bottom.vertical_flux / p.heat_input - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn a_scene_names_its_temperature_model_and_round_trips_with_it() {
+    use granhydro_integrator::{ModelProfile, Scene};
+    let text = "area_density = 3.42\nheat_input = 3.4\n\
+                closure = { type = \"garzo-dufty\", restitution = 0.87 }\n\
+                temperature_model = { type = \"two-temperature\", exchange_scale = 2.0 }\n";
+    let scene = Scene::from_toml(text).unwrap();
+    assert_eq!(scene.temperature_model.name(), "two-temperature");
+    assert!(
+        scene
+            .title()
+            .ends_with("two temperatures (T_z, T_x; exchange × 2)"),
+        "{}",
+        scene.title()
+    );
+    let again = Scene::from_toml(&toml::to_string(&scene).unwrap()).unwrap();
+    assert_eq!(again.title(), scene.title());
+    // the scene's own model solves it; the one-temperature entry point refuses it
+    let ModelProfile::Two(p) = scene.solve_model().unwrap() else {
+        panic!("a two-temperature scene gave one temperature");
+    };
+    assert_eq!(p.heat_input, 3.4);
+    let e = scene.solve().unwrap_err();
+    assert!(
+        e.is_input() && e.to_string().contains("one-temperature model only"),
+        "{e}"
+    );
+    // without the key the study's model, which serializes to nothing
+    let plain =
+        Scene::from_toml(&text.replace("temperature_model", "# temperature_model")).unwrap();
+    assert!(plain.temperature_model.is_isotropic());
+    assert!(
+        !toml::to_string(&plain)
+            .unwrap()
+            .contains("temperature_model")
+    );
+    // unknown keys are refused with the model's name
+    let bad = text.replace("exchange_scale", "exchange");
+    assert!(Scene::from_toml(&bad).is_err());
+}

@@ -18,6 +18,7 @@ mod figures;
 mod fit;
 mod profile;
 mod sweep;
+mod two_temperature;
 
 /// Rebuilds a pickled object of `kind` from its JSON state.
 #[pyfunction]
@@ -70,6 +71,8 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closure::_evaluate_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve_floor, m)?)?;
+    m.add_function(wrap_pyfunction!(two_temperature::solve_model, m)?)?;
+    m.add_class::<two_temperature::PyTwoTemperatureProfile>()?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::synth, m)?)?;
     m.add_function(wrap_pyfunction!(figures::_profiles_svg, m)?)?;

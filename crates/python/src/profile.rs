@@ -91,7 +91,7 @@ fn spec_of_file(path: PathBuf) -> PyResult<SceneSpec> {
 }
 
 /// The scene spec of a source: a Scene, a dict of scene keys, or a file path.
-fn spec_of(source: &Bound<'_, PyAny>) -> PyResult<SceneSpec> {
+pub fn spec_of(source: &Bound<'_, PyAny>) -> PyResult<SceneSpec> {
     if let Ok(s) = source.cast::<PyScene>() {
         let text = serde_json::to_string(s.get().inner.as_ref()).map_err(input)?;
         return SceneSpec::from_json(&text).map_err(|e| profile_error(&e));

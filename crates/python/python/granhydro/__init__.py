@@ -44,10 +44,12 @@ from ._granhydro import (
     Scene,
     SolveError,
     Sweep,
+    TwoTemperatureProfile,
     closures,
     fit,
     solve,
     solve_floor,
+    solve_model,
     synth,
 )
 
@@ -65,6 +67,7 @@ __all__ = [
     "SolveError",
     "Sweep",
     "SweepResult",
+    "TwoTemperatureProfile",
     "closures",
     "fit",
     "plot_fit",
@@ -72,6 +75,7 @@ __all__ = [
     "report",
     "solve",
     "solve_floor",
+    "solve_model",
     "sweep",
     "synth",
 ]

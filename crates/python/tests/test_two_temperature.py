@@ -1,0 +1,57 @@
+"""The two-temperature model from Python (docs/physics/two-temperature.md): a scene names its
+temperature model, solve_model solves it, and the products of one temperature say so."""
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import granhydro as gh
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[3] / "examples"
+TUBE = [{"type": "side-wall", "diameter": 4.891, "restitution": 0.9}]
+
+
+def scene(**extra):
+    keys = {"closure": {"type": "garzo-dufty", "restitution": 0.87}, "area_density": 3.42,
+            "heat_input": 3.4, "sinks": TUBE, "temperature_model": {"type": "two-temperature"}}
+    keys.update(extra)
+    return keys
+
+
+def test_solve_model_gives_both_temperatures_and_the_floors_split():
+    p = gh.solve_model(scene())
+    assert isinstance(p, gh.TwoTemperatureProfile)
+    assert p.heat_input == 3.4 and p.area_density == 3.42 and len(p) > 100
+    assert p.z[0] == 0.0 and np.all(np.diff(p.z) > 0)
+    # the floor feeds the vertical motion: q_z(0) = q0, q_x(0) = 0, T_z > T_x there
+    assert p.q_z[0] == pytest.approx(3.4, rel=1e-9) and abs(p.q_x[0]) < 1e-9
+    assert p.T_z[0] > 1.5 * p.T_x[0]
+    np.testing.assert_allclose(p.T, (p.T_z + 2 * p.T_x) / 3, rtol=1e-12)
+    n, t, t_z, t_x = p.at(2.0)
+    assert t_z > t_x and n > 0 and t == pytest.approx((t_z + 2 * t_x) / 3, rel=1e-12)
+    with pytest.raises(gh.InputError, match="give a height"):
+        p.at(-1.0)
+
+
+def test_a_scene_file_with_a_floor_predicts_its_heat_input():
+    p = gh.solve_model(str(EXAMPLES / "n60g15-two.toml"))
+    # the simulated bed takes q0* = 7.61 from its floor (examples/report/REPORT.md)
+    assert 7.0 < p.heat_input < 9.0
+
+
+def test_one_temperature_scenes_give_a_profile_and_one_temperature_products_refuse_two():
+    one = gh.solve_model(scene(temperature_model={"type": "one-temperature"}))
+    assert isinstance(one, gh.Profile)
+    plain = gh.solve(gh.Scene(scene(temperature_model={"type": "one-temperature"})))
+    assert np.array_equal(one.n, plain.n)
+    with pytest.raises(gh.InputError, match="one-temperature model only"):
+        gh.Scene(scene()).solve()
+
+
+def test_bad_temperature_models_are_input_errors():
+    with pytest.raises(gh.InputError, match="exchange_scale"):
+        gh.solve_model(scene(temperature_model={"type": "two-temperature", "exchange_scale": 0}))
+    with pytest.raises(gh.InputError, match="isotropic"):
+        gh.solve_model(scene(heat_input=None, temperature=1.0,
+                             closure={"type": "elastic-enskog"}, sinks=[]))
