@@ -4,7 +4,9 @@
 //!   killed run left behind are removed by the next write of NAME) and renamed over it, so no
 //!   half-written file is ever left behind; the file's permission bits are kept;
 //! - a symbolic link is followed and its target written that way (the link stays a link);
-//! - a file with several hard links is rewritten in place, so every link sees the new content;
+//! - a file with several hard links is replaced the same way: the path written gets the new
+//!   content whole, the other links keep the old file (writing in place could leave every link
+//!   truncated by a failure, or mixed by two concurrent writers);
 //! - a character device (`/dev/null`) or a FIFO is written through, never replaced by a file;
 //! - a read-only file, a directory, a block device or a socket is refused (exit 2) untouched;
 //! - [`check_outputs`] checks every target of a command before any is written: its directory
@@ -26,9 +28,8 @@ enum Target {
     /// A regular file (or none yet): a temporary file next to it renamed over it, with the
     /// permission bits `mode` of the file it replaces.
     Replace { path: PathBuf, mode: Option<u32> },
-    /// Written through in place: a character device, a FIFO, or a file with several hard links
-    /// (`truncate`).
-    Through { path: PathBuf, truncate: bool },
+    /// Written through in place, never truncated or replaced: a character device or a FIFO.
+    Through { path: PathBuf },
 }
 
 impl Target {
@@ -101,16 +102,6 @@ fn mode_of(_m: &std::fs::Metadata) -> Option<u32> {
     None
 }
 
-#[cfg(unix)]
-fn hard_links(m: &std::fs::Metadata) -> u64 {
-    std::os::unix::fs::MetadataExt::nlink(m)
-}
-
-#[cfg(not(unix))]
-fn hard_links(_m: &std::fs::Metadata) -> u64 {
-    1
-}
-
 /// Whether a file that is not regular is one written through (character device or FIFO).
 #[cfg(unix)]
 fn writes_through(ft: std::fs::FileType) -> bool {
@@ -153,10 +144,7 @@ fn target(path: &Path) -> Result<Target, CliError> {
     if ft.is_dir() {
         Err(cannot(&path, "it is a directory"))
     } else if writes_through(ft) {
-        Ok(Target::Through {
-            path,
-            truncate: false,
-        })
+        Ok(Target::Through { path })
     } else if !ft.is_file() {
         Err(cannot(
             &path,
@@ -167,11 +155,6 @@ fn target(path: &Path) -> Result<Target, CliError> {
             &path,
             "the file is read-only (make it writable or choose another path)",
         ))
-    } else if hard_links(&m) > 1 {
-        Ok(Target::Through {
-            path,
-            truncate: true,
-        })
     } else if !dir_writable(dir_of(&path)) {
         Err(cannot(
             &path,
@@ -218,13 +201,7 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)], inputs: &[&Path]) -> Res
                 input.display()
             )));
         }
-        if matches!(
-            target,
-            Target::Through {
-                truncate: false,
-                ..
-            }
-        ) {
+        if matches!(target, Target::Through { .. }) {
             continue; // /dev/null twice is fine
         }
         if let Some((other, p, _)) = seen.iter().find(|(_, _, k)| *k == key) {
@@ -252,10 +229,9 @@ pub fn write_atomic_with(
     fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
     match target(path)? {
-        Target::Through { path, truncate } => {
+        Target::Through { path } => {
             let file = OpenOptions::new()
                 .write(true)
-                .truncate(truncate)
                 .open(&path)
                 .map_err(|e| cannot(&path, e))?;
             let mut w = BufWriter::new(file);
@@ -269,7 +245,7 @@ pub fn write_atomic_with(
 
 /// Puts the finished file `done` (a sweep's partial results) at `path` by the same rules: a
 /// regular target is replaced by renaming `done` over it (keeping the target's permission
-/// bits), a device, FIFO or hard-linked file gets `done`'s content written through; `done` is
+/// bits), a device or FIFO gets `done`'s content written through; `done` is
 /// gone afterwards.
 pub fn install(done: &Path, path: &Path) -> Result<(), CliError> {
     if let Target::Replace {

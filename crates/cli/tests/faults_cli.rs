@@ -88,7 +88,7 @@ fn output_keeps_the_mode_of_the_file_it_replaces() {
 }
 
 #[test]
-fn output_keeps_hard_links_together() {
+fn a_hard_linked_output_is_replaced_whole_and_its_other_links_keep_the_old_file() {
     let a = temp_path("hard-a.csv");
     let b = temp_path("hard-b.csv");
     let _ = std::fs::remove_file(&b);
@@ -96,7 +96,25 @@ fn output_keeps_hard_links_together() {
     std::fs::hard_link(&a, &b).unwrap();
     let (code, _, err) = solve_to(&a);
     assert_eq!(code, 0, "{err}");
-    assert!(std::fs::read_to_string(&b).unwrap().starts_with("z [d]"));
+    assert!(std::fs::read_to_string(&a).unwrap().starts_with("z [d]"));
+    assert_eq!(std::fs::read_to_string(&b).unwrap(), "old");
+    // a command that fails leaves both links as they were
+    let before = std::fs::read(&a).unwrap();
+    let (code, _, _) = granhydro(&[
+        "solve",
+        "--closure",
+        "lun",
+        "--restitution",
+        "0.9",
+        "--area-density",
+        "-1",
+        "--heat-input",
+        "1",
+        "--output",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert_eq!(std::fs::read(&a).unwrap(), before);
 }
 
 #[test]
