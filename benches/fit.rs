@@ -54,6 +54,7 @@ fn main() {
             tolerance: 1e-10,
             profile_intervals: None,
             sinks: granhydro_integrator::Sinks::none(),
+            temperature_model: granhydro_integrator::one_temperature(),
             datasets,
         };
         let mut times = Vec::new();

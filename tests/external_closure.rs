@@ -119,6 +119,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: granhydro_integrator::Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets: vec![Dataset {
             name: "toy".into(),
             bed: Bed::new(0.5, Drive::HeatInput(0.8)).unwrap(),
@@ -145,6 +146,7 @@ fn an_external_closure_keeps_its_extra_parameter_through_fit_and_compare() {
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: granhydro_integrator::Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets: study.datasets.clone(),
     };
     // (here the loss factor trades against 1 - ε², so the fit stays good but ε is wrong: it

@@ -47,10 +47,11 @@ pub struct FitArgs {
     pub plot_size: Option<PlotSize>,
 }
 
-fn fit_json(f: &StudyFit, seconds: f64) -> serde_json::Value {
+fn fit_json(study: &Study, f: &StudyFit, seconds: f64) -> serde_json::Value {
     let r = &f.result;
     json!({
         "closure": f.closure,
+        "temperature_model": study.temperature_model.name(),
         "weighted": f.weighted,
         "parameters": r.parameters.iter().map(|p| json!({
             "name": p.name, "value": p.value, "stderr": p.stderr, "fixed": p.fixed,
@@ -130,7 +131,7 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         let closure = name.as_deref().unwrap_or(study.closure.name()).to_owned();
         match f {
             Ok(f) => {
-                outputs.push(fit_json(&f, t.elapsed().as_secs_f64()));
+                outputs.push(fit_json(&study, &f, t.elapsed().as_secs_f64()));
                 fits.push(f);
             }
             Err(e) => {
@@ -180,6 +181,9 @@ const UNDETERMINED_ERROR: &str = "± undetermined (singular covariance, see the 
 
 /// The text report: each fit with its parameters, and the comparison table for several.
 fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
+    if !study.temperature_model.is_isotropic() {
+        out!("model: {}", study.temperature_model.describe());
+    }
     for f in fits {
         let r = &f.result;
         out!(

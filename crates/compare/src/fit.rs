@@ -14,10 +14,10 @@ use crate::bed::SimBed;
 use granhydro_closures::closure_by_name;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, StudyModel, fit_study};
-use granhydro_fit::synth::model_at;
+use granhydro_fit::synth::model_state_at;
 use granhydro_integrator::{
-    Bed, Drive, Profile, ProfileOptions, Sinks, TwoTemperatureOptions, TwoTemperatureProfile,
-    solve_floor, solve_floor_two_temperature, solve_two_temperature, solve_with_sinks,
+    Bed, Drive, ModelProfile, ProfileOptions, Sinks, TwoTemperatureOptions, solve_floor,
+    solve_floor_two_temperature, solve_two_temperature, solve_with_sinks,
 };
 use granhydro_lsq::Model;
 
@@ -83,6 +83,7 @@ fn variant_study(
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets,
     })
 }
@@ -319,42 +320,6 @@ pub const VARIANTS: [Variant; VARIANT_COUNT] = {
     out
 };
 
-/// The solved model of a prediction.
-#[derive(Clone, Debug)]
-pub enum ModelProfile {
-    /// One temperature.
-    One(Profile),
-    /// Two temperatures.
-    Two(TwoTemperatureProfile),
-}
-
-/// A model's state at one height: n, T and, where it carries them, (T_z, T_x).
-struct ModelState {
-    n: f64,
-    t: f64,
-    parts: Option<(f64, f64)>,
-}
-
-/// The model's state at height z of the bed, its floor at `floor` (z0): the one-temperature
-/// model through [`model_at`] (continued below its floor and held at its resolved top); the
-/// two-temperature one held at its ends.
-fn model_state(model: &ModelProfile, z: f64, floor: f64) -> Option<ModelState> {
-    match model {
-        ModelProfile::One(p) => {
-            model_at(p, z, floor).map(|(n, t)| ModelState { n, t, parts: None })
-        }
-        ModelProfile::Two(p) => {
-            let top = p.points().last()?.height;
-            let a = p.at_height((z - floor).clamp(0.0, top))?;
-            Some(ModelState {
-                n: a.density,
-                t: a.temperature,
-                parts: Some((a.vertical_temperature, a.horizontal_temperature)),
-            })
-        }
-    }
-}
-
 /// The profile of a prediction with nothing fitted and the heat input it was solved with.
 #[derive(Clone, Debug)]
 pub struct PredictedProfile {
@@ -413,11 +378,11 @@ pub fn prediction_error(
     let sq = |model: f64, sim: f64| ((model - sim) / sim).powi(2);
     for &i in bins {
         let b = &bed.bins[i];
-        let ModelState { n, t, parts } = model_state(&predicted.model, b.z, PREDICTED_FLOOR)
+        let m = model_state_at(&predicted.model, b.z, PREDICTED_FLOOR)
             .ok_or_else(|| format!("no model value at z = {} d", b.z))?;
-        sn += sq(n, b.n);
-        st += sq(t, b.temperature());
-        if let Some((t_z, t_x)) = parts {
+        sn += sq(m.density, b.n);
+        st += sq(m.temperature, b.temperature());
+        if let Some((t_z, t_x)) = m.components {
             two = true;
             sz += sq(t_z, b.t_z);
             sx += sq(t_x, b.t_x);

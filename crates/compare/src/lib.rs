@@ -114,6 +114,11 @@ pub struct Group {
     /// (docs/physics/sinks.md eq. (S5); `study-wall.toml`), or why there are none (beds in
     /// different tubes, or without one).
     pub fits_wall: Result<Vec<ClosureFit>, String>,
+    /// On the thermal temperature only (`None` on the all-phase one, which holds the
+    /// compression wave no steady model describes): the fits of every closure with ε free in
+    /// the model with the side wall and two temperatures (docs/physics/two-temperature.md;
+    /// `study-two.toml`), or why there are none.
+    pub fits_two: Option<Result<Vec<ClosureFit>, String>>,
     /// Per closure, per bed: the prediction from the simulated heat input.
     pub predictions: Vec<Vec<Result<Predicted, String>>>,
     /// Per model variant ([`fit::VARIANTS`]), per closure, per bed: the prediction's RMS
@@ -277,6 +282,16 @@ fn side_wall_toml(beds: &[SimBed]) -> Result<String, String> {
         wall.diameter(),
         wall.restitution()
     ))
+}
+
+/// A study file in the two-temperature model: `text` with the `temperature_model` key among
+/// its top-level keys (before the first table).
+fn two_temperature_study(text: &str) -> String {
+    let key = "temperature_model = { type = \"two-temperature\" }\n";
+    match text.find("\n[[") {
+        Some(at) => format!("{}\n{key}{}", &text[..at], &text[at..]),
+        None => format!("{text}{key}"),
+    }
 }
 
 /// The study file of a group, ε fitted from `restitution` or fixed at it: the Garzó–Dufty
@@ -451,12 +466,27 @@ fn fit_group(
         .as_ref()
         .map_err(Clone::clone)
         .and_then(|text| load(text, "study-wall.toml").map_err(|e| e.to_string()));
+    let two_text = match observable {
+        Observable::AllPhase => None,
+        Observable::Thermal => Some(wall_text.clone().map(|text| two_temperature_study(&text))),
+    };
+    let two = two_text.as_ref().map(|t| {
+        t.as_ref()
+            .map_err(Clone::clone)
+            .and_then(|text| load(text, "study-two.toml").map_err(|e| e.to_string()))
+    });
     fit_files.push(("study.toml".into(), free_text));
     fit_files.push(("study-fixed.toml".into(), fixed_text));
     fit_files.extend(wall_text.map(|text| ("study-wall.toml".into(), text)));
+    fit_files.extend(
+        two_text
+            .and_then(Result::ok)
+            .map(|text| ("study-two.toml".into(), text)),
+    );
     let fits_free = fit::fit_closures(&free, &spec.closures);
     let fits_fixed = fit::fit_closures(&fixed, &spec.closures);
     let fits_wall = wall.map(|study| fit::fit_closures(&study, &spec.closures));
+    let fits_two = two.map(|r| r.map(|study| fit::fit_closures(&study, &spec.closures)));
     let predictions = spec
         .closures
         .iter()
@@ -481,6 +511,7 @@ fn fit_group(
         fits_free,
         fits_fixed,
         fits_wall,
+        fits_two,
         predictions,
         prediction_errors,
         variants,

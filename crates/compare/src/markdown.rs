@@ -298,6 +298,11 @@ fn group_json(report: &Report, g: &Group) -> serde_json::Value {
             Ok(f) => json!(fits(f)),
             Err(why) => json!({ "error": why }),
         },
+        "fits_two_temperature": match &g.fits_two {
+            Some(Ok(f)) => json!(fits(f)),
+            Some(Err(why)) => json!({ "error": why }),
+            None => serde_json::Value::Null,
+        },
         "predictions": predictions,
     });
     if let Some(t) = &g.thermal {

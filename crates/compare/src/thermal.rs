@@ -64,6 +64,7 @@ pub fn section(
         comparison_table(md, report, g, t);
     }
     wall_fit_table(md, report, &groups);
+    two_temperature_fit_table(md, report, &groups);
     prediction_table(md, report, &groups);
     prediction_figure(md, report, &groups, figures)
 }
@@ -348,6 +349,41 @@ fn wall_fit_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)])
                 md,
                 "| {} | {c} | {a_chi} | {t_chi} | {n_chi} | {a_eps} | {t_eps} | {n_eps} | {a_q} | {t_q} | {n_q} |",
                 g.name
+            );
+        }
+    }
+    md.push('\n');
+}
+
+/// Per group and closure: the joint fit (ε free) on the thermal T_th in the model with the
+/// side wall and two temperatures, beside the one-temperature fit with the wall.
+fn two_temperature_fit_table(md: &mut String, report: &Report, groups: &[(&Group, &Group)]) {
+    let _ = writeln!(
+        md,
+        "### Joint fits with the side wall and two temperatures\n\n\
+         The joint fits on the thermal temperature (ε free, z0 and q0* per bed) in the model \
+         with the side wall and T_z, T_x apart (docs/physics/two-temperature.md; the data's \
+         T_th against the model's (T_z + 2 T_x)/3; `study-two.toml` in each group's `thermal/` \
+         study files), beside the one-temperature fit with the wall.\n\n\
+         | group | closure | χ²/dof | one temperature | fitted ε (bias) | one temperature | q0 ratio | one temperature |\n\
+         |---|---|---|---|---|---|---|---|"
+    );
+    for (_, t) in groups {
+        let (Some(Ok(two)), Ok(wall)) = (&t.fits_two, &t.fits_wall) else {
+            let why = match (&t.fits_two, &t.fits_wall) {
+                (Some(Err(w)), _) | (_, Err(w)) => w.as_str(),
+                _ => "no two-temperature fit",
+            };
+            let _ = writeln!(md, "| {} | – | {why} |", t.name);
+            continue;
+        };
+        for (k, c) in report.closures.iter().enumerate() {
+            let [chi, eps, q] = fit_cells(t, &two[k].outcome);
+            let [w_chi, w_eps, w_q] = fit_cells(t, &wall[k].outcome);
+            let _ = writeln!(
+                md,
+                "| {} | {c} | {chi} | {w_chi} | {eps} | {w_eps} | {q} | {w_q} |",
+                t.name
             );
         }
     }

@@ -8,6 +8,7 @@
 //! fit = ["restitution"]                                    # shared parameters to fit
 //! tolerance = 1e-10                                        # profile tolerance (optional)
 //! profile_intervals = 1                                    # s-σ likelihood intervals (optional)
+//! temperature_model = { type = "two-temperature" }      # optional; default: one-temperature
 //! [[sinks]]                 # energy sinks of every data set's bed (optional;
 //! type = "side-wall"        # docs/physics/sinks.md): the study's tube, D in d
 //! diameter = 4.891
@@ -22,8 +23,10 @@
 //! ```
 //!
 //! Residuals: (model − data)/σ for n* and T* at every measured height, the model evaluated at
-//! z − z0 ([`crate::synth::model_at`]). Heights below a fitted floor see the column continued
-//! smoothly below it ([`granhydro_integrator::Profile::below_floor`], at most
+//! z − z0 ([`crate::synth::model_at`]); with two temperatures T* is their mean
+//! (T_z* + 2 T_x*)/3, the temperature the data hold. Heights below a fitted floor see the column
+//! continued smoothly below it ([`granhydro_integrator::Profile::below_floor`],
+//! [`granhydro_integrator::TwoTemperatureProfile::below_floor`], at most
 //! [`granhydro_integrator::CONTINUATION_DEPTH`] deep): measured heights start near the floor and
 //! the floor is fitted, so trial floors pass data heights all the time, and a model clamped to
 //! its floor value there has a kink in z0 on which Levenberg–Marquardt stops in spurious minima,
@@ -83,7 +86,7 @@
 //! use granhydro_experiment::rng::SplitMix64;
 //! use granhydro_fit::study::{Dataset, Study, fit_study};
 //! use granhydro_fit::synth::synthesize;
-//! use granhydro_integrator::{Bed, Drive, ProfileOptions, Sinks};
+//! use granhydro_integrator::{Bed, Drive, ProfileOptions, Sinks, one_temperature};
 //!
 //! // twin data: the N60 G15 bed from Garzó–Dufty at ε = 0.87, 3 % noise, floor at 0.6 d
 //! let truth = closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
@@ -98,6 +101,7 @@
 //!     tolerance: 1e-10,
 //!     profile_intervals: None,
 //!     sinks: Sinks::none(),
+//!     temperature_model: one_temperature(),
 //!     datasets: vec![Dataset {
 //!         name: "N60 G15".into(),
 //!         bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),
@@ -115,7 +119,10 @@ use crate::data::ProfileData;
 use crate::synth::model_at;
 use granhydro_closures::{Closure, ClosureError, closure_like};
 use granhydro_experiment::table::DataError;
-use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions, RootHint, Sinks};
+use granhydro_integrator::{
+    Bed, Drive, HeightProfile, ModelProfile, Near, ProfileError, ProfileOptions, RootHint, Sinks,
+    TemperatureModel,
+};
 use granhydro_lsq::profile::{IntervalOptions, Limit, profile_fit};
 use granhydro_lsq::{
     Difference, FitError, FitOptions, FitResult, Model, ModelError, Parameter, fit,
@@ -192,6 +199,8 @@ struct StudyFile {
     profile_intervals: Option<f64>,
     #[serde(default)]
     sinks: Sinks,
+    #[serde(default = "granhydro_integrator::one_temperature")]
+    temperature_model: Box<dyn TemperatureModel>,
     dataset: Vec<DatasetSpec>,
 }
 
@@ -286,6 +295,9 @@ pub struct Study {
     /// The energy sinks of every data set's bed besides the collisional cooling
     /// (docs/physics/sinks.md; none in the study's model).
     pub sinks: Sinks,
+    /// The temperature model of every data set's bed (the study's one temperature, or two:
+    /// docs/physics/two-temperature.md).
+    pub temperature_model: Box<dyn TemperatureModel>,
     /// The data sets.
     pub datasets: Vec<Dataset>,
 }
@@ -382,7 +394,11 @@ impl Study {
             spec.profile_intervals,
             datasets,
         )?;
+        spec.temperature_model
+            .validate()
+            .map_err(|e| bad(format!("temperature_model: {e}")))?;
         study.sinks = spec.sinks;
+        study.temperature_model = spec.temperature_model;
         Ok(study)
     }
 
@@ -429,6 +445,7 @@ impl Study {
             tolerance,
             profile_intervals,
             sinks: Sinks::none(),
+            temperature_model: granhydro_integrator::one_temperature(),
             datasets,
         })
     }
@@ -589,7 +606,7 @@ pub struct StudyModel<'a> {
     layout: Vec<DatasetParameters>,
     /// The template rebuilt at the last ε asked for.
     at_restitution: RefCell<Option<(u64, Box<dyn Closure>)>>,
-    cache: RefCell<Vec<Option<(u64, u64, Profile)>>>,
+    cache: RefCell<Vec<Option<(u64, u64, ModelProfile)>>>,
     /// Per data set, ∂ln a/∂ε of the shooting root near the cached profile, learned from solves
     /// at another ε: it moves the warm starts of solves at a new ε.
     restitution_slope: RefCell<Vec<Option<f64>>>,
@@ -639,7 +656,7 @@ impl<'a> StudyModel<'a> {
     }
 
     /// The profile of data set `i` at (ε, q0), cached.
-    pub fn profile(&self, i: usize, e: f64, q0: f64) -> Result<Profile, ModelError> {
+    pub fn profile(&self, i: usize, e: f64, q0: f64) -> Result<ModelProfile, ModelError> {
         let key = (e.to_bits(), q0.to_bits());
         if let Some((a, b, p)) = &self.cache.borrow()[i]
             && (*a, *b) == key
@@ -656,7 +673,8 @@ impl<'a> StudyModel<'a> {
                 self.context(i, e, q0)
             ))
         })?;
-        let p = self.solve(closure, i, e, q0, self.hint(i, e))?;
+        let near = self.warm_start(i, e);
+        let p = solve_dataset(self.study, &self.options, closure, (i, e, q0), &near)?;
         self.profiles_solved.set(self.profiles_solved.get() + 1);
         self.cache.borrow_mut()[i] = Some((key.0, key.1, p.clone()));
         Ok(p)
@@ -673,27 +691,32 @@ impl<'a> StudyModel<'a> {
             .map_err(|err| ModelError::with_source(self.context(i, e, q0), err))
     }
 
-    /// The warm start of data set i at restitution ε: its cached profile's root (a fit's
-    /// evaluations move little), moved by ∂ln a/∂ε where that has been learned (the solve
-    /// moves it for the new q0* itself).
-    fn hint(&self, i: usize, e: f64) -> Option<RootHint> {
+    /// The warm start of data set i at restitution ε (a fit's evaluations move little): a
+    /// one-temperature profile's root, moved by ∂ln a/∂ε where that has been learned (the solve
+    /// moves it for the new q0* itself); any other model's cached profile as it is.
+    fn warm_start(&self, i: usize, e: f64) -> Option<WarmStart> {
         let cache = self.cache.borrow();
         let (e_base, _, p) = cache[i].as_ref()?;
-        let hint = p.root_hint()?;
+        let ModelProfile::One(one) = p else {
+            return Some(WarmStart::Profile(Box::new(p.clone())));
+        };
+        let hint = one.root_hint()?;
         let shift = self.restitution_slope.borrow()[i]
             .map_or(0.0, |slope| slope * (e - f64::from_bits(*e_base)));
-        Some(RootHint {
+        Some(WarmStart::Root(RootHint {
             ln_amplitude: hint.ln_amplitude + shift,
             ..hint
-        })
+        }))
     }
 
     /// Learns ∂ln a/∂ε of data set i from its profile `p` solved at (ε, q0*) against the
     /// cached one: the root moves by (∂ln a/∂ε) Δε + Δln q0*/slope (a shot from the top does
     /// not depend on q0*, so ∂ln a/∂ln q0* = 1/slope exactly).
-    fn learn(&self, i: usize, e: f64, p: &Profile) {
+    fn learn(&self, i: usize, e: f64, p: &ModelProfile) {
         let cache = self.cache.borrow();
-        let Some((e_base, _, base)) = cache[i].as_ref() else {
+        let (ModelProfile::One(p), Some((e_base, _, ModelProfile::One(base)))) =
+            (p, cache[i].as_ref())
+        else {
             return;
         };
         let (Some(now), Some(then)) = (p.root_hint(), base.root_hint()) else {
@@ -710,22 +733,11 @@ impl<'a> StudyModel<'a> {
         }
     }
 
-    fn solve(
-        &self,
-        closure: &dyn Closure,
-        i: usize,
-        e: f64,
-        q0: f64,
-        hint: Option<RootHint>,
-    ) -> Result<Profile, ModelError> {
-        solve_dataset(self.study, &self.options, closure, (i, e, q0), hint)
-    }
-
     /// The profiles the points `xs` need that are not cached, each solved once and all in
     /// parallel (rayon), each warm-started from its data set's cached profile, so that they do
     /// not depend on the number of threads; keyed by (data set, ε bits, q0* bits). One point
     /// needs at most one solve per data set, the points of a Jacobian 2 per free ε and q0*.
-    fn solve_missing(&self, xs: &[Vec<f64>]) -> Vec<(SolveKey, Result<Profile, ModelError>)> {
+    fn solve_missing(&self, xs: &[Vec<f64>]) -> Vec<(SolveKey, Result<ModelProfile, ModelError>)> {
         use rayon::prelude::*;
         let cache = self.cache.borrow();
         let mut needed: Vec<SolveKey> = Vec::new();
@@ -741,9 +753,9 @@ impl<'a> StudyModel<'a> {
             }
         }
         drop(cache);
-        let hints: Vec<Option<RootHint>> = needed
+        let hints: Vec<Option<WarmStart>> = needed
             .iter()
-            .map(|&(i, e, _)| self.hint(i, f64::from_bits(e)))
+            .map(|&(i, e, _)| self.warm_start(i, f64::from_bits(e)))
             .collect();
         let mut closures: Vec<(u64, ClosureResult)> = Vec::new();
         for &(i, e, q0) in &needed {
@@ -755,7 +767,7 @@ impl<'a> StudyModel<'a> {
         let solved: Vec<_> = needed
             .par_iter()
             .zip(&hints)
-            .map(|(&(i, e, q0), &hint)| {
+            .map(|(&(i, e, q0), hint)| {
                 let point = (i, f64::from_bits(e), f64::from_bits(q0));
                 let profile = match closures.iter().find(|(bits, _)| *bits == e) {
                     Some((_, Ok(c))) => solve_dataset(study, options, c.as_ref(), point, hint),
@@ -781,7 +793,7 @@ impl<'a> StudyModel<'a> {
         &self,
         x: &[f64],
         out: &mut [f64],
-        solved: &[(SolveKey, Result<Profile, ModelError>)],
+        solved: &[(SolveKey, Result<ModelProfile, ModelError>)],
     ) -> Result<(), ModelError> {
         self.evaluations.set(self.evaluations.get() + 1);
         let profile = |i: usize, e: f64, q0: f64| {
@@ -801,7 +813,7 @@ impl<'a> StudyModel<'a> {
         &self,
         x: &[f64],
         out: &mut [f64],
-        profile: impl Fn(usize, f64, f64) -> Result<Profile, ModelError>,
+        profile: impl Fn(usize, f64, f64) -> Result<ModelProfile, ModelError>,
     ) -> Result<(), ModelError> {
         let e = x[0];
         let mut k = 0;
@@ -851,19 +863,35 @@ fn context(study: &Study, i: usize, e: f64, q0: f64) -> String {
     format!("data set `{name}` (ε = {e}, q0* = {q0})")
 }
 
-/// Data set i's bed solved at q0 with `closure` (at ε), from the warm start `hint`: needs only
-/// the study's immutable parts, so that solves run on several threads.
+/// A warm start the fit keeps for a solve: owned, so that solves on other threads can use it.
+#[derive(Clone, Debug)]
+enum WarmStart {
+    Root(RootHint),
+    Profile(Box<ModelProfile>),
+}
+
+/// Data set i's bed solved at q0 with `closure` (at ε) in the study's temperature model, from
+/// the warm start `near`: needs only the study's immutable parts, so that solves run on
+/// several threads.
 fn solve_dataset(
     study: &Study,
     options: &ProfileOptions,
     closure: &dyn Closure,
     (i, e, q0): (usize, f64, f64),
-    hint: Option<RootHint>,
-) -> Result<Profile, ModelError> {
+    near: &Option<WarmStart>,
+) -> Result<ModelProfile, ModelError> {
+    let near = near.as_ref().map(|w| match w {
+        WarmStart::Root(hint) => Near::Root(*hint),
+        WarmStart::Profile(p) => Near::Profile(p),
+    });
     study.datasets[i]
         .bed
         .with_drive(Drive::HeatInput(q0))
-        .and_then(|bed| bed.solve_with_sinks(closure, &study.sinks, options, hint))
+        .and_then(|bed| {
+            study
+                .temperature_model
+                .solve_near(closure, &study.sinks, &bed, options, near)
+        })
         .map_err(|err| ModelError::with_source(context(study, i, e, q0), err))
 }
 
@@ -923,7 +951,7 @@ pub struct StudyFit {
     /// Profiles solved.
     pub profiles_solved: usize,
     /// The fitted model profile of each data set (for plots and residuals).
-    pub profiles: Vec<Profile>,
+    pub profiles: Vec<ModelProfile>,
     /// Where each data set's parameters sit in `result.parameters`.
     pub layout: Vec<DatasetParameters>,
     /// What makes the fit's numbers doubtful, one short sentence each (empty when nothing
@@ -944,7 +972,7 @@ pub const NON_QUADRATIC_RATIO: f64 = 1.5;
 pub const REJECTING_P_VALUE: f64 = 1e-3;
 
 /// The warnings of a fit result and its profiles (see [`StudyFit::warnings`]).
-fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<String> {
+fn fit_warnings(study: &Study, result: &FitResult, profiles: &[ModelProfile]) -> Vec<String> {
     let mut w = Vec::new();
     if !result.converged {
         w.push(format!(
@@ -982,7 +1010,7 @@ fn fit_warnings(study: &Study, result: &FitResult, profiles: &[Profile]) -> Vec<
     // each validity warning once, with the data sets it concerns
     let mut validity: Vec<(&str, Vec<&str>)> = Vec::new();
     for (d, profile) in study.datasets.iter().zip(profiles) {
-        for v in &profile.warnings {
+        for v in profile.warnings() {
             match validity.iter_mut().find(|(text, _)| text == v) {
                 Some((_, names)) => names.push(&d.name),
                 None => validity.push((v, vec![&d.name])),
@@ -1070,8 +1098,8 @@ fn measured_mass_fraction(
     );
     let profile = model.profile(i, e, q0)?;
     let mass_at = |z: f64| {
-        let zz = (z - z0).clamp(0.0, profile.summary.resolved_top_height);
-        profile.at_height(zz).map_or(0.0, |p| p.column_mass)
+        let zz = (z - z0).clamp(0.0, profile.resolved_top_height());
+        profile.column_mass_at(zz).unwrap_or(0.0)
     };
     let lo = d.data.z.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = d.data.z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

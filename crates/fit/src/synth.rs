@@ -5,7 +5,7 @@
 use crate::data::ProfileData;
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_experiment::table::DataError;
-use granhydro_integrator::{CONTINUATION_DEPTH, Profile};
+use granhydro_integrator::{CONTINUATION_DEPTH, ColumnState, HeightProfile};
 
 /// Checks the relative one-sigma noise of synthetic data: in (0, [`MAX_NOISE`]] (the one
 /// place of the rule; [`synthesize`] applies it, and callers may check before solving).
@@ -28,20 +28,27 @@ pub fn check_floor(floor: f64) -> Result<(), &'static str> {
 }
 
 /// Model n*, T* at data height z for floor z0: the profile at z − z0; below the floor its
-/// smooth continuation ([`Profile::below_floor`], clamped at [`CONTINUATION_DEPTH`] below the
-/// floor), above the resolved top the top's state. The continuation keeps the model smooth in
+/// smooth continuation ([`granhydro_integrator::Profile::below_floor`] or its two-temperature twin, clamped at
+/// [`CONTINUATION_DEPTH`] below the floor), above the resolved top the top's state. The continuation keeps the model smooth in
 /// z0 when a fitted floor rises above the lowest data points: a hard clamp there puts a kink
 /// in every such residual, and least squares stalls on it in spurious minima with the floor
 /// parked at a data height.
-pub fn model_at(profile: &Profile, z: f64, floor: f64) -> Option<(f64, f64)> {
-    let top = profile.summary.resolved_top_height;
-    let zz = (z - floor).clamp(-CONTINUATION_DEPTH, top);
-    let point = if zz < 0.0 {
-        profile.below_floor(zz)
+pub fn model_at<P: HeightProfile + ?Sized>(profile: &P, z: f64, floor: f64) -> Option<(f64, f64)> {
+    model_state_at(profile, z, floor).map(|s| (s.density, s.temperature))
+}
+
+/// [`model_at`] with the model's whole state there (T_z*, T_x* of two temperatures).
+pub fn model_state_at<P: HeightProfile + ?Sized>(
+    profile: &P,
+    z: f64,
+    floor: f64,
+) -> Option<ColumnState> {
+    let zz = (z - floor).clamp(-CONTINUATION_DEPTH, profile.resolved_top_height());
+    if zz < 0.0 {
+        profile.state_below_floor(zz)
     } else {
-        profile.at_height(zz)
-    };
-    point.map(|p| (p.density, p.temperature))
+        profile.state_at(zz)
+    }
 }
 
 /// Why synthetic data could not be made.
@@ -80,15 +87,15 @@ pub const MAX_NOISE: f64 = 0.2;
 /// multiplied by 1 + noise·N(0, 1), with n_err = noise·n, T_err = noise·T of the model. The
 /// result obeys the rules of measured data ([`ProfileData::parse`]: heights increasing, values
 /// positive), checked on the CSV it is written as, or the error says which rule it breaks.
-pub fn synthesize(
-    profile: &Profile,
+pub fn synthesize<P: HeightProfile + ?Sized>(
+    profile: &P,
     heights: &[f64],
     floor: f64,
     noise: f64,
     rng: &mut SplitMix64,
 ) -> Result<ProfileData, SynthError> {
     check_noise(noise)?;
-    let top = floor + profile.summary.resolved_top_height;
+    let top = floor + profile.resolved_top_height();
     if let Some(&z) = heights.iter().find(|&&z| !(z >= floor && z <= top)) {
         return Err(SynthError::OutsideProfile { z, floor, top });
     }

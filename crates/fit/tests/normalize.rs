@@ -80,6 +80,7 @@ fn too_little_mass_in_the_measured_range_is_a_clear_error() {
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: granhydro_integrator::Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets: vec![Dataset {
             name: "top only".into(),
             bed: Bed::new(3.42, Drive::HeatInput(3.0)).unwrap(),

@@ -62,6 +62,7 @@ fn study(name: &str, seed: u64) -> Study {
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: granhydro_integrator::Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets,
     }
 }

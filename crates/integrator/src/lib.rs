@@ -86,7 +86,10 @@ pub use scene::{
 pub use shooting::RootHint;
 pub use sink::{Motion, SideWall, Sink, Sinks};
 pub use solve::{ProfileOptions, isothermal_atmosphere, solve, solve_from, solve_with_sinks};
-pub use temperature_model::{ModelProfile, OneTemperature, TemperatureModel};
+pub use temperature_model::{
+    ColumnState, HeightProfile, ModelProfile, Near, OneTemperature, TemperatureModel,
+    one_temperature,
+};
 pub use two_temperature::{
     TwoTemperatureOptions, TwoTemperaturePoint, TwoTemperatureProfile, solve_two_temperature,
 };

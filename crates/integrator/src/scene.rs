@@ -20,7 +20,7 @@
 //! method = "radau5"                      # or "bdf", "dopri5"
 //! ```
 
-use crate::{ModelProfile, OneTemperature, TemperatureModel};
+use crate::{ModelProfile, TemperatureModel, one_temperature};
 use crate::{Profile, ProfileError, ProfileOptions, Sinks, solve::check_positive};
 use granhydro_closures::Closure;
 use serde::{Deserialize, Serialize};
@@ -280,17 +280,13 @@ pub struct SceneSpec {
     /// The temperature model (`crate::temperature_model`; the study's one temperature where
     /// absent).
     #[serde(
-        default = "one_temperature",
+        default = "crate::one_temperature",
         skip_serializing_if = "is_one_temperature"
     )]
     pub temperature_model: Box<dyn TemperatureModel>,
     /// Solver options (defaults where absent).
     #[serde(default)]
     pub solver: ProfileOptions,
-}
-
-fn one_temperature() -> Box<dyn TemperatureModel> {
-    Box::new(OneTemperature {})
 }
 
 // serde's `skip_serializing_if` hands the field itself by reference

@@ -10,7 +10,7 @@
 //! exchange; docs/physics/two-temperature.md). A model solves a bed — a heat input or a floor
 //! condition — into a [`ModelProfile`].
 
-use crate::{Bed, Drive, FloorCondition, Profile, ProfileError, ProfileOptions, Sinks};
+use crate::{Bed, Drive, FloorCondition, Profile, ProfileError, ProfileOptions, RootHint, Sinks};
 use crate::{TwoTemperatureOptions, TwoTemperatureProfile};
 use granhydro_closures::Closure;
 use serde::{Deserialize, Serialize};
@@ -27,6 +27,20 @@ pub trait TemperatureModel: Debug + Send + Sync {
         bed: &Bed,
         options: &ProfileOptions,
     ) -> Result<ModelProfile, ProfileError>;
+
+    /// [`TemperatureModel::solve`] warm-started from `near`, a solution of a nearby bed (a fit's
+    /// previous step); a model that cannot use it solves from scratch, which is the default.
+    fn solve_near(
+        &self,
+        closure: &dyn Closure,
+        sinks: &Sinks,
+        bed: &Bed,
+        options: &ProfileOptions,
+        near: Option<Near<'_>>,
+    ) -> Result<ModelProfile, ProfileError> {
+        let _ = near;
+        self.solve(closure, sinks, bed, options)
+    }
 
     /// Checks the model's own parameters.
     fn validate(&self) -> Result<(), ProfileError> {
@@ -57,8 +71,17 @@ impl Clone for Box<dyn TemperatureModel> {
     }
 }
 
+/// A warm start for [`TemperatureModel::solve_near`].
+#[derive(Clone, Copy, Debug)]
+pub enum Near<'a> {
+    /// Where a one-temperature shooting found its root (possibly moved for a new ε).
+    Root(RootHint),
+    /// A nearby bed's solution.
+    Profile(&'a ModelProfile),
+}
+
 /// A solved bed in either model.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ModelProfile {
     /// One temperature.
     One(Profile),
@@ -74,6 +97,111 @@ impl ModelProfile {
             ModelProfile::Two(p) => p.heat_input,
         }
     }
+
+    /// The column mass s (grains per d² above z*) at 0 ≤ z* ≤ the resolved top.
+    pub fn column_mass_at(&self, z: f64) -> Option<f64> {
+        match self {
+            ModelProfile::One(p) => p.at_height(z).map(|p| p.column_mass),
+            ModelProfile::Two(p) => p.at_height(z).map(|p| p.column_mass),
+        }
+    }
+
+    /// Where the profile leaves the closure's range of validity, one sentence each (the
+    /// one-temperature solver's checks; the two-temperature profile carries none).
+    pub fn warnings(&self) -> &[String] {
+        match self {
+            ModelProfile::One(p) => &p.warnings,
+            ModelProfile::Two(_) => &[],
+        }
+    }
+}
+
+/// The state of a model at one height, as data compare with it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnState {
+    /// n* \[d^-3\].
+    pub density: f64,
+    /// T* \[m g d\] (the isotropic temperature; (T_z* + 2 T_x*)/3 for two temperatures).
+    pub temperature: f64,
+    /// (T_z*, T_x*) of a two-temperature model.
+    pub components: Option<(f64, f64)>,
+}
+
+/// A solved column seen by height, the common ground of the temperature models for fits and
+/// comparisons.
+pub trait HeightProfile {
+    /// z* of the resolved top.
+    fn resolved_top_height(&self) -> f64;
+    /// The state at 0 ≤ z* ≤ the resolved top.
+    fn state_at(&self, z: f64) -> Option<ColumnState>;
+    /// The smooth continuation below the floor, −[`crate::CONTINUATION_DEPTH`] ≤ z* < 0.
+    fn state_below_floor(&self, z: f64) -> Option<ColumnState>;
+}
+
+impl HeightProfile for Profile {
+    fn resolved_top_height(&self) -> f64 {
+        self.summary.resolved_top_height
+    }
+    fn state_at(&self, z: f64) -> Option<ColumnState> {
+        self.at_height(z).map(one_state)
+    }
+    fn state_below_floor(&self, z: f64) -> Option<ColumnState> {
+        self.below_floor(z).map(one_state)
+    }
+}
+
+fn one_state(p: crate::Point) -> ColumnState {
+    ColumnState {
+        density: p.density,
+        temperature: p.temperature,
+        components: None,
+    }
+}
+
+impl HeightProfile for TwoTemperatureProfile {
+    fn resolved_top_height(&self) -> f64 {
+        TwoTemperatureProfile::resolved_top_height(self)
+    }
+    fn state_at(&self, z: f64) -> Option<ColumnState> {
+        self.at_height(z).map(two_state)
+    }
+    fn state_below_floor(&self, z: f64) -> Option<ColumnState> {
+        self.below_floor(z).map(two_state)
+    }
+}
+
+fn two_state(p: crate::TwoTemperaturePoint) -> ColumnState {
+    ColumnState {
+        density: p.density,
+        temperature: p.temperature,
+        components: Some((p.vertical_temperature, p.horizontal_temperature)),
+    }
+}
+
+impl HeightProfile for ModelProfile {
+    fn resolved_top_height(&self) -> f64 {
+        match self {
+            ModelProfile::One(p) => p.resolved_top_height(),
+            ModelProfile::Two(p) => HeightProfile::resolved_top_height(p),
+        }
+    }
+    fn state_at(&self, z: f64) -> Option<ColumnState> {
+        match self {
+            ModelProfile::One(p) => p.state_at(z),
+            ModelProfile::Two(p) => p.state_at(z),
+        }
+    }
+    fn state_below_floor(&self, z: f64) -> Option<ColumnState> {
+        match self {
+            ModelProfile::One(p) => p.state_below_floor(z),
+            ModelProfile::Two(p) => p.state_below_floor(z),
+        }
+    }
+}
+
+/// The study's model, boxed: the default of scene and study files.
+pub fn one_temperature() -> Box<dyn TemperatureModel> {
+    Box::new(OneTemperature {})
 }
 
 /// The study's model: one isotropic temperature.
@@ -90,7 +218,24 @@ impl TemperatureModel for OneTemperature {
         bed: &Bed,
         options: &ProfileOptions,
     ) -> Result<ModelProfile, ProfileError> {
-        bed.solve_with_sinks(closure, sinks, options, None)
+        self.solve_near(closure, sinks, bed, options, None)
+    }
+
+    /// Warm-started from a root hint or a one-temperature profile's root.
+    fn solve_near(
+        &self,
+        closure: &dyn Closure,
+        sinks: &Sinks,
+        bed: &Bed,
+        options: &ProfileOptions,
+        near: Option<Near<'_>>,
+    ) -> Result<ModelProfile, ProfileError> {
+        let hint = match near {
+            Some(Near::Root(hint)) => Some(hint),
+            Some(Near::Profile(ModelProfile::One(p))) => p.root_hint(),
+            _ => None,
+        };
+        bed.solve_with_sinks(closure, sinks, options, hint)
             .map(ModelProfile::One)
     }
 
@@ -116,10 +261,27 @@ impl TemperatureModel for TwoTemperatureOptions {
         bed: &Bed,
         options: &ProfileOptions,
     ) -> Result<ModelProfile, ProfileError> {
+        self.solve_near(closure, sinks, bed, options, None)
+    }
+
+    /// A heat-input bed warm-started from a two-temperature profile (its mesh stretched onto
+    /// this column); a floor condition is solved from scratch.
+    fn solve_near(
+        &self,
+        closure: &dyn Closure,
+        sinks: &Sinks,
+        bed: &Bed,
+        options: &ProfileOptions,
+        near: Option<Near<'_>>,
+    ) -> Result<ModelProfile, ProfileError> {
         let n_a = bed.area_density();
+        let guess = match near {
+            Some(Near::Profile(ModelProfile::Two(p))) => Some(p),
+            _ => None,
+        };
         match bed.drive() {
             Drive::HeatInput(q0) => {
-                crate::solve_two_temperature(closure, sinks, n_a, q0, options, self, None)
+                crate::solve_two_temperature(closure, sinks, n_a, q0, options, self, guess)
             }
             Drive::Floor(f) => {
                 let floor: &dyn FloorCondition = f.condition();

@@ -151,6 +151,8 @@ struct Local {
     n: f64,
     t_z: f64,
     t_x: f64,
+    /// d ln T_z/dσ.
+    dln_tz: f64,
     /// dy/dσ.
     d: [f64; 4],
 }
@@ -239,9 +241,14 @@ impl Equations<'_> {
             w * (c.pc / 3.0 + exchange + sink_z),
             w * (2.0 * c.pc / 3.0 - exchange + sink_x),
         ];
-        d.iter()
-            .all(|v| v.is_finite())
-            .then_some(Local { n, t_z, t_x, d })
+        let dln_tz = (dzs + dzn * dl + dzx * dth) / t_z;
+        (d.iter().all(|v| v.is_finite()) && dln_tz.is_finite()).then_some(Local {
+            n,
+            t_z,
+            t_x,
+            dln_tz,
+            d,
+        })
     }
 }
 
@@ -273,11 +280,16 @@ impl BvpSystem for Equations<'_> {
     }
 }
 
-/// A solved two-temperature profile.
-#[derive(Clone, Debug, PartialEq)]
+/// A solved two-temperature profile. Serialized as it is; a deserialized one is checked
+/// whole (as many points as slopes and collocation nodes, heights increasing from 0, states
+/// positive and finite), so that a stored profile cannot make a later call fail.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawProfile")]
 pub struct TwoTemperatureProfile {
     /// The mesh, from the floor up.
     points: Vec<TwoTemperaturePoint>,
+    /// At each point, d/dz* of [`Smooth`]'s fields (from the equations, dσ/dz* = −n*/s).
+    slopes: Vec<Smooth>,
     /// n_A*.
     pub area_density: f64,
     /// q0*.
@@ -294,36 +306,157 @@ impl TwoTemperatureProfile {
         &self.points
     }
 
-    /// The state at height z* (n, T_z, T_x and s log-linear, the fluxes linear in z* between
-    /// mesh points, whose spacing the collocation residual sets; T their mean); None above the
-    /// resolved top or below the floor.
+    /// The state at height z* (0 ≤ z* ≤ the resolved top): ln n*, ln T_z*, ln T_x*, ln s and
+    /// the fluxes by cubic Hermite interpolation in z* between mesh points, with the equations'
+    /// slopes there (continuous with its first derivative, fourth-order accurate; the mesh
+    /// spacing is the collocation's); T* = (T_z* + 2 T_x*)/3. None outside.
     pub fn at_height(&self, z: f64) -> Option<TwoTemperaturePoint> {
         let p = &self.points;
         if z.is_nan() || z < 0.0 || z > p[p.len() - 1].height {
             return None;
         }
         let j = p.partition_point(|q| q.height <= z).clamp(1, p.len() - 1);
-        let (a, b) = (p[j - 1], p[j]);
-        let w = if b.height > a.height {
-            (z - a.height) / (b.height - a.height)
-        } else {
-            0.0
+        let (za, zb) = (p[j - 1].height, p[j].height);
+        let h = zb - za;
+        let t = if h > 0.0 { (z - za) / h } else { 0.0 };
+        let (a, b) = (Smooth::of(&p[j - 1]), Smooth::of(&p[j]));
+        let (da, db) = (&self.slopes[j - 1], &self.slopes[j]);
+        let v = Smooth::combine(|k| hermite(t, h, a.0[k], da.0[k], b.0[k], db.0[k]));
+        Some(v.point(z))
+    }
+
+    /// The profile continued below the floor, at −[`crate::CONTINUATION_DEPTH`] ≤ z* < 0: the
+    /// second-order Taylor expansion at the floor of the lowest interval's cubic (as
+    /// [`crate::Profile::below_floor`] for one temperature, so a fitted floor that rises above a
+    /// data point sees a smooth model); the column's smooth extension, not a solution of the
+    /// bed. None elsewhere.
+    pub fn below_floor(&self, z: f64) -> Option<TwoTemperaturePoint> {
+        if !(-crate::CONTINUATION_DEPTH..0.0).contains(&z) {
+            return None;
+        }
+        let p = &self.points;
+        let h = p.get(1)?.height - p[0].height;
+        if h <= 0.0 {
+            return None;
+        }
+        let (a, b) = (Smooth::of(&p[0]), Smooth::of(&p[1]));
+        let (da, db) = (&self.slopes[0], &self.slopes[1]);
+        let v = Smooth::combine(|k| {
+            // the cubic's second derivative at its left end
+            let curvature = 6.0 * (b.0[k] - a.0[k]) / (h * h) - (4.0 * da.0[k] + 2.0 * db.0[k]) / h;
+            a.0[k] + z * da.0[k] + 0.5 * z * z * curvature
+        });
+        Some(v.point(z))
+    }
+
+    /// z* of the resolved top.
+    pub fn resolved_top_height(&self) -> f64 {
+        self.points[self.points.len() - 1].height
+    }
+}
+
+/// A [`TwoTemperatureProfile`] as read, before its check.
+#[derive(Deserialize)]
+struct RawProfile {
+    points: Vec<TwoTemperaturePoint>,
+    slopes: Vec<Smooth>,
+    area_density: f64,
+    heat_input: f64,
+    stats: BvpStats,
+    solution: BvpSolution,
+}
+
+impl TryFrom<RawProfile> for TwoTemperatureProfile {
+    type Error = String;
+    fn try_from(r: RawProfile) -> Result<Self, String> {
+        let m = r.points.len();
+        let positive = |p: &TwoTemperaturePoint| {
+            [
+                p.column_mass,
+                p.density,
+                p.vertical_temperature,
+                p.horizontal_temperature,
+                p.temperature,
+            ]
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+                && p.vertical_flux.is_finite()
+                && p.horizontal_flux.is_finite()
         };
-        let mix = |u: f64, v: f64| u + w * (v - u);
-        let ln_mix = |u: f64, v: f64| (u.ln() + w * (v.ln() - u.ln())).exp();
-        let t_z = ln_mix(a.vertical_temperature, b.vertical_temperature);
-        let t_x = ln_mix(a.horizontal_temperature, b.horizontal_temperature);
-        Some(TwoTemperaturePoint {
+        let whole = m >= 2
+            && r.slopes.len() == m
+            && r.solution.x.len() == m
+            && r.solution.dimension() == 4
+            && r.points[0].height == 0.0
+            && r.points.windows(2).all(|w| w[0].height < w[1].height)
+            && r.points.iter().all(positive)
+            && r.slopes.iter().flat_map(|s| s.0).all(f64::is_finite)
+            && r.area_density.is_finite()
+            && r.area_density > 0.0
+            && r.heat_input.is_finite()
+            && r.heat_input > 0.0;
+        if !whole {
+            return Err(
+                "not a whole two-temperature profile (points, slopes and collocation \
+                        nodes must agree in number, heights increase from 0, states are \
+                        positive and finite)"
+                    .into(),
+            );
+        }
+        Ok(TwoTemperatureProfile {
+            points: r.points,
+            slopes: r.slopes,
+            area_density: r.area_density,
+            heat_input: r.heat_input,
+            stats: r.stats,
+            solution: r.solution,
+        })
+    }
+}
+
+/// The fields interpolated between mesh points: ln s, ln n*, ln T_z*, ln T_x*, q_z*, q_x*.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Smooth([f64; 6]);
+
+impl Smooth {
+    fn of(p: &TwoTemperaturePoint) -> Smooth {
+        Smooth([
+            p.column_mass.ln(),
+            p.density.ln(),
+            p.vertical_temperature.ln(),
+            p.horizontal_temperature.ln(),
+            p.vertical_flux,
+            p.horizontal_flux,
+        ])
+    }
+
+    fn combine(f: impl Fn(usize) -> f64) -> Smooth {
+        Smooth(std::array::from_fn(f))
+    }
+
+    fn point(&self, z: f64) -> TwoTemperaturePoint {
+        let (t_z, t_x) = (self.0[2].exp(), self.0[3].exp());
+        TwoTemperaturePoint {
             height: z,
-            column_mass: ln_mix(a.column_mass, b.column_mass),
-            density: ln_mix(a.density, b.density),
+            column_mass: self.0[0].exp(),
+            density: self.0[1].exp(),
             vertical_temperature: t_z,
             horizontal_temperature: t_x,
             temperature: (t_z + 2.0 * t_x) / 3.0,
-            vertical_flux: mix(a.vertical_flux, b.vertical_flux),
-            horizontal_flux: mix(a.horizontal_flux, b.horizontal_flux),
-        })
+            vertical_flux: self.0[4],
+            horizontal_flux: self.0[5],
+        }
     }
+}
+
+/// The cubic Hermite interpolant at t ∈ [0, 1] of an interval of length h with values (a, b)
+/// and slopes (da, db) at its ends.
+fn hermite(t: f64, h: f64, a: f64, da: f64, b: f64, db: f64) -> f64 {
+    let (t2, t3) = (t * t, t * t * t);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * a
+        + (t3 - 2.0 * t2 + t) * h * da
+        + (-2.0 * t3 + 3.0 * t2) * b
+        + (t3 - t2) * h * db
 }
 
 /// Solves the two-temperature model of `closure` with `sinks` for area density n_A* and heat
@@ -447,6 +580,22 @@ fn profile(
         ];
         z[i] = z[i + 1] + h / 6.0 * (dzdsigma[0] + 4.0 * dzdsigma[1] + dzdsigma[2]);
     }
+    // d/dz* = (d/dσ)(−n*/s)
+    let slopes = (0..m)
+        .rev()
+        .map(|i| {
+            let l = &states[i];
+            let w = -l.n / sol.x[i].exp();
+            Smooth([
+                w,
+                w * l.d[0],
+                w * l.dln_tz,
+                w * l.d[1],
+                w * l.d[2],
+                w * l.d[3],
+            ])
+        })
+        .collect();
     let points = (0..m)
         .rev()
         .map(|i| {
@@ -465,6 +614,7 @@ fn profile(
         .collect();
     Ok(TwoTemperatureProfile {
         points,
+        slopes,
         area_density,
         heat_input: eq.heat_input,
         stats: sol.stats,

@@ -288,3 +288,40 @@ fn a_scene_names_its_temperature_model_and_round_trips_with_it() {
     let bad = text.replace("exchange_scale", "exchange");
     assert!(Scene::from_toml(&bad).is_err());
 }
+
+/// Between mesh points the profile obeys the hydrostatic balance dP_zz/dz = −n (P_zz = s, the
+/// column mass; two-temperature.md eq. (2T1)) as the interpolant's own derivative (measured
+/// worst 6e-9 relative at the mid-intervals); its first derivative is continuous across the
+/// nodes and into the continuation below the floor.
+#[test]
+fn the_interpolant_is_smooth_and_keeps_the_hydrostatic_balance() {
+    let p = two(&tube(), 3.4, 1.0, None).unwrap();
+    let nodes: Vec<f64> = p.points().iter().map(|q| q.height).collect();
+    let h = 1e-5;
+    let slope = |f: &dyn Fn(f64) -> f64, z: f64| (f(z + h) - f(z - h)) / (2.0 * h);
+    let s = |z: f64| p.at_height(z).unwrap().column_mass;
+    let n = |z: f64| p.at_height(z).unwrap().density;
+    let mut worst: f64 = 0.0;
+    for w in nodes.windows(2).take_while(|w| w[1] < 8.0) {
+        let mid = 0.5 * (w[0] + w[1]);
+        worst = worst.max((slope(&s, mid) + n(mid)).abs() / n(mid));
+    }
+    println!("hydrostatic balance at mid-intervals: worst relative residual {worst:.2e}");
+    assert!(worst < 1e-4, "{worst}");
+    // first derivative continuous at a node: the one-sided quotients agree
+    let tz = |z: f64| p.at_height(z).unwrap().vertical_temperature;
+    let node = nodes[nodes.len() / 3];
+    let d = 1e-6;
+    let (left, right) = ((tz(node) - tz(node - d)) / d, (tz(node + d) - tz(node)) / d);
+    assert!(
+        (left - right).abs() < 1e-3 * left.abs().max(1e-3),
+        "{left} {right}"
+    );
+    // below the floor: continuous in value and slope
+    let (floor, below) = (p.at_height(0.0).unwrap(), p.below_floor(-1e-9).unwrap());
+    assert!((below.density / floor.density - 1.0).abs() < 1e-7);
+    let up = (n(d) - floor.density) / d;
+    let down = (floor.density - p.below_floor(-d).unwrap().density) / d;
+    assert!((up - down).abs() < 1e-3 * up.abs(), "{up} {down}");
+    assert!(p.below_floor(-2.5).is_none() && p.below_floor(0.0).is_none());
+}

@@ -20,6 +20,7 @@
 //! tolerance are split, until none does.
 
 use crate::linalg::BandLu;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A boundary-value problem: the equations and the separated conditions.
@@ -63,7 +64,7 @@ impl Default for BvpOptions {
 }
 
 /// Work done by a solve.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct BvpStats {
     /// Evaluations of f.
     pub rhs_evaluations: usize,
@@ -116,7 +117,9 @@ impl fmt::Display for BvpError {
 impl std::error::Error for BvpError {}
 
 /// The solution on its final mesh: nodes, values and slopes, with the cubic between nodes.
-#[derive(Clone, Debug, PartialEq)]
+/// Serialized as it is; a deserialized one is checked ([`BvpSolution::is_consistent`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawSolution")]
 pub struct BvpSolution {
     /// The mesh, increasing.
     pub x: Vec<f64>,
@@ -129,7 +132,58 @@ pub struct BvpSolution {
     pub stats: BvpStats,
 }
 
+/// A [`BvpSolution`] as read, before its check.
+#[derive(Deserialize)]
+struct RawSolution {
+    x: Vec<f64>,
+    n: usize,
+    y: Vec<f64>,
+    dy: Vec<f64>,
+    residual: f64,
+    stats: BvpStats,
+}
+
+impl TryFrom<RawSolution> for BvpSolution {
+    type Error = String;
+    fn try_from(r: RawSolution) -> Result<Self, String> {
+        let s = BvpSolution {
+            x: r.x,
+            n: r.n,
+            y: r.y,
+            dy: r.dy,
+            residual: r.residual,
+            stats: r.stats,
+        };
+        if s.is_consistent() {
+            Ok(s)
+        } else {
+            Err(
+                "a boundary-value solution needs at least two increasing finite nodes and n \
+                 finite values and slopes at each"
+                    .into(),
+            )
+        }
+    }
+}
+
 impl BvpSolution {
+    /// Whether the solution is whole: at least two nodes, increasing and finite, n ≥ 1 finite
+    /// values and slopes at each.
+    pub fn is_consistent(&self) -> bool {
+        let m = self.x.len();
+        m >= 2
+            && self.n >= 1
+            && self.y.len() == m * self.n
+            && self.dy.len() == m * self.n
+            && self.x.windows(2).all(|w| w[0] < w[1])
+            && self
+                .x
+                .iter()
+                .chain(&self.y)
+                .chain(&self.dy)
+                .all(|v| v.is_finite())
+    }
+
     /// The number of unknowns.
     pub fn dimension(&self) -> usize {
         self.n

@@ -135,6 +135,7 @@ pub fn study_of(
         tolerance: 1e-10,
         profile_intervals: None,
         sinks: granhydro_integrator::Sinks::none(),
+        temperature_model: granhydro_integrator::one_temperature(),
         datasets,
     }
 }

@@ -11,6 +11,7 @@ use crate::PlotError;
 use crate::figure::PlotSize;
 use granhydro_fit::study::{Dataset, Study, StudyFit};
 use granhydro_fit::synth::model_at;
+use granhydro_integrator::HeightProfile;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -165,7 +166,7 @@ fn model_curve(f: &StudyFit, i: usize, k: usize, (lo, hi): (f64, f64)) -> Vec<(f
     (0..=SAMPLES)
         .map(|s| {
             let z = start + (hi - start) * s as f64 / SAMPLES as f64;
-            let v = p.at_height(z - z0).map_or(f64::NAN, |pt| {
+            let v = p.state_at(z - z0).map_or(f64::NAN, |pt| {
                 if k == 0 {
                     scale * pt.density
                 } else {
