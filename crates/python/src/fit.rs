@@ -189,7 +189,7 @@ struct FitState {
     fitted_closure: Box<dyn Closure>,
     weighted: bool,
     result: FitResult,
-    profiles: Vec<granhydro_integrator::Profile>,
+    profiles: Vec<granhydro_integrator::ModelProfile>,
     datasets: Vec<String>,
     /// Per data set: the indices of q0*, z0 and the density scale in the parameters.
     layout: Vec<(usize, usize, Option<usize>)>,
@@ -392,19 +392,16 @@ impl PyFitResult {
             .collect()
     }
 
-    /// The fitted model profile of each data set.
+    /// The fitted model profile of each data set: a `Profile`, or a `TwoTemperatureProfile`
+    /// for a study in the two-temperature model.
     #[getter]
-    fn profiles(&self) -> PyResult<Vec<PyProfile>> {
+    fn profiles(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
         self.inner
             .profiles
             .iter()
             .map(|p| {
                 let closure = crate::closure::owned(self.inner.fitted_closure.as_ref())?;
-                Ok(PyProfile::from_stored(Stored {
-                    profile: p.clone(),
-                    closure,
-                    seconds: None,
-                }))
+                crate::two_temperature::model_profile_object(py, p.clone(), closure, None)
             })
             .collect()
     }
@@ -498,16 +495,19 @@ fn matrix<'py>(
 }
 
 /// `granhydro.fit(study=None, *, datasets=None, closure=None, closures=None,
-/// fit_restitution=True, tolerance=None, profile_intervals=None, sinks=None)`: the joint fit
-/// of a study file (path), or of `datasets` (a list of `Dataset`) with `closure` (a `Closure`;
-/// its ε is the start value of the shared ε); `sinks` (a list of dicts, as a study file's
-/// `[[sinks]]`) replaces the study's energy sinks. `closures` (a list of names) fits each of them in turn,
+/// fit_restitution=True, tolerance=None, profile_intervals=None, sinks=None,
+/// temperature_model=None)`: the joint fit of a study file (path), or of `datasets` (a list of
+/// `Dataset`) with `closure` (a `Closure`; its ε is the start value of the shared ε); `sinks` (a
+/// list of dicts, as a study file's `[[sinks]]`) replaces the study's energy sinks and
+/// `temperature_model` (a dict, e.g. `{"type": "two-temperature"}`; docs/physics/
+/// two-temperature.md) its temperature model. `closures` (a list of names) fits each of them in turn,
 /// each at the study's ε start and pair correlation: a list of `FitResult`, one per closure;
 /// without it a single `FitResult` for the study's own closure. The GIL is released while
 /// fitting.
 #[pyfunction]
 #[pyo3(signature = (study=None, *, datasets=None, closure=None, closures=None,
-    fit_restitution=true, tolerance=None, profile_intervals=None, sinks=None))]
+    fit_restitution=true, tolerance=None, profile_intervals=None, sinks=None,
+    temperature_model=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
     py: Python<'_>,
@@ -519,6 +519,7 @@ pub fn fit(
     tolerance: Option<f64>,
     profile_intervals: Option<f64>,
     sinks: Option<&Bound<'_, PyAny>>,
+    temperature_model: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
     let mut study = match (study, datasets) {
         (Some(path), None) => {
@@ -554,6 +555,9 @@ pub fn fit(
     };
     if let Some(s) = sinks {
         study.sinks = crate::profile::sinks_arg(s)?;
+    }
+    if let Some(m) = temperature_model {
+        study.temperature_model = crate::profile::temperature_model_arg(m)?;
     }
     if let Some(s) = profile_intervals {
         granhydro_fit::study::check_interval_width(s)

@@ -36,6 +36,10 @@ fn _from_state(py: Python<'_>, kind: &str, state: &str) -> PyResult<Py<PyAny>> {
             .into_pyobject(py)?
             .into_any()
             .unbind(),
+        "two-temperature-profile" => two_temperature::PyTwoTemperatureProfile::from_json(state)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
         "dataset" => fit::PyDataset::from_json(state)?
             .into_pyobject(py)?
             .into_any()

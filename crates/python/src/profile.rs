@@ -55,6 +55,24 @@ pub fn sinks_arg(obj: &Bound<'_, PyAny>) -> PyResult<granhydro_integrator::Sinks
     })
 }
 
+/// A temperature model from a dict such as `{"type": "two-temperature"}`, checked.
+pub fn temperature_model_arg(
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<Box<dyn granhydro_integrator::TemperatureModel>> {
+    let value = to_json(obj, "temperature_model")?;
+    let model: Box<dyn granhydro_integrator::TemperatureModel> = serde_json::from_value(value)
+        .map_err(|e| {
+            input(format!(
+                "temperature_model: {e}; give a dict such as {{\"type\": \"two-temperature\"}} \
+                 (or \"one-temperature\")"
+            ))
+        })?;
+    model
+        .validate()
+        .map_err(|e| input(format!("temperature_model: {e}")))?;
+    Ok(model)
+}
+
 /// A closure from a `Closure` or a registered name (with its default parameters).
 pub fn closure_arg(obj: &Bound<'_, PyAny>) -> PyResult<Box<dyn Closure>> {
     if let Ok(c) = obj.cast::<PyClosure>() {

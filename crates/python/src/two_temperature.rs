@@ -15,7 +15,7 @@ use std::time::Instant;
 #[pyclass(name = "TwoTemperatureProfile", module = "granhydro", frozen)]
 pub struct PyTwoTemperatureProfile {
     inner: Arc<TwoTemperatureProfile>,
-    seconds: f64,
+    seconds: Option<f64>,
 }
 
 impl PyTwoTemperatureProfile {
@@ -80,12 +80,12 @@ impl PyTwoTemperatureProfile {
     fn area_density(&self) -> f64 {
         self.inner.area_density
     }
-    /// Wall time of the solve, s.
+    /// Wall time of the solve, s (None for a fit's profile).
     #[getter]
-    fn seconds(&self) -> f64 {
+    fn seconds(&self) -> Option<f64> {
         self.seconds
     }
-    /// (n, T, T_z, T_x) at height z* (linear between mesh points); an InputError outside
+    /// (n, T, T_z, T_x) at height z* (cubic Hermite between mesh points); an InputError outside
     /// [0, the resolved top].
     fn at(&self, z: f64) -> PyResult<(f64, f64, f64, f64)> {
         let p = self.inner.at_height(z).ok_or_else(|| {
@@ -112,6 +112,22 @@ impl PyTwoTemperatureProfile {
             self.inner.points().len()
         )
     }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let state = serde_json::to_string(&(self.inner.as_ref(), self.seconds)).map_err(input)?;
+        crate::closure::reduce(py, "two-temperature-profile", state)
+    }
+}
+
+impl PyTwoTemperatureProfile {
+    /// A profile from its pickled JSON form (checked whole by the library).
+    pub fn from_json(state: &str) -> PyResult<PyTwoTemperatureProfile> {
+        let (profile, seconds): (TwoTemperatureProfile, Option<f64>) =
+            serde_json::from_str(state).map_err(|e| input(format!("a pickled profile: {e}")))?;
+        Ok(PyTwoTemperatureProfile {
+            inner: Arc::new(profile),
+            seconds,
+        })
+    }
 }
 
 /// `granhydro.solve_model(source)`: a scene (a `Scene`, a scene file path or a dict of its keys)
@@ -131,12 +147,24 @@ pub fn solve_model(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Py<PyA
             })
         })
         .map_err(internal)?;
-    match result.map_err(|e| profile_error(&e))? {
+    let profile = result.map_err(|e| profile_error(&e))?;
+    model_profile_object(py, profile, closure, Some(seconds))
+}
+
+/// A solved bed as its Python object: a `Profile` (with the closure that solved it) or a
+/// `TwoTemperatureProfile`.
+pub fn model_profile_object(
+    py: Python<'_>,
+    profile: ModelProfile,
+    closure: Box<dyn granhydro_closures::Closure>,
+    seconds: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    match profile {
         ModelProfile::One(profile) => {
             let stored = Stored {
                 profile,
                 closure,
-                seconds: Some(seconds),
+                seconds,
             };
             Ok(Py::new(
                 py,

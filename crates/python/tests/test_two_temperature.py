@@ -55,3 +55,29 @@ def test_bad_temperature_models_are_input_errors():
     with pytest.raises(gh.InputError, match="isotropic"):
         gh.solve_model(scene(heat_input=None, temperature=1.0,
                              closure={"type": "elastic-enskog"}, sinks=[]))
+
+
+def test_a_two_temperature_fit_recovers_its_twin_and_its_profiles_pickle():
+    import pickle
+    truth = gh.solve_model(scene())
+    heights = 0.5 + 0.27 * np.arange(30)
+    # twin data from the two-temperature profile, floor at z0 = 0.4, 3 % noise
+    rng = np.random.default_rng(3)
+    z = heights
+    n = np.array([truth.at(h - 0.4)[0] for h in z])
+    t = np.array([truth.at(h - 0.4)[1] for h in z])
+    data = gh.Dataset("N60", z=z, n=n * (1 + 0.03 * rng.standard_normal(z.size)),
+                      T=t * (1 + 0.03 * rng.standard_normal(z.size)), n_err=0.03 * n,
+                      T_err=0.03 * t, area_density=3.42, heat_input=3.0, floor=0.5)
+    r = gh.fit(datasets=[data], closure=gh.Closure("garzo-dufty", restitution=0.8),
+               sinks=TUBE, temperature_model={"type": "two-temperature"})
+    assert abs(r.parameters["restitution"] - 0.87) < 3 * r.stderr["restitution"]
+    (profile,) = r.profiles
+    assert isinstance(profile, gh.TwoTemperatureProfile) and profile.seconds is None
+    back = pickle.loads(pickle.dumps(profile))
+    assert np.array_equal(back.T_z, profile.T_z) and back.at(1.3) == profile.at(1.3)
+    again = pickle.loads(pickle.dumps(r))
+    assert np.array_equal(again.profiles[0].T_x, profile.T_x)
+    with pytest.raises(gh.InputError, match="temperature_model"):
+        gh.fit(datasets=[data], closure=gh.Closure("garzo-dufty", restitution=0.8),
+               temperature_model={"type": "two-temperature", "exchange_scale": -1})
