@@ -114,6 +114,12 @@ fn writes_through(_ft: std::fs::FileType) -> bool {
     false
 }
 
+/// Whether `path` is written through (a character device or a FIFO, never replaced by a file),
+/// or why it is refused as an output.
+pub fn is_written_through(path: &Path) -> Result<bool, CliError> {
+    Ok(matches!(target(path)?, Target::Through { .. }))
+}
+
 /// How `path` is written, or why it is refused: the one place the output rules are decided.
 fn target(path: &Path) -> Result<Target, CliError> {
     let path = follow_links(path)?;

@@ -5,7 +5,7 @@
 use crate::CliError;
 use crate::output::{check_outputs, write_atomic, write_atomic_with};
 use crate::sweep_map::{MapChoice, phase_map};
-use crate::sweep_run::{Plan, Tally, partial_path, run};
+use crate::sweep_run::{Plan, Tally, partial_of, run};
 use clap::{Args, Subcommand, ValueEnum};
 use granhydro_plot::PlotSize;
 use granhydro_sweep::{Format, Region, Shard, Sweep, merge};
@@ -162,11 +162,11 @@ fn sweep_cmd(args: RunArgs) -> Result<(), CliError> {
         MapChoice::new(&sweep, &args.map)?;
     }
     let inputs = inputs(&sweep, &[]);
-    let partial = partial_path(&output);
+    let partial = partial_of(&output, args.resume)?;
     check_outputs(
         &[
             ("--output", Some(&output)),
-            ("the partial results of --output", Some(&partial)),
+            ("the partial results of --output", Some(&partial.path)),
             ("--plot", args.plot.as_deref()),
         ],
         &refs(&inputs),
@@ -177,7 +177,7 @@ fn sweep_cmd(args: RunArgs) -> Result<(), CliError> {
         format,
         threads,
     };
-    let tally = run(&plan, &output, args.resume)?;
+    let tally = run(&plan, &output, &partial, args.resume)?;
     report(&tally, &output, threads);
     if let Some(plot) = &args.plot {
         if shard != Shard::WHOLE {

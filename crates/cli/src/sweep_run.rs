@@ -61,11 +61,40 @@ pub struct Plan<'a> {
     pub threads: usize,
 }
 
-/// The partial file of an output: `results.csv.partial`.
-pub fn partial_path(output: &Path) -> PathBuf {
+/// Where a run's rows go until every bed is done.
+pub struct Partial {
+    /// The file.
+    pub path: PathBuf,
+    /// Whether an interrupted run is kept there for `--resume`: beside a regular output
+    /// (`results.csv.partial`); an output written through (a device or FIFO such as /dev/null)
+    /// gets a scratch file in the temporary directory instead, removed when the run ends, so
+    /// that nothing is ever created beside a device.
+    pub kept: bool,
+}
+
+/// The partial file of `output`; `resume` is refused for an output written through, which
+/// keeps no partial file.
+pub fn partial_of(output: &Path, resume: bool) -> Result<Partial, CliError> {
+    if crate::output::is_written_through(output)? {
+        if resume {
+            return Err(CliError::Input(format!(
+                "--resume: {} is a device or FIFO, beside which no interrupted run is kept: \
+                 resume a sweep into a regular file",
+                output.display()
+            )));
+        }
+        let name = format!("granhydro-sweep-{}.partial", std::process::id());
+        return Ok(Partial {
+            path: std::env::temp_dir().join(name),
+            kept: false,
+        });
+    }
     let mut name = output.file_name().unwrap_or_default().to_os_string();
     name.push(".partial");
-    output.with_file_name(name)
+    Ok(Partial {
+        path: output.with_file_name(name),
+        kept: true,
+    })
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
@@ -76,20 +105,33 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 /// against the sweep and cut after its last complete row. Returns the file and the number of
 /// the shard's beds it already holds.
 fn open_partial(plan: &Plan, partial: &Path, resume: bool) -> Result<(File, usize), CliError> {
-    if partial.exists() && !resume {
+    // a link (even a dangling one) is never written through: the partial file is the sweep's own
+    let found = std::fs::symlink_metadata(partial).ok();
+    if found.as_ref().is_some_and(|m| m.file_type().is_symlink()) {
+        return Err(CliError::Input(format!(
+            "{} is a symbolic link: a sweep writes its partial results only to a regular file \
+             it creates (delete the link)",
+            partial.display()
+        )));
+    }
+    if found.is_some() && !resume {
         return Err(CliError::Input(format!(
             "{} holds an interrupted run of this output: continue it with --resume, or delete it",
             partial.display()
         )));
     }
-    if !partial.exists() {
+    if found.is_none() {
         if resume {
             warn!(
                 "sweep: nothing to resume at {}: starting from the first bed",
                 partial.display()
             );
         }
-        let mut file = File::create(partial).map_err(io_error(partial))?;
+        let mut file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(partial)
+            .map_err(io_error(partial))?;
         file.write_all(plan.format.header(plan.sweep).as_bytes())
             .map_err(io_error(partial))?;
         return Ok((file, 0));
@@ -151,9 +193,22 @@ impl Tally {
 
 /// Runs the plan into `output` (through its partial file); returns the tally, or
 /// [`CliError::Interrupted`] with the partial file kept.
-pub fn run(plan: &Plan, output: &Path, resume: bool) -> Result<Tally, CliError> {
-    let partial = partial_path(output);
-    let (file, done) = open_partial(plan, &partial, resume)?;
+pub fn run(plan: &Plan, output: &Path, partial: &Partial, resume: bool) -> Result<Tally, CliError> {
+    let result = run_into(plan, output, partial, resume);
+    if !partial.kept && result.is_err() {
+        let _ = std::fs::remove_file(&partial.path);
+    }
+    result
+}
+
+fn run_into(
+    plan: &Plan,
+    output: &Path,
+    partial: &Partial,
+    resume: bool,
+) -> Result<Tally, CliError> {
+    let (kept, partial) = (partial.kept, partial.path.as_path());
+    let (file, done) = open_partial(plan, partial, resume)?;
     let total = plan.shard.len(plan.sweep.len());
     catch_signals();
     let mut tally = Tally {
@@ -162,13 +217,20 @@ pub fn run(plan: &Plan, output: &Path, resume: bool) -> Result<Tally, CliError> 
     };
     let mut writer = BufWriter::with_capacity(1 << 16, file);
     let start = Instant::now();
-    let written = run_rows(plan, done, total, &mut writer, &mut tally, &partial)?;
+    let written = run_rows(plan, done, total, &mut writer, &mut tally, partial)?;
     tally.seconds = start.elapsed().as_secs_f64();
     let file = writer
         .into_inner()
-        .map_err(|e| io_error(&partial)(e.into_error()))?;
-    file.sync_all().map_err(io_error(&partial))?;
+        .map_err(|e| io_error(partial)(e.into_error()))?;
+    file.sync_all().map_err(io_error(partial))?;
     drop(file);
+    if written < total && !kept {
+        return Err(CliError::Interrupted(format!(
+            "interrupted: {written} of {total} beds done; not kept, since {} is a device or FIFO \
+             (sweep into a regular file to resume an interrupted run)",
+            output.display()
+        )));
+    }
     if written < total {
         return Err(CliError::Interrupted(format!(
             "interrupted: {written} of {total} beds done and kept in {}; continue with the same \
@@ -176,7 +238,7 @@ pub fn run(plan: &Plan, output: &Path, resume: bool) -> Result<Tally, CliError> 
             partial.display()
         )));
     }
-    crate::output::install(&partial, output)?;
+    crate::output::install(partial, output)?;
     Ok(tally)
 }
 

@@ -695,3 +695,73 @@ fn full_disks_and_closed_stdouts_exit_1_and_bad_targets_exit_2() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("not a directory"), "{err}");
 }
+
+/// Issue 31, item 4: a sweep into a device keeps its partial results in a scratch file of the
+/// temporary directory, never beside the device, and removes it when interrupted (so /dev gains
+/// no `null.partial` and the next run starts); `--resume` into a device is refused; a symbolic
+/// link planted where a regular output's partial file goes is refused, its target untouched.
+#[cfg(unix)]
+#[test]
+fn a_sweep_never_creates_a_partial_file_beside_a_device_nor_writes_through_a_planted_link() {
+    let big = temp_path("partial-big.toml");
+    let base = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/n60g15.toml");
+    std::fs::write(
+        &big,
+        format!(
+            "base = \"{base}\"\nclosures = [\"garzo-dufty\", \"lun\"]\n[axes]\n\
+             layers = {{ linear = [0.5, 8.0], points = 12 }}\n\
+             heat_input = {{ log = [0.1, 100.0], points = 16 }}\n"
+        ),
+    )
+    .unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_granhydro"))
+        .args(["sweep", big.to_str().unwrap(), "--output", "/dev/null"])
+        .args(["--threads", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let scratch = std::env::temp_dir().join(format!("granhydro-sweep-{}.partial", child.id()));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    if done.status.code() != Some(0) {
+        assert!(err.contains("not kept"), "{err}");
+    }
+    assert!(!Path::new("/dev/null.partial").exists());
+    assert!(!scratch.exists(), "{}", scratch.display());
+    let sweep = small_sweep();
+    let (code, _, err) = granhydro(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--output",
+        "/dev/null",
+        "--resume",
+    ]);
+    assert!(code == 2 && err.contains("device or FIFO"), "{err}");
+    // a dangling link at OUT.partial
+    let out = temp_path("planted.csv");
+    let partial = temp_path("planted.csv.partial");
+    let aim = temp_path("planted-aim.csv");
+    let _ = std::fs::remove_file(&partial);
+    let _ = std::fs::remove_file(&aim);
+    let _ = std::fs::remove_file(&out);
+    std::os::unix::fs::symlink(&aim, &partial).unwrap();
+    for resume in [false, true] {
+        let mut args = vec![
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, _, err) = granhydro(&args);
+        assert!(code == 2 && err.contains("symbolic link"), "{err}");
+        assert!(!aim.exists() && !out.exists());
+    }
+}
