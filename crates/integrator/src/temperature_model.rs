@@ -106,12 +106,19 @@ impl ModelProfile {
         }
     }
 
-    /// Where the profile leaves the closure's range of validity, one sentence each (the
-    /// one-temperature solver's checks; the two-temperature profile carries none).
+    /// Where the profile leaves the closure's range of validity, one sentence each.
     pub fn warnings(&self) -> &[String] {
         match self {
             ModelProfile::One(p) => &p.warnings,
-            ModelProfile::Two(_) => &[],
+            ModelProfile::Two(p) => &p.warnings,
+        }
+    }
+
+    /// The derived quantities (for two temperatures with T their mean).
+    pub fn summary(&self) -> &crate::Summary {
+        match self {
+            ModelProfile::One(p) => &p.summary,
+            ModelProfile::Two(p) => &p.summary,
         }
     }
 }

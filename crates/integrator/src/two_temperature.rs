@@ -23,7 +23,7 @@
 //! profile as the first guess. All quantities dimensionless (m = d = g = 1).
 
 use crate::sink::Motion;
-use crate::{ProfileError, ProfileOptions, Sinks};
+use crate::{ProfileError, ProfileOptions, Sinks, Summary};
 use granhydro_closures::{Closure, State};
 use granhydro_ode::{BvpOptions, BvpSolution, BvpStats, BvpSystem, solve_bvp};
 use serde::{Deserialize, Serialize};
@@ -294,6 +294,12 @@ pub struct TwoTemperatureProfile {
     pub area_density: f64,
     /// q0*.
     pub heat_input: f64,
+    /// Derived quantities, as a one-temperature profile's with T the mean (T_z + 2 T_x)/3
+    /// ([`TwoTemperatureProfile::summary`] says how each is found here).
+    pub summary: Summary,
+    /// Where the profile leaves the closure's range of validity (its largest solid fraction),
+    /// one sentence each.
+    pub warnings: Vec<String>,
     /// The collocation solver's work.
     pub stats: BvpStats,
     /// The collocation solution in σ (a guess for a neighbouring solve).
@@ -362,6 +368,8 @@ struct RawProfile {
     slopes: Vec<Smooth>,
     area_density: f64,
     heat_input: f64,
+    summary: Summary,
+    warnings: Vec<String>,
     stats: BvpStats,
     solution: BvpSolution,
 }
@@ -408,6 +416,8 @@ impl TryFrom<RawProfile> for TwoTemperatureProfile {
             slopes: r.slopes,
             area_density: r.area_density,
             heat_input: r.heat_input,
+            summary: r.summary,
+            warnings: r.warnings,
             stats: r.stats,
             solution: r.solution,
         })
@@ -566,12 +576,16 @@ fn profile(
     let states: Vec<Local> = (0..m)
         .map(|i| local(sol.x[i], sol.node(i)))
         .collect::<Result<_, _>>()?;
-    // z from the floor up: the last node is the floor
+    // z from the floor up: the last node is the floor; the energy the bed takes, ∫ (P_c + the
+    // sinks) dz = ∫ d(q_z + q_x)/dσ dσ, by the same Simpson's rule
     let mut z = vec![0.0; m];
+    let mut dissipated = 0.0;
     for i in (0..m - 1).rev() {
         let (xa, xb) = (sol.x[i], sol.x[i + 1]);
         let h = xb - xa;
         let mid = local(0.5 * (xa + xb), &sol.eval(0.5 * (xa + xb)))?;
+        let dq = |l: &Local| l.d[2] + l.d[3];
+        dissipated += h / 6.0 * (dq(&states[i]) + 4.0 * dq(&mid) + dq(&states[i + 1]));
         let dz = |sigma: f64, l: &Local| sigma.exp() / l.n;
         let dzdsigma = [
             dz(xa, &states[i]),
@@ -595,7 +609,7 @@ fn profile(
                 w * l.d[3],
             ])
         })
-        .collect();
+        .collect::<Vec<Smooth>>();
     let points = (0..m)
         .rev()
         .map(|i| {
@@ -612,12 +626,72 @@ fn profile(
             }
         })
         .collect();
+    let points: Vec<TwoTemperaturePoint> = points;
+    let top = sol.node(0);
+    let energy_residual = ((dissipated + top[2] + top[3] - eq.heat_input) / eq.heat_input).abs();
+    let summary = summarize(&points, &slopes, area_density, energy_residual);
+    let warnings = eq.closure.validity().violations(
+        eq.closure.name(),
+        eq.restitution,
+        summary.max_solid_fraction,
+    );
     Ok(TwoTemperatureProfile {
         points,
         slopes,
         area_density,
         heat_input: eq.heat_input,
+        summary,
+        warnings,
         stats: sol.stats,
         solution: sol,
     })
+}
+
+/// The summary of a two-temperature profile from its mesh (floor first) and slopes: the
+/// density peak and the interior minimum of the mean T at the mesh points (the collocation
+/// refines the mesh to its tolerance there); the mass ∫ n dz and ⟨z⟩ = (1/n_A) ∫ s dz over
+/// the resolved column (s = P_zz; the part above its top, s_top = 1e-9 n_A by default, left
+/// out) by the trapezoid rule with its end correction (h²/12)(f'_a − f'_b), fourth order with
+/// the equations' slopes, f' = n d ln n/dz for n and −n for s.
+fn summarize(
+    points: &[TwoTemperaturePoint],
+    slopes: &[Smooth],
+    area_density: f64,
+    energy_residual: f64,
+) -> Summary {
+    let m = points.len();
+    let (mut mass, mut moment) = (0.0, 0.0);
+    for i in 0..m - 1 {
+        let (a, b) = (&points[i], &points[i + 1]);
+        let h = b.height - a.height;
+        let (dna, dnb) = (a.density * slopes[i].0[1], b.density * slopes[i + 1].0[1]);
+        mass += 0.5 * h * (a.density + b.density) + h * h / 12.0 * (dna - dnb);
+        moment +=
+            0.5 * h * (a.column_mass + b.column_mass) + h * h / 12.0 * (b.density - a.density);
+    }
+    let peak = points
+        .iter()
+        .max_by(|a, b| a.density.total_cmp(&b.density))
+        .unwrap_or(&points[0]);
+    let (coldest, cold) = points
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.temperature.total_cmp(&b.1.temperature))
+        .unwrap_or((0, &points[0]));
+    let inversion = (coldest > 0 && coldest < m - 1).then_some(cold);
+    let top = &points[m - 1];
+    Summary {
+        bottom_density: points[0].density,
+        bottom_temperature: points[0].temperature,
+        peak_density: peak.density,
+        max_solid_fraction: PI / 6.0 * peak.density,
+        peak_height: peak.height,
+        temperature_min: inversion.map(|p| p.temperature),
+        temperature_min_height: inversion.map(|p| p.height),
+        center_of_mass: Some(moment / area_density),
+        resolved_top_height: top.height,
+        mass_above_top: top.column_mass,
+        mass_residual: ((mass + top.column_mass - area_density) / area_density).abs(),
+        energy_residual,
+    }
 }

@@ -140,6 +140,17 @@ fn a_strong_exchange_tends_to_the_one_temperature_model_as_its_inverse_square_ro
         }
         // the boundary layer at the floor, where q_x rises from 0, is ν^{-1/2} thick
         assert!(gaps[2] < 3e-4, "{} sinks: gaps {gaps:?}", sinks.describe());
+        // the summary tends to the one-temperature summary with them
+        let (a, b) = (&guess.summary, &one.summary);
+        let close = |x: f64, y: f64| (x / y - 1.0).abs() < 1e-3;
+        assert!(close(a.bottom_density, b.bottom_density), "{a:?}\n{b:?}");
+        assert!(close(a.peak_density, b.peak_density), "{a:?}\n{b:?}");
+        assert!(close(a.center_of_mass.unwrap(), b.center_of_mass.unwrap()));
+        assert_eq!(a.temperature_min.is_some(), b.temperature_min.is_some());
+        if let (Some(x), Some(y)) = (a.temperature_min_height, b.temperature_min_height) {
+            assert!((x - y).abs() < 0.05 * y, "T minimum at {x} and {y}");
+        }
+        assert!(a.mass_residual < 1e-7 && a.energy_residual < 1e-6, "{a:?}");
         for w in gaps.windows(2) {
             let rate = w[0] / w[1];
             assert!(

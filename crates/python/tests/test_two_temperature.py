@@ -81,3 +81,13 @@ def test_a_two_temperature_fit_recovers_its_twin_and_its_profiles_pickle():
     with pytest.raises(gh.InputError, match="temperature_model"):
         gh.fit(datasets=[data], closure=gh.Closure("garzo-dufty", restitution=0.8),
                temperature_model={"type": "two-temperature", "exchange_scale": -1})
+
+
+def test_a_sweep_of_a_two_temperature_scene_has_its_columns():
+    s = gh.Sweep(scene=gh.Scene(scene()), axes={"heat_input": [3.4, 7.6]})
+    assert "bottom_vertical_temperature" in s.columns
+    r = s.run()
+    assert list(r["outcome"]) == ["profile", "profile"]
+    direct = gh.solve_model(scene(heat_input=7.6))
+    assert r["bottom_vertical_temperature"][1] == pytest.approx(direct.T_z[0], rel=1e-15)
+    assert np.all(r["bottom_vertical_temperature"] > r["bottom_horizontal_temperature"])

@@ -8,7 +8,9 @@
 //! message), the profile's summary, and the numbers a study derives from it — the number of
 //! layers and the fluidization number (Huan et al. 2004, Table II), the ratio of bottom to peak
 //! density, and the local Knudsen number at the floor and at the density peak (eq. (B1) over
-//! the pressure scale height; docs/physics/model.md §6). Rows are text in a deterministic
+//! the pressure scale height; docs/physics/model.md §6). Each bed is solved in the base scene's
+//! temperature model; with two temperatures (docs/physics/two-temperature.md) the summary's T is
+//! their mean and two columns add T_z and T_x at the floor. Rows are text in a deterministic
 //! [`Format`], so sharded ([`Shard`], [`merge`]), resumed ([`ResultsReader`]) and threaded runs
 //! write the same bytes.
 //!

@@ -8,7 +8,7 @@ use granhydro_experiment::derived::{
     STUDY_PACKING_FRACTION, area_density_of_layers, fluidization_number, layers,
 };
 use granhydro_experiment::mfp::knudsen_number;
-use granhydro_integrator::{Bed, Drive, Profile, ProfileError, ProfileOptions};
+use granhydro_integrator::{Bed, Drive, ModelProfile, ProfileError, ProfileOptions};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// Where a bed lies on a phase map.
@@ -69,9 +69,9 @@ impl Region {
     }
 
     /// The region of an outcome: a profile by its temperature minimum, an error by its kind.
-    pub fn of(result: &Result<Profile, ProfileError>) -> Region {
+    pub fn of(result: &Result<ModelProfile, ProfileError>) -> Region {
         match result {
-            Ok(p) if p.summary.temperature_min.is_some() => Region::FluidizedInversion,
+            Ok(p) if p.summary().temperature_min.is_some() => Region::FluidizedInversion,
             Ok(_) => Region::Fluidized,
             Err(ProfileError::ReachesPacking { .. }) => Region::Packing,
             Err(ProfileError::NoFreeSurface { .. }) => Region::NoFreeSurface,
@@ -112,6 +112,10 @@ pub enum Quantity {
     EnergyResidual,
     /// The height up to which the profile is resolved \[d\].
     ResolvedTopHeight,
+    /// T_z*(0), two temperatures only \[m g d\].
+    BottomVerticalTemperature,
+    /// T_x*(0), two temperatures only \[m g d\].
+    BottomHorizontalTemperature,
 }
 
 impl Quantity {
@@ -150,6 +154,8 @@ impl Quantity {
             Quantity::MassResidual => "mass_residual",
             Quantity::EnergyResidual => "energy_residual",
             Quantity::ResolvedTopHeight => "resolved_top_height",
+            Quantity::BottomVerticalTemperature => "bottom_vertical_temperature",
+            Quantity::BottomHorizontalTemperature => "bottom_horizontal_temperature",
         }
     }
 
@@ -157,7 +163,10 @@ impl Quantity {
     pub fn unit(self) -> &'static str {
         match self {
             Quantity::BottomDensity | Quantity::PeakDensity => "d^-3",
-            Quantity::BottomTemperature | Quantity::TemperatureMin => "m g d",
+            Quantity::BottomTemperature
+            | Quantity::TemperatureMin
+            | Quantity::BottomVerticalTemperature
+            | Quantity::BottomHorizontalTemperature => "m g d",
             Quantity::PeakHeight
             | Quantity::TemperatureMinHeight
             | Quantity::CenterOfMass
@@ -168,8 +177,8 @@ impl Quantity {
 
     /// The value for a profile of a bed of n_A* = `area_density`, or why there is none (a note
     /// for the row's message; `None` when the region says it, as for a missing inversion).
-    fn value(self, p: &Profile, area_density: f64) -> Result<f64, Option<String>> {
-        let s = &p.summary;
+    fn value(self, p: &ModelProfile, area_density: f64) -> Result<f64, Option<String>> {
+        let s = p.summary();
         let v = match self {
             Quantity::BottomDensity => s.bottom_density,
             Quantity::BottomTemperature => s.bottom_temperature,
@@ -184,14 +193,23 @@ impl Quantity {
             })?,
             Quantity::KnudsenFloor => knudsen(s.bottom_density, area_density, self)?,
             Quantity::KnudsenPeak => {
-                let pressure = p
-                    .at_height(s.peak_height)
-                    .map_or(area_density, |pt| pt.column_mass);
+                let pressure = p.column_mass_at(s.peak_height).unwrap_or(area_density);
                 knudsen(s.peak_density, pressure, self)?
             }
             Quantity::MassResidual => s.mass_residual,
             Quantity::EnergyResidual => s.energy_residual,
             Quantity::ResolvedTopHeight => s.resolved_top_height,
+            Quantity::BottomVerticalTemperature | Quantity::BottomHorizontalTemperature => {
+                let ModelProfile::Two(two) = p else {
+                    return Err(Some(format!("{} needs two temperatures", self.key())));
+                };
+                let floor = &two.points()[0];
+                if self == Quantity::BottomVerticalTemperature {
+                    floor.vertical_temperature
+                } else {
+                    floor.horizontal_temperature
+                }
+            }
         };
         if v.is_finite() {
             Ok(v)
@@ -251,9 +269,21 @@ impl Counter {
         }
     }
 
-    fn value(self, p: &Profile) -> usize {
+    /// The count of a solve; a collocation solve (two temperatures) has right-hand sides and
+    /// factorizations only.
+    fn value(self, p: &ModelProfile) -> Option<usize> {
+        let p = match p {
+            ModelProfile::One(p) => p,
+            ModelProfile::Two(p) => {
+                return match self {
+                    Counter::RhsEvals => Some(p.stats.rhs_evaluations),
+                    Counter::LuDecompositions => Some(p.stats.factorizations),
+                    _ => None,
+                };
+            }
+        };
         let (s, i) = (&p.stats, &p.stats.integrator);
-        match self {
+        Some(match self {
             Counter::Shots => s.shooting_iterations,
             Counter::IvpSolves => s.ivp_solves,
             Counter::RhsEvals => i.rhs_evals,
@@ -261,7 +291,7 @@ impl Counter {
             Counter::LuDecompositions => i.lu_decompositions,
             Counter::StepsAccepted => i.steps_accepted,
             Counter::StepsRejected => i.steps_rejected,
-        }
+        })
     }
 }
 
@@ -444,6 +474,15 @@ impl Sweep {
         }
         columns.push(Column::Param(Param::FluidizationNumber));
         columns.extend(Quantity::ALL.map(Column::Quantity));
+        if !self.base.temperature_model.is_isotropic() {
+            columns.extend(
+                [
+                    Quantity::BottomVerticalTemperature,
+                    Quantity::BottomHorizontalTemperature,
+                ]
+                .map(Column::Quantity),
+            );
+        }
         columns.push(Column::WithinValidity);
         columns.extend(Counter::ALL.map(Column::Counter));
         columns.push(Column::Message);
@@ -508,7 +547,9 @@ impl Sweep {
         let p = self.params(&values, closure);
         let solved = catch_unwind(AssertUnwindSafe(|| {
             let (c, bed, options) = self.build(&values, closure, &p)?;
-            bed.solve_with_sinks(c.as_ref(), &self.base.sinks, &options, None)
+            self.base
+                .temperature_model
+                .solve(c.as_ref(), &self.base.sinks, &bed, &options)
         }));
         let result = solved.map_err(|payload| {
             payload
@@ -551,15 +592,17 @@ impl Sweep {
                     None => Cell::Empty,
                 },
                 Column::WithinValidity => {
-                    profile.map_or(Cell::Empty, |pr| Cell::Bool(pr.warnings.is_empty()))
+                    profile.map_or(Cell::Empty, |pr| Cell::Bool(pr.warnings().is_empty()))
                 }
-                Column::Counter(c) => profile.map_or(Cell::Empty, |pr| Cell::Count(c.value(pr))),
+                Column::Counter(c) => profile
+                    .and_then(|pr| c.value(pr))
+                    .map_or(Cell::Empty, Cell::Count),
                 Column::Message => Cell::Empty,
             })
             .collect::<Vec<_>>();
         let message = match (&result, profile) {
             (_, Some(pr)) => {
-                notes.extend(pr.warnings.iter().cloned());
+                notes.extend(pr.warnings().iter().cloned());
                 notes.join("; ")
             }
             (Ok(Err(e)), None) => e.to_string(),

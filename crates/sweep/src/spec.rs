@@ -244,13 +244,6 @@ fn base_scene(path: &Path) -> Result<Scene, SweepError> {
     };
     let mut spec = SceneSpec::from_toml(&text).map_err(|e| base_error(e.to_string()))?;
     spec.name.get_or_insert_with(|| path.display().to_string());
-    if !spec.temperature_model.is_isotropic() {
-        return Err(base_error(format!(
-            "a sweep solves the one-temperature model only, and the base scene's temperature \
-             model is `{}`: remove its temperature_model",
-            spec.temperature_model.name()
-        )));
-    }
     Scene::try_from(spec).map_err(|e| base_error(e.to_string()))
 }
 

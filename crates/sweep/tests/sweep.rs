@@ -378,3 +378,66 @@ fn a_base_scene_with_a_side_wall_sweeps_every_bed_with_it() {
         assert!(t < t_open, "row {k}: {t} in the tube, {t_open} without");
     }
 }
+
+/// A base scene in the two-temperature model (docs/physics/two-temperature.md): every row is
+/// that model's profile — its summary with the mean T, T_z(0) and T_x(0) in columns of their
+/// own, the collocation's work in the counters it has — equal to a direct solve of the bed.
+#[test]
+fn a_two_temperature_base_sweeps_in_its_model() {
+    let d = dir("two");
+    std::fs::write(
+        d.join("two.toml"),
+        format!(
+            "{BED}temperature_model = {{ type = \"two-temperature\" }}\n[[sinks]]\n\
+             type = \"side-wall\"\ndiameter = 4.891\nrestitution = 0.9\n"
+        ),
+    )
+    .unwrap();
+    let s = Sweep::from_toml(
+        "base = \"two.toml\"\n[axes]\nheat_input = [3.4, 7.6]\n",
+        &d.join("sweep.toml"),
+    )
+    .unwrap();
+    let header = Format::Csv.header(&s);
+    assert!(
+        header.contains("bottom_vertical_temperature [m g d]")
+            && header.contains("bottom_horizontal_temperature [m g d]"),
+        "{header}"
+    );
+    let closure = granhydro_closures::closure_by_name("garzo-dufty", Some(0.87), None).unwrap();
+    let wall = granhydro_integrator::SideWall::new(4.891, 0.9).unwrap();
+    let sinks = granhydro_integrator::Sinks::new(vec![Box::new(wall)]);
+    for (index, q0) in [(0, 3.4), (1, 7.6)] {
+        let row = s.run(index);
+        let json: serde_json::Value =
+            serde_json::from_str(&Format::Jsonl.render(&s, &row)).unwrap();
+        assert_eq!(json["outcome"], "profile", "{json}");
+        let direct = granhydro_integrator::solve_two_temperature(
+            closure.as_ref(),
+            &sinks,
+            3.42,
+            q0,
+            &granhydro_integrator::ProfileOptions::default(),
+            &granhydro_integrator::TwoTemperatureOptions::default(),
+            None,
+        )
+        .unwrap();
+        let floor = direct.points()[0];
+        let get = |k: &str| json[k].as_f64().unwrap_or_else(|| panic!("{k}: {json}"));
+        // the rows print 16 significant digits
+        let same = |k: &str, v: f64| assert!((get(k) / v - 1.0).abs() < 1e-15, "{k}: {json}");
+        same("bottom_vertical_temperature", floor.vertical_temperature);
+        same(
+            "bottom_horizontal_temperature",
+            floor.horizontal_temperature,
+        );
+        same("bottom_temperature", floor.temperature);
+        same("peak_density", direct.summary.peak_density);
+        assert!(get("bottom_vertical_temperature") > get("bottom_horizontal_temperature"));
+        assert!(
+            get("mass_residual") < 1e-7 && get("energy_residual") < 1e-6,
+            "{json}"
+        );
+        assert!(json["rhs_evals"].as_u64().unwrap() > 0 && json["ivp_solves"].is_null());
+    }
+}
