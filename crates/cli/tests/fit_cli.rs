@@ -304,3 +304,61 @@ fn a_comparison_reports_a_closure_that_cannot_be_fitted_and_goes_on() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("normalizing needs"), "{err}");
 }
+
+/// A study whose data sets take q0* from their drive (examples/study/drive-two.toml: the
+/// simulated study beds, two temperatures, the tube's wall, the small-amplitude floor): no
+/// heat-input parameter is fitted, the JSON names the temperature model; a data set with both
+/// a heat input and a floor condition, or neither, is refused naming the keys.
+#[test]
+fn a_study_with_floor_conditions_fits_eps_and_floors_only() {
+    let file = format!(
+        "{}/../../examples/study/drive-two.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = granhydro_json(&["fit", &file, "--format", "json"]);
+    assert_eq!(v["temperature_model"], "two-temperature");
+    let names: Vec<&str> = v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "restitution",
+            "n45g15/floor",
+            "n60g15/floor",
+            "n80g15/floor",
+            "n60g18/floor"
+        ]
+    );
+    let dir = tmp_dir();
+    std::fs::write(
+        dir.join("d.csv"),
+        "z,n,T\n0.5,1.0,2.0\n1.0,0.9,1.9\n1.5,0.8,1.8\n",
+    )
+    .unwrap();
+    for (keys, why) in [
+        (
+            "heat_input = 1.0\nfloor_condition = { type = \"sine-floor\", velocity_amplitude = 3.0, restitution = 0.9 }\n",
+            "not both",
+        ),
+        ("", "one of them"),
+    ] {
+        let study = dir.join("drive.toml");
+        std::fs::write(
+            &study,
+            format!(
+                "closure = {{ type = \"lun\", restitution = 0.9 }}\n[[dataset]]\nname = \"a\"\n\
+                 file = \"d.csv\"\narea_density = 1.0\n{keys}"
+            ),
+        )
+        .unwrap();
+        let (code, _, err) = granhydro(&["fit", study.to_str().unwrap()]);
+        assert!(
+            code == 2 && err.contains("floor_condition") && err.contains(why),
+            "{err}"
+        );
+    }
+}

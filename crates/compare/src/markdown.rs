@@ -433,7 +433,7 @@ fn prediction_figure(
         let Ok(model) = StudyModel::new(&g.fixed, Some(name)) else {
             continue;
         };
-        let Ok(profile) = model.profile(0, b.restitution, b.floor.heat_input) else {
+        let Ok(profile) = model.profile(0, b.restitution, Some(b.floor.heat_input)) else {
             continue;
         };
         let at = |k: usize| -> Vec<(f64, f64, Option<f64>)> {
@@ -569,13 +569,13 @@ fn bed_table(md: &mut String, report: &Report, g: &Group, i: usize, b: &SimBed) 
         let free = g.fits_free[k].outcome.as_ref().ok();
         let fixed = g.fits_fixed[k].outcome.as_ref().ok();
         let q = free.map_or(" | ".into(), |f| {
-            let p = &f.fit.result.parameters[at.heat_input];
+            let (value, stderr) = f.fit.heat_input_estimate(i);
             format!(
                 "{} | {}",
-                pm(p.value, p.stderr),
+                pm(value, stderr),
                 pm(
-                    p.value / b.floor.heat_input,
-                    p.stderr.map(|s| s / b.floor.heat_input)
+                    value / b.floor.heat_input,
+                    stderr.map(|s| s / b.floor.heat_input)
                 )
             )
         });
@@ -625,11 +625,10 @@ fn section_impact(md: &mut String, report: &Report) {
          |---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (g, i, b) in all_beds(report) {
-        let at = g.free.layout()[i];
         let gd = report.closures.iter().position(|c| c == "garzo-dufty");
         let fitted = gd
             .and_then(|k| g.fits_free[k].outcome.as_ref().ok())
-            .map(|f| &f.fit.result.parameters[at.heat_input]);
+            .map(|f| f.fit.heat_input_estimate(i));
         let na = b.area_density();
         let v0 = b.peak_floor_velocity();
         let study = STUDY_RATIOS
@@ -642,19 +641,19 @@ fn section_impact(md: &mut String, report: &Report) {
             b.name,
             b.floor.power_input,
             b.floor.heat_input,
-            fitted.map_or("—".into(), |p| pm(p.value, p.stderr)),
+            fitted.map_or("—".into(), |(q, se)| pm(q, se)),
             b.floor.impact_velocity,
             b.floor.power_input / (2.0 * b.particles as f64),
             b.floor.impact_velocity / 2.0,
-            fitted.map_or("—".into(), |p| pm(
-                p.value / (2.0 * na),
-                p.stderr.map(|s| s / (2.0 * na))
+            fitted.map_or("—".into(), |(q, se)| pm(
+                q / (2.0 * na),
+                se.map(|s| s / (2.0 * na))
             )),
             v0,
             b.floor.impact_velocity / (2.0 * v0),
-            fitted.map_or("—".into(), |p| pm(
-                p.value / (2.0 * na * v0),
-                p.stderr.map(|s| s / (2.0 * na * v0))
+            fitted.map_or("—".into(), |(q, se)| pm(
+                q / (2.0 * na * v0),
+                se.map(|s| s / (2.0 * na * v0))
             )),
         );
     }
@@ -801,10 +800,10 @@ fn study_closure_finding(md: &mut String, report: &Report, g: &Group) {
         .iter()
         .enumerate()
         .map(|(i, b)| {
-            let p = &f.fit.result.parameters[g.free.layout()[i].heat_input];
+            let (value, stderr) = f.fit.heat_input_estimate(i);
             let r = pm(
-                p.value / b.floor.heat_input,
-                p.stderr.map(|s| s / b.floor.heat_input),
+                value / b.floor.heat_input,
+                stderr.map(|s| s / b.floor.heat_input),
             );
             format!("{} {r}", b.name)
         })
@@ -1057,7 +1056,7 @@ fn section_findings(md: &mut String, report: &Report) {
         study_closure_finding(md, report, g);
         for (i, b) in g.beds.iter().enumerate() {
             if let Some((k, f)) = best_closure(g, i) {
-                let p = &f.fit.result.parameters[g.free.layout()[i].heat_input];
+                let (value, stderr) = f.fit.heat_input_estimate(i);
                 let _ = writeln!(
                     md,
                     "  - `{}`: best by per-bed AIC `{}` (χ²_b/residual {:.2}); fitted/simulated \
@@ -1066,8 +1065,8 @@ fn section_findings(md: &mut String, report: &Report) {
                     report.closures[k],
                     f.bed_chi2[i] / residual_counts(&g.free)[i] as f64,
                     pm(
-                        p.value / b.floor.heat_input,
-                        p.stderr.map(|s| s / b.floor.heat_input)
+                        value / b.floor.heat_input,
+                        stderr.map(|s| s / b.floor.heat_input)
                     )
                 );
             }

@@ -297,12 +297,11 @@ fn fit_cells(g: &Group, f: &Result<FittedGroup, String>) -> [String; 3] {
         return ["failed".into(), String::new(), String::new()];
     };
     let e = &f.fit.result.parameters[0];
-    let layout = g.free.layout();
     let ratio: f64 = g
         .beds
         .iter()
         .enumerate()
-        .map(|(i, b)| f.fit.result.parameters[layout[i].heat_input].value / b.floor.heat_input)
+        .map(|(i, b)| f.fit.heat_input(i) / b.floor.heat_input)
         .sum::<f64>()
         / g.beds.len() as f64;
     [

@@ -20,7 +20,14 @@
 //! normalize = true          # densities in arbitrary units: fit a density scale too
 //! heat_input = 3.0          # start value
 //! floor = 0.0               # start value of z0
+//! # instead of heat_input, q0* from the drive (docs/physics/floor.md), not fitted:
+//! # floor_condition = { type = "sine-floor", velocity_amplitude = 3.4862, restitution = 0.9 }
 //! ```
+//!
+//! A data set with a `floor_condition` has no `NAME/heat_input` parameter: its q0* is the
+//! floor condition's, made self-consistent with the model's state at its floor at every trial ε
+//! ([`granhydro_integrator::solve_floor`] and its two-temperature twin), so the fit tests the
+//! model with nothing but z0 (and ε) free.
 //!
 //! Residuals: (model − data)/σ for n* and T* at every measured height, the model evaluated at
 //! z − z0 ([`crate::synth::model_at`]); with two temperatures T* is their mean
@@ -178,8 +185,11 @@ pub enum StudyError {
         /// The fraction of the mass between its lowest and highest heights.
         fraction: f64,
     },
-    /// A data set is not driven by a heat input, which the study fits.
-    #[error("dataset `{dataset}`: a study fits the heat input, so give `heat_input`")]
+    /// A data set is driven by neither a heat input (fitted) nor a floor condition.
+    #[error(
+        "dataset `{dataset}`: a study fits the heat input or takes it from a floor condition, so \
+         give `heat_input` (its start value) or `floor_condition`"
+    )]
     NotHeatDriven {
         /// The data set.
         dataset: String,
@@ -212,7 +222,10 @@ struct DatasetSpec {
     area_density: f64,
     #[serde(default)]
     normalize: bool,
-    heat_input: f64,
+    #[serde(default)]
+    heat_input: Option<f64>,
+    #[serde(default)]
+    floor_condition: Option<granhydro_integrator::Floor>,
     #[serde(default)]
     floor: f64,
 }
@@ -222,7 +235,8 @@ struct DatasetSpec {
 pub struct Dataset {
     /// Name (parameter prefix).
     pub name: String,
-    /// The bed: n_A* and the start value of q0* (a heat-input drive).
+    /// The bed: n_A* and the start value of q0* (a heat-input drive, fitted), or the floor
+    /// condition that gives q0* (a floor drive, not fitted).
     pub bed: Bed,
     /// Start value of z0.
     pub floor: f64,
@@ -245,12 +259,36 @@ impl Dataset {
         normalize: bool,
         data: ProfileData,
     ) -> Result<Dataset, StudyError> {
-        let bed =
-            Bed::new(area_density, Drive::HeatInput(heat_input)).map_err(|e| StudyError::Bed {
-                file: source.to_owned(),
-                dataset: name.clone(),
-                source: Box::new(e),
-            })?;
+        Dataset::driven(
+            source,
+            name,
+            area_density,
+            Drive::HeatInput(heat_input),
+            floor,
+            normalize,
+            data,
+        )
+    }
+
+    /// [`Dataset::new`] with any drive: a heat input (its start value, fitted) or a floor
+    /// condition (q0* from the drive, not fitted); a held temperature is refused.
+    pub fn driven(
+        source: &str,
+        name: String,
+        area_density: f64,
+        drive: Drive,
+        floor: f64,
+        normalize: bool,
+        data: ProfileData,
+    ) -> Result<Dataset, StudyError> {
+        if !matches!(drive, Drive::HeatInput(_) | Drive::Floor(_)) {
+            return Err(StudyError::NotHeatDriven { dataset: name });
+        }
+        let bed = Bed::new(area_density, drive).map_err(|e| StudyError::Bed {
+            file: source.to_owned(),
+            dataset: name.clone(),
+            source: Box::new(e),
+        })?;
         check_floor(floor, &data.z).map_err(|why| StudyError::File {
             file: source.to_owned(),
             message: format!("dataset `{name}`: floor = {floor:e}: {why}"),
@@ -265,6 +303,14 @@ impl Dataset {
     }
 }
 
+impl Dataset {
+    /// Whether the study fits this data set's q0* (a heat-input drive) or takes it from its
+    /// floor condition.
+    pub fn fits_heat_input(&self) -> bool {
+        matches!(self.bed.drive(), Drive::HeatInput(_))
+    }
+}
+
 /// The smallest fraction of a bed's mass (in the start model) that the measured heights of a
 /// normalized data set must hold for its density scale to be determined.
 pub const MIN_NORMALIZABLE_MASS: f64 = 0.1;
@@ -272,8 +318,8 @@ pub const MIN_NORMALIZABLE_MASS: f64 = 0.1;
 /// Where a data set's parameters sit in the fit's parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DatasetParameters {
-    /// Index of q0*.
-    pub heat_input: usize,
+    /// Index of q0*; None for a data set whose q0* comes from its floor condition.
+    pub heat_input: Option<usize>,
     /// Index of z0.
     pub floor: usize,
     /// Index of the density scale, for a normalized data set.
@@ -375,12 +421,28 @@ impl Study {
                     d.name
                 )));
             }
+            let drive = match (d.heat_input, d.floor_condition) {
+                (Some(q0), None) => Drive::HeatInput(q0),
+                (None, Some(f)) => Drive::Floor(f),
+                (given, _) => {
+                    return Err(bad(format!(
+                        "dataset `{}`: give `heat_input` (the start value of the fitted q0*) or \
+                         `floor_condition` (q0* from the drive), {}",
+                        d.name,
+                        if given.is_some() {
+                            "not both"
+                        } else {
+                            "one of them"
+                        }
+                    )));
+                }
+            };
             let data = data(&d.file)?;
-            datasets.push(Dataset::new(
+            datasets.push(Dataset::driven(
                 &file,
                 d.name,
                 d.area_density,
-                d.heat_input,
+                drive,
                 d.floor,
                 d.normalize,
                 data,
@@ -476,20 +538,21 @@ impl Study {
         self.datasets
             .iter()
             .map(|d| {
+                let fitted = usize::from(d.fits_heat_input());
                 let at = DatasetParameters {
-                    heat_input: next,
-                    floor: next + 1,
-                    density_scale: d.normalize.then_some(next + 2),
+                    heat_input: (fitted == 1).then_some(next),
+                    floor: next + fitted,
+                    density_scale: d.normalize.then_some(next + fitted + 1),
                 };
-                next += if d.normalize { 3 } else { 2 };
+                next += fitted + 1 + usize::from(d.normalize);
                 at
             })
             .collect()
     }
 
-    /// The fit parameters: `restitution`, then `NAME/heat_input`, `NAME/floor` and, for a
-    /// normalized data set, `NAME/density_scale` per data set ([`Study::layout`]). Every data set
-    /// must be driven by a heat input (the study fits it).
+    /// The fit parameters: `restitution`, then `NAME/heat_input` (not for a data set with a
+    /// floor condition), `NAME/floor` and, for a normalized data set, `NAME/density_scale` per
+    /// data set ([`Study::layout`]).
     pub fn parameters(&self) -> Result<Vec<Parameter>, StudyError> {
         let e = self.closure.restitution();
         let (lo, hi) = RESTITUTION_BOUNDS;
@@ -498,12 +561,17 @@ impl Study {
             p[0] = Parameter::new("restitution", e).fixed();
         }
         for d in &self.datasets {
-            let Drive::HeatInput(q0) = d.bed.drive() else {
-                return Err(StudyError::NotHeatDriven {
-                    dataset: d.name.clone(),
-                });
-            };
-            p.push(Parameter::new(format!("{}/heat_input", d.name), q0).bounded(Some(1e-9), None));
+            match d.bed.drive() {
+                Drive::HeatInput(q0) => p.push(
+                    Parameter::new(format!("{}/heat_input", d.name), q0).bounded(Some(1e-9), None),
+                ),
+                Drive::Floor(_) => {}
+                _ => {
+                    return Err(StudyError::NotHeatDriven {
+                        dataset: d.name.clone(),
+                    });
+                }
+            }
             p.push(Parameter::new(format!("{}/floor", d.name), d.floor));
             if d.normalize {
                 let start = d.data.integral_n() / d.bed.area_density();
@@ -606,7 +674,7 @@ pub struct StudyModel<'a> {
     layout: Vec<DatasetParameters>,
     /// The template rebuilt at the last ε asked for.
     at_restitution: RefCell<Option<(u64, Box<dyn Closure>)>>,
-    cache: RefCell<Vec<Option<(u64, u64, ModelProfile)>>>,
+    cache: RefCell<Vec<Option<Cached>>>,
     /// Per data set, ∂ln a/∂ε of the shooting root near the cached profile, learned from solves
     /// at another ε: it moves the warm starts of solves at a new ε.
     restitution_slope: RefCell<Vec<Option<f64>>>,
@@ -655,9 +723,10 @@ impl<'a> StudyModel<'a> {
         self.profiles_solved.get()
     }
 
-    /// The profile of data set `i` at (ε, q0), cached.
-    pub fn profile(&self, i: usize, e: f64, q0: f64) -> Result<ModelProfile, ModelError> {
-        let key = (e.to_bits(), q0.to_bits());
+    /// The profile of data set `i` at (ε, q0*), cached; q0* None for a data set whose heat
+    /// input comes from its floor condition.
+    pub fn profile(&self, i: usize, e: f64, q0: Option<f64>) -> Result<ModelProfile, ModelError> {
+        let key = (e.to_bits(), q0.map(f64::to_bits));
         if let Some((a, b, p)) = &self.cache.borrow()[i]
             && (*a, *b) == key
         {
@@ -680,12 +749,17 @@ impl<'a> StudyModel<'a> {
         Ok(p)
     }
 
-    fn context(&self, i: usize, e: f64, q0: f64) -> String {
+    fn context(&self, i: usize, e: f64, q0: Option<f64>) -> String {
         context(self.study, i, e, q0)
     }
 
     /// The fitted closure at restitution ε (data set i and q0 name the context of an error).
-    fn closure_at(&self, i: usize, e: f64, q0: f64) -> Result<Box<dyn Closure>, ModelError> {
+    fn closure_at(
+        &self,
+        i: usize,
+        e: f64,
+        q0: Option<f64>,
+    ) -> Result<Box<dyn Closure>, ModelError> {
         self.template
             .with_restitution(e)
             .map_err(|err| ModelError::with_source(self.context(i, e, q0), err))
@@ -726,6 +800,9 @@ impl<'a> StudyModel<'a> {
         if de == 0.0 {
             return;
         }
+        if !self.study.datasets[i].fits_heat_input() {
+            return;
+        }
         let dq = (now.ln_heat_input - then.ln_heat_input) / then.slope;
         let slope = (now.ln_amplitude - then.ln_amplitude - dq) / de;
         if slope.is_finite() {
@@ -743,7 +820,7 @@ impl<'a> StudyModel<'a> {
         let mut needed: Vec<SolveKey> = Vec::new();
         for x in xs {
             for (i, at) in self.layout.iter().enumerate() {
-                let key = (i, x[0].to_bits(), x[at.heat_input].to_bits());
+                let key = (i, x[0].to_bits(), at.heat_input.map(|j| x[j].to_bits()));
                 let cached = cache[i]
                     .as_ref()
                     .is_some_and(|(e, q0, _)| (*e, *q0) == (key.1, key.2));
@@ -760,7 +837,10 @@ impl<'a> StudyModel<'a> {
         let mut closures: Vec<(u64, ClosureResult)> = Vec::new();
         for &(i, e, q0) in &needed {
             if !closures.iter().any(|(bits, _)| *bits == e) {
-                closures.push((e, self.closure_at(i, f64::from_bits(e), f64::from_bits(q0))));
+                closures.push((
+                    e,
+                    self.closure_at(i, f64::from_bits(e), q0.map(f64::from_bits)),
+                ));
             }
         }
         let (study, options) = (self.study, &self.options);
@@ -768,7 +848,7 @@ impl<'a> StudyModel<'a> {
             .par_iter()
             .zip(&hints)
             .map(|(&(i, e, q0), hint)| {
-                let point = (i, f64::from_bits(e), f64::from_bits(q0));
+                let point = (i, f64::from_bits(e), q0.map(f64::from_bits));
                 let profile = match closures.iter().find(|(bits, _)| *bits == e) {
                     Some((_, Ok(c))) => solve_dataset(study, options, c.as_ref(), point, hint),
                     Some((_, Err(err))) => Err(err.clone()),
@@ -796,8 +876,8 @@ impl<'a> StudyModel<'a> {
         solved: &[(SolveKey, Result<ModelProfile, ModelError>)],
     ) -> Result<(), ModelError> {
         self.evaluations.set(self.evaluations.get() + 1);
-        let profile = |i: usize, e: f64, q0: f64| {
-            let key = (i, e.to_bits(), q0.to_bits());
+        let profile = |i: usize, e: f64, q0: Option<f64>| {
+            let key = (i, e.to_bits(), q0.map(f64::to_bits));
             match solved.iter().find(|(k, _)| *k == key) {
                 Some((_, profile)) => profile.clone(),
                 None => self.profile(i, e, q0),
@@ -813,13 +893,13 @@ impl<'a> StudyModel<'a> {
         &self,
         x: &[f64],
         out: &mut [f64],
-        profile: impl Fn(usize, f64, f64) -> Result<ModelProfile, ModelError>,
+        profile: impl Fn(usize, f64, Option<f64>) -> Result<ModelProfile, ModelError>,
     ) -> Result<(), ModelError> {
         let e = x[0];
         let mut k = 0;
         for (i, d) in self.study.datasets.iter().enumerate() {
             let at = self.layout[i];
-            let (q0, z0) = (x[at.heat_input], x[at.floor]);
+            let (q0, z0) = (at.heat_input.map(|j| x[j]), x[at.floor]);
             let scale = at.density_scale.map_or(1.0, |j| x[j]);
             let profile = profile(i, e, q0)?;
             for j in 0..d.data.z.len() {
@@ -851,16 +931,22 @@ impl<'a> StudyModel<'a> {
     }
 }
 
-/// A profile solve of the study model: (data set, ε bits, q0* bits).
-type SolveKey = (usize, u64, u64);
+/// A data set's cached profile: (ε bits, q0* bits or None from the floor, the profile).
+type Cached = (u64, Option<u64>, ModelProfile);
+
+/// A profile solve of the study model: (data set, ε bits, q0* bits; None from the floor).
+type SolveKey = (usize, u64, Option<u64>);
 
 /// The fitted closure rebuilt at some restitution, or why it cannot be.
 type ClosureResult = Result<Box<dyn Closure>, ModelError>;
 
 /// "data set `NAME` (ε = …, q0* = …)", the context of a model error.
-fn context(study: &Study, i: usize, e: f64, q0: f64) -> String {
+fn context(study: &Study, i: usize, e: f64, q0: Option<f64>) -> String {
     let name = &study.datasets[i].name;
-    format!("data set `{name}` (ε = {e}, q0* = {q0})")
+    match q0 {
+        Some(q0) => format!("data set `{name}` (ε = {e}, q0* = {q0})"),
+        None => format!("data set `{name}` (ε = {e}, q0* from its floor condition)"),
+    }
 }
 
 /// A warm start the fit keeps for a solve: owned, so that solves on other threads can use it.
@@ -877,22 +963,24 @@ fn solve_dataset(
     study: &Study,
     options: &ProfileOptions,
     closure: &dyn Closure,
-    (i, e, q0): (usize, f64, f64),
+    (i, e, q0): (usize, f64, Option<f64>),
     near: &Option<WarmStart>,
 ) -> Result<ModelProfile, ModelError> {
     let near = near.as_ref().map(|w| match w {
         WarmStart::Root(hint) => Near::Root(*hint),
         WarmStart::Profile(p) => Near::Profile(p),
     });
-    study.datasets[i]
-        .bed
-        .with_drive(Drive::HeatInput(q0))
-        .and_then(|bed| {
-            study
-                .temperature_model
-                .solve_near(closure, &study.sinks, &bed, options, near)
-        })
-        .map_err(|err| ModelError::with_source(context(study, i, e, q0), err))
+    let bed = &study.datasets[i].bed;
+    match q0 {
+        Some(q0) => bed.with_drive(Drive::HeatInput(q0)),
+        None => Ok(bed.clone()),
+    }
+    .and_then(|bed| {
+        study
+            .temperature_model
+            .solve_near(closure, &study.sinks, &bed, options, near)
+    })
+    .map_err(|err| ModelError::with_source(context(study, i, e, q0), err))
 }
 
 impl Model for StudyModel<'_> {
@@ -1065,9 +1153,25 @@ fn interval_warnings(result: &FitResult) -> Vec<String> {
 }
 
 impl StudyFit {
-    /// The fitted q0* of data set `i`.
+    /// The fitted q0* of data set `i`, or for a data set with a floor condition the q0* its
+    /// fitted profile takes from the floor.
     pub fn heat_input(&self, i: usize) -> f64 {
-        self.result.parameters[self.layout[i].heat_input].value
+        self.layout[i].heat_input.map_or_else(
+            || self.profiles[i].heat_input(),
+            |j| self.result.parameters[j].value,
+        )
+    }
+
+    /// [`StudyFit::heat_input`] with its standard error (None where the covariance gives none,
+    /// and for a q0* from the floor condition, which is not fitted).
+    pub fn heat_input_estimate(&self, i: usize) -> (f64, Option<f64>) {
+        match self.layout[i].heat_input {
+            Some(j) => (
+                self.result.parameters[j].value,
+                self.result.parameters[j].stderr,
+            ),
+            None => (self.heat_input(i), None),
+        }
     }
 
     /// The fitted floor z0 of data set `i`, in the data's height origin.
@@ -1093,7 +1197,7 @@ fn measured_mass_fraction(
     let (d, at) = (&study.datasets[i], study.layout()[i]);
     let (e, q0, z0) = (
         start[0].value,
-        start[at.heat_input].value,
+        at.heat_input.map(|j| start[j].value),
         start[at.floor].value,
     );
     let profile = model.profile(i, e, q0)?;
@@ -1160,7 +1264,7 @@ pub fn fit_study(
     let profiles = layout
         .iter()
         .enumerate()
-        .map(|(i, at)| model.profile(i, e, result.parameters[at.heat_input].value))
+        .map(|(i, at)| model.profile(i, e, at.heat_input.map(|j| result.parameters[j].value)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| model_error("the best fit", e))?;
     let fitted = model

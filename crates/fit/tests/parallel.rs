@@ -16,7 +16,7 @@ fn study() -> Study {
 fn points(s: &Study) -> Vec<Vec<f64>> {
     let x: Vec<f64> = s.parameters().unwrap().iter().map(|p| p.value).collect();
     let mut indices = vec![0];
-    indices.extend(s.layout().iter().map(|d| d.heat_input));
+    indices.extend(s.layout().iter().filter_map(|d| d.heat_input));
     let mut out = vec![x.clone()];
     for i in indices {
         for sign in [1.0, -1.0] {

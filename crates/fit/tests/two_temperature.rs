@@ -2,8 +2,9 @@
 //! synthesized from the two-temperature profiles of two of the study's beds with the side wall
 //! of its tube (Garzó–Dufty at ε = 0.87, heights every 0.27 d, 3 % noise in n and in the mean
 //! temperature), fitted jointly from a start 10-15 % off, recover ε, q0* and z0 within three
-//! standard errors; the study file names the model; and the fitted profiles are two-temperature
-//! ones that give the data's temperature as (T_z + 2 T_x)/3.
+//! standard errors; the study file names the model; the fitted profiles are two-temperature
+//! ones that give the data's temperature as (T_z + 2 T_x)/3; and a data set may take q0* from a
+//! floor condition, in either model, leaving ε and z0 to the fit.
 
 use granhydro_closures::closure_by_name;
 use granhydro_experiment::rng::SplitMix64;
@@ -69,7 +70,7 @@ fn a_two_temperature_fit_recovers_its_twin() {
     };
     within(0, EPS);
     for (i, &(_, _, q0, z0)) in BEDS.iter().enumerate() {
-        within(fit.layout[i].heat_input, q0);
+        within(fit.layout[i].heat_input.unwrap(), q0);
         within(fit.layout[i].floor, z0);
     }
     println!(
@@ -123,4 +124,71 @@ fn a_study_file_names_its_temperature_model() {
         .unwrap_err()
         .to_string();
     assert!(unknown.contains("three-temperature"), "{unknown}");
+}
+
+/// A data set may take q0* from a floor condition instead of fitting it: twin data of the N60
+/// bed whose heat input comes from its vibrating floor (small-amplitude form, V = 3.4862,
+/// ε_w = 0.9; Garzó–Dufty at ε = 0.87 with the tube's wall) are fitted with ε and z0 free and
+/// no `NAME/heat_input` parameter, in both temperature models; the fit recovers ε and z0 within
+/// three standard errors and reports the floor's q0*.
+#[test]
+fn a_floor_condition_gives_the_heat_input_and_the_fit_recovers_eps_and_the_floor() {
+    use granhydro_integrator::{Floor, SmallAmplitudeFloor, one_temperature};
+    let floor = Floor::new(Box::new(SmallAmplitudeFloor::new(3.4862, 0.9).unwrap()));
+    let truth = closure_by_name("garzo-dufty", Some(EPS), None).unwrap();
+    let opts = ProfileOptions::with_tolerance(1e-10);
+    for two in [false, true] {
+        let model: Box<dyn granhydro_integrator::TemperatureModel> = if two {
+            Box::new(TwoTemperatureOptions::default())
+        } else {
+            one_temperature()
+        };
+        let bed = Bed::new(3.42, Drive::Floor(floor.clone())).unwrap();
+        let p = model.solve(truth.as_ref(), &wall(), &bed, &opts).unwrap();
+        let heights: Vec<f64> = (0..30).map(|k| 0.7 + 0.27 * k as f64).collect();
+        let data = synthesize(&p, &heights, 0.6, 0.03, &mut SplitMix64::new(5)).unwrap();
+        let set = Dataset::driven(
+            "twin",
+            "N60".into(),
+            3.42,
+            Drive::Floor(floor.clone()),
+            0.7,
+            false,
+            data,
+        )
+        .unwrap();
+        let mut s = Study::new(
+            "twin",
+            closure_by_name("garzo-dufty", Some(0.8), None).unwrap(),
+            true,
+            Some(1e-10),
+            None,
+            vec![set],
+        )
+        .unwrap();
+        s.sinks = wall();
+        s.temperature_model = model;
+        let names: Vec<String> = s
+            .parameters()
+            .unwrap()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect();
+        assert_eq!(names, ["restitution", "N60/floor"]);
+        let fit = fit_study(&s, None, None).unwrap();
+        let r = &fit.result;
+        for (k, truth) in [(0, EPS), (1, 0.6)] {
+            let q = &r.parameters[k];
+            let se = q.stderr.unwrap();
+            println!("two = {two}: {} {:.5} ± {:.5}", q.name, q.value, se);
+            assert!((q.value - truth).abs() < 3.0 * se, "{}", q.name);
+        }
+        let (q0, se) = fit.heat_input_estimate(0);
+        println!(
+            "two = {two}: q0* from the floor {q0:.4} (truth {:.4}), {} profiles",
+            p.heat_input(),
+            fit.profiles_solved
+        );
+        assert!(se.is_none() && (q0 / p.heat_input() - 1.0).abs() < 0.05);
+    }
 }

@@ -28,6 +28,7 @@
 //! For hard spheres at a hard wall the contact theorem gives n_c = p/T, p the normal pressure:
 //! in a bed at rest on average, the weight of the grains above (the column mass, p* = n_A* at
 //! the floor). Units: m = d = g = 1; T in m g d, velocities in (g d)^{1/2}, q0 in m (g/d)^{3/2}.
+//! The derivation, its limits and its record against the simulation: docs/physics/floor.md.
 //!
 //! # The small-amplitude form
 //!
