@@ -2,7 +2,9 @@
 //! shared counter, and one writer (the calling thread) that puts the rows back in bed order and
 //! streams them to a `.partial` file, flushed in chunks, renamed to the output when every bed is
 //! done. SIGINT or SIGTERM (Ctrl-C, a cluster's time limit) stops the workers; the rows finished
-//! in order are flushed and the partial file is left for `--resume`. Memory stays flat in the
+//! in order are flushed and the partial file is left for `--resume` (beside a regular output;
+//! an output written through, such as /dev/null, gets a scratch file that is removed: see
+//! [`Partial`]). Memory stays flat in the
 //! number of beds: a worker waits while it runs more than [`WINDOW`] beds ahead of the writer.
 
 use crate::CliError;
@@ -83,7 +85,11 @@ pub fn partial_of(output: &Path, resume: bool) -> Result<Partial, CliError> {
                 output.display()
             )));
         }
-        let name = format!("granhydro-sweep-{}.partial", std::process::id());
+        // unpredictable (pid and the clock) and created new, never over anything there
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let name = format!("granhydro-sweep-{}-{nanos}.partial", std::process::id());
         return Ok(Partial {
             path: std::env::temp_dir().join(name),
             kept: false,
@@ -194,7 +200,9 @@ impl Tally {
 /// Runs the plan into `output` (through its partial file); returns the tally, or
 /// [`CliError::Interrupted`] with the partial file kept.
 pub fn run(plan: &Plan, output: &Path, partial: &Partial, resume: bool) -> Result<Tally, CliError> {
-    let result = run_into(plan, output, partial, resume);
+    // a scratch file is removed on failure only once this run has created it
+    let (file, done) = open_partial(plan, &partial.path, resume)?;
+    let result = run_into(plan, output, partial, file, done);
     if !partial.kept && result.is_err() {
         let _ = std::fs::remove_file(&partial.path);
     }
@@ -205,10 +213,10 @@ fn run_into(
     plan: &Plan,
     output: &Path,
     partial: &Partial,
-    resume: bool,
+    file: File,
+    done: usize,
 ) -> Result<Tally, CliError> {
     let (kept, partial) = (partial.kept, partial.path.as_path());
-    let (file, done) = open_partial(plan, partial, resume)?;
     let total = plan.shard.len(plan.sweep.len());
     catch_signals();
     let mut tally = Tally {

@@ -720,7 +720,13 @@ fn a_sweep_never_creates_a_partial_file_beside_a_device_nor_writes_through_a_pla
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let scratch = std::env::temp_dir().join(format!("granhydro-sweep-{}.partial", child.id()));
+    let prefix = format!("granhydro-sweep-{}-", child.id());
+    let scratch_left = || {
+        std::fs::read_dir(std::env::temp_dir())
+            .unwrap()
+            .filter_map(Result::ok)
+            .any(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+    };
     std::thread::sleep(std::time::Duration::from_millis(300));
     std::process::Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
@@ -732,7 +738,7 @@ fn a_sweep_never_creates_a_partial_file_beside_a_device_nor_writes_through_a_pla
         assert!(err.contains("not kept"), "{err}");
     }
     assert!(!Path::new("/dev/null.partial").exists());
-    assert!(!scratch.exists(), "{}", scratch.display());
+    assert!(!scratch_left(), "a scratch file {prefix}… was left");
     let sweep = small_sweep();
     let (code, _, err) = granhydro(&[
         "sweep",

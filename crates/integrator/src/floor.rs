@@ -246,9 +246,11 @@ pub fn solve_floor(
 
 /// [`solve_floor`] for the two-temperature model (docs/physics/two-temperature.md): the floor
 /// meets the vertical motion, so its input is F(n_c, T_z(0)) with n_c = P_zz(0)/T_z(0) = n_A/T_z(0)
-/// by the contact theorem for the momentum flux of the vertical velocities; the same bisection
-/// and check, bracketed by factors of 2 from the one-temperature model's root (the extremes of
-/// the full bracket, beds at q0* = 1e4, are beyond the collocation's first guess).
+/// by the contact theorem for the momentum flux of the vertical velocities; the same root search
+/// (Brent's method) and check, bracketed by factors of 2 from the one-temperature model's root
+/// (the extremes of the full bracket, beds at q0* = 1e4, are beyond the collocation's first
+/// guess). Each trial starts from the last one's collocation solution (continuation in q0*; from
+/// the one-temperature guess where that fails), and the root's solve is the search's own.
 pub fn solve_floor_two_temperature(
     closure: &dyn Closure,
     sinks: &Sinks,
@@ -257,8 +259,34 @@ pub fn solve_floor_two_temperature(
     options: &ProfileOptions,
     two: &crate::TwoTemperatureOptions,
 ) -> Result<crate::TwoTemperatureProfile, ProfileError> {
-    let solve =
-        |q: f64| crate::solve_two_temperature(closure, sinks, area_density, q, options, two, None);
+    let last: std::cell::RefCell<Option<crate::TwoTemperatureProfile>> = Default::default();
+    let solve = |q: f64| {
+        let mut last = last.borrow_mut();
+        if let Some(p) = last.as_ref().filter(|p| p.heat_input == q) {
+            return Ok(p.clone());
+        }
+        let solved = match last.as_ref() {
+            Some(near) => crate::solve_two_temperature(
+                closure,
+                sinks,
+                area_density,
+                q,
+                options,
+                two,
+                Some(near),
+            )
+            .or_else(|_| {
+                crate::solve_two_temperature(closure, sinks, area_density, q, options, two, None)
+            }),
+            None => {
+                crate::solve_two_temperature(closure, sinks, area_density, q, options, two, None)
+            }
+        };
+        if let Ok(p) = &solved {
+            *last = Some(p.clone());
+        }
+        solved
+    };
     let start = solve_floor(closure, sinks, area_density, floor, options)?.heat_input;
     let q = balance(floor, area_density, Some(start), |q| match solve(q) {
         Ok(p) => Ok(Some(p.points()[0].vertical_temperature)),

@@ -465,8 +465,8 @@ impl Scene {
         if !self.temperature_model.is_isotropic() {
             return Err(ProfileError::Scene(format!(
                 "this scene's temperature model is `{}`, and this product solves the \
-                 one-temperature model only (`granhydro solve` and Python's solve_model solve \
-                 every model)",
+                 one-temperature model only (`granhydro solve`, `fit`, `sweep` and Python's \
+                 solve_model, fit and Sweep solve every model)",
                 self.temperature_model.name()
             )));
         }

@@ -272,7 +272,8 @@ impl TemperatureModel for TwoTemperatureOptions {
     }
 
     /// A heat-input bed warm-started from a two-temperature profile (its mesh stretched onto
-    /// this column); a floor condition is solved from scratch.
+    /// this column; from the one-temperature guess where that fails); a floor condition is
+    /// solved from scratch.
     fn solve_near(
         &self,
         closure: &dyn Closure,
@@ -287,9 +288,17 @@ impl TemperatureModel for TwoTemperatureOptions {
             _ => None,
         };
         match bed.drive() {
-            Drive::HeatInput(q0) => {
-                crate::solve_two_temperature(closure, sinks, n_a, q0, options, self, guess)
-            }
+            // a warm start that fails (a long step of a fit) is retried from the
+            // one-temperature guess
+            Drive::HeatInput(q0) => crate::solve_two_temperature(
+                closure, sinks, n_a, q0, options, self, guess,
+            )
+            .or_else(|e| match guess {
+                Some(_) => {
+                    crate::solve_two_temperature(closure, sinks, n_a, q0, options, self, None)
+                }
+                None => Err(e),
+            }),
             Drive::Floor(f) => {
                 let floor: &dyn FloorCondition = f.condition();
                 crate::solve_floor_two_temperature(closure, sinks, n_a, floor, options, self)

@@ -70,16 +70,19 @@ impl TwoTemperatureOptions {
                 expected: "in (0, 1e-2)",
             });
         }
-        if self.max_nodes < 100 {
+        if self.max_nodes < GUESS_NODES {
             return Err(ProfileError::InvalidInput {
                 name: "max_nodes",
                 value: self.max_nodes as f64,
-                expected: "at least 100",
+                expected: "at least 200 (the first mesh's nodes)",
             });
         }
         Ok(())
     }
 }
+
+/// Nodes of the first mesh, uniform in σ, when the guess is a one-temperature profile.
+const GUESS_NODES: usize = 200;
 
 /// The anisotropic pressure's coefficients: P_zz = a n T_z + b n T_x with a = 1 + 3(f − 1)/5,
 /// b = 2(f − 1)/5 (two-temperature.md eq. (2T1)), and their n-derivatives.
@@ -317,18 +320,7 @@ impl TwoTemperatureProfile {
     /// slopes there (continuous with its first derivative, fourth-order accurate; the mesh
     /// spacing is the collocation's); T* = (T_z* + 2 T_x*)/3. None outside.
     pub fn at_height(&self, z: f64) -> Option<TwoTemperaturePoint> {
-        let p = &self.points;
-        if z.is_nan() || z < 0.0 || z > p[p.len() - 1].height {
-            return None;
-        }
-        let j = p.partition_point(|q| q.height <= z).clamp(1, p.len() - 1);
-        let (za, zb) = (p[j - 1].height, p[j].height);
-        let h = zb - za;
-        let t = if h > 0.0 { (z - za) / h } else { 0.0 };
-        let (a, b) = (Smooth::of(&p[j - 1]), Smooth::of(&p[j]));
-        let (da, db) = (&self.slopes[j - 1], &self.slopes[j]);
-        let v = Smooth::combine(|k| hermite(t, h, a.0[k], da.0[k], b.0[k], db.0[k]));
-        Some(v.point(z))
+        interpolate(&self.points, &self.slopes, z)
     }
 
     /// The profile continued below the floor, at −[`crate::CONTINUATION_DEPTH`] ≤ z* < 0: the
@@ -459,6 +451,25 @@ impl Smooth {
     }
 }
 
+/// [`TwoTemperatureProfile::at_height`] on a mesh (floor first) and its slopes.
+fn interpolate(
+    p: &[TwoTemperaturePoint],
+    slopes: &[Smooth],
+    z: f64,
+) -> Option<TwoTemperaturePoint> {
+    if z.is_nan() || z < 0.0 || z > p[p.len() - 1].height {
+        return None;
+    }
+    let j = p.partition_point(|q| q.height <= z).clamp(1, p.len() - 1);
+    let (za, zb) = (p[j - 1].height, p[j].height);
+    let h = zb - za;
+    let t = if h > 0.0 { (z - za) / h } else { 0.0 };
+    let (a, b) = (Smooth::of(&p[j - 1]), Smooth::of(&p[j]));
+    let (da, db) = (&slopes[j - 1], &slopes[j]);
+    let v = Smooth::combine(|k| hermite(t, h, a.0[k], da.0[k], b.0[k], db.0[k]));
+    Some(v.point(z))
+}
+
 /// The cubic Hermite interpolant at t ∈ [0, 1] of an interval of length h with values (a, b)
 /// and slopes (da, db) at its ends.
 fn hermite(t: f64, h: f64, a: f64, da: f64, b: f64, db: f64) -> f64 {
@@ -485,6 +496,8 @@ pub fn solve_two_temperature(
 ) -> Result<TwoTemperatureProfile, ProfileError> {
     two.validate()?;
     options.validate()?;
+    crate::solve::check_positive("area density n_A*", area_density)?;
+    crate::solve::check_positive("heat input q0*", heat_input)?;
     let (top, floor) = (
         (options.top_mass_fraction * area_density).ln(),
         area_density.ln(),
@@ -541,13 +554,22 @@ fn stretched(sol: &BvpSolution, top: f64, floor: f64, flux_ratio: f64) -> (Vec<f
 /// horizontal, the split of an isotropic gas, two-temperature.md eq. (2T3)).
 fn isotropic_guess(guess: &crate::Profile, top: f64, floor: f64) -> (Vec<f64>, Vec<f64>) {
     let area_density = floor.exp();
-    let nodes = 200;
+    let nodes = GUESS_NODES;
     let mut mesh = Vec::with_capacity(nodes);
     let mut y = Vec::with_capacity(4 * nodes);
+    let points = guess.mesh();
     for i in 0..nodes {
         let sigma = top + (floor - top) * i as f64 / (nodes - 1) as f64;
-        let s = sigma.exp().min(area_density);
-        let p = guess.at_column_mass(s).unwrap_or_else(|| guess.mesh()[0]);
+        // within the guess's own column (its top may differ from this one's by rounding)
+        let s = sigma
+            .exp()
+            .clamp(guess.summary.mass_above_top.min(area_density), area_density);
+        let nearest_end = if i == 0 {
+            points[points.len() - 1]
+        } else {
+            points[0]
+        };
+        let p = guess.at_column_mass(s).unwrap_or(nearest_end);
         mesh.push(sigma);
         y.extend_from_slice(&[
             p.density.ln(),
@@ -576,16 +598,12 @@ fn profile(
     let states: Vec<Local> = (0..m)
         .map(|i| local(sol.x[i], sol.node(i)))
         .collect::<Result<_, _>>()?;
-    // z from the floor up: the last node is the floor; the energy the bed takes, ∫ (P_c + the
-    // sinks) dz = ∫ d(q_z + q_x)/dσ dσ, by the same Simpson's rule
+    // z from the floor up: the last node is the floor
     let mut z = vec![0.0; m];
-    let mut dissipated = 0.0;
     for i in (0..m - 1).rev() {
         let (xa, xb) = (sol.x[i], sol.x[i + 1]);
         let h = xb - xa;
         let mid = local(0.5 * (xa + xb), &sol.eval(0.5 * (xa + xb)))?;
-        let dq = |l: &Local| l.d[2] + l.d[3];
-        dissipated += h / 6.0 * (dq(&states[i]) + 4.0 * dq(&mid) + dq(&states[i + 1]));
         let dz = |sigma: f64, l: &Local| sigma.exp() / l.n;
         let dzdsigma = [
             dz(xa, &states[i]),
@@ -628,6 +646,10 @@ fn profile(
         .collect();
     let points: Vec<TwoTemperaturePoint> = points;
     let top = sol.node(0);
+    let dissipated = dissipation(eq, &points, &slopes).ok_or(ProfileError::NonFinite {
+        quantity: "two-temperature dissipation",
+        column_mass: None,
+    })?;
     let energy_residual = ((dissipated + top[2] + top[3] - eq.heat_input) / eq.heat_input).abs();
     let summary = summarize(&points, &slopes, area_density, energy_residual);
     let warnings = eq.closure.validity().violations(
@@ -647,12 +669,34 @@ fn profile(
     })
 }
 
+/// ∫ (P_c + the sinks) dz over the resolved column, from the closure at the interpolated state
+/// (two-point Gauss–Legendre in each interval of z, fourth order): independent of the
+/// collocation equations, so that the energy residual measures the discretization. None where
+/// a loss is not finite.
+fn dissipation(eq: &Equations, points: &[TwoTemperaturePoint], slopes: &[Smooth]) -> Option<f64> {
+    let gauss = 0.5 / 3f64.sqrt();
+    let mut total = 0.0;
+    for w in points.windows(2) {
+        let (za, zb) = (w[0].height, w[1].height);
+        let h = zb - za;
+        for g in [-gauss, gauss] {
+            let p = interpolate(points, slopes, 0.5 * (za + zb) + g * h)?;
+            let (n, t) = (p.density, p.temperature);
+            let pc = eq.closure.evaluate(State::new(n, t)).pc;
+            let (sz, sx) = eq.sink_losses(n, p.vertical_temperature, p.horizontal_temperature, t);
+            total += 0.5 * h * (pc + sz + sx);
+        }
+    }
+    total.is_finite().then_some(total)
+}
+
 /// The summary of a two-temperature profile from its mesh (floor first) and slopes: the
 /// density peak and the interior minimum of the mean T at the mesh points (the collocation
 /// refines the mesh to its tolerance there); the mass ∫ n dz and ⟨z⟩ = (1/n_A) ∫ s dz over
 /// the resolved column (s = P_zz; the part above its top, s_top = 1e-9 n_A by default, left
 /// out) by the trapezoid rule with its end correction (h²/12)(f'_a − f'_b), fourth order with
-/// the equations' slopes, f' = n d ln n/dz for n and −n for s.
+/// the equations' slopes, f' = n d ln n/dz for n and −n for s; the energy residual
+/// |∫ (P_c + sinks) dz + q_top − q0|/q0 from [`dissipation`].
 fn summarize(
     points: &[TwoTemperaturePoint],
     slopes: &[Smooth],

@@ -318,6 +318,10 @@ fn the_interpolant_is_smooth_and_keeps_the_hydrostatic_balance() {
         worst = worst.max((slope(&s, mid) + n(mid)).abs() / n(mid));
     }
     println!("hydrostatic balance at mid-intervals: worst relative residual {worst:.2e}");
+    println!(
+        "mass residual {:.1e}, energy residual {:.1e}",
+        p.summary.mass_residual, p.summary.energy_residual
+    );
     assert!(worst < 1e-4, "{worst}");
     // first derivative continuous at a node: the one-sided quotients agree
     let tz = |z: f64| p.at_height(z).unwrap().vertical_temperature;
