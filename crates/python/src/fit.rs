@@ -11,7 +11,7 @@ use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::data::ProfileData;
 use granhydro_fit::study::{Dataset, Study, StudyFit, fit_study};
 use granhydro_fit::synth::{check_floor, check_noise, synthesize};
-use granhydro_integrator::Drive;
+use granhydro_integrator::{Drive, Floor};
 use granhydro_lsq::FitResult;
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
@@ -25,7 +25,10 @@ use std::time::Instant;
 /// (n* = n d³, or any unit with `normalize=True`), temperatures `T` (T* = T/(m g d)) or both
 /// `T_z` and `T_x` (compared with T = T_z/3 + 2 T_x/3), optional one-sigma errors `n_err`,
 /// `T_err` (or `T_z_err` and `T_x_err`); the bed's `area_density` n_A*, the start values of
-/// `heat_input` q0* and `floor` z0. Checked by the rules of a study file's data set.
+/// `heat_input` q0* and `floor` z0 — or, instead of `heat_input`, a `floor_condition` (a dict,
+/// e.g. `{"type": "small-amplitude-floor", "velocity_amplitude": 3.4862, "restitution": 0.9}`;
+/// docs/physics/floor.md) that gives q0* from the drive, not fitted. Checked by the rules of a
+/// study file's data set.
 #[pyclass(name = "Dataset", module = "granhydro", frozen)]
 pub struct PyDataset {
     inner: Dataset,
@@ -34,8 +37,9 @@ pub struct PyDataset {
 #[pymethods]
 impl PyDataset {
     #[new]
-    #[pyo3(signature = (name, *, z, n, area_density, heat_input, T=None, T_z=None, T_x=None,
-        n_err=None, T_err=None, T_z_err=None, T_x_err=None, floor=0.0, normalize=false))]
+    #[pyo3(signature = (name, *, z, n, area_density, heat_input=None, T=None, T_z=None, T_x=None,
+        n_err=None, T_err=None, T_z_err=None, T_x_err=None, floor=0.0, normalize=false,
+        floor_condition=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn py_new(
         py: Python<'_>,
@@ -43,7 +47,7 @@ impl PyDataset {
         z: &Bound<'_, PyAny>,
         n: &Bound<'_, PyAny>,
         area_density: f64,
-        heat_input: f64,
+        heat_input: Option<f64>,
         T: Option<&Bound<'_, PyAny>>,
         T_z: Option<&Bound<'_, PyAny>>,
         T_x: Option<&Bound<'_, PyAny>>,
@@ -53,8 +57,21 @@ impl PyDataset {
         T_x_err: Option<&Bound<'_, PyAny>>,
         floor: f64,
         normalize: bool,
+        floor_condition: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyDataset> {
         let source = format!("dataset `{name}`");
+        let floor_condition = floor_condition
+            .map(|f| {
+                let value = crate::convert::to_json(f, "floor_condition")?;
+                serde_json::from_value::<Floor>(value).map_err(|e| {
+                    input(format!(
+                        "{source}: floor_condition: {e}; give a dict such as {{\"type\": \
+                         \"sine-floor\", \"velocity_amplitude\": 3.4862, \"restitution\": 0.9}}"
+                    ))
+                })
+            })
+            .transpose()?;
+        let drive = dataset_drive(&source, heat_input, floor_condition)?;
         let mut columns = Vec::new();
         for (key, value) in [
             ("z", Some(z)),
@@ -73,11 +90,11 @@ impl PyDataset {
             }
         }
         let data = ProfileData::from_columns(&source, columns).map_err(input)?;
-        let inner = Dataset::new(
+        let inner = Dataset::driven(
             "granhydro.Dataset",
             name,
             area_density,
-            heat_input,
+            drive,
             floor,
             normalize,
             data,
@@ -112,13 +129,20 @@ impl PyDataset {
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let d = &self.inner;
-        let Drive::HeatInput(heat_input) = d.bed.drive() else {
-            return Err(input("a data set is driven by a heat input"));
+        let (heat_input, floor_condition) = match d.bed.drive() {
+            Drive::HeatInput(q0) => (Some(q0), None),
+            Drive::Floor(f) => (None, Some(f)),
+            _ => {
+                return Err(input(
+                    "a data set is driven by a heat input or a floor condition",
+                ));
+            }
         };
         let state = DatasetState {
             name: d.name.clone(),
             area_density: d.bed.area_density(),
             heat_input,
+            floor_condition,
             floor: d.floor,
             normalize: d.normalize,
             z: d.data.z.clone(),
@@ -145,7 +169,8 @@ impl PyDataset {
 struct DatasetState {
     name: String,
     area_density: f64,
-    heat_input: f64,
+    heat_input: Option<f64>,
+    floor_condition: Option<Floor>,
     floor: f64,
     normalize: bool,
     z: Vec<f64>,
@@ -168,17 +193,36 @@ impl PyDataset {
         columns.extend(s.n_err.map(|v| ("n_err".to_owned(), v)));
         columns.extend(s.t_err.map(|v| ("T_err".to_owned(), v)));
         let data = ProfileData::from_columns(&source, columns).map_err(input)?;
-        let inner = Dataset::new(
+        let drive = dataset_drive(&source, s.heat_input, s.floor_condition)?;
+        let inner = Dataset::driven(
             "granhydro.Dataset",
             s.name,
             s.area_density,
-            s.heat_input,
+            drive,
             s.floor,
             s.normalize,
             data,
         )
         .map_err(input)?;
         Ok(PyDataset { inner })
+    }
+}
+
+/// A data set's drive: a heat input (its fitted q0*'s start value) or a floor condition, one of
+/// them.
+fn dataset_drive(source: &str, heat_input: Option<f64>, floor: Option<Floor>) -> PyResult<Drive> {
+    match (heat_input, floor) {
+        (Some(q0), None) => Ok(Drive::HeatInput(q0)),
+        (None, Some(f)) => Ok(Drive::Floor(f)),
+        (given, _) => Err(input(format!(
+            "{source}: give heat_input (the start value of the fitted q0*) or floor_condition (q0* \
+             from the drive), {}",
+            if given.is_some() {
+                "not both"
+            } else {
+                "one of them"
+            }
+        ))),
     }
 }
 
@@ -192,7 +236,7 @@ struct FitState {
     profiles: Vec<granhydro_integrator::ModelProfile>,
     datasets: Vec<String>,
     /// Per data set: the indices of q0*, z0 and the density scale in the parameters.
-    layout: Vec<(usize, usize, Option<usize>)>,
+    layout: Vec<(Option<usize>, usize, Option<usize>)>,
     warnings: Vec<String>,
     profiles_solved: usize,
     seconds: f64,
@@ -373,7 +417,8 @@ impl PyFitResult {
         self.inner.warnings.clone()
     }
 
-    /// Per data set: its name, fitted `heat_input` q0*, `floor` z0 and `density_scale`.
+    /// Per data set: its name, fitted `heat_input` q0* (for a data set with a floor condition
+    /// the q0* it takes from the floor, not fitted), `floor` z0 and `density_scale`.
     #[getter]
     fn datasets<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let r = &self.inner.result.parameters;
@@ -381,10 +426,11 @@ impl PyFitResult {
             .datasets
             .iter()
             .zip(&self.inner.layout)
-            .map(|(name, &(q, z, a))| {
+            .zip(&self.inner.profiles)
+            .map(|((name, &(q, z, a)), profile)| {
                 let d = PyDict::new(py);
                 d.set_item("name", name)?;
-                d.set_item("heat_input", r[q].value)?;
+                d.set_item("heat_input", q.map_or(profile.heat_input(), |j| r[j].value))?;
                 d.set_item("floor", r[z].value)?;
                 d.set_item("density_scale", a.map_or(1.0, |j| r[j].value))?;
                 Ok(d)

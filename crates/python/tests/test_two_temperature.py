@@ -16,7 +16,7 @@ def scene(**extra):
     keys = {"closure": {"type": "garzo-dufty", "restitution": 0.87}, "area_density": 3.42,
             "heat_input": 3.4, "sinks": TUBE, "temperature_model": {"type": "two-temperature"}}
     keys.update(extra)
-    return keys
+    return {k: v for k, v in keys.items() if v is not None}
 
 
 def test_solve_model_gives_both_temperatures_and_the_floors_split():
@@ -91,3 +91,28 @@ def test_a_sweep_of_a_two_temperature_scene_has_its_columns():
     direct = gh.solve_model(scene(heat_input=7.6))
     assert r["bottom_vertical_temperature"][1] == pytest.approx(direct.T_z[0], rel=1e-15)
     assert np.all(r["bottom_vertical_temperature"] > r["bottom_horizontal_temperature"])
+
+
+def test_a_data_set_may_take_its_heat_input_from_the_drive():
+    import pickle
+    floor = {"type": "small-amplitude-floor", "velocity_amplitude": 3.4862, "restitution": 0.9}
+    truth = gh.solve_model(scene(heat_input=None, floor=floor))
+    z = 0.7 + 0.27 * np.arange(30)
+    n = np.array([truth.at(h - 0.6)[0] for h in z])
+    t = np.array([truth.at(h - 0.6)[1] for h in z])
+    data = gh.Dataset("N60", z=z, n=n, T=t, n_err=0.03 * n, T_err=0.03 * t, area_density=3.42,
+                      floor_condition=floor, floor=0.7)
+    again = pickle.loads(pickle.dumps(data))
+    assert np.array_equal(again.n, data.n)
+    r = gh.fit(datasets=[again], closure=gh.Closure("garzo-dufty", restitution=0.8),
+               sinks=TUBE, temperature_model={"type": "two-temperature"})
+    assert set(r.parameters) == {"restitution", "N60/floor"}
+    # exact data: the truth comes back
+    assert r.parameters["restitution"] == pytest.approx(0.87, abs=1e-5)
+    (d,) = r.datasets
+    assert d["heat_input"] == pytest.approx(truth.heat_input, rel=1e-4)
+    with pytest.raises(gh.InputError, match="not both"):
+        gh.Dataset("N60", z=z, n=n, T=t, area_density=3.42, heat_input=3.0,
+                   floor_condition=floor)
+    with pytest.raises(gh.InputError, match="one of them"):
+        gh.Dataset("N60", z=z, n=n, T=t, area_density=3.42)

@@ -189,7 +189,7 @@ class Dataset:
         z: _ArrayLike,
         n: _ArrayLike,
         area_density: float,
-        heat_input: float,
+        heat_input: Optional[float] = None,
         T: Optional[_ArrayLike] = None,
         T_z: Optional[_ArrayLike] = None,
         T_x: Optional[_ArrayLike] = None,
@@ -199,6 +199,7 @@ class Dataset:
         T_x_err: Optional[_ArrayLike] = None,
         floor: float = 0.0,
         normalize: bool = False,
+        floor_condition: Optional[Mapping[str, Any]] = None,
     ) -> None: ...
     @property
     def name(self) -> str: ...
