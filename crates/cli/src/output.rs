@@ -7,7 +7,9 @@
 //! - a file with several hard links is replaced the same way: the path written gets the new
 //!   content whole, the other links keep the old file (writing in place could leave every link
 //!   truncated by a failure, or mixed by two concurrent writers);
-//! - a character device (`/dev/null`) or a FIFO is written through, never replaced by a file;
+//! - a character device (`/dev/null`) or a FIFO is written through, never replaced by a file; a
+//!   FIFO waits at most [`FIFO_WAIT`] for a reader to open it, then is refused (exit 2), so a
+//!   FIFO nobody reads cannot hang a command;
 //! - a read-only file, a directory, a block device or a socket is refused (exit 2) untouched;
 //! - [`check_outputs`] checks every target of a command before any is written: its directory
 //!   exists and is writable, it is none of the command's inputs, no two targets are one file.
@@ -21,6 +23,9 @@ use std::path::{Path, PathBuf};
 
 /// How many symbolic links are followed before a path is refused as a loop.
 const MAX_LINKS: usize = 40;
+
+/// How long a write to a FIFO waits for a reader to open its other end.
+pub const FIFO_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
 
 /// Where a command's bytes for one path go.
 #[derive(Debug)]
@@ -236,10 +241,7 @@ pub fn write_atomic_with(
 ) -> Result<(), CliError> {
     match target(path)? {
         Target::Through { path } => {
-            let file = OpenOptions::new()
-                .write(true)
-                .open(&path)
-                .map_err(|e| cannot(&path, e))?;
+            let file = open_through(&path)?;
             let mut w = BufWriter::new(file);
             fill(&mut w)
                 .and_then(|()| w.flush())
@@ -247,6 +249,64 @@ pub fn write_atomic_with(
         }
         Target::Replace { path, mode } => replace(&path, mode, fill),
     }
+}
+
+/// Opens a device or FIFO to write through it. A FIFO is opened without blocking (which fails
+/// with ENXIO while no reader has it open), retried every 50 ms for [`FIFO_WAIT`], then made
+/// blocking for the writes.
+#[cfg(unix)]
+fn open_through(path: &Path) -> Result<File, CliError> {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    use std::os::unix::io::AsRawFd;
+    let fifo = std::fs::metadata(path).is_ok_and(|m| m.file_type().is_fifo());
+    if !fifo {
+        return OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| cannot(path, e));
+    }
+    let start = std::time::Instant::now();
+    loop {
+        match OpenOptions::new()
+            .write(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(path)
+        {
+            Ok(file) => {
+                let fd = file.as_raw_fd();
+                // SAFETY: fcntl on a descriptor this function owns; no memory is passed.
+                let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
+                if flags < 0
+                    || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) } < 0
+                {
+                    return Err(cannot(path, std::io::Error::last_os_error()));
+                }
+                return Ok(file);
+            }
+            Err(e) if e.raw_os_error() == Some(libc::ENXIO) => {
+                if start.elapsed() >= FIFO_WAIT {
+                    return Err(cannot(
+                        path,
+                        format!(
+                            "it is a FIFO that no reader opened within {} s (start the reader \
+                             first, e.g. `cat FIFO &`)",
+                            FIFO_WAIT.as_secs()
+                        ),
+                    ));
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+            Err(e) => return Err(cannot(path, e)),
+        }
+    }
+}
+
+#[cfg(not(unix))]
+fn open_through(path: &Path) -> Result<File, CliError> {
+    OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|e| cannot(path, e))
 }
 
 /// Puts the finished file `done` (a sweep's partial results) at `path` by the same rules: a

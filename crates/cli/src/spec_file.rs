@@ -14,7 +14,7 @@ pub fn read<T, E: Display>(
     from_toml: impl FnOnce(&str) -> Result<T, E>,
     from_json: impl FnOnce(&str) -> Result<T, E>,
 ) -> Result<T, CliError> {
-    let text = granhydro_experiment::table::read_input(path)
+    let text = granhydro_experiment::table::read_settings(path)
         .map_err(|e| CliError::Input(format!("cannot read {what} {}: {e}", path.display())))?;
     let format = SpecFormat::of(path);
     match format {

@@ -304,13 +304,32 @@ fn devices_and_fifos_are_not_read_as_inputs() {
 
 #[test]
 fn an_oversized_input_is_refused() {
-    let big = temp_path("big.toml");
-    let file = std::fs::File::create(&big).unwrap();
-    file.set_len((256 << 20) + 1).unwrap(); // sparse: no disk space used
-    let (code, err) = granhydro_bounded(&["solve", big.to_str().unwrap()]);
-    let _ = std::fs::remove_file(&big);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("256 MiB"), "{err}");
+    // a data file: 256 MiB; a settings file (issue 31, item 9: parsing takes many times its
+    // size): 4 MiB, checked before a byte is parsed
+    for (name, size, args, limit) in [
+        (
+            "big.csv",
+            (256u64 << 20) + 1,
+            vec!["nmr", "reduce"],
+            "256 MiB",
+        ),
+        (
+            "big.toml",
+            (4u64 << 20) + 1,
+            vec!["solve"],
+            "4 MiB a settings file",
+        ),
+    ] {
+        let big = temp_path(name);
+        let file = std::fs::File::create(&big).unwrap();
+        file.set_len(size).unwrap(); // sparse: no disk space used
+        let mut args = args;
+        args.push(big.to_str().unwrap());
+        let (code, err) = granhydro_bounded(&args);
+        let _ = std::fs::remove_file(&big);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(limit), "{err}");
+    }
 }
 
 #[test]
@@ -770,4 +789,59 @@ fn a_sweep_never_creates_a_partial_file_beside_a_device_nor_writes_through_a_pla
         assert!(code == 2 && err.contains("symbolic link"), "{err}");
         assert!(!aim.exists() && !out.exists());
     }
+}
+
+/// Issue 31, item 7: a FIFO that nobody reads cannot hang a command: the write waits at most
+/// `FIFO_WAIT` (10 s) for a reader, then is refused with a message that says so (exit 2), for
+/// a single file (`solve`) as for a sweep's results.
+#[cfg(unix)]
+#[test]
+fn a_fifo_without_a_reader_is_refused_after_a_bounded_wait() {
+    let fifo = temp_path("unread.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let sweep = small_sweep();
+    let runs: Vec<Vec<String>> = vec![
+        vec![
+            "solve".into(),
+            "--example".into(),
+            "n60g15".into(),
+            "--output".into(),
+            fifo.display().to_string(),
+        ],
+        vec![
+            "sweep".into(),
+            sweep.display().to_string(),
+            "--output".into(),
+            fifo.display().to_string(),
+        ],
+    ];
+    let handles: Vec<_> = runs
+        .into_iter()
+        .map(|args| {
+            std::thread::spawn(move || {
+                let args: Vec<&str> = args.iter().map(String::as_str).collect();
+                let start = std::time::Instant::now();
+                let (code, err) = bounded(&args, 60);
+                (code, err, start.elapsed().as_secs_f64())
+            })
+        })
+        .collect();
+    for h in handles {
+        let (code, err, seconds) = h.join().unwrap();
+        assert!(code == 2 && err.contains("no reader opened"), "{err}");
+        assert!((9.0..40.0).contains(&seconds), "{seconds} s");
+    }
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
 }

@@ -149,7 +149,7 @@ fn input(what: &Path, e: impl std::fmt::Display) -> CompareError {
 
 /// The simulation file's validated configuration.
 pub fn read_config(path: &Path) -> Result<Config, CompareError> {
-    let text = granhydro_experiment::table::read_input(path).map_err(|e| input(path, e))?;
+    let text = granhydro_experiment::table::read_settings(path).map_err(|e| input(path, e))?;
     let spec = SimSpec::from_toml_str(&text).map_err(|e| input(path, e))?;
     spec.validate().map_err(|e| input(path, e))
 }

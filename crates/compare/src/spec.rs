@@ -112,7 +112,7 @@ fn plain_name_error(name: &str) -> Option<&'static str> {
 impl ReportSpec {
     /// Reads and checks a report file.
     pub fn load(path: &Path) -> Result<ReportSpec, CompareError> {
-        let text = granhydro_experiment::table::read_input(path)
+        let text = granhydro_experiment::table::read_settings(path)
             .map_err(|e| bad(path, format!("cannot read: {e}")))?;
         ReportSpec::from_toml(&text, path)
     }

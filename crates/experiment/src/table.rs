@@ -63,23 +63,41 @@ pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
     Ok(file)
 }
 
+/// The largest settings file (a scene, study, sweep, simulation, report or closure file):
+/// parsing TOML takes many times its size in memory, and no settings file comes near this.
+pub const MAX_SETTINGS_BYTES: u64 = 4 << 20;
+
 /// Reads an input file whole as UTF-8 text: opened by [`open_input`], at most
 /// [`MAX_INPUT_BYTES`] (also if it grows while it is read).
 pub fn read_input(path: &Path) -> std::io::Result<String> {
+    read_bounded(path, MAX_INPUT_BYTES, "an input file")
+}
+
+/// [`read_input`] for a settings file: at most [`MAX_SETTINGS_BYTES`], checked before it is
+/// read or parsed.
+pub fn read_settings(path: &Path) -> std::io::Result<String> {
+    read_bounded(
+        path,
+        MAX_SETTINGS_BYTES,
+        "a settings file (scene, study, sweep, simulation or report)",
+    )
+}
+
+fn read_bounded(path: &Path, limit: u64, what: &str) -> std::io::Result<String> {
     use std::io::Read as _;
     let too_large = || {
         invalid(format!(
-            "larger than the {} MiB an input file may have",
-            MAX_INPUT_BYTES >> 20
+            "larger than the {} MiB {what} may have",
+            limit >> 20
         ))
     };
     let file = open_input(path)?;
-    if file.metadata()?.len() > MAX_INPUT_BYTES {
+    if file.metadata()?.len() > limit {
         return Err(too_large());
     }
     let mut text = String::new();
-    file.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text)?;
-    if text.len() as u64 > MAX_INPUT_BYTES {
+    file.take(limit + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
         return Err(too_large());
     }
     Ok(text)

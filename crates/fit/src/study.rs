@@ -361,7 +361,7 @@ fn data_path(dir: &Path, file: &Path) -> PathBuf {
 /// that must know its inputs before it writes anything); `None` where the study file cannot be
 /// read or parsed ([`Study::load`] says why).
 pub fn data_files(path: &Path) -> Option<Vec<PathBuf>> {
-    let text = granhydro_experiment::table::read_input(path).ok()?;
+    let text = granhydro_experiment::table::read_settings(path).ok()?;
     let spec: StudyFile = toml::from_str(&text).ok()?;
     let dir = path.parent().unwrap_or(Path::new("."));
     Some(
@@ -376,10 +376,11 @@ impl Study {
     /// Reads a study file and its data files.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
         let file = path.display().to_string();
-        let text = granhydro_experiment::table::read_input(path).map_err(|e| StudyError::File {
-            file: file.clone(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            granhydro_experiment::table::read_settings(path).map_err(|e| StudyError::File {
+                file: file.clone(),
+                message: format!("cannot read: {e}"),
+            })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Study::from_toml(&text, &file, |name| {
             Ok(ProfileData::read(&data_path(dir, name))?)

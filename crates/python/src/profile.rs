@@ -5,7 +5,7 @@ use crate::closure::{PyClosure, reduce};
 use crate::convert::{array, finite_vector, to_json, to_py};
 use crate::errors::{guarded, input, internal, profile_error};
 use granhydro_closures::Closure;
-use granhydro_experiment::table::{SpecFormat, read_input};
+use granhydro_experiment::table::SpecFormat;
 use granhydro_integrator::{Point, Profile, Scene, SceneSpec};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -89,7 +89,7 @@ pub fn closure_arg(obj: &Bound<'_, PyAny>) -> PyResult<Box<dyn Closure>> {
 
 /// The scene spec of a file (TOML, or JSON by its name), named after the file.
 fn spec_of_file(path: PathBuf) -> PyResult<SceneSpec> {
-    let text = read_input(&path)
+    let text = granhydro_experiment::table::read_settings(&path)
         .map_err(|e| input(format!("cannot read scene file {}: {e}", path.display())))?;
     let format = SpecFormat::of(&path);
     let mut spec = match format {

@@ -148,7 +148,7 @@ impl PySweep {
     /// A sweep file, kept as its keys without `base` and its base scene.
     fn from_file(path: &Path) -> PyResult<PySweep> {
         let sweep = Sweep::from_file(path).map_err(|e| sweep_error(&e))?;
-        let text = granhydro_experiment::table::read_input(path).map_err(input)?;
+        let text = granhydro_experiment::table::read_settings(path).map_err(input)?;
         let mut table: toml::Table = toml::from_str(&text).map_err(input)?;
         table.remove("base");
         let state = SweepState {

@@ -159,7 +159,7 @@ pub struct RunSpec {
     pub warmup: Option<f64>,
     /// Measured time, time units (cube).
     pub duration: Option<f64>,
-    /// Height-bin width of the profiles, d (default 0.25).
+    /// Height-bin width of the profiles, d (default 0.25; in [0.01, 100]).
     pub bin_width: Option<f64>,
     /// Seed of the initial conditions (default 1).
     pub seed: Option<u64>,
@@ -452,6 +452,27 @@ fn positive(field: &'static str, x: f64) -> Result<f64, SpecError> {
     }
 }
 
+/// The narrowest height bin of the profiles, d: the bins are allocated up to the highest grain,
+/// so their number is bounded by the bed's height over this (a finer bin holds no statistics:
+/// a hundredth of a grain diameter).
+pub const MIN_BIN_WIDTH: f64 = 0.01;
+
+/// The widest height bin, d.
+pub const MAX_BIN_WIDTH: f64 = 100.0;
+
+/// `run.bin_width` in [[`MIN_BIN_WIDTH`], [`MAX_BIN_WIDTH`]].
+fn bin_width(x: f64) -> Result<f64, SpecError> {
+    if (MIN_BIN_WIDTH..=MAX_BIN_WIDTH).contains(&x) {
+        Ok(x)
+    } else {
+        Err(invalid(
+            "run.bin_width",
+            x,
+            "in [0.01, 100] grain diameters (the bins are held in memory up to the highest grain)",
+        ))
+    }
+}
+
 /// A finite value ≥ 0.
 fn non_negative(field: &'static str, x: f64) -> Result<f64, SpecError> {
     if x.is_finite() && x >= 0.0 {
@@ -650,7 +671,7 @@ impl SimSpec {
             warmup,
             duration,
             sample_interval,
-            bin_width: positive("run.bin_width", r.bin_width.unwrap_or(0.25))?,
+            bin_width: bin_width(r.bin_width.unwrap_or(0.25))?,
             seed: r.seed.unwrap_or(1),
             collapse_time: (tc > 0.0).then_some(tc),
             blocks,

@@ -16,7 +16,7 @@ fn specs_with_errors_are_rejected_with_the_field_named() {
             .and_then(|s| s.validate())
             .is_ok()
     );
-    let cases: [(&str, &str, &str); 7] = [
+    let cases: [(&str, &str, &str); 9] = [
         ("restitution = 0.87", "restitution = -1.0", "restitution"),
         (
             "restitution = 0.9\n",
@@ -28,6 +28,9 @@ fn specs_with_errors_are_rejected_with_the_field_named() {
         ("particles = 60", "particles = 100000", "do not fit"),
         ("[run]", "[run]\nblocks = 1", "run.blocks"),
         ("[run]", "[run]\nspeed = 1", "speed"),
+        // issue 31, item 9: bins are held up to the highest grain, so their width is bounded
+        ("[run]", "[run]\nbin_width = 1e-12", "run.bin_width"),
+        ("[run]", "[run]\nbin_width = 1e6", "in [0.01, 100]"),
     ];
     for (from, to, named) in cases {
         let mut text = base.replace(from, to);

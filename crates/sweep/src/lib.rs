@@ -48,4 +48,4 @@ pub use format::{Format, number, parse_line, split_csv};
 pub use results::{ResultsReader, merge};
 pub use row::{Cell, Column, Counter, Param, Quantity, Region, Row};
 pub use shard::Shard;
-pub use spec::{MAX_BEDS, Sampling, Sweep};
+pub use spec::{MAX_BEDS, MAX_SAMPLE, Sampling, Sweep};

@@ -25,6 +25,11 @@ use std::path::{Path, PathBuf};
 /// The most beds one sweep may have.
 pub const MAX_BEDS: usize = 1_000_000_000;
 
+/// The largest Latin-hypercube sample: its points are drawn and held in memory (about 100 bytes
+/// each for a few axes), so its size is checked before any is drawn; a grid's points are
+/// computed from the bed index instead, bounded by [`MAX_BEDS`] alone.
+pub const MAX_SAMPLE: usize = 1_000_000;
+
 /// How the axes are combined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sampling {
@@ -84,7 +89,7 @@ pub struct Sweep {
 }
 
 fn read(what: &'static str, path: &Path) -> Result<String, SweepError> {
-    granhydro_experiment::table::read_input(path).map_err(|e| SweepError::Read {
+    granhydro_experiment::table::read_settings(path).map_err(|e| SweepError::Read {
         what,
         path: path.to_owned(),
         message: e.to_string(),
@@ -358,12 +363,16 @@ fn sampling(keys: Option<&SampleKeys>) -> Result<Sampling, SweepError> {
     };
     let size = usize::try_from(k.latin_hypercube)
         .ok()
-        .filter(|&n| n >= 1)
+        .filter(|&n| (1..=MAX_SAMPLE).contains(&n))
         .ok_or_else(|| {
             SweepError::field(
                 "sample.latin_hypercube",
                 format!("= {}", k.latin_hypercube),
-                "the sample size must be a whole number ≥ 1",
+                format!(
+                    "the sample size must be a whole number ≥ 1 and at most {MAX_SAMPLE} (its \
+                     points are held in memory; a larger study is several sweeps with their own \
+                     seeds)"
+                ),
             )
         })?;
     let seed = u64::try_from(k.seed).map_err(|_| {

@@ -146,6 +146,11 @@ fn bad_files_closures_and_samples_are_errors() {
         e.contains("`sample.latin_hypercube` = 0") && e.contains("≥ 1"),
         "{e}"
     );
+    // issue 31, item 9: a sample too large to hold is refused before a point is drawn
+    let e = sweep("base = \"bed.toml\"\nsample = { latin_hypercube = 1000000000000, seed = 1 }\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 1000000"), "{e}");
     let d = dir("badbase");
     std::fs::write(d.join("broken.toml"), "area_density = 3.0\n").unwrap();
     let e = Sweep::from_toml("base = \"broken.toml\"\n", &d.join("s.toml")).unwrap_err();
