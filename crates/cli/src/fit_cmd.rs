@@ -179,6 +179,33 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
 /// parameters the data do not determine).
 const UNDETERMINED_ERROR: &str = "± undetermined (singular covariance, see the warning)";
 
+/// One fitted parameter's line: value, standard error (or why none), bound and interval.
+fn print_parameter(p: &granhydro_lsq::FittedParameter) -> Result<(), CliError> {
+    let se = match (p.stderr, p.fixed) {
+        (Some(s), _) => format!("± {}", decimals(s, 6)),
+        (None, true) => "fixed".into(),
+        (None, false) => UNDETERMINED_ERROR.into(),
+    };
+    let bound = if p.at_bound { "  (at its bound)" } else { "" };
+    let interval = p.interval.as_ref().map_or(String::new(), |iv| {
+        let open = |l: &Limit| if l.is_found() { "" } else { " (open)" };
+        format!(
+            "  [{}{}, {}{}] ({} σ profile likelihood)",
+            decimals(iv.lower.value(), 6),
+            open(&iv.lower),
+            decimals(iv.upper.value(), 6),
+            open(&iv.upper),
+            iv.sigmas
+        )
+    });
+    out!(
+        "  {:<26} {:>12} {se}{bound}{interval}",
+        p.name,
+        decimals(p.value, 6)
+    );
+    Ok(())
+}
+
 /// The text report: each fit with its parameters, and the comparison table for several.
 fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
     if !study.temperature_model.is_isotropic() {
@@ -209,28 +236,7 @@ fn print_text(study: &Study, fits: &[StudyFit]) -> Result<(), CliError> {
             f.profiles_solved
         );
         for p in &r.parameters {
-            let se = match (p.stderr, p.fixed) {
-                (Some(s), _) => format!("± {}", decimals(s, 6)),
-                (None, true) => "fixed".into(),
-                (None, false) => UNDETERMINED_ERROR.into(),
-            };
-            let bound = if p.at_bound { "  (at its bound)" } else { "" };
-            let interval = p.interval.as_ref().map_or(String::new(), |iv| {
-                let open = |l: &Limit| if l.is_found() { "" } else { " (open)" };
-                format!(
-                    "  [{}{}, {}{}] ({} σ profile likelihood)",
-                    decimals(iv.lower.value(), 6),
-                    open(&iv.lower),
-                    decimals(iv.upper.value(), 6),
-                    open(&iv.upper),
-                    iv.sigmas
-                )
-            });
-            out!(
-                "  {:<26} {:>12} {se}{bound}{interval}",
-                p.name,
-                decimals(p.value, 6)
-            );
+            print_parameter(p)?;
         }
         if let Some(p) = r.p_value {
             out!("  χ² p-value {p:.3e}");

@@ -415,27 +415,27 @@ fn data_files(
         .collect()
 }
 
-/// A group's data files and study files (as `fits/NAME/` will hold them), its studies built
-/// from them, and every fit.
-fn fit_group(
+/// A group's study files (under `dir`: each bed's fitted heights and the studies) and the
+/// studies read from them: ε free, ε fixed at the truth, with the side wall, and on the thermal
+/// temperature with the wall and two temperatures.
+struct GroupStudies {
+    dir: PathBuf,
+    fit_files: Vec<(String, String)>,
+    free: Study,
+    fixed: Study,
+    wall: Result<Study, String>,
+    two: Option<Result<Study, String>>,
+}
+
+fn group_studies(
     g: &GroupSpec,
-    beds: Vec<SimBed>,
+    beds: &[SimBed],
+    fitted: &[Vec<usize>],
     spec: &ReportSpec,
     observable: Observable,
-    predicted: Option<&Predictions>,
-) -> Result<(Group, Predictions), CompareError> {
+) -> Result<GroupStudies, CompareError> {
     let truth = beds[0].restitution;
-    if beds.iter().any(|b| b.restitution != truth) {
-        return Err(CompareError::Input(format!(
-            "group `{}`: its beds share one fitted ε, so they must have the same true ε",
-            g.name
-        )));
-    }
-    let fitted: Vec<Vec<usize>> = beds
-        .iter()
-        .map(|b| b.fitted_bins(spec.knudsen_max))
-        .collect();
-    let mut fit_files = data_files(&beds, &fitted, spec.knudsen_max)?;
+    let mut fit_files = data_files(beds, fitted, spec.knudsen_max)?;
     // the studies are read from the texts `fits/NAME/` will hold, so that `granhydro fit` on
     // those files fits exactly these data
     let dir = match observable {
@@ -457,11 +457,11 @@ fn fit_group(
         })
         .map_err(|e| CompareError::Input(e.to_string()))
     };
-    let free_text = study_text(&g.name, &beds, spec.start_restitution, true, observable);
-    let fixed_text = study_text(&g.name, &beds, truth, false, observable);
+    let free_text = study_text(&g.name, beds, spec.start_restitution, true, observable);
+    let fixed_text = study_text(&g.name, beds, truth, false, observable);
     let free = load(&free_text, "study.toml")?;
     let fixed = load(&fixed_text, "study-fixed.toml")?;
-    let wall_text = side_wall_toml(&beds).map(|sinks| free_text.clone() + &sinks);
+    let wall_text = side_wall_toml(beds).map(|sinks| free_text.clone() + &sinks);
     let wall = wall_text
         .as_ref()
         .map_err(Clone::clone)
@@ -483,6 +483,44 @@ fn fit_group(
             .and_then(Result::ok)
             .map(|text| ("study-two.toml".into(), text)),
     );
+    Ok(GroupStudies {
+        dir,
+        fit_files,
+        free,
+        fixed,
+        wall,
+        two,
+    })
+}
+
+/// A group's data files and study files (as `fits/NAME/` will hold them), its studies built
+/// from them, and every fit.
+fn fit_group(
+    g: &GroupSpec,
+    beds: Vec<SimBed>,
+    spec: &ReportSpec,
+    observable: Observable,
+    predicted: Option<&Predictions>,
+) -> Result<(Group, Predictions), CompareError> {
+    let truth = beds[0].restitution;
+    if beds.iter().any(|b| b.restitution != truth) {
+        return Err(CompareError::Input(format!(
+            "group `{}`: its beds share one fitted ε, so they must have the same true ε",
+            g.name
+        )));
+    }
+    let fitted: Vec<Vec<usize>> = beds
+        .iter()
+        .map(|b| b.fitted_bins(spec.knudsen_max))
+        .collect();
+    let GroupStudies {
+        dir,
+        fit_files,
+        free,
+        fixed,
+        wall,
+        two,
+    } = group_studies(g, &beds, &fitted, spec, observable)?;
     let fits_free = fit::fit_closures(&free, &spec.closures);
     let fits_fixed = fit::fit_closures(&fixed, &spec.closures);
     let fits_wall = wall.map(|study| fit::fit_closures(&study, &spec.closures));
