@@ -186,8 +186,8 @@ fn eval(args: EvalArgs) -> Result<(), CliError> {
             out!(
                 "{} at n* = {}, T* = {} (dimensionless, m = d = g = 1)",
                 granhydro_closures::describe(closure.as_ref()),
-                args.density,
-                args.temperature
+                granhydro_text::short_number(args.density),
+                granhydro_text::short_number(args.temperature)
             );
             out!("  f      = p/(nT)                 {:>24.16e}", c.f);
             out!("  df/dn*                          {:>24.16e}", c.dfdn);

@@ -165,7 +165,10 @@ fn main() -> ExitCode {
     match result.and_then(|()| error::flush_stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            warn!("error: {}", error::printable(&e.to_string()));
+            warn!(
+                "error: {}",
+                error::printable(&granhydro_text::did_you_mean(&e.to_string()))
+            );
             ExitCode::from(e.exit_code())
         }
     }

@@ -352,3 +352,48 @@ fn a_propagator_needs_two_q_values_per_slice() {
     assert!(err.contains("single distinct q value"), "{err}");
     assert!(!out.exists());
 }
+
+/// Issue 31, item 13: a displacement time or grain diameter far outside any NMR experiment is
+/// refused (exit 2, the valid range named) instead of printing T* = 0.0000, and a closure's
+/// state prints tiny numbers short.
+#[test]
+fn absurd_nmr_scales_are_refused_and_tiny_states_print_short() {
+    let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
+    for (flag, value) in [("--dt-ms", "1e308"), ("--grain-diameter-mm", "1e-320")] {
+        let mut args = vec![
+            "nmr",
+            "reduce",
+            qspace,
+            "--dt-ms",
+            "1.38",
+            "--grain-diameter-mm",
+            "1.84",
+        ];
+        let at = args.iter().position(|a| *a == flag).unwrap();
+        args[at + 1] = value;
+        let (code, _, err) = granhydro(&args);
+        assert!(
+            code == 2 && err.contains(flag.trim_start_matches("--")),
+            "{err}"
+        );
+        assert!(err.contains("in [1e-"), "{err}");
+    }
+    let (code, out, err) = granhydro(&[
+        "closure",
+        "eval",
+        "--closure",
+        "lun",
+        "--restitution",
+        "0.9",
+        "--density",
+        "0.5",
+        "--temperature",
+        "1e-320",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let title = out.lines().next().unwrap();
+    assert!(
+        title.contains("T* = 1e-320") && title.len() < 200,
+        "{title}"
+    );
+}

@@ -540,3 +540,27 @@ fn a_json_scene_with_a_byte_order_mark_is_read() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("bottom temperature"), "{out}");
 }
+
+/// Issue 31, item 13: an unknown key or name in a settings file gets the nearest valid one.
+#[test]
+fn an_unknown_key_is_answered_with_the_nearest_valid_one() {
+    for (text, near) in [
+        (
+            "closure = { type = \"lun\", restitutio = 0.9 }\narea_density = 3.0\nheat_input = 3.0\n",
+            "did you mean `restitution`?",
+        ),
+        (
+            "closure = { type = \"lun\", restitution = 0.9 }\narea_densty = 3.0\nheat_input = 3.0\n",
+            "did you mean `area_density`?",
+        ),
+        (
+            "closure = { type = \"garzo-duffy\", restitution = 0.9 }\narea_density = 3.0\n\
+             heat_input = 3.0\n",
+            "did you mean `garzo-dufty`?",
+        ),
+    ] {
+        let path = temp_path("typo.toml");
+        std::fs::write(&path, text).unwrap();
+        refused(&["solve", path.to_str().unwrap()], &[near]);
+    }
+}

@@ -19,17 +19,8 @@ use std::fmt::Debug;
 /// A temperature model: the steady equations' temperature fields and their solver.
 #[typetag::serde(tag = "type")]
 pub trait TemperatureModel: Debug + Send + Sync {
-    /// The bed's profile with `closure` and `sinks`.
-    fn solve(
-        &self,
-        closure: &dyn Closure,
-        sinks: &Sinks,
-        bed: &Bed,
-        options: &ProfileOptions,
-    ) -> Result<ModelProfile, ProfileError>;
-
-    /// [`TemperatureModel::solve`] warm-started from `near`, a solution of a nearby bed (a fit's
-    /// previous step); a model that cannot use it solves from scratch, which is the default.
+    /// The bed's profile with `closure` and `sinks`, warm-started from `near` where given: a
+    /// solution of a nearby bed (a fit's previous step), which a model may ignore.
     fn solve_near(
         &self,
         closure: &dyn Closure,
@@ -37,9 +28,17 @@ pub trait TemperatureModel: Debug + Send + Sync {
         bed: &Bed,
         options: &ProfileOptions,
         near: Option<Near<'_>>,
+    ) -> Result<ModelProfile, ProfileError>;
+
+    /// The bed's profile with `closure` and `sinks`, from scratch.
+    fn solve(
+        &self,
+        closure: &dyn Closure,
+        sinks: &Sinks,
+        bed: &Bed,
+        options: &ProfileOptions,
     ) -> Result<ModelProfile, ProfileError> {
-        let _ = near;
-        self.solve(closure, sinks, bed, options)
+        self.solve_near(closure, sinks, bed, options, None)
     }
 
     /// Checks the model's own parameters.
@@ -218,16 +217,6 @@ pub struct OneTemperature {}
 
 #[typetag::serde(name = "one-temperature")]
 impl TemperatureModel for OneTemperature {
-    fn solve(
-        &self,
-        closure: &dyn Closure,
-        sinks: &Sinks,
-        bed: &Bed,
-        options: &ProfileOptions,
-    ) -> Result<ModelProfile, ProfileError> {
-        self.solve_near(closure, sinks, bed, options, None)
-    }
-
     /// Warm-started from a root hint or a one-temperature profile's root.
     fn solve_near(
         &self,
@@ -261,16 +250,6 @@ impl TemperatureModel for OneTemperature {
 
 #[typetag::serde(name = "two-temperature")]
 impl TemperatureModel for TwoTemperatureOptions {
-    fn solve(
-        &self,
-        closure: &dyn Closure,
-        sinks: &Sinks,
-        bed: &Bed,
-        options: &ProfileOptions,
-    ) -> Result<ModelProfile, ProfileError> {
-        self.solve_near(closure, sinks, bed, options, None)
-    }
-
     /// A heat-input bed warm-started from a two-temperature profile (its mesh stretched onto
     /// this column; from the one-temperature guess where that fails); a floor condition is
     /// solved from scratch.

@@ -58,7 +58,8 @@ impl From<&str> for Field {
 
 /// An `InputError` with a message alone (kind `input`).
 pub fn input(message: impl std::fmt::Display) -> PyErr {
-    raise(true, message.to_string(), "input", Vec::new())
+    let message = granhydro_text::did_you_mean(&message.to_string());
+    raise(true, message, "input", Vec::new())
 }
 
 /// An exception of `input`'s class or else `SolveError`, with `kind` and `fields` set.

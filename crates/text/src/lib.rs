@@ -56,6 +56,54 @@ pub fn decimals(x: f64, places: usize) -> String {
     }
 }
 
+/// `message` with a suggestion after each serde complaint about an unknown name ("unknown
+/// field `restitutio`, expected one of `a`, `b`" or "unknown variant ..."): the valid name
+/// nearest to the one given, "; did you mean `restitution`?", where one lies within a third of
+/// its length in edits (Levenshtein distance, at least 2). Lines without such a complaint, or
+/// without a near name, are left as they are.
+pub fn did_you_mean(message: &str) -> String {
+    message
+        .split('\n')
+        .map(|line| match suggestion(line) {
+            Some(best) => format!("{line}; did you mean `{best}`?"),
+            None => line.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The nearest valid name of a line's "unknown field/variant `X`, expected ..." complaint.
+fn suggestion(line: &str) -> Option<&str> {
+    let at = line
+        .find("unknown field `")
+        .or_else(|| line.find("unknown variant `"))?;
+    let rest = &line[at..];
+    let given = rest.split('`').nth(1)?;
+    let valid = &rest[rest.find("expected")?..];
+    let names = valid.split('`').skip(1).step_by(2);
+    let (best, distance) = names
+        .map(|name| (name, edit_distance(given, name)))
+        .min_by_key(|&(_, d)| d)?;
+    let allowed = (given.chars().count() / 3).max(2);
+    (distance > 0 && distance <= allowed).then_some(best)
+}
+
+/// The Levenshtein distance of two strings, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitute = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitute.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +144,24 @@ mod tests {
             assert!(s.len() <= 16, "{s}");
             assert!(s.parse::<f64>().unwrap() > 0.0, "{s}");
         }
+    }
+
+    #[test]
+    fn an_unknown_name_gets_the_nearest_valid_one() {
+        let m = "unknown field `restitutio`, expected `restitution` or `pair_correlation`";
+        assert!(did_you_mean(m).ends_with("; did you mean `restitution`?"));
+        let m = "at line 2\nunknown field `area_densty`, expected one of `name`, `area_density`";
+        assert_eq!(
+            did_you_mean(m),
+            "at line 2\nunknown field `area_densty`, expected one of `name`, `area_density`; \
+             did you mean `area_density`?"
+        );
+        let m = "unknown variant `garzo-duffy`, expected one of `lun`, `garzo-dufty`";
+        assert!(did_you_mean(m).ends_with("did you mean `garzo-dufty`?"));
+        // nothing near: left as it is
+        let m = "unknown field `colour`, expected one of `name`, `closure`";
+        assert_eq!(did_you_mean(m), m);
+        assert_eq!(did_you_mean("no such complaint"), "no such complaint");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 }
