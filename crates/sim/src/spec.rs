@@ -473,6 +473,26 @@ fn bin_width(x: f64) -> Result<f64, SpecError> {
     }
 }
 
+/// The grain diameters a bed spec takes, mm: from 1 µm to 1 m.
+pub const GRAIN_DIAMETER_MM_RANGE: (f64, f64) = (1e-3, 1e3);
+
+/// The floor frequencies a bed spec takes, Hz.
+pub const FREQUENCY_HZ_RANGE: (f64, f64) = (1e-3, 1e5);
+
+/// The floor accelerations Γ = Aω²/g a bed spec takes: vibrated-bed experiments reach a few tens;
+/// far beyond, a grain thrown off the floor climbs ~Γ² d per cycle and a run's time and memory
+/// grow without bound.
+pub const GAMMA_RANGE: (f64, f64) = (1e-6, 100.0);
+
+/// A value in [lo, hi] (`{x:e}` quotes the ends short and exact).
+fn within(field: &'static str, x: f64, (lo, hi): (f64, f64)) -> Result<f64, SpecError> {
+    if (lo..=hi).contains(&x) {
+        Ok(x)
+    } else {
+        Err(invalid(field, x, &format!("in [{lo:e}, {hi:e}]")))
+    }
+}
+
 /// A finite value ≥ 0.
 fn non_negative(field: &'static str, x: f64) -> Result<f64, SpecError> {
     if x.is_finite() && x >= 0.0 {
@@ -691,13 +711,14 @@ impl SimSpec {
         floor: &FloorSpec,
         eps: f64,
     ) -> Result<Config, SpecError> {
-        let d_mm = positive(
+        let d_mm = within(
             "grain_diameter_mm",
             required(
                 "grain_diameter_mm",
                 self.grain_diameter_mm,
                 "the grain diameter in mm",
             )?,
+            GRAIN_DIAMETER_MM_RANGE,
         )?;
         let mass_mg = self
             .grain_mass_mg
@@ -812,13 +833,14 @@ fn floor_waveform(floor: &FloorSpec, units: &SiUnits) -> Result<Waveform, SpecEr
         unused("floor.amplitude_mm", &floor.amplitude_mm, context)?;
         return Ok(Waveform::Static);
     }
-    let f = positive(
+    let f = within(
         "floor.frequency_hz",
         required(
             "floor.frequency_hz",
             floor.frequency_hz,
             "the frequency in Hz",
         )?,
+        FREQUENCY_HZ_RANGE,
     )?;
     let w = TAU * f * units.time_s;
     let amplitude = match (floor.gamma, floor.amplitude_mm) {
@@ -828,7 +850,7 @@ fn floor_waveform(floor: &FloorSpec, units: &SiUnits) -> Result<Waveform, SpecEr
                 second: "floor.amplitude_mm",
             });
         }
-        (Some(gamma), None) => positive("floor.gamma", gamma)? / (w * w),
+        (Some(gamma), None) => within("floor.gamma", gamma, GAMMA_RANGE)? / (w * w),
         (None, Some(a)) => positive("floor.amplitude_mm", a)? / units.length_mm,
         (None, None) => {
             return Err(SpecError::Missing {

@@ -16,7 +16,7 @@ fn specs_with_errors_are_rejected_with_the_field_named() {
             .and_then(|s| s.validate())
             .is_ok()
     );
-    let cases: [(&str, &str, &str); 9] = [
+    let cases: [(&str, &str, &str); 12] = [
         ("restitution = 0.87", "restitution = -1.0", "restitution"),
         (
             "restitution = 0.9\n",
@@ -31,6 +31,18 @@ fn specs_with_errors_are_rejected_with_the_field_named() {
         // issue 31, item 9: bins are held up to the highest grain, so their width is bounded
         ("[run]", "[run]\nbin_width = 1e-12", "run.bin_width"),
         ("[run]", "[run]\nbin_width = 1e6", "in [0.01, 100]"),
+        // issue 31, items 10 and 13: the drive and the grain in physical ranges, named
+        ("gamma = 15.0", "gamma = 1e4", "floor.gamma"),
+        (
+            "frequency_hz = 50.0",
+            "frequency_hz = 1e308",
+            "floor.frequency_hz",
+        ),
+        (
+            "grain_diameter_mm = 1.84",
+            "grain_diameter_mm = 1e-320",
+            "grain_diameter_mm",
+        ),
     ];
     for (from, to, named) in cases {
         let mut text = base.replace(from, to);
