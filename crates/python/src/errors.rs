@@ -58,12 +58,13 @@ impl From<&str> for Field {
 
 /// An `InputError` with a message alone (kind `input`).
 pub fn input(message: impl std::fmt::Display) -> PyErr {
-    let message = granhydro_text::did_you_mean(&message.to_string());
-    raise(true, message, "input", Vec::new())
+    raise(true, message.to_string(), "input", Vec::new())
 }
 
 /// An exception of `input`'s class or else `SolveError`, with `kind` and `fields` set.
 fn raise(is_input: bool, message: String, kind: &str, fields: Vec<(&str, Field)>) -> PyErr {
+    // an unknown key or name gets the nearest valid one
+    let message = granhydro_text::did_you_mean(&message);
     Python::attach(|py| {
         let err = if is_input {
             InputError::new_err(message)

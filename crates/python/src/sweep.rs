@@ -256,10 +256,30 @@ impl PySweep {
     #[pyo3(signature = (beds=None, threads=None))]
     fn run<'py>(
         slf: &Bound<'py, Self>,
-        beds: Option<Vec<usize>>,
-        threads: Option<usize>,
+        beds: Option<Vec<i64>>,
+        threads: Option<i64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let py = slf.py();
+        // indices as Python gives them (a negative one is an InputError, not an OverflowError)
+        let total = slf.get().inner.len();
+        let beds = beds
+            .map(|list| {
+                list.into_iter()
+                    .map(|b| {
+                        usize::try_from(b).map_err(|_| {
+                            input(format!(
+                                "bed {b} is not in the sweep: give indices 0 ≤ bed < {total}"
+                            ))
+                        })
+                    })
+                    .collect::<PyResult<Vec<usize>>>()
+            })
+            .transpose()?;
+        let threads = threads
+            .map(|k| {
+                usize::try_from(k).map_err(|_| input("threads must be ≥ 1 (or None for all cores)"))
+            })
+            .transpose()?;
         let raw = slf.get().run_raw(py, beds, threads)?;
         py.import("granhydro")?
             .getattr("SweepResult")?

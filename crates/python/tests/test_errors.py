@@ -74,6 +74,16 @@ def test_sweep_and_fit_setup_errors(tmp_path):
     with pytest.raises(gh.InputError) as err:
         gh.Sweep(scene=scene, axes={"heat_input": {"log": [-1.0, 10.0], "points": 3}})
     assert err.value.kind == "field"
+    # issue 31, item 17: a negative bed or thread count is an InputError, not an OverflowError
+    s = gh.Sweep(scene=scene, axes={"heat_input": [1.0, 2.0]})
+    with pytest.raises(gh.InputError, match="bed -1 is not in the sweep"):
+        s.run([-1])
+    with pytest.raises(gh.InputError, match="threads must be"):
+        s.run(threads=-2)
+    # issue 31, item 13: a typo gets the nearest valid key
+    with pytest.raises(gh.InputError, match="did you mean `area_density`"):
+        gh.solve({"closure": {"type": "lun", "restitution": 0.9}, "area_densty": 1.0,
+                  "heat_input": 1.0})
     with pytest.raises(gh.InputError):
         gh.Dataset("d", z=[1.0, 2.0], n=[0.1], T=[1.0, 1.0], area_density=1.0, heat_input=1.0)
     with pytest.raises(gh.InputError, match="error bar must be > 0"):
