@@ -334,6 +334,16 @@ fn nmr_reduce(a: ReduceArgs) -> Result<(), CliError> {
                 ("T_err", r.temperature_err.unwrap_or(0.0)),
             ],
         )?;
+        // a width that gives T* = 0 has underflowed: (Δu_rms/Δt)² is below the smallest double
+        if r.temperature == Some(0.0) && r.du_rms_mm > 0.0 {
+            return Err(CliError::Input(format!(
+                "nmr reduce: --dt-ms {} --grain-diameter-mm {} give T* = (Δu_rms/Δt)²/(g d) below \
+                 the smallest number (Δu_rms = {} mm): give values of realistic magnitude",
+                short_number(a.dt_ms.unwrap_or(0.0)),
+                short_number(a.grain_diameter_mm.unwrap_or(0.0)),
+                short_number(r.du_rms_mm)
+            )));
+        }
         rows.push(r);
     }
     if let Some(path) = &a.output {

@@ -353,30 +353,29 @@ fn a_propagator_needs_two_q_values_per_slice() {
     assert!(!out.exists());
 }
 
-/// Issue 31, item 13: a displacement time or grain diameter far outside any NMR experiment is
-/// refused (exit 2, the valid range named) instead of printing T* = 0.0000, and a closure's
-/// state prints tiny numbers short.
+/// Issue 31, item 13: a displacement time whose T* = (Δu_rms/Δt)²/(g d) underflows (Δt =
+/// 1e308 ms) is refused (exit 2, the arguments named) instead of printing T* = 0.0000, one whose
+/// T* overflows (a grain diameter of 1e-320 mm) too, and a closure's state prints tiny numbers
+/// short.
 #[test]
 fn absurd_nmr_scales_are_refused_and_tiny_states_print_short() {
     let qspace = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/nmr/qspace.csv");
-    for (flag, value) in [("--dt-ms", "1e308"), ("--grain-diameter-mm", "1e-320")] {
-        let mut args = vec![
+    for (dt, d, why) in [
+        ("1e308", "1.84", "below the smallest number"),
+        ("1.38", "1e-320", "not a finite number"),
+    ] {
+        let args = [
             "nmr",
             "reduce",
             qspace,
             "--dt-ms",
-            "1.38",
+            dt,
             "--grain-diameter-mm",
-            "1.84",
+            d,
         ];
-        let at = args.iter().position(|a| *a == flag).unwrap();
-        args[at + 1] = value;
-        let (code, _, err) = granhydro(&args);
-        assert!(
-            code == 2 && err.contains(flag.trim_start_matches("--")),
-            "{err}"
-        );
-        assert!(err.contains("in [1e-"), "{err}");
+        let (code, out, err) = granhydro(&args);
+        assert!(code == 2 && err.contains(why), "{err}");
+        assert!(!out.contains("0.0000"), "{out}");
     }
     let (code, out, err) = granhydro(&[
         "closure",

@@ -367,14 +367,7 @@ fn extreme_arguments_give_a_named_error_not_infinity() {
     for args in cases {
         let (code, out, err) = granhydro(args);
         assert_eq!(code, 2, "{args:?}: {out}{err}");
-        // nmr's displacement time is refused by its range before anything is computed
-        // (issue 31, item 13); the others by the first non-finite result
-        let named = if args[0] == "nmr" {
-            "dt-ms = 1e-300: must be in [1e-6, 1e4] ms"
-        } else {
-            "not a finite number"
-        };
-        assert!(err.contains(named), "{args:?}: {err}");
+        assert!(err.contains("not a finite number"), "{args:?}: {err}");
         assert!(
             !out.contains("inf") && !out.contains("NaN"),
             "{args:?}: {out}"

@@ -324,38 +324,14 @@ fn check_reduce_options(
             expected: "1 to 4 (terms up to q^(2 order))".into(),
         }));
     }
-    // an NMR displacement time is milliseconds, a grain millimetres: far beyond, T* =
-    // (Δu_rms/Δt)²/(g d) underflows or overflows to a number that means nothing
-    let bounded = |name: &'static str, value: f64, (lo, hi): (f64, f64), expected: &'static str| {
-        if (lo..=hi).contains(&value) {
-            Ok(())
-        } else {
-            Err(ReduceError::Input(InvalidInput {
-                name,
-                value,
-                expected: expected.into(),
-            }))
-        }
-    };
     if let Some(dt) = dt_ms {
-        bounded(
-            "dt-ms",
-            dt,
-            DT_MS_RANGE,
-            "in [1e-6, 1e4] ms (the propagator's displacement time)",
-        )?;
+        positive("dt-ms", dt)?;
     }
     if let Some(d) = grain_diameter_mm {
-        bounded("grain-diameter-mm", d, GRAIN_MM_RANGE, "in [1e-3, 1e3] mm")?;
+        positive("grain-diameter-mm", d)?;
     }
     Ok(())
 }
-
-/// The displacement times Δt [`reduce_slice`] takes, ms (the study's is 1.38).
-pub const DT_MS_RANGE: (f64, f64) = (1e-6, 1e4);
-
-/// The grain diameters [`reduce_slice`] takes, mm (the study's is 1.84).
-pub const GRAIN_MM_RANGE: (f64, f64) = (1e-3, 1e3);
 
 /// A slice's reduction from its fitted c0 > 0 and c1 < 0 (with their covariance `cov`, c0
 /// first): the density n = c0, the RMS displacement Δu_rms = (-2 c1/c0)^{1/2} in mm and, with

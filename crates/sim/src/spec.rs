@@ -489,7 +489,11 @@ fn within(field: &'static str, x: f64, (lo, hi): (f64, f64)) -> Result<f64, Spec
     if (lo..=hi).contains(&x) {
         Ok(x)
     } else {
-        Err(invalid(field, x, &format!("in [{lo:e}, {hi:e}]")))
+        Err(invalid(
+            field,
+            x,
+            &format!("finite and in [{lo:e}, {hi:e}]"),
+        ))
     }
 }
 
