@@ -39,7 +39,7 @@ pub fn two_temperature_csv(points: &[TwoTemperaturePoint]) -> String {
 
 /// `count` points evenly spaced from the floor to `z_max` (held at the resolved top above it).
 fn sample(p: &TwoTemperatureProfile, count: usize, z_max: f64) -> Vec<TwoTemperaturePoint> {
-    let top = p.points().last().map_or(0.0, |q| q.height);
+    let top = p.summary.resolved_top_height;
     (0..count)
         .filter_map(|i| {
             let z = z_max * i as f64 / (count.max(2) - 1) as f64;
@@ -108,22 +108,19 @@ fn text_summary(scene: &Scene, p: &TwoTemperatureProfile, seconds: f64) -> Strin
             decimals(floor.vertical_temperature / floor.horizontal_temperature, 4)
         ),
     );
-    let peak = p
-        .points()
-        .iter()
-        .max_by(|a, b| a.density.total_cmp(&b.density))
-        .copied()
-        .unwrap_or(floor);
+    let summary = &p.summary;
     out += &line(
         "peak density",
         format!(
             "{} at z* = {}",
-            decimals(peak.density, 6),
-            decimals(peak.height, 4)
+            decimals(summary.peak_density, 6),
+            decimals(summary.peak_height, 4)
         ),
     );
-    let top = p.points().last().copied().unwrap_or(floor);
-    out += &line("resolved up to z*", decimals(top.height, 4));
+    out += &line(
+        "resolved up to z*",
+        decimals(summary.resolved_top_height, 4),
+    );
     out += &line(
         "work",
         format!(
@@ -147,7 +144,7 @@ fn json_summary(p: &TwoTemperatureProfile, seconds: f64) -> serde_json::Value {
         "bottom_density": floor.density,
         "bottom_vertical_temperature": floor.vertical_temperature,
         "bottom_horizontal_temperature": floor.horizontal_temperature,
-        "resolved_top_height": p.points().last().map(|q| q.height),
+        "resolved_top_height": p.summary.resolved_top_height,
         "mesh_points": p.points().len(),
         "stats": {
             "newton_iterations": p.stats.newton_iterations,

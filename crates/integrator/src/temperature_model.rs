@@ -184,24 +184,25 @@ fn two_state(p: crate::TwoTemperaturePoint) -> ColumnState {
     }
 }
 
+impl ModelProfile {
+    /// The solved profile seen by height, whichever model solved it.
+    fn by_height(&self) -> &dyn HeightProfile {
+        match self {
+            ModelProfile::One(p) => p,
+            ModelProfile::Two(p) => p,
+        }
+    }
+}
+
 impl HeightProfile for ModelProfile {
     fn resolved_top_height(&self) -> f64 {
-        match self {
-            ModelProfile::One(p) => p.resolved_top_height(),
-            ModelProfile::Two(p) => HeightProfile::resolved_top_height(p),
-        }
+        self.by_height().resolved_top_height()
     }
     fn state_at(&self, z: f64) -> Option<ColumnState> {
-        match self {
-            ModelProfile::One(p) => p.state_at(z),
-            ModelProfile::Two(p) => p.state_at(z),
-        }
+        self.by_height().state_at(z)
     }
     fn state_below_floor(&self, z: f64) -> Option<ColumnState> {
-        match self {
-            ModelProfile::One(p) => p.state_below_floor(z),
-            ModelProfile::Two(p) => p.state_below_floor(z),
-        }
+        self.by_height().state_below_floor(z)
     }
 }
 
