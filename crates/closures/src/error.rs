@@ -99,6 +99,18 @@ pub enum ClosureError {
         /// Its parameters, comma-separated.
         valid: String,
     },
+    /// A closure specification lacks a parameter that has no default (e.g. the restitution of a
+    /// theory of inelastic grains).
+    #[error(
+        "closure `{closure}` needs `{parameter}` (it has no default), e.g. \
+         {{ type = \"{closure}\", {parameter} = ... }}"
+    )]
+    MissingParameter {
+        /// Registry name of the closure.
+        closure: String,
+        /// The parameter that must be given.
+        parameter: String,
+    },
     /// A closure specification (TOML/JSON) could not be read.
     #[error("invalid closure specification: {0}")]
     Spec(String),

@@ -163,10 +163,23 @@ fn locate_unknown_key(spec: &str, e: toml::de::Error) -> String {
 /// A closure from its JSON value (`{"type": name, ...parameters}`); an unknown name gives an
 /// error listing the registered names.
 fn from_value(name: &str, spec: Map<String, Value>) -> Result<Box<dyn Closure>, ClosureError> {
+    // the one range every theory shares, refused as itself rather than as a parse error
+    if let Some(e) = spec.get("restitution").and_then(Value::as_f64) {
+        crate::Restitution::new(e)?;
+    }
     serde_json::from_value(Value::Object(spec)).map_err(|e| {
         let msg = e.to_string();
         let unknown = format!("unknown variant `{name}`");
-        if msg.starts_with(&unknown) {
+        let missing = msg
+            .strip_prefix("missing field `")
+            .and_then(|rest| rest.split_once('`'))
+            .map(|(parameter, _)| parameter.to_owned());
+        if let Some(parameter) = missing {
+            ClosureError::MissingParameter {
+                closure: name.to_owned(),
+                parameter,
+            }
+        } else if msg.starts_with(&unknown) {
             ClosureError::Spec(msg.replacen(&unknown, &format!("unknown closure `{name}`"), 1))
         } else {
             spec_error(msg)

@@ -560,3 +560,25 @@ fn contact_gives_chi_and_its_derivative_in_one_call() {
         }
     }
 }
+
+#[test]
+fn a_missing_parameter_and_a_bad_restitution_are_refused_as_such() {
+    // issue 31, item 17: "invalid closure specification: missing field `restitution`", and a
+    // restitution of 1.5 refused as a parse error rather than as the range it leaves
+    let err =
+        granhydro_closures::closure_from_parameters("garzo-dufty", Default::default()).unwrap_err();
+    assert!(
+        matches!(&err, ClosureError::MissingParameter { closure, parameter }
+            if closure == "garzo-dufty" && parameter == "restitution"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("needs `restitution`"), "{err}");
+    let mut spec = serde_json::Map::new();
+    spec.insert("restitution".into(), 1.5.into());
+    let err = granhydro_closures::closure_from_parameters("lun", spec).unwrap_err();
+    assert_eq!(err, ClosureError::InvalidRestitution(1.5));
+    // a theory with a default needs nothing
+    let enskog =
+        granhydro_closures::closure_from_parameters("elastic-enskog", Default::default()).unwrap();
+    assert_eq!(enskog.restitution(), 1.0);
+}
