@@ -100,6 +100,17 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.output {
         write_outputs(dir, &results, &summary)?;
     }
+    if let Some(p) = results.profiles.as_ref().filter(|p| p.fraction_above > 0.0) {
+        eprintln!(
+            "warning: {} of the grain-samples lay above the highest of the {} height bins \
+             ({} d up) and are left out of the profiles",
+            granhydro_text::short_number(p.fraction_above),
+            granhydro_sim::observe::MAX_HEIGHT_BINS,
+            granhydro_text::short_number(
+                p.bin_width * granhydro_sim::observe::MAX_HEIGHT_BINS as f64
+            )
+        );
+    }
     match args.format {
         Format::Json => out!("{summary}"),
         Format::Text => print_text(&results)?,
@@ -304,6 +315,10 @@ fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError
     }
     if let Some(g) = &s.gas {
         v["gas"] = serde_json::to_value(g).map_err(|e| CliError::Numerical(e.to_string()))?;
+    }
+    if let Some(p) = &r.profiles {
+        // 0 unless grains flew above the highest height bin (granhydro_sim::observe::MAX_HEIGHT_BINS)
+        v["profile_fraction_above"] = p.fraction_above.into();
     }
     if let Some(ph) = &r.phases {
         let harmonic = ph.com_harmonic();

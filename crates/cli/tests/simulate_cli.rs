@@ -305,3 +305,38 @@ fn trajectories_read_back_as_extended_xyz() {
     let (code, _, err) = granhydro(&["simulate", &spec, "--trajectory", "x.xyz"]);
     assert_eq!(code, 2, "{err}");
 }
+
+/// Issue 31, item 10: at a hard drive grains fly far up and the height bins followed the
+/// highest one, in every block (at Γ = 1e4: 598 MB after 1.2 s). Γ is at most 100 now, and the
+/// bins stop at `MAX_HEIGHT_BINS` (82 d of 0.01 d bins): the grains above are counted in
+/// `profile_fraction_above` and named in a warning, the profile ends at the last bin.
+#[test]
+fn a_hard_drive_keeps_its_profiles_within_the_bin_bound() {
+    let text = BED
+        .replace("gamma = 15.0", "gamma = 100.0")
+        .replace("warmup_s = 0.5", "warmup_s = 0.1")
+        .replace("duration_s = 2.0", "duration_s = 0.5")
+        .replace("bin_width = 0.27", "bin_width = 0.01");
+    let spec = spec_file("hard.toml", &text);
+    let out = temp_path("hard-out");
+    let out_s = out.to_string_lossy().into_owned();
+    let (code, stdout, err) =
+        granhydro(&["simulate", &spec, "--output", &out_s, "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let above = v["profile_fraction_above"].as_f64().unwrap();
+    assert!(above > 0.0 && above < 1.0, "{v}");
+    assert!(
+        err.contains("above the highest of the 8192 height bins"),
+        "{err}"
+    );
+    let profile = std::fs::read_to_string(out.join("profile.csv")).unwrap();
+    assert!(profile.lines().count() <= 1 + 8192);
+    let too_hard = spec_file(
+        "too-hard.toml",
+        &text.replace("gamma = 100.0", "gamma = 1e4"),
+    );
+    let (code, _, err) = granhydro(&["simulate", &too_hard]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("gamma"), "{err}");
+}

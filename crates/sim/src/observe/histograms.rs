@@ -80,7 +80,9 @@ impl HistogramSums {
 
     /// Adds one grain-sample at height z with velocity v.
     pub fn add(&mut self, z: f64, v: [f64; 3]) {
-        let k = ((z - self.z_base) / self.slice_width).floor().max(0.0) as usize;
+        let Some(k) = super::height_bin(z, self.z_base, self.slice_width) else {
+            return;
+        };
         if self.slices.len() <= k {
             let empty = SliceCounts {
                 grain_samples: 0,

@@ -20,6 +20,21 @@ pub use phases::{PhaseCell, PhaseProfiles, ThermalBin};
 pub use profiles::Profiles;
 pub use wall::WallProfile;
 
+/// The most height bins (or slices) a height-resolved observable keeps: a grain centred above
+/// the last is left out of those sums (the profiles count it, [`Profiles::fraction_above`]), so
+/// that their memory (blocks × bins × the entries of a bin) stays bounded however far a hard
+/// drive throws a grain (at Γ = 1e4 the bins followed the highest grain: 598 MB after 1.2 s
+/// simulated). 8192 bins of the default 0.27 d reach 2212 d above the floor, of the finest
+/// 0.01 d 82 d.
+pub const MAX_HEIGHT_BINS: usize = 8192;
+
+/// The bin of a grain centred at height z among bins of `width` from `base` (the lowest bin
+/// also holds whatever lies below it), or None above the last of [`MAX_HEIGHT_BINS`].
+pub fn height_bin(z: f64, base: f64, width: f64) -> Option<usize> {
+    let k = ((z - base) / width).floor().max(0.0);
+    (k < MAX_HEIGHT_BINS as f64).then_some(k as usize)
+}
+
 /// Collision sums over the measuring window (per unit grain mass; internal units).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Tally {

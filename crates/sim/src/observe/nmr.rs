@@ -95,7 +95,9 @@ impl NmrSums {
             let stride = self.stride();
             let (q_step, q_points) = (self.q_step, self.q_points);
             for (r0, r1) in start.iter().zip(&positions) {
-                let k = ((r0[2] - self.z_base) / self.slice_width).floor().max(0.0) as usize;
+                let Some(k) = super::height_bin(r0[2], self.z_base, self.slice_width) else {
+                    continue;
+                };
                 let slot = self.sums.slot(t, stride * (k + 1));
                 let s = &mut slot[stride * k..stride * (k + 1)];
                 let d = [r1[0] - r0[0], r1[1] - r0[1], r1[2] - r0[2]];

@@ -160,7 +160,9 @@ impl PhaseSums {
     /// Adds a grain at height z with velocity v, sampled at time t.
     pub fn add(&mut self, t: f64, z: f64, v: [f64; 3]) {
         let (j, p) = (self.phase_bin(t), self.phases);
-        let k = ((z - self.z_base) / self.bin_width).floor().max(0.0) as usize;
+        let Some(k) = super::height_bin(z, self.z_base, self.bin_width) else {
+            return;
+        };
         let base = 2 * p + STRIDE * (k * p + j);
         let slot = self.sums.slot(t, base + STRIDE);
         slot[base] += 1.0;

@@ -15,6 +15,10 @@ pub struct ProfileSums {
     bin_width: f64,
     z_base: f64,
     sums: BlockSums,
+    /// Grain-samples above the last bin ([`super::MAX_HEIGHT_BINS`]); absent in checkpoints
+    /// written before the bound (none could lie there then).
+    #[serde(default)]
+    above: f64,
 }
 
 /// Time-averaged profiles in the hydrodynamic units: heights in d above the floor's mean
@@ -48,6 +52,10 @@ pub struct Profiles {
     pub v_z_mean: Vec<Option<f64>>,
     /// Complete blocks behind the error bars.
     pub blocks: usize,
+    /// The fraction of grain-samples centred above the last bin (more than
+    /// [`super::MAX_HEIGHT_BINS`] bins up), left out of every height-resolved observable; 0 for
+    /// any bed the profiles reach to the top.
+    pub fraction_above: f64,
 }
 
 /// Mean temperatures of one bin from its sums: (T_z, T_x, T) with T = T_z/3 + 2T_x/3
@@ -68,6 +76,7 @@ impl ProfileSums {
             bin_width,
             z_base: (z_min / bin_width).floor() * bin_width,
             sums: BlockSums::new(origin, block_duration),
+            above: 0.0,
         }
     }
 
@@ -78,7 +87,10 @@ impl ProfileSums {
 
     /// Adds a grain at height z with velocity v, sampled at time t.
     pub fn add(&mut self, t: f64, z: f64, v: [f64; 3]) {
-        let k = ((z - self.z_base) / self.bin_width).floor().max(0.0) as usize;
+        let Some(k) = super::height_bin(z, self.z_base, self.bin_width) else {
+            self.above += 1.0;
+            return;
+        };
         let slot = self.sums.slot(t, 1 + STRIDE * (k + 1));
         let base = 1 + STRIDE * k;
         slot[base] += 1.0;
@@ -108,7 +120,12 @@ impl ProfileSums {
             t_err: Vec::new(),
             v_z_mean: Vec::new(),
             blocks: blocks.len(),
+            fraction_above: 0.0,
         };
+        let binned: f64 = (0..bins).map(|k| entry(&total, 1 + STRIDE * k)).sum();
+        if self.above > 0.0 {
+            p.fraction_above = self.above / (self.above + binned);
+        }
         for k in 0..bins {
             let at = |s: &[f64], j: usize| entry(s, 1 + STRIDE * k + j);
             let count = at(&total, 0);
@@ -163,5 +180,30 @@ mod tests {
         assert_eq!(p.t[0], Some(4.0 / 3.0 + 2.0 / 3.0));
         assert_eq!(p.n_err[0], Some(0.0));
         assert_eq!(p.blocks, 2);
+    }
+
+    #[test]
+    fn a_grain_above_the_last_bin_is_counted_not_binned() {
+        // issue 31, item 10: a grain thrown far up grew every block's sums to its height
+        let mut s = ProfileSums::new(0.5, 0.0, 0.0, 1.0);
+        let far = 0.5 * crate::observe::MAX_HEIGHT_BINS as f64 + 1.0;
+        for (i, t) in [0.1, 0.6, 1.1, 1.6].into_iter().enumerate() {
+            s.begin_sample(t);
+            s.add(t, 0.3, [1.0, 1.0, 2.0]);
+            s.add(t, if i == 0 { 1e300 } else { far }, [0.0, 0.0, 1e3]);
+        }
+        assert!(s.sums.width() <= 1 + STRIDE * crate::observe::MAX_HEIGHT_BINS);
+        assert_eq!(s.sums.width(), 1 + STRIDE);
+        let p = s.finish(2.0, 4.0);
+        assert_eq!(p.z, vec![0.25]);
+        assert_eq!(p.fraction_above, 0.5);
+        assert_eq!(p.t_z[0], Some(4.0));
+        // the last bin itself is kept
+        let mut s = ProfileSums::new(0.5, 0.0, 0.0, 1.0);
+        s.begin_sample(0.1);
+        s.add(0.1, far - 1.25, [0.0, 0.0, 1.0]);
+        let p = s.finish(1.0, 4.0);
+        assert_eq!(p.z.len(), crate::observe::MAX_HEIGHT_BINS);
+        assert_eq!(p.fraction_above, 0.0);
     }
 }

@@ -59,7 +59,9 @@ impl WallSums {
     /// Counts a side-wall collision at time t of a grain centred at height z that lost the
     /// energy `dissipated`.
     pub fn add(&mut self, t: f64, z: f64, dissipated: f64) {
-        let k = ((z - self.z_base) / self.bin_width).floor().max(0.0) as usize;
+        let Some(k) = super::height_bin(z, self.z_base, self.bin_width) else {
+            return;
+        };
         let slot = self.sums.slot(t, STRIDE * (k + 1));
         slot[STRIDE * k] += 1.0;
         slot[STRIDE * k + 1] += dissipated;
