@@ -11,6 +11,7 @@
 //! `T_z` and `T_x`) and error bars positive.
 
 use granhydro_experiment::table::{DataError, Table, read_text};
+use granhydro_text::short_number;
 use std::path::Path;
 
 /// The columns a measured profile must have.
@@ -89,7 +90,7 @@ impl ProfileData {
                     if v > 0.0 {
                         Ok(v)
                     } else {
-                        Err(t.error(r, name, format!("{v}: {what} must be > 0")))
+                        Err(t.error(r, name, format!("{}: {what} must be > 0", short_number(v))))
                     }
                 })
                 .collect()
@@ -101,8 +102,8 @@ impl ProfileData {
                 "z",
                 format!(
                     "{} after {}: heights must increase strictly down the file, each height once",
-                    z[r],
-                    z[r - 1]
+                    short_number(z[r]),
+                    short_number(z[r - 1])
                 ),
             ));
         }
