@@ -9,14 +9,6 @@ use granhydro_integrator::{Profile, ProfileError, Scene, SceneSpec};
 use granhydro_ode::UnknownName;
 use std::path::PathBuf;
 
-/// The study's four beds (examples/*.toml), built in.
-pub const EXAMPLES: [(&str, &str); 4] = [
-    ("n45g15", include_str!("../../../examples/n45g15.toml")),
-    ("n60g15", include_str!("../../../examples/n60g15.toml")),
-    ("n80g15", include_str!("../../../examples/n80g15.toml")),
-    ("n60g18", include_str!("../../../examples/n60g18.toml")),
-];
-
 /// A bed and closure from a scene file, a built-in example or flags (each flag given
 /// overrides its field of the scene or example).
 #[derive(Args, Debug)]
@@ -81,20 +73,9 @@ impl SceneArgs {
     /// The scene of the file or example, before the flags; None without either.
     fn base(&self) -> Result<Option<SceneSpec>, CliError> {
         if let Some(name) = &self.example {
-            let (name, text) = EXAMPLES
-                .iter()
-                .find(|(n, _)| n.eq_ignore_ascii_case(name))
-                .ok_or_else(|| {
-                    let names: Vec<_> = EXAMPLES.iter().map(|e| e.0).collect();
-                    CliError::Input(format!(
-                        "unknown example `{name}`, expected one of: {}",
-                        names.join(", ")
-                    ))
-                })?;
-            let mut spec = SceneSpec::from_toml(text)
-                .map_err(|e| CliError::Input(format!("example {name}: {e}")))?;
-            spec.name.get_or_insert_with(|| format!("example {name}"));
-            return Ok(Some(spec));
+            return granhydro_integrator::examples::scene(name)
+                .map(Some)
+                .map_err(|e| CliError::Input(e.to_string()));
         }
         if let Some(path) = &self.scene {
             let mut spec = spec_file::read(

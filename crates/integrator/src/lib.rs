@@ -61,6 +61,7 @@ mod chebyshev;
 mod dilute;
 mod equations;
 mod error;
+pub mod examples;
 pub mod floor;
 mod profile;
 mod scene;

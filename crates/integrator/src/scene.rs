@@ -324,6 +324,12 @@ impl SceneSpec {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         serde_json::from_str(text).map_err(scene_error)
     }
+
+    /// A scene from its keys as a JSON value (e.g. built from a Python dict): the errors of
+    /// [`SceneSpec::from_json`] without a line and column of a text nobody wrote.
+    pub fn from_value(value: serde_json::Value) -> Result<SceneSpec, ProfileError> {
+        serde_json::from_value(value).map_err(scene_error)
+    }
 }
 
 fn scene_error(e: impl std::fmt::Display) -> ProfileError {
