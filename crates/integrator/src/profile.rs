@@ -388,7 +388,7 @@ impl Mesh {
         if za == zb {
             return lo;
         }
-        let mut sigma = lo + (hi - lo) * (za - z) / (za - zb);
+        let mut sigma = self.sigma_guess(j, z).clamp(lo, hi);
         for _ in 0..60 {
             let f = self.z_in_step(j, sigma) - z;
             if f.abs() <= 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE) {
@@ -411,6 +411,23 @@ impl Mesh {
             }
         }
         sigma
+    }
+
+    /// A first σ at height z in step j for [`Mesh::invert_in_step`]: the cubic Hermite
+    /// interpolant of σ(z) through the step's ends with their slopes dσ/dz = −n*/s (dp/dz = −n,
+    /// Huan et al. 2004 eq. (7), with p* = s = e^σ), close enough that Newton needs about one
+    /// correction where the linear guess took three or four.
+    fn sigma_guess(&self, j: usize, z: f64) -> f64 {
+        let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+        let (za, zb) = (self.z[j], self.z[j + 1]);
+        let dz = zb - za;
+        let u = (z - za) / dz;
+        let slope = |nd: &Node| -(nd.y[0] - nd.sigma).exp();
+        let (u2, u3) = (u * u, u * u * u);
+        (2.0 * u3 - 3.0 * u2 + 1.0) * a.sigma
+            + (u3 - 2.0 * u2 + u) * dz * slope(a)
+            + (-2.0 * u3 + 3.0 * u2) * b.sigma
+            + (u3 - u2) * dz * slope(b)
     }
 
     fn point(&self, sigma: f64, y: [f64; 3], z: f64) -> Point {
