@@ -1,9 +1,12 @@
 //! `granhydro.Closure` and `granhydro.closures()`: the registered kinetic-theory closures,
 //! built by name with their parameters, evaluated over numpy arrays.
 
-use crate::convert::{contiguous, to_json, to_py};
+use crate::convert::{contiguous, read_only, to_json, to_py};
 use crate::errors::{closure_error, closure_error_in, guarded, internal};
+use crate::interrupt::{Stop, interruptible};
 use granhydro_closures::{Closure, State, closure_from_json, closure_from_parameters, registered};
+use granhydro_text::short_number;
+use numpy::PyReadonlyArrayDyn;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -14,7 +17,7 @@ use std::sync::Arc;
 /// rate P_c, the thermal conductivity κ, the viscosity μ and the density-gradient heat-flux
 /// coefficient n μ (dimensionless: m = d = g = 1) of the profile equations dp/dz = -n,
 /// dq/dz = -P_c, q = -κ dT/dz - μ dn/dz and p = n T f(n) (Huan et al., Phys. Rev. E 69, 041302
-/// (2004), eqs. (5)-(7) and (9); docs/physics/model.md §1).
+/// (2004), eqs. (5)-(7) and (9); §1 of docs/physics/model.md in the granhydro source repository).
 ///
 /// `Closure(name, **parameters)`, e.g. `Closure("garzo-dufty", restitution=0.87,
 /// pair_correlation="carnahan-starling")`; `granhydro.closures()` lists the names, papers and
@@ -153,15 +156,129 @@ pub fn _coefficients(
     }
 }
 
+/// States evaluated between two looks at the stop request (a few milliseconds' work), and the
+/// size from which an evaluation runs interruptibly (`crate::interrupt`): below it the call is
+/// over before a Ctrl-C could matter, and spawns no thread.
+const INTERRUPT_CHUNK: usize = 1 << 16;
+
+/// The states of an evaluation: the densities and temperatures broadcast together (a masked
+/// state replaced by n* = 0, T* = 1, which every closure accepts), their shape, and the mask
+/// where an input was a masked array.
+struct States<'py> {
+    n: PyReadonlyArrayDyn<'py, f64>,
+    t: PyReadonlyArrayDyn<'py, f64>,
+    shape: Bound<'py, PyAny>,
+    mask: Option<Bound<'py, PyAny>>,
+}
+
+impl<'py> States<'py> {
+    fn of(py: Python<'py>, n: &Bound<'py, PyAny>, t: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let np = py.import("numpy")?;
+        let ma = np.getattr("ma")?;
+        let is_masked = |x: &Bound<'py, PyAny>| -> PyResult<bool> {
+            ma.call_method1("isMaskedArray", (x,))?.is_truthy()
+        };
+        let data = |x: &Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
+            np.call_method1("asarray", (ma.call_method1("getdata", (x,))?, "float64"))
+        };
+        let pair = np.call_method1("broadcast_arrays", (data(n)?, data(t)?))?;
+        let (mut a, mut b): (Bound<'py, PyAny>, Bound<'py, PyAny>) = pair.extract()?;
+        let shape = a.getattr("shape")?;
+        let mask = if is_masked(n)? || is_masked(t)? {
+            let either = np.call_method1(
+                "logical_or",
+                (
+                    ma.call_method1("getmaskarray", (n,))?,
+                    ma.call_method1("getmaskarray", (t,))?,
+                ),
+            )?;
+            let m = np.call_method1("broadcast_to", (either, &shape))?;
+            a = np.call_method1("where", (&m, 0.0, a))?;
+            b = np.call_method1("where", (&m, 1.0, b))?;
+            Some(np.call_method1("array", (m,))?)
+        } else {
+            None
+        };
+        Ok(States {
+            n: contiguous(py, &a)?,
+            t: contiguous(py, &b)?,
+            shape,
+            mask,
+        })
+    }
+
+    /// One coefficient as a read-only array of the states' shape, masked where an input was
+    /// masked and, with `mask_infinite`, where it is not finite (a masked array then even where
+    /// nothing is masked, so that its type does not depend on the values).
+    fn output(
+        &self,
+        py: Python<'py>,
+        values: Vec<f64>,
+        mask_infinite: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let np = py.import("numpy")?;
+        let data = PyArray1::from_vec(py, values)
+            .reshape(self.shape.extract::<Vec<usize>>()?)?
+            .into_any();
+        read_only(&data)?;
+        if self.mask.is_none() && !mask_infinite {
+            return Ok(data.unbind());
+        }
+        let mut mask = match &self.mask {
+            Some(m) => m.clone(),
+            None => np.call_method1("zeros", (&self.shape, "bool"))?,
+        };
+        if mask_infinite {
+            let infinite =
+                np.call_method1("logical_not", (np.call_method1("isfinite", (&data,))?,))?;
+            mask = np.call_method1("logical_or", (mask, infinite))?;
+        }
+        read_only(&mask)?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("mask", mask)?;
+        Ok(np
+            .getattr("ma")?
+            .getattr("MaskedArray")?
+            .call((data,), Some(&kwargs))?
+            .unbind())
+    }
+}
+
+/// A `GranhydroWarning` when a density lies above the closure's packing density (random close
+/// packing, or the pole of its pair correlation below it), where its formulas still give
+/// numbers but no fluid theory holds.
+fn warn_above_packing(py: Python<'_>, closure: &dyn Closure, n: &[f64]) -> PyResult<()> {
+    let limit = closure.packing_density();
+    let Some(i) = n.iter().position(|&x| x > limit) else {
+        return Ok(());
+    };
+    let count = n.iter().filter(|&&x| x > limit).count();
+    crate::errors::warn(
+        py,
+        &format!(
+            "{count} state(s) above the packing density n* = {} of `{}` (the first: state {i}, \
+             n* = {}): the closure's formulas give numbers there but describe no fluid",
+            granhydro_text::decimals(limit, 3),
+            closure.name(),
+            short_number(n[i])
+        ),
+    )
+}
+
 /// Evaluates `closure` at every state (n[i], T[i]) into six vectors, checked: the first state
 /// the closure refuses is an error naming its index.
 fn evaluate_all(
     closure: &dyn Closure,
     n: &[f64],
     t: &[f64],
+    stop: Option<&Stop>,
 ) -> Result<[Vec<f64>; 6], (usize, granhydro_closures::ClosureError)> {
     let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n.len()));
     for (i, (&d, &temp)) in n.iter().zip(t).enumerate() {
+        // an interrupted call returns what it has (discarded: the signal is raised instead)
+        if i % INTERRUPT_CHUNK == 0 && stop.is_some_and(Stop::requested) {
+            break;
+        }
         let c = closure
             .coefficients(State::new(d, temp))
             .map_err(|e| (i, e))?;
@@ -272,9 +389,13 @@ impl PyClosure {
 
     /// The coefficients at densities `n` (n* = n d³ ≥ 0, below the packing density) and
     /// temperatures `T` (T* = T/(m g d) > 0), broadcast together as numpy broadcasts: six
-    /// arrays of the broadcast shape (`f`, `dfdn`, `pc`, `kappa`, `mu`, `n_mu`). The GIL is
-    /// released while they are computed. A state outside the closure's domain raises
-    /// `InputError` naming its index (in the flattened broadcast arrays).
+    /// read-only arrays of the broadcast shape (`f`, `dfdn`, `pc`, `kappa`, `mu`, `n_mu`).
+    /// `mu` is always a masked array (masked where it is infinite, n* = 0 for the theories
+    /// with μ ∝ 1/n*). A masked input's masked states are not evaluated and every output is
+    /// masked there. A density above the closure's packing density (random close packing,
+    /// where no fluid theory holds) is evaluated with a `GranhydroWarning`. The GIL is released
+    /// while they are computed. A state outside the closure's domain raises `InputError`
+    /// naming its index (in the flattened broadcast arrays).
     #[pyo3(name = "evaluate", signature = (n, T))]
     #[allow(non_snake_case)]
     fn evaluate(
@@ -283,46 +404,34 @@ impl PyClosure {
         n: &Bound<'_, PyAny>,
         T: &Bound<'_, PyAny>,
     ) -> PyResult<Coefficients> {
-        let np = py.import("numpy")?;
-        let pair = np.call_method1(
-            "broadcast_arrays",
-            (
-                np.call_method1("asarray", (n, "float64"))?,
-                np.call_method1("asarray", (T, "float64"))?,
-            ),
-        )?;
-        let (a, b): (Bound<'_, PyAny>, Bound<'_, PyAny>) = pair.extract()?;
-        let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-        let (a, b) = (contiguous(py, &a)?, contiguous(py, &b)?);
-        let (ns, ts) = (a.as_slice()?, b.as_slice()?);
+        let states = States::of(py, n, T)?;
+        let (ns, ts) = (states.n.as_slice()?, states.t.as_slice()?);
         let closure = self.inner.as_ref();
-        let out = py
-            .detach(|| guarded(|| evaluate_all(closure, ns, ts)))
-            .map_err(internal)?
-            .map_err(|(i, e)| {
-                closure_error_in(&format!("state {i} (n* = {}, T* = {})", ns[i], ts[i]), &e)
-            })?;
-        let mu_infinite = out[4].iter().any(|x| !x.is_finite());
-        let [f, dfdn, pc, kappa, mu, n_mu] = out.map(|v| -> PyResult<Py<PyAny>> {
-            Ok(PyArray1::from_vec(py, v)
-                .reshape(shape.clone())?
-                .into_any()
-                .unbind())
-        });
-        let mu = if mu_infinite {
-            np.getattr("ma")?
-                .call_method1("masked_invalid", (mu?,))?
-                .unbind()
+        let out = if ns.len() < INTERRUPT_CHUNK {
+            py.detach(|| guarded(|| evaluate_all(closure, ns, ts, None)))
+                .map_err(internal)?
         } else {
-            mu?
+            interruptible(py, |stop| evaluate_all(closure, ns, ts, Some(stop)))?
         };
+        let out = out.map_err(|(i, e)| {
+            closure_error_in(
+                &format!(
+                    "state {i} (n* = {}, T* = {})",
+                    short_number(ns[i]),
+                    short_number(ts[i])
+                ),
+                &e,
+            )
+        })?;
+        warn_above_packing(py, closure, ns)?;
+        let [f, dfdn, pc, kappa, mu, n_mu] = out;
         Ok(Coefficients {
-            f: f?,
-            dfdn: dfdn?,
-            pc: pc?,
-            kappa: kappa?,
-            mu,
-            n_mu: n_mu?,
+            f: states.output(py, f, false)?,
+            dfdn: states.output(py, dfdn, false)?,
+            pc: states.output(py, pc, false)?,
+            kappa: states.output(py, kappa, false)?,
+            mu: states.output(py, mu, true)?,
+            n_mu: states.output(py, n_mu, false)?,
         })
     }
 
@@ -364,7 +473,7 @@ pub fn _evaluate_seconds(
     let c = closure.inner.as_ref();
     let (result, seconds) = py.detach(|| {
         let start = std::time::Instant::now();
-        let r = evaluate_all(c, ns, ts);
+        let r = evaluate_all(c, ns, ts, None);
         (r, start.elapsed().as_secs_f64())
     });
     result.map_err(|(i, e)| closure_error_in(&format!("state {i}"), &e))?;
@@ -380,8 +489,9 @@ pub fn reduce<'py>(py: Python<'py>, kind: &str, state: String) -> PyResult<Bound
 }
 
 /// The registered closures: one dict each with `name`, `paper`, `dense` (takes a
-/// `pair_correlation`), `parameters` (the defaults of the example instance), `required` (the
-/// parameters a specification must give) and `validity`.
+/// `pair_correlation`), `parameters` (those with a default, at their default), `required` (the
+/// parameters a specification must give: they have none) and `validity` (of the example
+/// instance).
 #[pyfunction]
 pub fn closures(py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
     registered()
@@ -391,10 +501,9 @@ pub fn closures(py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
             d.set_item("name", info.name)?;
             d.set_item("paper", info.paper)?;
             d.set_item("dense", info.dense)?;
-            d.set_item(
-                "parameters",
-                to_py(py, &Value::Object(info.parameters.clone()))?,
-            )?;
+            let mut defaults = info.parameters.clone();
+            defaults.retain(|key, _| !info.required.contains(key));
+            d.set_item("parameters", to_py(py, &Value::Object(defaults))?)?;
             d.set_item("required", info.required.clone())?;
             let closure = closure_from_parameters(info.name, info.parameters)
                 .map_err(|e| closure_error(&e))?;

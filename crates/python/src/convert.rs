@@ -92,9 +92,20 @@ pub fn to_py(py: Python<'_>, value: &Value) -> PyResult<Py<PyAny>> {
     })
 }
 
-/// A 1-D float64 array from a vector (moved, not copied).
-pub fn array<'py>(py: Python<'py>, values: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_vec(py, values)
+/// A read-only 1-D float64 array from a vector (moved, not copied): every array the module
+/// hands out is read-only, as the objects it comes from are immutable.
+pub fn array<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let a = PyArray1::from_vec(py, values);
+    read_only(a.as_any())?;
+    Ok(a)
+}
+
+/// Marks a numpy array read-only (`ndarray.setflags(write=False)`).
+pub fn read_only(array: &Bound<'_, PyAny>) -> PyResult<()> {
+    let kwargs = PyDict::new(array.py());
+    kwargs.set_item("write", false)?;
+    array.call_method("setflags", (), Some(&kwargs))?;
+    Ok(())
 }
 
 /// Any array-like of numbers as a C-contiguous float64 array (`numpy.ascontiguousarray`: no

@@ -10,7 +10,7 @@ use granhydro_integrator::ProfileError;
 use granhydro_lsq::FitError;
 use granhydro_sweep::SweepError;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -29,6 +29,27 @@ create_exception!(
      (`reaches_packing`, `no_free_surface`, `collapse`, `flux_underflow`, `unresolved`, …) and \
      its fields (`density`, `column_mass`, …) are attributes, all of them in `fields`."
 );
+
+create_exception!(
+    granhydro,
+    GranhydroWarning,
+    PyUserWarning,
+    "A result that was computed but lies where its theory does not hold (a density above \
+     random close packing, a restitution below the closure's range, an unresolved top): the \
+     same text as the result's `warnings`. Filter it with Python's `warnings` module."
+);
+
+/// Issues `message` as a `GranhydroWarning` through Python's warnings module (shown once per
+/// call site by default; an exception where warnings are errors, `-W error`).
+pub fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
+    let text = std::ffi::CString::new(message.replace('\0', " ")).unwrap_or_default();
+    PyErr::warn(py, &py.get_type::<GranhydroWarning>(), &text, 1)
+}
+
+/// Issues each of a result's `warnings` as a `GranhydroWarning`.
+pub fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    warnings.iter().try_for_each(|w| warn(py, w))
+}
 
 /// A field value of an error.
 pub enum Field {
@@ -184,6 +205,10 @@ fn closure_fields(e: &ClosureError) -> Vec<(&'static str, Field)> {
             ("parameter", parameter.as_str().into()),
             ("valid", valid.as_str().into()),
         ],
+        ClosureError::MissingParameter { closure, parameter } => vec![
+            ("closure", closure.as_str().into()),
+            ("parameter", parameter.as_str().into()),
+        ],
         _ => Vec::new(),
     }
 }
@@ -199,6 +224,7 @@ fn closure_kind(e: &ClosureError) -> &'static str {
         ClosureError::NonPhysical { .. } => "non_physical",
         ClosureError::OutsideDomain { .. } => "outside_domain",
         ClosureError::UnknownParameter { .. } => "unknown_parameter",
+        ClosureError::MissingParameter { .. } => "missing_parameter",
         _ => "closure",
     }
 }

@@ -4,8 +4,8 @@
 
 use crate::closure::{PyClosure, reduce};
 use crate::convert::{array, finite_vector, to_py};
-use crate::errors::{fit_error, guarded, input, internal, profile_error};
-use crate::profile::{PyProfile, SceneKeys, Stored, build_scene, closure_arg};
+use crate::errors::{closure_error, fit_error, guarded, input, internal, profile_error};
+use crate::profile::{PyProfile, SceneKeys, Stored, build_scene, closure_arg, closure_over};
 use granhydro_closures::Closure;
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::data::ProfileData;
@@ -27,7 +27,7 @@ use std::time::Instant;
 /// `T_err` (or `T_z_err` and `T_x_err`); the bed's `area_density` n_A*, the start values of
 /// `heat_input` q0* and `floor` z0 — or, instead of `heat_input`, a `floor_condition` (a dict,
 /// e.g. `{"type": "small-amplitude-floor", "velocity_amplitude": 3.4862, "restitution": 0.9}`;
-/// docs/physics/floor.md) that gives q0* from the drive, not fitted. Checked by the rules of a
+/// docs/physics/floor.md in the granhydro source repository) that gives q0* from the drive, not fitted. Checked by the rules of a
 /// study file's data set.
 #[pyclass(name = "Dataset", module = "granhydro", frozen)]
 pub struct PyDataset {
@@ -111,20 +111,20 @@ impl PyDataset {
 
     /// Heights of the data, d.
     #[getter]
-    fn z(&self, py: Python<'_>) -> Py<numpy::PyArray1<f64>> {
-        array(py, self.inner.data.z.clone()).unbind()
+    fn z(&self, py: Python<'_>) -> PyResult<Py<numpy::PyArray1<f64>>> {
+        Ok(array(py, self.inner.data.z.clone())?.unbind())
     }
 
     /// Densities of the data.
     #[getter]
-    fn n(&self, py: Python<'_>) -> Py<numpy::PyArray1<f64>> {
-        array(py, self.inner.data.n.clone()).unbind()
+    fn n(&self, py: Python<'_>) -> PyResult<Py<numpy::PyArray1<f64>>> {
+        Ok(array(py, self.inner.data.n.clone())?.unbind())
     }
 
     /// Temperatures of the data (T, or T_z/3 + 2 T_x/3).
     #[getter(T)]
-    fn temperature(&self, py: Python<'_>) -> Py<numpy::PyArray1<f64>> {
-        array(py, self.inner.data.t.clone()).unbind()
+    fn temperature(&self, py: Python<'_>) -> PyResult<Py<numpy::PyArray1<f64>>> {
+        Ok(array(py, self.inner.data.t.clone())?.unbind())
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -526,7 +526,7 @@ impl PyFitResult {
     }
 }
 
-/// A nalgebra matrix as a 2-D array.
+/// A nalgebra matrix as a read-only 2-D array.
 fn matrix<'py>(
     py: Python<'py>,
     m: &granhydro_lsq::nalgebra::DMatrix<f64>,
@@ -534,25 +534,76 @@ fn matrix<'py>(
     let rows: Vec<Vec<f64>> = (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect();
-    if rows.is_empty() {
-        return numpy::PyArray1::<f64>::from_vec(py, Vec::new()).reshape([0, 0]);
-    }
-    PyArray2::from_vec2(py, &rows).map_err(|e| input(e.to_string()))
+    let a = if rows.is_empty() {
+        numpy::PyArray1::<f64>::from_vec(py, Vec::new()).reshape([0, 0])?
+    } else {
+        PyArray2::from_vec2(py, &rows).map_err(|e| input(e.to_string()))?
+    };
+    crate::convert::read_only(a.as_any())?;
+    Ok(a)
 }
 
-/// `granhydro.fit(study=None, *, datasets=None, closure=None, closures=None,
+/// The start value of the shared ε of a fit of data sets given no restitution: inside every
+/// closure's range (`granhydro.closures()`, `min_restitution`), and the fits of the study's
+/// beds end within 0.1 of it.
+const START_RESTITUTION: f64 = 0.9;
+
+/// The closure of a fit of data sets: a `Closure` as given (at `restitution` if that is given
+/// too); a name (or, with no closure, the first of `closures`) at `restitution`, or when ε is
+/// fitted and none is given at [`START_RESTITUTION`].
+fn datasets_closure(
+    closure: Option<&Bound<'_, PyAny>>,
+    closures: Option<&[String]>,
+    restitution: Option<f64>,
+    fit_restitution: bool,
+) -> PyResult<Box<dyn Closure>> {
+    let name = match closure {
+        Some(c) if c.cast::<PyClosure>().is_ok() => {
+            let c = closure_arg(c)?;
+            return match restitution {
+                Some(e) => c.with_restitution(e).map_err(|e| closure_error(&e)),
+                None => Ok(c),
+            };
+        }
+        Some(c) => c.extract::<String>().map_err(|_| {
+            input("closure: give a granhydro.Closure or a closure name (see granhydro.closures())")
+        })?,
+        None => closures
+            .and_then(|list| list.first())
+            .cloned()
+            .ok_or_else(|| {
+                input("closure is missing: give closure= (a Closure or a name) or closures=[names]")
+            })?,
+    };
+    let e = match (restitution, fit_restitution) {
+        (Some(e), _) => e,
+        (None, true) => START_RESTITUTION,
+        (None, false) => {
+            return Err(input(
+                "restitution is missing: a fit with fit_restitution=False holds ε at the closure's \
+                 value; give restitution= or a Closure",
+            ));
+        }
+    };
+    granhydro_closures::closure_by_name(name.trim(), Some(e), None).map_err(|e| closure_error(&e))
+}
+
+/// `granhydro.fit(study=None, *, datasets=None, closure=None, closures=None, restitution=None,
 /// fit_restitution=True, tolerance=None, profile_intervals=None, sinks=None,
 /// temperature_model=None)`: the joint fit of a study file (path), or of `datasets` (a list of
-/// `Dataset`) with `closure` (a `Closure`; its ε is the start value of the shared ε); `sinks` (a
+/// `Dataset`) with `closure` (a `Closure`, or a name); `restitution` is the start of the
+/// shared ε (the value held with `fit_restitution=False`; default the closure's, or 0.9 for a
+/// name); over a study file a name keeps the study's ε and pair correlation; `sinks` (a
 /// list of dicts, as a study file's `[[sinks]]`) replaces the study's energy sinks and
 /// `temperature_model` (a dict, e.g. `{"type": "two-temperature"}`; docs/physics/
-/// two-temperature.md) its temperature model. `closures` (a list of names) fits each of them in turn,
-/// each at the study's ε start and pair correlation: a list of `FitResult`, one per closure;
+/// two-temperature.md in the granhydro source repository) its temperature model. `closures` (a
+/// list of names) fits each of them in turn, each at the study's ε start and pair correlation:
+/// a list of `FitResult`, one per closure;
 /// without it a single `FitResult` for the study's own closure. The GIL is released while
 /// fitting.
 #[pyfunction]
 #[pyo3(signature = (study=None, *, datasets=None, closure=None, closures=None,
-    fit_restitution=true, tolerance=None, profile_intervals=None, sinks=None,
+    restitution=None, fit_restitution=true, tolerance=None, profile_intervals=None, sinks=None,
     temperature_model=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
@@ -561,6 +612,7 @@ pub fn fit(
     datasets: Option<Vec<Bound<'_, PyDataset>>>,
     closure: Option<&Bound<'_, PyAny>>,
     closures: Option<Vec<String>>,
+    restitution: Option<f64>,
     fit_restitution: bool,
     tolerance: Option<f64>,
     profile_intervals: Option<f64>,
@@ -571,7 +623,13 @@ pub fn fit(
         (Some(path), None) => {
             let mut s = Study::load(&path).map_err(input)?;
             if let Some(c) = closure {
-                s.closure = closure_arg(c)?;
+                s.closure = closure_over(c, s.closure.as_ref())?;
+            }
+            if let Some(e) = restitution {
+                s.closure = s
+                    .closure
+                    .with_restitution(e)
+                    .map_err(|e| crate::errors::closure_error(&e))?;
             }
             if let Some(t) = tolerance {
                 s.tolerance = t;
@@ -579,13 +637,11 @@ pub fn fit(
             s
         }
         (None, Some(list)) => {
-            let c = closure.ok_or_else(|| {
-                input("closure is missing: give the Closure to fit (its ε is the start)")
-            })?;
+            let c = datasets_closure(closure, closures.as_deref(), restitution, fit_restitution)?;
             let sets = list.iter().map(|d| d.get().inner.clone()).collect();
             Study::new(
                 "granhydro.fit",
-                closure_arg(c)?,
+                c,
                 fit_restitution,
                 tolerance,
                 profile_intervals,
@@ -621,6 +677,8 @@ pub fn fit(
     let study = Arc::new(study);
     let mut results = Vec::new();
     for name in names {
+        // a Ctrl-C between two closures' fits ends the call there
+        py.check_signals()?;
         let s = Arc::clone(&study);
         let (fitted, seconds) = py
             .detach(move || {
@@ -635,6 +693,7 @@ pub fn fit(
             .as_ref()
             .map_or_else(|_| String::new(), |f| f.closure.clone());
         let f = fitted.map_err(|e| fit_error(&format!("fit {label}: "), &e))?;
+        crate::errors::warn_all(py, &f.warnings)?;
         results.push(PyFitResult::new(&study, f, seconds)?);
     }
     if closures.is_some() {
@@ -705,10 +764,12 @@ pub fn synth<'py>(
     )
     .map_err(|e| input(e.to_string()))?;
     let d = PyDict::new(py);
-    d.set_item("z", array(py, data.z))?;
-    d.set_item("n", array(py, data.n))?;
-    d.set_item("T", array(py, data.t))?;
-    d.set_item("n_err", data.n_err.map(|v| array(py, v)))?;
-    d.set_item("T_err", data.t_err.map(|v| array(py, v)))?;
+    d.set_item("z", array(py, data.z)?)?;
+    d.set_item("n", array(py, data.n)?)?;
+    d.set_item("T", array(py, data.t)?)?;
+    // noise > 0 (check_noise), so synthetic data always carry their errors
+    let missing = || internal("synthetic data without their errors".into());
+    d.set_item("n_err", array(py, data.n_err.ok_or_else(missing)?)?)?;
+    d.set_item("T_err", array(py, data.t_err.ok_or_else(missing)?)?)?;
     Ok(d)
 }

@@ -16,6 +16,7 @@ mod convert;
 mod errors;
 mod figures;
 mod fit;
+mod interrupt;
 mod profile;
 mod sweep;
 mod two_temperature;
@@ -59,10 +60,17 @@ fn _from_state(py: Python<'_>, kind: &str, state: &str) -> PyResult<Py<PyAny>> {
 #[pymodule]
 fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // numpy's C API is loaded now, at import: loaded on first use instead, a pending Ctrl-C
+    // made its import fail and the numpy crate panic (issue 31, item 14)
+    numpy::PyArray1::<f64>::zeros(py, 0, false);
     // the package's version is the workspace's (Cargo.toml), one number for Rust and Python
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("SolveError", py.get_type::<errors::SolveError>())?;
+    m.add(
+        "GranhydroWarning",
+        py.get_type::<errors::GranhydroWarning>(),
+    )?;
     m.add_class::<closure::PyClosure>()?;
     m.add_class::<closure::Coefficients>()?;
     m.add_class::<profile::PyScene>()?;
@@ -75,6 +83,8 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closure::_evaluate_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve, m)?)?;
     m.add_function(wrap_pyfunction!(profile::solve_floor, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::_example, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::_examples, m)?)?;
     m.add_function(wrap_pyfunction!(two_temperature::solve_model, m)?)?;
     m.add_class::<two_temperature::PyTwoTemperatureProfile>()?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;

@@ -7,6 +7,7 @@ use crate::errors::{guarded, input, internal, profile_error};
 use granhydro_closures::Closure;
 use granhydro_experiment::table::SpecFormat;
 use granhydro_integrator::{Point, Profile, Scene, SceneSpec};
+use granhydro_text::short_number;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
@@ -39,7 +40,7 @@ pub struct SceneKeys<'a, 'py> {
     pub tolerance: Option<f64>,
     pub method: Option<String>,
     pub name: Option<String>,
-    /// Energy sinks: a list of their tables as dicts (docs/physics/sinks.md).
+    /// Energy sinks: a list of their tables as dicts (docs/physics/sinks.md in the granhydro source repository).
     pub sinks: Option<&'a Bound<'py, PyAny>>,
 }
 
@@ -87,6 +88,19 @@ pub fn closure_arg(obj: &Bound<'_, PyAny>) -> PyResult<Box<dyn Closure>> {
     )))
 }
 
+/// A closure argument over a bed that has one already: a `Closure` as given; a name, that
+/// theory for the same bed (the bed's restitution and, for a dense theory, its pair
+/// correlation: `granhydro_closures::closure_like`), as the CLI's `--closure` over a scene.
+pub fn closure_over(obj: &Bound<'_, PyAny>, base: &dyn Closure) -> PyResult<Box<dyn Closure>> {
+    if obj.cast::<PyClosure>().is_err()
+        && let Ok(name) = obj.extract::<String>()
+    {
+        return granhydro_closures::closure_like(name.trim(), base)
+            .map_err(|e| crate::errors::closure_error(&e));
+    }
+    closure_arg(obj)
+}
+
 /// The scene spec of a file (TOML, or JSON by its name), named after the file.
 fn spec_of_file(path: PathBuf) -> PyResult<SceneSpec> {
     let text = granhydro_experiment::table::read_settings(&path)
@@ -116,7 +130,7 @@ pub fn spec_of(source: &Bound<'_, PyAny>) -> PyResult<SceneSpec> {
     }
     if source.is_instance_of::<pyo3::types::PyDict>() {
         let value = to_json(source, "scene")?;
-        return SceneSpec::from_json(&value.to_string()).map_err(|e| profile_error(&e));
+        return SceneSpec::from_value(value).map_err(|e| profile_error(&e));
     }
     if source.is_instance_of::<PyString>() || source.hasattr("__fspath__")? {
         let path: PathBuf = source.extract()?;
@@ -134,7 +148,7 @@ pub fn build_scene(source: Option<&Bound<'_, PyAny>>, keys: SceneKeys<'_, '_>) -
         (Some(s), closure) => {
             let mut spec = spec_of(s)?;
             if let Some(c) = closure {
-                spec.closure = closure_arg(c)?;
+                spec.closure = closure_over(c, spec.closure.as_ref())?;
             }
             spec
         }
@@ -263,6 +277,21 @@ impl PyScene {
         Ok(format!("granhydro.Scene({})", self.to_json()?))
     }
 
+    /// Scenes are equal when their files' keys are (the same bed, drive and options).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        match other.cast::<PyScene>() {
+            Ok(o) => Ok(o.get().to_json()? == self.to_json()?),
+            Err(_) => Ok(false),
+        }
+    }
+
+    fn __hash__(&self) -> PyResult<u64> {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.to_json()?.hash(&mut h);
+        Ok(h.finish())
+    }
+
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         reduce(py, "scene", self.to_json()?)
     }
@@ -279,6 +308,22 @@ impl PyScene {
     }
 }
 
+/// A built-in scene by name (`granhydro.examples.scene`, the CLI's `--example`).
+#[pyfunction]
+pub fn _example(name: &str) -> PyResult<PyScene> {
+    let spec = granhydro_integrator::examples::scene(name).map_err(|e| profile_error(&e))?;
+    let scene = Scene::try_from(spec).map_err(|e| profile_error(&e))?;
+    Ok(PyScene {
+        inner: Arc::new(scene),
+    })
+}
+
+/// The names of the built-in scenes.
+#[pyfunction]
+pub fn _examples() -> Vec<&'static str> {
+    granhydro_integrator::examples::names()
+}
+
 /// Solves a scene with the GIL released, timing the solve.
 pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
     let s = Arc::clone(scene);
@@ -292,6 +337,7 @@ pub fn solve_scene(py: Python<'_>, scene: &Arc<Scene>) -> PyResult<PyProfile> {
         })
         .map_err(internal)?;
     let profile = result.map_err(|e| profile_error(&e))?;
+    crate::errors::warn_all(py, &profile.warnings)?;
     let closure = crate::closure::owned(scene.closure.as_ref())?;
     Ok(PyProfile {
         inner: Arc::new(Stored {
@@ -329,19 +375,20 @@ pub struct PyProfile {
 fn point_arrays<'py>(py: Python<'py>, points: &[Point]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let col = |f: fn(&Point) -> f64| array(py, points.iter().map(f).collect());
-    d.set_item("z", col(|p| p.height))?;
-    d.set_item("n", col(|p| p.density))?;
-    d.set_item("T", col(|p| p.temperature))?;
-    d.set_item("p", col(|p| p.pressure))?;
-    d.set_item("q", col(|p| p.heat_flux))?;
-    d.set_item("column_mass", col(|p| p.column_mass))?;
+
+    d.set_item("z", col(|p| p.height)?)?;
+    d.set_item("n", col(|p| p.density)?)?;
+    d.set_item("T", col(|p| p.temperature)?)?;
+    d.set_item("p", col(|p| p.pressure)?)?;
+    d.set_item("q", col(|p| p.heat_flux)?)?;
+    d.set_item("column_mass", col(|p| p.column_mass)?)?;
     Ok(d)
 }
 
 impl PyProfile {
-    fn column(&self, py: Python<'_>, f: fn(&Point) -> f64) -> Py<PyArray1<f64>> {
+    fn column(&self, py: Python<'_>, f: fn(&Point) -> f64) -> PyResult<Py<PyArray1<f64>>> {
         let mesh = self.inner.profile.mesh();
-        array(py, mesh.iter().map(f).collect()).unbind()
+        Ok(array(py, mesh.iter().map(f).collect())?.unbind())
     }
 
     /// A profile from its pickled JSON form (the mesh checked by the library).
@@ -361,63 +408,97 @@ impl PyProfile {
 impl PyProfile {
     /// Heights z* of the mesh, from the floor (0) up to the resolved top, in d.
     #[getter]
-    fn z(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn z(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.height)
     }
 
     /// Density n* = n d³ at the mesh heights.
     #[getter]
-    fn n(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn n(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.density)
     }
 
     /// Granular temperature T* = T/(m g d) at the mesh heights.
     #[getter(T)]
-    fn temperature(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn temperature(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.temperature)
     }
 
     /// Pressure p* = p d²/(m g) at the mesh heights (= the column mass above, dp/dz = -n).
     #[getter]
-    fn p(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn p(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.pressure)
     }
 
     /// Upward heat flux q* = q (d/g)^{3/2}/m at the mesh heights (dq/dz = -P_c).
     #[getter]
-    fn q(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn q(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.heat_flux)
     }
 
     /// Column mass above each mesh height, grains per d².
     #[getter]
-    fn column_mass(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn column_mass(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.column(py, |p| p.column_mass)
     }
 
-    /// The profile at heights `z` (any array-like, 0 ≤ z* ≤ the resolved top, in d), by the
-    /// solver's dense output: a dict of arrays `z`, `n`, `T`, `p`, `q`, `column_mass` of z's
-    /// shape (0-d for a scalar). A height outside the profile raises `InputError`. The GIL is
-    /// released while they are evaluated.
-    fn at<'py>(&self, py: Python<'py>, z: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    /// The profile at heights `z` (any array-like, in d), by the solver's dense output: a dict
+    /// of read-only arrays `z`, `n`, `T`, `p`, `q`, `column_mass` of z's shape (0-d for a
+    /// scalar). The profile spans 0 ≤ z* ≤ the resolved top (`summary["resolved_top_height"]`);
+    /// a height outside raises `InputError`, unless `clip=True` (the state at the nearer end,
+    /// `z` then holds the clipped heights) or `fill=x` (every quantity but `z` is x there, e.g.
+    /// `fill=0.0` above the bed or `fill=numpy.nan`). The GIL is released while they are
+    /// evaluated.
+    #[pyo3(signature = (z, *, fill=None, clip=false))]
+    fn at<'py>(
+        &self,
+        py: Python<'py>,
+        z: &Bound<'py, PyAny>,
+        fill: Option<f64>,
+        clip: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if clip && fill.is_some() {
+            return Err(input(
+                "at: give fill= or clip=True, not both (fill: a value outside the profile; \
+                 clip: the state at its nearer end)",
+            ));
+        }
         let np = py.import("numpy")?;
         let shape = np.call_method1("shape", (z,))?;
         let heights = finite_vector(py, z, "z")?;
         let stored = Arc::clone(&self.inner);
+        let top = stored.profile.summary.resolved_top_height;
         let points = py.detach(move || {
             heights
                 .iter()
-                .map(|&h| stored.profile.at_height(h).ok_or(h))
+                .map(|&h| {
+                    let h = if clip { h.clamp(0.0, top) } else { h };
+                    match (stored.profile.at_height(h), fill) {
+                        (Some(p), _) => Ok(p),
+                        (None, Some(x)) => Ok(Point {
+                            height: h,
+                            column_mass: x,
+                            density: x,
+                            temperature: x,
+                            pressure: x,
+                            heat_flux: x,
+                        }),
+                        (None, None) => Err(h),
+                    }
+                })
                 .collect::<Result<Vec<_>, f64>>()
         });
         let points = points.map_err(|h| {
             input(format!(
-                "z = {h} is outside the profile: give heights 0 ≤ z* ≤ {} (the resolved top)",
-                self.inner.profile.summary.resolved_top_height
+                "z = {} is outside the profile: give heights 0 ≤ z* ≤ {} (the resolved top), \
+                 or clip=True or fill=",
+                short_number(h),
+                short_number(top)
             ))
         })?;
         let d = point_arrays(py, &points)?;
         for (k, v) in d.iter() {
+            // a view of a read-only array is read-only
             d.set_item(k, v.call_method1("reshape", (&shape,))?)?;
         }
         Ok(d)
@@ -600,6 +681,7 @@ pub fn solve_floor(
         })
         .map_err(internal)?;
     let profile = result.map_err(|e| profile_error(&e))?;
+    crate::errors::warn_all(py, &profile.warnings)?;
     Ok(PyProfile {
         inner: Arc::new(Stored {
             profile,

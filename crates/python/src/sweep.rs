@@ -3,7 +3,8 @@
 
 use crate::closure::reduce;
 use crate::convert::{to_json, to_py};
-use crate::errors::{input, sweep_error};
+use crate::errors::{input, internal, sweep_error};
+use crate::interrupt::interruptible;
 use crate::profile::{SceneKeys, build_scene};
 use granhydro_integrator::Scene;
 use granhydro_sweep::{Cell, Format, Row, Sweep};
@@ -323,8 +324,13 @@ impl PySweep {
             return Err(input("threads must be ≥ 1 (or None for all cores)"));
         }
         let sweep = Arc::clone(&self.inner);
-        let rows = py.detach(move || -> Result<Vec<Row>, String> {
-            let work = || beds.par_iter().map(|&b| sweep.run(b)).collect::<Vec<_>>();
+        // a Ctrl-C stops the sweep before its next bed (issue 31, item 14)
+        let rows = interruptible(py, move |stop| -> Result<Vec<Option<Row>>, String> {
+            let work = || {
+                beds.par_iter()
+                    .map(|&b| (!stop.requested()).then(|| sweep.run(b)))
+                    .collect::<Vec<_>>()
+            };
             match threads {
                 Some(k) => rayon::ThreadPoolBuilder::new()
                     .num_threads(k)
@@ -333,8 +339,12 @@ impl PySweep {
                     .map_err(|e| e.to_string()),
                 None => Ok(work()),
             }
-        });
-        let rows = rows.map_err(input)?;
+        })?;
+        let rows = rows
+            .map_err(input)?
+            .into_iter()
+            .collect::<Option<Vec<Row>>>()
+            .ok_or_else(|| internal("a bed was skipped without an interrupt".into()))?;
         let s = self.inner.as_ref();
         let keys = PyList::new(py, s.columns().iter().map(|c| c.key(s)))?;
         let columns = PyList::empty(py);

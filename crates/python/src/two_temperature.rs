@@ -23,7 +23,7 @@ impl PyTwoTemperatureProfile {
         &self,
         py: Python<'py>,
         f: fn(&TwoTemperaturePoint) -> f64,
-    ) -> Bound<'py, PyArray1<f64>> {
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array(py, self.inner.points().iter().map(f).collect())
     }
 }
@@ -32,42 +32,42 @@ impl PyTwoTemperatureProfile {
 impl PyTwoTemperatureProfile {
     /// Heights z* of the mesh, from the floor up.
     #[getter]
-    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.height)
     }
     /// n*.
     #[getter]
-    fn n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn n<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.density)
     }
     /// The mean temperature T* = (T_z* + 2 T_x*)/3.
     #[getter(T)]
-    fn temperature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.temperature)
     }
     /// T_z* = m⟨v_z²⟩.
     #[getter(T_z)]
-    fn vertical_temperature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn vertical_temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.vertical_temperature)
     }
     /// T_x* = m⟨v_x²⟩.
     #[getter(T_x)]
-    fn horizontal_temperature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn horizontal_temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.horizontal_temperature)
     }
     /// q_z*, the upward flux of vertical energy.
     #[getter]
-    fn q_z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn q_z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.vertical_flux)
     }
     /// q_x*, the upward flux of horizontal energy.
     #[getter]
-    fn q_x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn q_x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.horizontal_flux)
     }
     /// The column mass above each point, grains per d².
     #[getter]
-    fn column_mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn column_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |p| p.column_mass)
     }
     /// q0*, the heat input (the floor condition's where the scene has one).
@@ -148,6 +148,7 @@ pub fn solve_model(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Py<PyA
         })
         .map_err(internal)?;
     let profile = result.map_err(|e| profile_error(&e))?;
+    crate::errors::warn_all(py, profile.warnings())?;
     model_profile_object(py, profile, closure, Some(seconds))
 }
 

@@ -23,9 +23,35 @@ def test_catalogue_lists_every_closure_with_paper_and_parameters():
     assert set(names) == set(TABLES)
     gd = names["garzo-dufty"]
     assert gd["dense"] and "Garz" in gd["paper"]
-    assert "restitution" in gd["parameters"] and "pair_correlation" in gd["parameters"]
+    # a parameter listed with a value has that default; a required one is listed as required
+    assert gd["parameters"] == {"pair_correlation": "carnahan-starling"}
+    assert gd["required"] == ["restitution"]
+    assert names["elastic-enskog"]["parameters"]["restitution"] == 1.0
+    assert gh.Closure("elastic-enskog").restitution == 1.0
+    for c in gh.closures():
+        gh.Closure(c["name"], **{key: 0.9 for key in c["required"]})
     assert not names["brey-dufty-kim-santos"]["dense"]
     assert gd["validity"]["max_solid_fraction"] == 0.5
+
+
+def test_a_missing_parameter_says_which_and_how_to_give_it():
+    # issue 31, item 17: closures() listed restitution 1.0 as a default, Closure() then said
+    # "missing field"
+    with pytest.raises(gh.InputError) as err:
+        gh.Closure("garzo-dufty")
+    assert err.value.kind == "missing_parameter"
+    assert err.value.fields == {"closure": "garzo-dufty", "parameter": "restitution"}
+    assert "needs `restitution`" in str(err.value)
+
+
+def test_the_same_mistake_has_the_same_kind():
+    # issue 31, item 17: Closure(..., restitution=1.5) was kind "closure" with no fields
+    with pytest.raises(gh.InputError) as built:
+        gh.Closure("garzo-dufty", restitution=1.5)
+    with pytest.raises(gh.InputError) as changed:
+        gh.Closure("garzo-dufty", restitution=0.9).with_restitution(1.5)
+    assert built.value.kind == changed.value.kind == "invalid_restitution"
+    assert built.value.fields == changed.value.fields == {"value": 1.5}
 
 
 @pytest.mark.parametrize("name", sorted(TABLES))

@@ -1,6 +1,11 @@
-"""The README's Python section runs as written, from the repository root."""
+"""The README's Python section runs as written: each block as a script of its own
+(`python block.py` from the repository root, a fresh interpreter, `__name__ == "__main__"`),
+as a reader pastes it into a file (issue 31, item 15: the Dask block passed inside pytest and
+failed as a script without its `if __name__ == "__main__":`)."""
 
 import re
+import subprocess
+import sys
 
 import pytest
 
@@ -18,7 +23,10 @@ def test_the_section_has_its_examples():
 
 
 @pytest.mark.parametrize("index", [0, 1, 2])
-def test_readme_python_block(index, monkeypatch, capsys):
+def test_readme_python_block_as_a_script(index, tmp_path):
     pytest.importorskip("distributed")
-    monkeypatch.chdir(REPO)
-    exec(compile(python_blocks()[index], f"README.md python block {index}", "exec"), {})
+    script = tmp_path / f"readme_block_{index}.py"
+    script.write_text(python_blocks()[index])
+    run = subprocess.run([sys.executable, str(script)], cwd=REPO, capture_output=True,
+                         text=True, timeout=600)
+    assert run.returncode == 0, f"README python block {index}:\n{run.stdout}\n{run.stderr}"

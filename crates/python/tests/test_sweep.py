@@ -17,8 +17,8 @@ def test_sweep_file_columns_and_rows():
     r = s.run(beds)
     assert len(r) == len(beds) and r.keys == s.columns
     assert r["bed"].tolist() == beds
-    assert set(r["outcome"]) <= {"profile", "reaches-packing", "no-free-surface", "unresolved",
-                                 "collapse", "flux-underflow"}
+    assert set(r["outcome"]) <= {"profile", "reaches_packing", "no_free_surface", "unresolved",
+                                 "collapse", "flux_underflow"}
     ok = r["outcome"] == "profile"
     assert ok.any() and (~ok).any()
     peak = r["peak_density"]
@@ -68,3 +68,15 @@ def test_sweep_function_and_pandas():
     df = r.to_pandas()
     assert list(df.columns) == r.keys and len(df) == 3
     assert isinstance(df, pd.DataFrame)
+
+
+def test_an_outcome_is_spelled_as_the_solve_errors_kind():
+    # issue 31, item 17: sweep outcomes said reaches-packing where SolveError.kind says
+    # reaches_packing; the CSV lines keep the CLI's spelling
+    scene = REPO / "examples" / "n60g15.toml"
+    r = gh.sweep(scene=scene, axes={"heat_input": [3.4, 0.05]})
+    assert r["outcome"][0] == "profile"
+    with pytest.raises(gh.SolveError) as err:
+        gh.solve(scene, heat_input=0.05)
+    assert r["outcome"][1] == err.value.kind != "profile"
+    assert err.value.kind.replace("_", "-") in r.lines[1]

@@ -39,6 +39,7 @@ from ._granhydro import (
     Coefficients,
     Dataset,
     FitResult,
+    GranhydroWarning,
     InputError,
     Profile,
     Scene,
@@ -52,6 +53,7 @@ from ._granhydro import (
     solve_model,
     synth,
 )
+from . import examples
 
 __all__ = [
     "__version__",
@@ -60,6 +62,7 @@ __all__ = [
     "Dataset",
     "Figure",
     "FitResult",
+    "GranhydroWarning",
     "InputError",
     "Profile",
     "Report",
@@ -69,6 +72,7 @@ __all__ = [
     "SweepResult",
     "TwoTemperatureProfile",
     "closures",
+    "examples",
     "fit",
     "plot_fit",
     "plot_profiles",
@@ -94,7 +98,9 @@ def _restore_coefficients(*arrays: Any) -> Coefficients:
 class SweepResult:
     """The rows of a sweep as columns: ``result["peak_density"]`` is a numpy array over the
     beds run (float64, int64 or bool, a masked array where some cells are empty, never a NaN;
-    text columns are object arrays with None for an empty cell). ``keys`` lists the columns in
+    text columns are object arrays with None for an empty cell; ``outcome`` is ``ok`` or the
+    ``kind`` a :class:`SolveError` of that bed would carry, e.g. ``reaches_packing``, where the
+    CSV writes the CLI's ``reaches-packing``). ``keys`` lists the columns in
     the order of ``granhydro sweep``'s CSV, ``units`` gives the unit of each number column,
     ``lines`` the rows as that CSV's lines (the same bytes) and ``csv()`` the whole file.
     ``to_pandas()`` gives a DataFrame (pandas installed). Pickles (plain arrays)."""
@@ -112,7 +118,11 @@ class SweepResult:
         keys, cols, lines = raw
         columns = {}
         for key, (data, mask) in zip(keys, cols):
-            if isinstance(data, list):
+            if key == "outcome":
+                # spelled as SolveError.kind (reaches_packing), as every kind in Python
+                columns[key] = np.array([None if v is None else v.replace("-", "_")
+                                         for v in data], dtype=object)
+            elif isinstance(data, list):
                 columns[key] = np.array(data, dtype=object)
             elif mask.any():
                 columns[key] = np.ma.MaskedArray(data, mask=mask)

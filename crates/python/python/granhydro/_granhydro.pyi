@@ -1,7 +1,8 @@
 """Type stubs of the extension module (the Rust core); see the package docstring."""
 
 import os
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import (Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, TypedDict,
+                    Union, overload)
 
 import numpy as np
 import numpy.typing as npt
@@ -26,8 +27,12 @@ class SolveError(RuntimeError):
     kind: str
     fields: Dict[str, Any]
 
+class GranhydroWarning(UserWarning):
+    """A result computed where its theory does not hold (also listed in its ``warnings``)."""
+
 class Coefficients:
-    """f, df/dn*, P_c, κ, μ, n*μ at each state (arrays of the broadcast shape)."""
+    """f, df/dn*, P_c, κ, μ, n*μ at each state (read-only arrays of the broadcast shape;
+    masked arrays where an input was masked, ``mu`` always)."""
     @property
     def f(self) -> _F64: ...
     @property
@@ -37,7 +42,7 @@ class Coefficients:
     @property
     def kappa(self) -> _F64: ...
     @property
-    def mu(self) -> Union[_F64, np.ma.MaskedArray]: ...
+    def mu(self) -> np.ma.MaskedArray: ...
     @property
     def n_mu(self) -> _F64: ...
     def as_dict(self) -> Dict[str, Any]: ...
@@ -98,6 +103,8 @@ class Scene:
     def to_dict(self) -> Dict[str, Any]: ...
     def to_json(self) -> str: ...
     def solve(self) -> "Profile": ...
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
 
 class Profile:
     """A steady profile: mesh arrays, dense output, summary."""
@@ -113,7 +120,8 @@ class Profile:
     def q(self) -> _F64: ...
     @property
     def column_mass(self) -> _F64: ...
-    def at(self, z: _ArrayLike) -> Dict[str, _F64]: ...
+    def at(self, z: _ArrayLike, *, fill: Optional[float] = None,
+           clip: bool = False) -> Dict[str, _F64]: ...
     @property
     def summary(self) -> Dict[str, Any]: ...
     @property
@@ -152,7 +160,7 @@ def solve_floor(
 ) -> Profile: ...
 
 class TwoTemperatureProfile:
-    """A solved two-temperature profile (docs/physics/two-temperature.md), floor first."""
+    """A solved two-temperature profile (docs/physics/two-temperature.md in the granhydro source repository), floor first."""
     @property
     def z(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -266,6 +274,7 @@ def fit(
     datasets: Optional[Sequence[Dataset]] = None,
     closure: Optional[Union[Closure, str]] = None,
     closures: None = None,
+    restitution: Optional[float] = None,
     fit_restitution: bool = True,
     tolerance: Optional[float] = None,
     profile_intervals: Optional[float] = None,
@@ -279,12 +288,17 @@ def fit(
     datasets: Optional[Sequence[Dataset]] = None,
     closure: Optional[Union[Closure, str]] = None,
     closures: Sequence[str],
+    restitution: Optional[float] = None,
     fit_restitution: bool = True,
     tolerance: Optional[float] = None,
     profile_intervals: Optional[float] = None,
     sinks: Optional[Sequence[Dict[str, Any]]] = None,
     temperature_model: Optional[Dict[str, Any]] = None,
 ) -> List[FitResult]: ...
+
+# synthetic data: heights, densities and temperatures with their one-sigma errors
+SynthData = TypedDict("SynthData", {"z": _F64, "n": _F64, "T": _F64, "n_err": _F64,
+                                    "T_err": _F64})
 
 def synth(
     source: Optional[Union[Profile, _Source, Closure]] = None,
@@ -298,7 +312,7 @@ def synth(
     heat_input: Optional[float] = None,
     temperature: Optional[float] = None,
     tolerance: Optional[float] = None,
-) -> Dict[str, Optional[_F64]]: ...
+) -> SynthData: ...
 
 class Sweep:
     """A parameter study: base scene, closures, axes."""
@@ -324,6 +338,8 @@ class Sweep:
     def run(self, beds: Optional[Sequence[int]] = None, threads: Optional[int] = None) -> SweepResult: ...
 
 def _from_state(kind: str, state: str) -> Any: ...
+def _example(name: str) -> Scene: ...
+def _examples() -> List[str]: ...
 def _coefficients(*arrays: Any) -> Coefficients: ...
 def _evaluate_seconds(closure: Closure, n: npt.NDArray[np.float64], T: npt.NDArray[np.float64]) -> float:
     """Benchmark hook: seconds of the Rust loop of `Closure.evaluate` on these arrays."""
