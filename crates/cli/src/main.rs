@@ -46,6 +46,7 @@ mod peer;
 mod report_cmd;
 mod scene_args;
 mod simulate_cmd;
+mod simulate_ensemble;
 mod solve_cmd;
 mod solve_two;
 mod spec_file;

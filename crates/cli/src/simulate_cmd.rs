@@ -18,17 +18,27 @@ use std::time::Instant;
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// Simulation file (TOML, or JSON for a name ending in .json): grains, container, floor,
-    /// run (see `crates/sim/README.md` and `examples/sim/`).
-    #[arg(value_name = "SIM.toml")]
-    pub spec: PathBuf,
+    /// run (see `crates/sim/README.md` and `examples/sim/`). Several files, or `--seeds`, run an
+    /// ensemble (one run per file and seed, on `--threads` cores; see `--seeds`).
+    #[arg(value_name = "SIM.toml", required = true, num_args = 1..)]
+    pub spec: Vec<PathBuf>,
     /// Directory for the output files (created if missing): profile.csv (the fit's data
     /// format), velocities.csv, nmr_z.csv and nmr_x.csv (the q-space format of `nmr reduce`,
     /// when the file has an `[nmr]` table) and summary.json.
     #[arg(long, value_name = "DIR")]
     pub output: Option<PathBuf>,
     /// Seed of the initial conditions (overrides the file's run.seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "seeds")]
     pub seed: Option<u64>,
+    /// An ensemble: every file run once per seed (`1..8`, inclusive, or `1,4,9`), each run
+    /// independent and the same, bit for bit, as `--seed K` alone; its outputs in
+    /// `--output`/STEM-seedK/, and per file the runs combined in `--output`/STEM/ (profile.csv
+    /// with errors from the spread between runs and the blocks, summary.json with every run's).
+    #[arg(long, value_name = "SEEDS", conflicts_with_all = ["checkpoint", "trajectory"])]
+    pub seeds: Option<String>,
+    /// Worker threads of an ensemble (default: the available cores; at most 4 per core).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
     /// Save the state here every tenth of the run and at its end; when the file exists the run
     /// resumes from it (it must have been made from the same simulation file and seed).
     #[arg(long, value_name = "FILE")]
@@ -62,25 +72,41 @@ pub const MAX_TRAJECTORY_GRAIN_FRAMES: f64 = 2e6;
 
 /// Where the run stops to do something.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Stop {
+pub(crate) enum Stop {
     /// A tenth of the run: checkpoint, progress balance.
     Chunk,
     /// A trajectory snapshot.
     Frame,
 }
 
-/// Runs `granhydro simulate`.
-pub fn run(args: SimulateArgs) -> Result<(), CliError> {
-    let mut spec: SimSpec = spec_file::read(
-        &args.spec,
+/// A simulation file (TOML, or JSON by its name).
+pub(crate) fn read_spec(path: &Path) -> Result<SimSpec, CliError> {
+    spec_file::read(
+        path,
         "simulation file",
         |t| SimSpec::from_toml_str(t).map_err(|e| e.to_string()),
         |t| serde_json::from_str::<SimSpec>(t).map_err(|e| e.to_string()),
-    )?;
+    )
+}
+
+/// Runs `granhydro simulate`: one run, or an ensemble (several files or `--seeds`).
+pub fn run(args: SimulateArgs) -> Result<(), CliError> {
+    let [path] = args.spec.as_slice() else {
+        return crate::simulate_ensemble::run(&args);
+    };
+    if args.seeds.is_some() {
+        return crate::simulate_ensemble::run(&args);
+    }
+    if args.threads.is_some() {
+        return Err(CliError::Input(
+            "--threads sets the workers of an ensemble: give several files or --seeds".into(),
+        ));
+    }
+    let mut spec = read_spec(path)?;
     if let Some(seed) = args.seed {
         spec.run.seed = Some(seed);
     }
-    let mut inputs = vec![args.spec.as_path()];
+    let mut inputs = vec![path.as_path()];
     inputs.extend(args.checkpoint.as_deref());
     if let Some(dir) = &args.output {
         check_output_dir(dir, &inputs)?;
@@ -89,7 +115,7 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let mut sim = start(&spec, args.checkpoint.as_deref())?;
     let started = Instant::now();
     let stops = schedule(&sim, args.every)?;
-    let trajectory = run_schedule(&mut sim, &stops, args.checkpoint.as_deref(), started)?;
+    let trajectory = run_schedule(&mut sim, &stops, args.checkpoint.as_deref(), started, true)?;
     if let (Some(path), Some(frames)) = (&args.trajectory, &trajectory) {
         write_atomic(path, frames.as_bytes())?;
     }
@@ -101,7 +127,7 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
         write_outputs(dir, &results, &summary)?;
     }
     if let Some(p) = results.profiles.as_ref().filter(|p| p.fraction_above > 0.0) {
-        eprintln!(
+        warn!(
             "warning: {} of the grain-samples lay above the highest of the {} height bins \
              ({} d up) and are left out of the profiles",
             granhydro_text::short_number(p.fraction_above),
@@ -123,7 +149,7 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
 /// an endless loop at 3.0 s of examples/sim/n60g15.toml with warmup + duration = 3 s): the
 /// ten tenths of the run and, with `every` (s for a bed), a snapshot at every multiple of it
 /// from 0 to the end, within [`MAX_TRAJECTORY_GRAIN_FRAMES`].
-fn schedule(sim: &Simulation, every: Option<f64>) -> Result<Vec<(f64, Stop)>, CliError> {
+pub(crate) fn schedule(sim: &Simulation, every: Option<f64>) -> Result<Vec<(f64, Stop)>, CliError> {
     let end = sim.config().run.warmup + sim.config().run.duration;
     let mut stops: Vec<(f64, Stop)> = (1..=10)
         .map(|k| (end * k as f64 / 10.0, Stop::Chunk))
@@ -150,15 +176,17 @@ fn schedule(sim: &Simulation, every: Option<f64>) -> Result<Vec<(f64, Stop)>, Cl
     Ok(stops)
 }
 
-/// Runs the simulation through its stops (a progress line on a terminal, a checkpoint at each
-/// tenth); returns the trajectory's text when the stops have snapshots.
-fn run_schedule(
+/// Runs the simulation through its stops (a progress line on a terminal when `progress`, off
+/// for the runs of an ensemble, which run side by side; a checkpoint at each tenth); returns
+/// the trajectory's text when the stops have snapshots.
+pub(crate) fn run_schedule(
     sim: &mut Simulation,
     stops: &[(f64, Stop)],
     checkpoint: Option<&Path>,
     started: Instant,
+    progress: bool,
 ) -> Result<Option<String>, CliError> {
-    let terminal = std::io::stderr().is_terminal();
+    let terminal = progress && std::io::stderr().is_terminal();
     // seconds per internal time unit, for a bed (the cube has no SI time)
     let seconds_per_unit = sim.config().units.map(|u| u.time_s);
     let mut balance: Option<f64> = None;
@@ -212,15 +240,7 @@ fn start(spec: &SimSpec, checkpoint: Option<&Path>) -> Result<Simulation, CliErr
     let bad =
         |e: &dyn std::fmt::Display| CliError::Input(format!("checkpoint {}: {e}", file.display()));
     let saved = Checkpoint::from_json(&text).map_err(|e| bad(&e))?;
-    let sim = Simulation::from_checkpoint(saved).map_err(|e| bad(&e))?;
-    if sim.spec() != spec {
-        return Err(CliError::Input(format!(
-            "checkpoint {} was made from another simulation file or seed: remove it to start \
-             afresh, or give the file it was made from",
-            file.display()
-        )));
-    }
-    Ok(sim)
+    Simulation::resume(spec, saved).map_err(|e| bad(&e))
 }
 
 /// The files `simulate` writes into its output directory.
@@ -236,7 +256,7 @@ const OUTPUT_FILES: [&str; 7] = [
 
 /// The output directory: created if missing, refused if it is a file or if one of the output
 /// files would replace an input (the simulation file or the checkpoint).
-fn check_output_dir(dir: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+pub(crate) fn check_output_dir(dir: &Path, inputs: &[&Path]) -> Result<(), CliError> {
     if dir.exists() && !dir.is_dir() {
         return Err(CliError::Input(format!(
             "--output {}: not a directory (give a directory for the output files)",
@@ -289,49 +309,10 @@ fn progress_line(
     );
 }
 
-/// The summary object of `--format json` and summary.json.
-fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError> {
-    let s = &r.summary;
-    let mut v = serde_json::json!({
-        "simulated_time": s.simulated_time,
-        "measured_time": s.measured_time,
-        "collisions": s.collisions,
-        "events": s.events,
-        "collapse_rule": s.tc,
-        "dissipation": s.dissipation,
-        "wall_seconds": seconds,
-        "units": r.units,
-    });
-    if let Some(b) = &s.bed {
-        v["power_input"] = b.power_input.into();
-        v["heat_input"] = b.heat_input.into();
-        v["impact_velocity"] = serde_json::to_value(b.impact_velocity).unwrap_or_default();
-        v["impulse_rate"] = b.impulse_rate.into();
-        v["weight"] = b.weight.into();
-        v["impulse_balance_error"] = b.impulse_balance_error.into();
-        v["energy_balance_error"] =
-            serde_json::to_value(b.energy_balance_error).unwrap_or_default();
-        v["bed"] = serde_json::to_value(b).map_err(|e| CliError::Numerical(e.to_string()))?;
-    }
-    if let Some(g) = &s.gas {
-        v["gas"] = serde_json::to_value(g).map_err(|e| CliError::Numerical(e.to_string()))?;
-    }
-    if let Some(p) = &r.profiles {
-        // 0 unless grains flew above the highest height bin (granhydro_sim::observe::MAX_HEIGHT_BINS)
-        v["profile_fraction_above"] = p.fraction_above.into();
-    }
-    if let Some(ph) = &r.phases {
-        let harmonic = ph.com_harmonic();
-        v["phases"] = serde_json::json!({
-            "bins": ph.phases,
-            "period": ph.period,
-            "center_of_mass": ph.center_of_mass,
-            "center_of_mass_err": ph.center_of_mass_err,
-            "com_amplitude": harmonic.map(|h| h.0),
-            "com_phase_lag": harmonic.map(|h| h.1),
-        });
-    }
-    Ok(v)
+/// The summary object of `--format json` and summary.json (`Results::summary_json`).
+pub(crate) fn summary_json(r: &Results, seconds: f64) -> Result<serde_json::Value, CliError> {
+    r.summary_json(seconds)
+        .map_err(|e| CliError::Numerical(format!("cannot write the summary: {e}")))
 }
 
 /// The text report.
@@ -389,9 +370,17 @@ fn print_text(r: &Results) -> Result<(), CliError> {
 }
 
 /// Writes the output files into `dir`.
-fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result<(), CliError> {
+pub(crate) fn write_outputs(
+    dir: &Path,
+    r: &Results,
+    summary: &serde_json::Value,
+) -> Result<(), CliError> {
     if let Some(p) = &r.profiles {
-        let text = profile_csv(p, r.phases.as_ref());
+        let thermal = r
+            .phases
+            .as_ref()
+            .map(|ph| (ph.z.as_slice(), ph.thermal.as_slice()));
+        let text = profile_csv(p, thermal);
         write_atomic(&dir.join("profile.csv"), text.as_bytes())?;
     }
     if let Some(ph) = &r.phases {
@@ -420,10 +409,7 @@ fn write_outputs(dir: &Path, r: &Results, summary: &serde_json::Value) -> Result
 /// the fit uses; `T_z_err` and `T_x_err` of the components), and on a vibrating floor the
 /// thermal temperatures T_z_th, T_th and their errors (`granhydro_sim::PhaseProfiles`); bins
 /// without a temperature (no grain sampled) or without an error are left out.
-fn profile_csv(
-    p: &granhydro_sim::Profiles,
-    phases: Option<&granhydro_sim::PhaseProfiles>,
-) -> String {
+pub(crate) fn profile_csv(p: &granhydro_sim::Profiles, phases: Option<Thermal<'_>>) -> String {
     let mut out = String::from("z,n,T_z,T_x,n_err,T_err,T_z_err,T_x_err");
     if phases.is_some() {
         out.push_str(",T_z_th,T_th,T_z_th_err,T_th_err");
@@ -445,7 +431,7 @@ fn profile_csv(
         }
         let thermal = match phases {
             None => String::new(),
-            Some(ph) => match thermal_at(ph, i, p.z[i]) {
+            Some(th) => match thermal_at(th, i, p.z[i]) {
                 Some(t) => t,
                 None => continue,
             },
@@ -461,11 +447,14 @@ fn profile_csv(
 
 /// The thermal columns of height bin `i` (at `z`: the phase sums share the profile's bins), or
 /// `None` where a temperature or an error is missing.
-fn thermal_at(ph: &granhydro_sim::PhaseProfiles, i: usize, z: f64) -> Option<String> {
-    if ph.z.get(i).is_none_or(|zi| (zi - z).abs() > 1e-9) {
+/// The thermal temperatures by height bin: the bins' centres and their values.
+pub(crate) type Thermal<'a> = (&'a [f64], &'a [Option<granhydro_sim::ThermalBin>]);
+
+fn thermal_at((z_bins, thermal): Thermal<'_>, i: usize, z: f64) -> Option<String> {
+    if z_bins.get(i).is_none_or(|zi| (zi - z).abs() > 1e-9) {
         return None;
     }
-    let t = ph.thermal[i]?;
+    let t = (*thermal.get(i)?)?;
     Some(format!(
         ",{:.8e},{:.8e},{:.3e},{:.3e}",
         t.t_z_th, t.t_th, t.t_z_th_err?, t.t_th_err?

@@ -340,3 +340,126 @@ fn a_hard_drive_keeps_its_profiles_within_the_bin_bound() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("gamma"), "{err}");
 }
+
+/// Issue 32, item 2: an ensemble of 8 seeds of the N60 Γ15 bed on two threads; every run
+/// equals its serial self bit for bit (every output file; the summary but its wall time), and
+/// the combined profile pools the runs (errors near 1/√8 of one run's).
+#[test]
+fn an_ensemble_of_eight_seeds_equals_the_eight_serial_runs() {
+    let spec = spec_file(
+        "ensemble.toml",
+        &BED.replace("duration_s = 2.0", "duration_s = 1.0"),
+    );
+    let out = temp_path("ensemble-out");
+    let out_s = out.to_string_lossy().into_owned();
+    let (code, stdout, err) = granhydro(&[
+        "simulate",
+        &spec,
+        "--seeds",
+        "1..8",
+        "--threads",
+        "2",
+        "--output",
+        &out_s,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("ensemble: 8 runs, heat input q0* ="),
+        "{stdout}"
+    );
+    let without_wall_time = |path: &std::path::Path| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("wall_seconds");
+        v
+    };
+    for seed in 1..=8 {
+        let serial = temp_path(&format!("ensemble-serial-{seed}"));
+        let serial_s = serial.to_string_lossy().into_owned();
+        let (code, _, err) = granhydro(&[
+            "simulate",
+            &spec,
+            "--seed",
+            &seed.to_string(),
+            "--output",
+            &serial_s,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let member = out.join(format!("ensemble-seed{seed}"));
+        for file in [
+            "profile.csv",
+            "phases.csv",
+            "wall.csv",
+            "velocities.csv",
+            "nmr_z.csv",
+        ] {
+            let a = std::fs::read(serial.join(file)).unwrap();
+            let b = std::fs::read(member.join(file)).unwrap();
+            assert!(a == b, "seed {seed}: {file} differs from the serial run");
+        }
+        assert_eq!(
+            without_wall_time(&serial.join("summary.json")),
+            without_wall_time(&member.join("summary.json"))
+        );
+    }
+    let combined = without_wall_time(&out.join("ensemble/summary.json"));
+    assert_eq!(combined["seeds"].as_array().unwrap().len(), 8);
+    assert!(combined["heat_input_err"].as_f64().unwrap() > 0.0);
+    // the pooled errors against one run's, in the bins both have: about 1/√8
+    let errors = |path: std::path::PathBuf| -> Vec<(String, f64)> {
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                (cells[0].to_owned(), cells[4].parse().unwrap())
+            })
+            .collect()
+    };
+    let one: std::collections::HashMap<_, _> = errors(out.join("ensemble-seed1/profile.csv"))
+        .into_iter()
+        .collect();
+    let ratios: Vec<f64> = errors(out.join("ensemble/profile.csv"))
+        .into_iter()
+        .filter_map(|(z, e)| one.get(&z).map(|e1| e / e1))
+        .collect();
+    let mut sorted = ratios.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    assert!((0.2..0.55).contains(&median), "median error ratio {median}");
+}
+
+#[test]
+fn an_ensemble_refuses_what_it_cannot_do() {
+    let spec = spec_file("ens-bad.toml", BED);
+    let out = temp_path("ens-bad-out");
+    let out_s = out.to_string_lossy().into_owned();
+    for (args, says) in [
+        (vec!["--seeds", "8..1"], "--seeds 8..1"),
+        (vec!["--seeds", "1,1"], "--seeds 1,1"),
+        (vec!["--seeds", "0..5000"], "at most 1024"),
+        (
+            vec!["--seeds", "1..2", "--threads", "100000"],
+            "--threads 100000",
+        ),
+    ] {
+        let mut all = vec!["simulate", spec.as_str(), "--output", out_s.as_str()];
+        all.extend(args);
+        let (code, _, err) = granhydro(&all);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+    let (code, _, err) = granhydro(&["simulate", &spec, "--threads", "2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--threads sets the workers of an ensemble"),
+        "{err}"
+    );
+    let (code, _, err) = granhydro(&["simulate", &spec, "--seeds", "1..2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--output DIR"), "{err}");
+    let (code, _, err) = granhydro(&["simulate", &spec, &spec, "--output", &out_s]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("two simulation files are named"), "{err}");
+}

@@ -98,6 +98,8 @@
 
 pub mod cells;
 pub mod dynamics;
+pub mod ensemble;
+pub mod examples;
 pub mod observe;
 pub mod pair;
 pub mod queue;

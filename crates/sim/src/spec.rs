@@ -452,23 +452,24 @@ fn positive(field: &'static str, x: f64) -> Result<f64, SpecError> {
     }
 }
 
-/// The narrowest height bin of the profiles, d: the bins are allocated up to the highest grain,
-/// so their number is bounded by the bed's height over this (a finer bin holds no statistics:
-/// a hundredth of a grain diameter).
+/// The narrowest height bin (or NMR and histogram slice), d: a finer bin holds no statistics
+/// (a hundredth of a grain diameter), and at most [`crate::observe::MAX_HEIGHT_BINS`] of them
+/// are kept (82 d of the narrowest).
 pub const MIN_BIN_WIDTH: f64 = 0.01;
 
-/// The widest height bin, d.
+/// The widest height bin or slice, d.
 pub const MAX_BIN_WIDTH: f64 = 100.0;
 
-/// `run.bin_width` in [[`MIN_BIN_WIDTH`], [`MAX_BIN_WIDTH`]].
-fn bin_width(x: f64) -> Result<f64, SpecError> {
+/// A height bin's or slice's width (`run.bin_width`, `histograms.slice_width`,
+/// `nmr.slice_width`) in [[`MIN_BIN_WIDTH`], [`MAX_BIN_WIDTH`]].
+fn bin_width(name: &'static str, x: f64) -> Result<f64, SpecError> {
     if (MIN_BIN_WIDTH..=MAX_BIN_WIDTH).contains(&x) {
         Ok(x)
     } else {
         Err(invalid(
-            "run.bin_width",
+            name,
             x,
-            "in [0.01, 100] grain diameters (the bins are held in memory up to the highest grain)",
+            "in [0.01, 100] grain diameters (at most 8192 bins are kept, each in memory)",
         ))
     }
 }
@@ -695,7 +696,7 @@ impl SimSpec {
             warmup,
             duration,
             sample_interval,
-            bin_width: bin_width(r.bin_width.unwrap_or(0.25))?,
+            bin_width: bin_width("run.bin_width", r.bin_width.unwrap_or(0.25))?,
             seed: r.seed.unwrap_or(1),
             collapse_time: (tc > 0.0).then_some(tc),
             blocks,
@@ -803,7 +804,7 @@ impl SimSpec {
             return Err(invalid("histograms.bins", bins, "between 1 and 100000"));
         }
         let histograms = HistogramConfig {
-            slice_width: positive("histograms.slice_width", h.slice_width.unwrap_or(1.0))?,
+            slice_width: bin_width("histograms.slice_width", h.slice_width.unwrap_or(1.0))?,
             velocity_max: positive("histograms.velocity_max", h.velocity_max.unwrap_or(10.0))?,
             bins,
         };
@@ -819,7 +820,7 @@ impl SimSpec {
                         / units.time_s,
                     q_max: positive("nmr.q_max", n.q_max.unwrap_or(20.0))?,
                     q_points,
-                    slice_width: positive("nmr.slice_width", n.slice_width.unwrap_or(0.5))?,
+                    slice_width: bin_width("nmr.slice_width", n.slice_width.unwrap_or(0.5))?,
                 })
             }
         };

@@ -48,7 +48,7 @@ pub struct PhaseSums {
 }
 
 /// One height bin's phase-averaged statistics (units as the module's).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ThermalBin {
     /// The all-phase T_z.
     pub t_z: f64,
@@ -64,7 +64,7 @@ pub struct ThermalBin {
 }
 
 /// One (height, phase) cell of the phase table.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PhaseCell {
     /// Bin centre, d.
     pub z: f64,
@@ -85,7 +85,7 @@ pub struct PhaseCell {
 
 /// The phase-resolved results: the table, the thermal temperatures per height bin (aligned
 /// with `Profiles::z`: the same bins), the centre of mass per phase bin.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PhaseProfiles {
     /// Phase bins per period.
     pub phases: usize,

@@ -24,7 +24,7 @@ pub struct ProfileSums {
 /// Time-averaged profiles in the hydrodynamic units: heights in d above the floor's mean
 /// surface (grain centres), n per d³, temperatures in m g d. `None` marks a bin no grain visited
 /// (or, for errors, too few blocks with data).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Profiles {
     /// Bin width, d.
     pub bin_width: f64,
@@ -53,8 +53,9 @@ pub struct Profiles {
     /// Complete blocks behind the error bars.
     pub blocks: usize,
     /// The fraction of grain-samples centred above the last bin (more than
-    /// [`super::MAX_HEIGHT_BINS`] bins up), left out of every height-resolved observable; 0 for
-    /// any bed the profiles reach to the top.
+    /// [`super::MAX_HEIGHT_BINS`] bins up), left out of the profiles and of the phase and wall
+    /// sums on the same bins (the NMR and histogram slices stop at their own 8192th slice); 0
+    /// for any bed the profiles reach to the top.
     pub fraction_above: f64,
 }
 

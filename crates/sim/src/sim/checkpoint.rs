@@ -43,6 +43,12 @@ pub enum CheckpointError {
     /// The state does not match the spec or is damaged.
     #[error("the checkpoint's state is inconsistent: {0}")]
     Inconsistent(String),
+    /// A checkpoint made from another simulation file or seed than the run resuming it.
+    #[error(
+        "it was made from another simulation file or seed: remove it to start afresh, or give \
+         the file it was made from"
+    )]
+    OtherSpec,
 }
 
 impl Checkpoint {
@@ -129,6 +135,17 @@ impl Simulation {
             state: self.state.clone(),
             observer: self.observer.clone(),
         }
+    }
+
+    /// The run of `spec` resumed from `saved`, which must have been made from the same spec
+    /// (seed included; [`CheckpointError::OtherSpec`] otherwise): the rule of every caller
+    /// that keeps a checkpoint beside its run (the CLI's and Python's `checkpoint`).
+    pub fn resume(spec: &SimSpec, saved: Checkpoint) -> Result<Simulation, CheckpointError> {
+        let sim = Simulation::from_checkpoint(saved)?;
+        if sim.spec() != spec {
+            return Err(CheckpointError::OtherSpec);
+        }
+        Ok(sim)
     }
 
     /// Resumes from a checkpoint; the continuation is identical to the original run's.

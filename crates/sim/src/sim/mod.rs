@@ -164,6 +164,13 @@ pub enum SimError {
         /// Where the root search stopped.
         source: FloorSearchStalled,
     },
+    /// The caller asked the run to stop ([`Simulation::run_for_until`]) at simulated time
+    /// `time`; the state lies between two events and is for discarding.
+    #[error("the run was interrupted at t = {time}")]
+    Interrupted {
+        /// Simulated time of the last event processed.
+        time: f64,
+    },
 }
 
 /// Events allowed within 1e-9 time units before the loop declares a collapse (legitimate runs
@@ -347,7 +354,19 @@ impl Simulation {
     pub fn run_for(
         &mut self,
         duration: f64,
+        progress: Option<&mut dyn FnMut(&Progress)>,
+    ) -> Result<(), SimError> {
+        self.run_for_until(duration, progress, &|| false)
+    }
+
+    /// [`Simulation::run_for`] that asks `stop` every 2¹⁸ events (about a tenth of a second)
+    /// whether to go on: when it says so the run ends with [`SimError::Interrupted`] (a Ctrl-C
+    /// from Python). A run that is not stopped is the same, event for event, as `run_for`'s.
+    pub fn run_for_until(
+        &mut self,
+        duration: f64,
         mut progress: Option<&mut dyn FnMut(&Progress)>,
+        stop: &dyn Fn() -> bool,
     ) -> Result<(), SimError> {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(SimError::InvalidDuration { value: duration });
@@ -364,6 +383,11 @@ impl Simulation {
                     if self.state.counters.events % PROGRESS_EVERY == 0 {
                         if let Some(f) = progress.as_mut() {
                             f(&self.progress(target));
+                        }
+                        if stop() {
+                            return Err(SimError::Interrupted {
+                                time: self.state.time,
+                            });
                         }
                     }
                 }

@@ -177,6 +177,58 @@ pub struct Results {
     pub units: Option<SiUnits>,
 }
 
+impl Results {
+    /// The run's summary as one JSON object: the keys of `granhydro simulate --format json`
+    /// and of its summary.json (times, collisions, events, the TC rule's counts, dissipation,
+    /// `wall_seconds` = `seconds`, units; for a bed the floor's balance: `power_input`,
+    /// `heat_input`, `impact_velocity`, `impulse_rate`, `weight`, the balance errors and
+    /// `bed`; for the cube `gas`; `profile_fraction_above`; on a vibrating floor `phases` with
+    /// the centre of mass's first harmonic `com_amplitude` and `com_phase_lag`). The one place
+    /// the CLI and Python take it from.
+    pub fn summary_json(&self, seconds: f64) -> Result<serde_json::Value, serde_json::Error> {
+        let s = &self.summary;
+        let mut v = serde_json::json!({
+            "simulated_time": s.simulated_time,
+            "measured_time": s.measured_time,
+            "collisions": s.collisions,
+            "events": s.events,
+            "collapse_rule": s.tc,
+            "dissipation": s.dissipation,
+            "wall_seconds": seconds,
+            "units": self.units,
+        });
+        if let Some(b) = &s.bed {
+            v["power_input"] = b.power_input.into();
+            v["heat_input"] = b.heat_input.into();
+            v["impact_velocity"] = serde_json::to_value(b.impact_velocity)?;
+            v["impulse_rate"] = b.impulse_rate.into();
+            v["weight"] = b.weight.into();
+            v["impulse_balance_error"] = b.impulse_balance_error.into();
+            v["energy_balance_error"] = serde_json::to_value(b.energy_balance_error)?;
+            v["bed"] = serde_json::to_value(b)?;
+        }
+        if let Some(g) = &s.gas {
+            v["gas"] = serde_json::to_value(g)?;
+        }
+        if let Some(p) = &self.profiles {
+            // 0 unless grains flew above the highest height bin (observe::MAX_HEIGHT_BINS)
+            v["profile_fraction_above"] = p.fraction_above.into();
+        }
+        if let Some(ph) = &self.phases {
+            let harmonic = ph.com_harmonic();
+            v["phases"] = serde_json::json!({
+                "bins": ph.phases,
+                "period": ph.period,
+                "center_of_mass": ph.center_of_mass,
+                "center_of_mass_err": ph.center_of_mass_err,
+                "com_amplitude": harmonic.map(|h| h.0),
+                "com_phase_lag": harmonic.map(|h| h.1),
+            });
+        }
+        Ok(v)
+    }
+}
+
 /// Results asked for before anything was measured.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
