@@ -388,7 +388,13 @@ impl Mesh {
         if za == zb {
             return lo;
         }
-        let mut sigma = self.sigma_guess(j, z).clamp(lo, hi);
+        let guess = self.sigma_guess(j, z);
+        let mut sigma = if guess.is_finite() {
+            guess.clamp(lo, hi)
+        } else {
+            // a slope that overflows: the linear guess
+            lo + (hi - lo) * (za - z) / (za - zb)
+        };
         for _ in 0..60 {
             let f = self.z_in_step(j, sigma) - z;
             if f.abs() <= 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE) {

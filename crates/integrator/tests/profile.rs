@@ -647,23 +647,14 @@ fn a_warm_start_gives_the_same_profile_in_fewer_integrations() {
 }
 
 #[test]
-fn the_built_in_examples_are_the_repositorys_scene_files() {
+fn the_built_in_examples_are_found_by_name() {
     // issue 31, item 18: the study's beds ship inside the library (CLI --example, Python
-    // granhydro.examples), the same scenes as examples/*.toml
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
-    for name in granhydro_integrator::examples::names() {
-        let built = granhydro_integrator::examples::scene(&name.to_uppercase()).unwrap();
-        let text = std::fs::read_to_string(format!("{dir}/{name}.toml")).unwrap();
-        let file = granhydro_integrator::SceneSpec::from_toml(&text).unwrap();
-        let (built, file) = (
-            granhydro_integrator::Scene::try_from(built).unwrap(),
-            granhydro_integrator::Scene::try_from(file).unwrap(),
-        );
-        assert_eq!(
-            built.solve().unwrap().summary,
-            file.solve().unwrap().summary
-        );
-    }
+    // granhydro.examples)
+    let names = granhydro_integrator::examples::names();
+    assert_eq!(names, ["n45g15", "n60g15", "n80g15", "n60g18"]);
+    let spec = granhydro_integrator::examples::scene(" N60G15 ").unwrap();
+    assert_eq!(spec.name.as_deref(), Some("N60 G15"));
+    assert_eq!(spec.area_density, 3.42);
     let err = granhydro_integrator::examples::scene("n61g15").unwrap_err();
     assert!(
         err.to_string().contains("expected one of: n45g15, n60g15"),

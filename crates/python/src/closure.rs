@@ -74,8 +74,8 @@ pub struct Coefficients {
     /// κ, the thermal conductivity (coefficient of -dT/dz in q), in g^{1/2} d^{-3/2}.
     #[pyo3(get)]
     kappa: Py<PyAny>,
-    /// μ, the coefficient of -dn/dz in q, in m g^{3/2} d^{5/2}: a masked array where it is
-    /// infinite (n* = 0 for theories with μ ∝ 1/n*; use `n_mu` there).
+    /// μ, the coefficient of -dn/dz in q, in m g^{3/2} d^{5/2}: always a masked array, masked
+    /// where it is infinite (n* = 0 for theories with μ ∝ 1/n*; use `n_mu` there).
     #[pyo3(get)]
     mu: Py<PyAny>,
     /// n* μ, in m g^{3/2} d^{-1/2}, finite as n* → 0.
@@ -139,21 +139,26 @@ impl Coefficients {
 /// Rebuilds coefficients from their six arrays (pickling).
 #[pyfunction]
 pub fn _coefficients(
+    py: Python<'_>,
     f: Py<PyAny>,
     dfdn: Py<PyAny>,
     pc: Py<PyAny>,
     kappa: Py<PyAny>,
     mu: Py<PyAny>,
     n_mu: Py<PyAny>,
-) -> Coefficients {
-    Coefficients {
+) -> PyResult<Coefficients> {
+    // read-only again after the round trip, as when they were made
+    for a in [&f, &dfdn, &pc, &kappa, &mu, &n_mu] {
+        read_only(a.bind(py))?;
+    }
+    Ok(Coefficients {
         f,
         dfdn,
         pc,
         kappa,
         mu,
         n_mu,
-    }
+    })
 }
 
 /// States evaluated between two looks at the stop request (a few milliseconds' work), and the
@@ -181,8 +186,13 @@ impl<'py> States<'py> {
         let data = |x: &Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
             np.call_method1("asarray", (ma.call_method1("getdata", (x,))?, "float64"))
         };
-        let pair = np.call_method1("broadcast_arrays", (data(n)?, data(t)?))?;
-        let (mut a, mut b): (Bound<'py, PyAny>, Bound<'py, PyAny>) = pair.extract()?;
+        // a tuple from numpy 2, a list from numpy 1
+        let pair: Vec<Bound<'py, PyAny>> = np
+            .call_method1("broadcast_arrays", (data(n)?, data(t)?))?
+            .extract()?;
+        let [mut a, mut b]: [Bound<'py, PyAny>; 2] = pair
+            .try_into()
+            .map_err(|_| internal("broadcast_arrays gave no pair".into()))?;
         let shape = a.getattr("shape")?;
         let mask = if is_masked(n)? || is_masked(t)? {
             let either = np.call_method1(
@@ -233,7 +243,7 @@ impl<'py> States<'py> {
                 np.call_method1("logical_not", (np.call_method1("isfinite", (&data,))?,))?;
             mask = np.call_method1("logical_or", (mask, infinite))?;
         }
-        read_only(&mask)?;
+        // the mask stays writable: arrays computed from the output (np.ma.exp(c.f)) share it
         let kwargs = PyDict::new(py);
         kwargs.set_item("mask", mask)?;
         Ok(np
@@ -391,10 +401,11 @@ impl PyClosure {
     /// temperatures `T` (T* = T/(m g d) > 0), broadcast together as numpy broadcasts: six
     /// read-only arrays of the broadcast shape (`f`, `dfdn`, `pc`, `kappa`, `mu`, `n_mu`).
     /// `mu` is always a masked array (masked where it is infinite, n* = 0 for the theories
-    /// with μ ∝ 1/n*). A masked input's masked states are not evaluated and every output is
-    /// masked there. A density above the closure's packing density (random close packing,
-    /// where no fluid theory holds) is evaluated with a `GranhydroWarning`. The GIL is released
-    /// while they are computed. A state outside the closure's domain raises `InputError`
+    /// with μ ∝ 1/n*). A masked input's states are evaluated at n* = 0, T* = 1 in their place
+    /// (their values never reach the closure) and every output is masked there. A density
+    /// above the closure's packing density (random close packing, where no fluid theory holds)
+    /// is evaluated with a `GranhydroWarning`. The GIL is released while they are computed, and
+    /// Ctrl-C stops a call on 65 536 states or more. A state outside the closure's domain raises `InputError`
     /// naming its index (in the flattened broadcast arrays).
     #[pyo3(name = "evaluate", signature = (n, T))]
     #[allow(non_snake_case)]

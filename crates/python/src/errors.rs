@@ -77,6 +77,12 @@ impl From<&str> for Field {
     }
 }
 
+/// A library kind as Python spells every kind: snake case (`reaches-packing` →
+/// `reaches_packing`), for errors and a sweep's `outcome` alike.
+pub fn python_kind(kind: &str) -> String {
+    kind.replace('-', "_")
+}
+
 /// An `InputError` with a message alone (kind `input`).
 pub fn input(message: impl std::fmt::Display) -> PyErr {
     raise(true, message.to_string(), "input", Vec::new())
@@ -94,7 +100,7 @@ fn raise(is_input: bool, message: String, kind: &str, fields: Vec<(&str, Field)>
         };
         let value = err.value(py);
         let set = || -> PyResult<()> {
-            value.setattr("kind", kind.replace('-', "_"))?;
+            value.setattr("kind", python_kind(kind))?;
             let dict = PyDict::new(py);
             for (name, field) in fields {
                 let v: Py<PyAny> = match field {
@@ -113,6 +119,12 @@ fn raise(is_input: bool, message: String, kind: &str, fields: Vec<(&str, Field)>
             Err(e) => e,
         }
     })
+}
+
+/// A simulation that ran but gave no results (an inelastic collapse, a floor that stalled, a
+/// checkpoint that could not be written): a `SolveError` of kind `simulation`.
+pub fn simulation_error(message: impl std::fmt::Display) -> PyErr {
+    raise(false, message.to_string(), "simulation", Vec::new())
 }
 
 /// Runs `work` and turns a panic inside it (a bug: the library returns typed errors) into a

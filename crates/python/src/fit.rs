@@ -4,8 +4,8 @@
 
 use crate::closure::{PyClosure, reduce};
 use crate::convert::{array, finite_vector, to_py};
-use crate::errors::{closure_error, fit_error, guarded, input, internal, profile_error};
-use crate::profile::{PyProfile, SceneKeys, Stored, build_scene, closure_arg, closure_over};
+use crate::errors::{closure_error, fit_error, guarded, input, internal};
+use crate::profile::{PyProfile, SceneKeys, build_scene, closure_arg, closure_over};
 use granhydro_closures::Closure;
 use granhydro_experiment::rng::SplitMix64;
 use granhydro_fit::data::ProfileData;
@@ -593,7 +593,8 @@ fn datasets_closure(
 /// temperature_model=None)`: the joint fit of a study file (path), or of `datasets` (a list of
 /// `Dataset`) with `closure` (a `Closure`, or a name); `restitution` is the start of the
 /// shared ε (the value held with `fit_restitution=False`; default the closure's, or 0.9 for a
-/// name); over a study file a name keeps the study's ε and pair correlation; `sinks` (a
+/// name when ε is fitted — held fixed, a name needs `restitution=`); over a study file a name
+/// keeps the study's ε and pair correlation; `sinks` (a
 /// list of dicts, as a study file's `[[sinks]]`) replaces the study's energy sinks and
 /// `temperature_model` (a dict, e.g. `{"type": "two-temperature"}`; docs/physics/
 /// two-temperature.md in the granhydro source repository) its temperature model. `closures` (a
@@ -743,16 +744,9 @@ pub fn synth<'py>(
                 tolerance,
                 ..SceneKeys::default()
             };
-            let scene = build_scene(source, keys)?;
-            let p = py
-                .detach(|| guarded(|| scene.solve()))
-                .map_err(internal)?
-                .map_err(|e| profile_error(&e))?;
-            Arc::new(Stored {
-                profile: p,
-                closure: scene.closure,
-                seconds: None,
-            })
+            let scene = Arc::new(build_scene(source, keys)?);
+            // solved (and warned about) as granhydro.solve solves it
+            Arc::clone(&crate::profile::solve_scene(py, &scene)?.inner)
         }
     };
     let data = synthesize(

@@ -26,16 +26,30 @@ impl Stop {
 /// Runs `work` with the GIL released and signals honoured: its result, or the exception a
 /// signal raised (checked every [`POLL`]); a panic in `work` is a `SolveError` of kind
 /// `internal` (`errors::guarded`). A result that arrives before the first poll costs no wait.
+/// Where the system refuses a thread the work runs on the calling thread, without signals.
 pub fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&Stop) -> T + Send) -> PyResult<T> {
     let stop = Stop(AtomicBool::new(false));
+    // the work, taken by the worker thread or, when no thread can be started, run here
+    let work = std::sync::Mutex::new(Some(work));
+    let work = &work;
+    let take = move || work.lock().ok().and_then(|mut w| w.take());
     let outcome = py.detach(|| {
         std::thread::scope(|scope| {
             let (done, finished) = mpsc::channel();
             let stop = &stop;
-            scope.spawn(move || {
-                // the receiver outlives the scope's threads, so the send cannot fail
-                let _ = done.send(guarded(|| work(stop)));
+            let spawned = std::thread::Builder::new().spawn_scoped(scope, move || {
+                if let Some(work) = take() {
+                    // the receiver outlives the scope's threads, so the send cannot fail
+                    let _ = done.send(guarded(|| work(stop)));
+                }
             });
+            if spawned.is_err() {
+                let result = match take() {
+                    Some(work) => guarded(|| work(stop)),
+                    None => Err("the work was lost".into()),
+                };
+                return (result, None);
+            }
             let mut signal = None;
             loop {
                 match finished.recv_timeout(POLL) {

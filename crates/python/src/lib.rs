@@ -18,6 +18,7 @@ mod figures;
 mod fit;
 mod interrupt;
 mod profile;
+mod simulate;
 mod sweep;
 mod two_temperature;
 
@@ -62,6 +63,7 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     // numpy's C API is loaded now, at import: loaded on first use instead, a pending Ctrl-C
     // made its import fail and the numpy crate panic (issue 31, item 14)
+    py.import("numpy")?;
     numpy::PyArray1::<f64>::zeros(py, 0, false);
     // the package's version is the workspace's (Cargo.toml), one number for Rust and Python
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -85,6 +87,10 @@ fn _granhydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::solve_floor, m)?)?;
     m.add_function(wrap_pyfunction!(profile::_example, m)?)?;
     m.add_function(wrap_pyfunction!(profile::_examples, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::_combine, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::_simulation_example, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::_simulation_examples, m)?)?;
     m.add_function(wrap_pyfunction!(two_temperature::solve_model, m)?)?;
     m.add_class::<two_temperature::PyTwoTemperatureProfile>()?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;

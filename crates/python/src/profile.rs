@@ -277,11 +277,18 @@ impl PyScene {
         Ok(format!("granhydro.Scene({})", self.to_json()?))
     }
 
-    /// Scenes are equal when their files' keys are (the same bed, drive and options).
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+    /// Scenes are equal when their files' keys are (the same bed, drive and options); another
+    /// type is left to its own comparison.
+    fn __eq__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         match other.cast::<PyScene>() {
-            Ok(o) => Ok(o.get().to_json()? == self.to_json()?),
-            Err(_) => Ok(false),
+            Ok(o) => {
+                let equal = o.get().to_json()? == self.to_json()?;
+                Ok(pyo3::types::PyBool::new(py, equal)
+                    .to_owned()
+                    .into_any()
+                    .unbind())
+            }
+            Err(_) => Ok(py.NotImplemented()),
         }
     }
 

@@ -77,11 +77,13 @@ fn kind_of(rows: &[Row], j: usize) -> Kind {
 }
 
 /// Column `j` of the rows as (data, mask): a float64, int64 or bool array (masked where a cell
-/// is empty; never a NaN), or a list of str and None.
+/// is empty; never a NaN), or a list of str and None; `kinds`: text cells are error kinds, in
+/// Python's spelling (`errors::python_kind`).
 fn column<'py>(
     py: Python<'py>,
     rows: &[Row],
     j: usize,
+    kinds: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let mask: Vec<bool> = rows
         .iter()
@@ -121,6 +123,7 @@ fn column<'py>(
             for r in rows {
                 match &r.cells[j] {
                     Cell::Empty => list.append(py.None())?,
+                    Cell::Text(s) if kinds => list.append(crate::errors::python_kind(s))?,
                     Cell::Text(s) => list.append(s)?,
                     Cell::Number(x) => list.append(granhydro_sweep::number(*x))?,
                     Cell::Count(n) => list.append(n.to_string())?,
@@ -348,8 +351,9 @@ impl PySweep {
         let s = self.inner.as_ref();
         let keys = PyList::new(py, s.columns().iter().map(|c| c.key(s)))?;
         let columns = PyList::empty(py);
-        for j in 0..s.columns().len() {
-            columns.append(column(py, &rows, j)?)?;
+        for (j, c) in s.columns().iter().enumerate() {
+            // a bed's outcome: `profile`, or the kind of the error that stopped it
+            columns.append(column(py, &rows, j, c.key(s) == "outcome")?)?;
         }
         let lines = PyList::new(py, rows.iter().map(|r| Format::Csv.render(s, r)))?;
         PyTuple::new(py, [keys.into_any(), columns.into_any(), lines.into_any()])

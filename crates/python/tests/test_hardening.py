@@ -2,6 +2,7 @@
 states through Python's warnings module and masked input (16), the API gaps of a first hour
 (17) and the packaging (18). Each test names its item."""
 
+import os
 import pickle
 import struct
 import subprocess
@@ -52,7 +53,7 @@ def test_ctrl_c_stops_a_sweep_promptly_without_a_panic():
     """)
     assert "PanicException" not in run.stderr, run.stderr
     words = run.stdout.split()
-    assert words[0] == "interrupted", run.stdout + run.stderr
+    assert words and words[0] == "interrupted", run.stdout + run.stderr
     assert float(words[1]) < 4.0
 
 
@@ -60,25 +61,25 @@ def test_ctrl_c_stops_a_large_evaluation():
     run = run_child(INTERRUPT + """
     import numpy as np
     c = gh.Closure("garzo-dufty", restitution=0.9)
-    n = np.linspace(0.01, 1.0, 4_000_000)
+    n = np.linspace(0.01, 1.0, 8_000_000)
     start = time.perf_counter()
     c.evaluate(n, 1.0)
     full = time.perf_counter() - start
     interrupt_after(0.05)
     start = time.perf_counter()
     try:
-        for _ in range(100):
-            c.evaluate(n, 1.0)
+        c.evaluate(n, 1.0)
         print("finished", full, time.perf_counter() - start)
     except KeyboardInterrupt:
         print("interrupted", full, time.perf_counter() - start)
     """)
     assert "PanicException" not in run.stderr, run.stderr
     words = run.stdout.split()
-    assert words[0] == "interrupted", run.stdout + run.stderr
-    # within one evaluation of the call it interrupted (100 of them would take 100 x full)
+    assert words and words[0] == "interrupted", run.stdout + run.stderr
+    # the one call stops well before its end (without the check the interrupt would be raised
+    # only once the call had returned, after `full`)
     full, interrupted = float(words[1]), float(words[2])
-    assert interrupted < 0.05 + 2 * full + 0.5
+    assert interrupted < 0.05 + 0.25 * full + 0.1, (full, interrupted)
 
 
 # -- item 16: warnings and masks ---------------------------------------------------------------
@@ -232,12 +233,15 @@ def elf_sections(path):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the ELF extension")
+@pytest.mark.skipif(os.environ.get("GRANHYDRO_WHEEL_TEST") != "1",
+                    reason="the installed module is a release wheel only under .ci/test "
+                           "(GRANHYDRO_WHEEL_TEST=1), not under maturin develop")
 def test_the_installed_extension_carries_no_debug_info():
     from pathlib import Path
     module = Path(gh._granhydro.__file__)
     sections = elf_sections(module)
     assert ".text" in sections
-    assert not [s for s in sections if s.startswith(".debug")], sections
+    assert not [s for s in sections if s.startswith((".debug", ".zdebug"))], sections
     assert module.stat().st_size < 20e6
 
 

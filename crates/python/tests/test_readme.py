@@ -19,10 +19,10 @@ def python_blocks():
 
 
 def test_the_section_has_its_examples():
-    assert len(python_blocks()) == 3
+    assert len(python_blocks()) == 4
 
 
-@pytest.mark.parametrize("index", [0, 1, 2])
+@pytest.mark.parametrize("index", [0, 1, 2, 3])
 def test_readme_python_block_as_a_script(index, tmp_path):
     pytest.importorskip("distributed")
     script = tmp_path / f"readme_block_{index}.py"

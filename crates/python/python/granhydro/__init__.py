@@ -54,12 +54,14 @@ from ._granhydro import (
     synth,
 )
 from . import examples
+from .simulation import EnsembleResult, SimulationResult, combine, simulate
 
 __all__ = [
     "__version__",
     "Closure",
     "Coefficients",
     "Dataset",
+    "EnsembleResult",
     "Figure",
     "FitResult",
     "GranhydroWarning",
@@ -67,11 +69,13 @@ __all__ = [
     "Profile",
     "Report",
     "Scene",
+    "SimulationResult",
     "SolveError",
     "Sweep",
     "SweepResult",
     "TwoTemperatureProfile",
     "closures",
+    "combine",
     "examples",
     "fit",
     "plot_fit",
@@ -80,6 +84,7 @@ __all__ = [
     "solve",
     "solve_floor",
     "solve_model",
+    "simulate",
     "sweep",
     "synth",
 ]
@@ -98,9 +103,11 @@ def _restore_coefficients(*arrays: Any) -> Coefficients:
 class SweepResult:
     """The rows of a sweep as columns: ``result["peak_density"]`` is a numpy array over the
     beds run (float64, int64 or bool, a masked array where some cells are empty, never a NaN;
-    text columns are object arrays with None for an empty cell; ``outcome`` is ``ok`` or the
-    ``kind`` a :class:`SolveError` of that bed would carry, e.g. ``reaches_packing``, where the
-    CSV writes the CLI's ``reaches-packing``). ``keys`` lists the columns in
+    text columns are object arrays with None for an empty cell; ``outcome`` is ``profile`` or
+    the library's kind of the error that stopped the bed in Python's spelling, as
+    :class:`SolveError` spells it, e.g. ``reaches_packing`` where the CSV writes the CLI's
+    ``reaches-packing``; a closure's refusal is ``closure``, which a ``SolveError`` names by the
+    closure error's own kind). ``keys`` lists the columns in
     the order of ``granhydro sweep``'s CSV, ``units`` gives the unit of each number column,
     ``lines`` the rows as that CSV's lines (the same bytes) and ``csv()`` the whole file.
     ``to_pandas()`` gives a DataFrame (pandas installed). Pickles (plain arrays)."""
@@ -118,11 +125,7 @@ class SweepResult:
         keys, cols, lines = raw
         columns = {}
         for key, (data, mask) in zip(keys, cols):
-            if key == "outcome":
-                # spelled as SolveError.kind (reaches_packing), as every kind in Python
-                columns[key] = np.array([None if v is None else v.replace("-", "_")
-                                         for v in data], dtype=object)
-            elif isinstance(data, list):
+            if isinstance(data, list):
                 columns[key] = np.array(data, dtype=object)
             elif mask.any():
                 columns[key] = np.ma.MaskedArray(data, mask=mask)

@@ -15,17 +15,22 @@ the joined result equals the serial one exactly, whatever the chunking and the c
     assert result == sweep.run()
 
 Solves map the same way: ``client.map(granhydro.solve, scenes)`` (scenes and profiles pickle).
+Simulations too: :func:`simulate` runs every spec at every seed, one task each, and returns
+the results in order, each equal to ``granhydro.simulate(spec, seed=k)`` on one machine;
+``granhydro.combine`` pools the runs of one bed.
 """
 
 from __future__ import annotations
 
-from typing import Any, List, Optional, Sequence
+from typing import Any, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from . import Sweep, SweepResult
+from .simulation import SimulationResult
+from .simulation import simulate as _simulate_here
 
-__all__ = ["split", "run_chunk", "sweep"]
+__all__ = ["split", "run_chunk", "simulate", "sweep"]
 
 
 def split(count: int, parts: int) -> List[List[int]]:
@@ -53,3 +58,20 @@ def sweep(client: Any, sweep: Sweep, chunks: Optional[int] = None,
     remote = client.scatter(sweep, broadcast=True)
     futures = [client.submit(run_chunk, remote, beds, threads, pure=False) for beds in parts]
     return SweepResult.concat(client.gather(futures))
+
+
+def simulate(client: Any, specs: Union[Any, Sequence[Any]], seeds: Optional[Sequence[int]] = None,
+             **overrides: Any) -> List[SimulationResult]:
+    """Runs the simulation of every spec in ``specs`` (paths or dicts, as
+    :func:`granhydro.simulate` takes; one spec alone is a list of one) at every seed in
+    ``seeds`` (default: each spec's own), one task per run over the workers of a
+    ``dask.distributed`` ``client``, with ``overrides`` applied to each. The results come back
+    in order (spec-major), each the same, bit for bit, as the run on one machine; pool the runs
+    of one spec with :func:`granhydro.combine`. A path must be readable on the workers: give a
+    dict (``granhydro.examples.simulation(name)``) for a remote cluster."""
+    if isinstance(specs, (str, Mapping)) or hasattr(specs, "__fspath__"):
+        specs = [specs]
+    runs = [(spec, seed) for spec in specs for seed in (seeds if seeds is not None else [None])]
+    futures = [client.submit(_simulate_here, spec, seed=seed, pure=False, **overrides)
+               for spec, seed in runs]
+    return client.gather(futures)
