@@ -87,7 +87,7 @@ fn columns_in_memory_follow_the_rules_of_a_file() {
 /// Issue 13, item 8: each bad data file is refused with its file, line and column.
 #[test]
 fn bad_values_and_layouts_are_refused_with_line_and_column() {
-    let cases: [(&str, usize, Option<&str>, &str); 9] = [
+    let cases: [(&str, usize, Option<&str>, &str); 11] = [
         (
             "z,n,T\n1,0.3,2\n2,-0.3,2\n",
             3,
@@ -138,6 +138,19 @@ fn bad_values_and_layouts_are_refused_with_line_and_column() {
             "heights must increase strictly",
         ),
         ("z,n,T\n1,0.3,2\n", 2, Some("z"), "at least 2 heights"),
+        // issue 31, item 13: extreme values are written short, not as 309-digit decimals
+        (
+            "z,n,T\n1e308,0.3,2\n1.34,0.3,2\n",
+            3,
+            Some("z"),
+            "1.34 after 1e308: heights must increase strictly",
+        ),
+        (
+            "z,n,T\n1,-1e300,2\n2,0.3,2\n",
+            2,
+            Some("n"),
+            "-1e300: a density must be > 0",
+        ),
     ];
     for (text, line, column, message) in cases {
         let e = ProfileData::parse(text, "f.csv").unwrap_err();
