@@ -93,6 +93,13 @@ impl Closure for BreyDuftyKimSantos {
         }
     }
 
+    /// The dilute Garzó–Dufty viscosity η = η0/(ν_η* − ζ*/2) at χ = 1 and no bulk viscosity
+    /// (crate::viscosity, GD99 at φ = 0).
+    fn evaluate_viscosities(&self, state: State) -> Option<crate::Viscosities> {
+        let reduced = crate::viscosity::garzo_dufty_reduced(self.restitution.get(), 0.0, 1.0);
+        Some(crate::viscosity::from_reduced(reduced, state.temperature))
+    }
+
     fn derivatives(&self, state: State) -> CoefficientDerivatives {
         hard_sphere_derivatives(self, state)
     }

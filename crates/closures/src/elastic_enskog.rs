@@ -100,6 +100,16 @@ impl Closure for ElasticEnskog {
         }
     }
 
+    /// The revised Enskog viscosities of elastic spheres, whatever the closure's ε (its
+    /// transport is elastic; the ε enters the Haff loss only): η = η0 [1/χ + (16/5)φ +
+    /// (64/25)(1 + 12/π)φ²χ], η_b = η0 (256/(5π)) φ²χ (crate::viscosity, GD99 at ε = 1).
+    fn evaluate_viscosities(&self, state: State) -> Option<crate::Viscosities> {
+        let phi = state.solid_fraction();
+        let (chi, _) = self.pair_correlation.contact(phi);
+        let reduced = crate::viscosity::garzo_dufty_reduced(1.0, phi, chi);
+        Some(crate::viscosity::from_reduced(reduced, state.temperature))
+    }
+
     fn derivatives(&self, state: State) -> CoefficientDerivatives {
         hard_sphere_derivatives(self, state)
     }

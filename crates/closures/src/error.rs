@@ -89,6 +89,20 @@ pub enum ClosureError {
         /// Where the range comes from.
         basis: &'static str,
     },
+    /// A closure that does not supply a coefficient a computation asks for (e.g. the
+    /// viscosities of the time-dependent hydrodynamics from a theory without them).
+    #[error(
+        "closure `{closure}` does not supply {quantity}: choose a closure that does \
+         ({supplied})"
+    )]
+    NotSupplied {
+        /// Registry name of the closure.
+        closure: &'static str,
+        /// What was asked for.
+        quantity: &'static str,
+        /// The registered closures that supply it, comma-separated.
+        supplied: String,
+    },
     /// A closure has no parameter of that name.
     #[error("closure `{closure}` has no parameter `{parameter}`; its parameters: {valid}")]
     UnknownParameter {

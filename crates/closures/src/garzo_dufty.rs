@@ -154,6 +154,14 @@ impl Closure for GarzoDufty {
         }
     }
 
+    /// η = η0 {η_k* [1 + (4/5)φχ(1+ε)] + (3/5)γ*}, η_b = η0 γ* (crate::viscosity).
+    fn evaluate_viscosities(&self, state: State) -> Option<crate::Viscosities> {
+        let phi = state.solid_fraction();
+        let (chi, _) = self.pair_correlation.contact(phi);
+        let reduced = crate::viscosity::garzo_dufty_reduced(self.restitution.get(), phi, chi);
+        Some(crate::viscosity::from_reduced(reduced, state.temperature))
+    }
+
     fn derivatives(&self, state: State) -> CoefficientDerivatives {
         hard_sphere_derivatives(self, state)
     }

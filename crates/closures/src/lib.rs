@@ -13,7 +13,8 @@
 //! | μ(n*, T*) | coefficient of dn/dz in the heat flux | [`Coefficients::mu`] |
 //! | n μ | finite as n* → 0 (μ grows like 1/n*) | [`Coefficients::n_mu`] |
 //!
-//! with the heat flux q = -κ dT/dz - μ dn/dz. All quantities are dimensionless with the grain
+//! with the heat flux q = -κ dT/dz - μ dn/dz; for time-dependent flows [`Closure::viscosities`]
+//! adds the shear and bulk viscosities ([`viscosity`]). All quantities are dimensionless with the grain
 //! diameter d, the grain mass m and gravity g (m = d = g = k_B = 1): n* = n d³, T* = T/(m g d),
 //! φ = (π/6) n* is the solid volume fraction.
 //!
@@ -99,6 +100,7 @@ pub mod lun;
 pub mod pair_correlation;
 mod registry;
 pub mod sela_goldhirsch;
+pub mod viscosity;
 
 pub use error::ClosureError;
 pub use pair_correlation::PairCorrelation;
@@ -108,6 +110,7 @@ pub use registry::{
     ClosureInfo, closure_by_name, closure_field, closure_from_json, closure_from_parameters,
     closure_from_toml, closure_like, registered,
 };
+pub use viscosity::Viscosities;
 
 /// Re-exported for the registration macros.
 #[doc(hidden)]
@@ -293,6 +296,47 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
 
     /// The coefficients at a state, without validation (hot path).
     fn evaluate(&self, state: State) -> Coefficients;
+
+    /// The shear and bulk viscosities at a state without validation ([`viscosity`]), or `None`
+    /// for a theory that does not supply them (the default). Only the time-dependent
+    /// hydrodynamics asks; a steady profile never calls it.
+    fn evaluate_viscosities(&self, _state: State) -> Option<Viscosities> {
+        None
+    }
+
+    /// Checked viscosities: the state validated as for [`Closure::coefficients`], both
+    /// finite, η > 0 and η_b ≥ 0; [`ClosureError::NotSupplied`] (naming the closures that do
+    /// supply them) for a theory without them.
+    fn viscosities(&self, state: State) -> Result<Viscosities, ClosureError> {
+        check_state(state, self.max_density(), self.pair_correlation())?;
+        if let Some(error) = self.domain().check(self.name(), state) {
+            return Err(error);
+        }
+        let Some(v) = self.evaluate_viscosities(state) else {
+            return Err(ClosureError::NotSupplied {
+                closure: self.name(),
+                quantity: "the shear and bulk viscosities",
+                supplied: viscosity::supplied().join(", "),
+            });
+        };
+        let rules = [
+            ("shear viscosity", v.shear, v.shear > 0.0, "η > 0"),
+            ("bulk viscosity", v.bulk, v.bulk >= 0.0, "η_b ≥ 0"),
+        ];
+        for (quantity, value, ok, expected) in rules {
+            if !ok || !value.is_finite() {
+                return Err(ClosureError::NonPhysical {
+                    closure: self.name(),
+                    quantity,
+                    value,
+                    density: state.density,
+                    temperature: state.temperature,
+                    expected,
+                });
+            }
+        }
+        Ok(v)
+    }
 
     /// ∂/∂n* and ∂/∂T* of the coefficients. Default: central differences with step
     /// h = ε_mach^{1/3} · max(|x|, 1e-3). Closures override this with analytic forms.

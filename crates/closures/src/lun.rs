@@ -114,6 +114,14 @@ impl Closure for Lun {
         }
     }
 
+    /// Lun et al.'s η and η_b (crate::viscosity: their shear and bulk viscosity, e = (1+ε)/2).
+    fn evaluate_viscosities(&self, state: State) -> Option<crate::Viscosities> {
+        let phi = state.solid_fraction();
+        let (chi, _) = self.pair_correlation.contact(phi);
+        let reduced = crate::viscosity::lun_reduced(self.restitution.get(), phi, chi);
+        Some(crate::viscosity::from_reduced(reduced, state.temperature))
+    }
+
     fn derivatives(&self, state: State) -> CoefficientDerivatives {
         hard_sphere_derivatives(self, state)
     }

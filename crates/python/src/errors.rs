@@ -217,6 +217,15 @@ fn closure_fields(e: &ClosureError) -> Vec<(&'static str, Field)> {
             ("parameter", parameter.as_str().into()),
             ("valid", valid.as_str().into()),
         ],
+        ClosureError::NotSupplied {
+            closure,
+            quantity,
+            supplied,
+        } => vec![
+            ("closure", (*closure).into()),
+            ("quantity", (*quantity).into()),
+            ("supplied", supplied.as_str().into()),
+        ],
         ClosureError::MissingParameter { closure, parameter } => vec![
             ("closure", closure.as_str().into()),
             ("parameter", parameter.as_str().into()),
@@ -237,6 +246,7 @@ fn closure_kind(e: &ClosureError) -> &'static str {
         ClosureError::OutsideDomain { .. } => "outside_domain",
         ClosureError::UnknownParameter { .. } => "unknown_parameter",
         ClosureError::MissingParameter { .. } => "missing_parameter",
+        ClosureError::NotSupplied { .. } => "not_supplied",
         _ => "closure",
     }
 }
