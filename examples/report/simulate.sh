@@ -2,7 +2,7 @@
 # Runs the report's simulations (examples/report/sim/*.toml) into examples/report/data/NAME/,
 # skipping any whose summary.json exists unless --force is given; plus a second seed of the
 # N60 Γ15 bed (data/n60g15-seed2), the check of the block-averaged error bars.
-# Takes about ten minutes; the outputs are committed, so the report
+# Takes about ten minutes of CPU (five on two cores); the outputs are committed, so the report
 # (examples/report/run.sh) regenerates from them without simulating.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -11,14 +11,35 @@ force=${1:-}
 # the binary just built (not `cargo run`, which would rebuild from an edited tree mid-way)
 bin="${GRANHYDRO_BIN:-$(cargo metadata --format-version 1 --no-deps | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')/release/granhydro}"
 granhydro() { "$bin" "$@"; }
-run() { # NAME SPEC [ARGS...]
-  local name=$1 spec=$2; shift 2
-  local dir=examples/report/data/$name
-  if [ -f "$dir/summary.json" ] && [ "$force" != "--force" ]; then return; fi
-  rm -rf "$dir"
-  echo "simulating $name" >&2
-  granhydro simulate "$spec" --output "$dir" "$@" --format json >/dev/null
-  trim "$dir"
+# The runs go as one ensemble on every core (`simulate A.toml B.toml ... --threads N`, each file
+# at its own seed): each run is the same, bit for bit, as `simulate FILE` alone, written to a
+# scratch directory as STEM-seedK/ and moved to data/STEM/.
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/granhydro-report-sim.XXXXXX")
+trap 'rm -rf "$scratch"' EXIT
+ensemble() { # OUT_SUFFIX [ARGS...] -- SPEC...  (runs the specs whose data/NAME is missing)
+  local suffix=$1; shift
+  local args=() specs=() spec name
+  while [ "$1" != "--" ]; do args+=("$1"); shift; done
+  shift
+  for spec in "$@"; do
+    name=$(basename "$spec" .toml)$suffix
+    if [ -f "examples/report/data/$name/summary.json" ] && [ "$force" != "--force" ]; then
+      continue
+    fi
+    specs+=("$spec")
+  done
+  [ ${#specs[@]} -gt 0 ] || return 0
+  echo "simulating ${#specs[@]} beds on ${GRANHYDRO_THREADS:-all} cores" >&2
+  rm -rf "$scratch"/*
+  granhydro simulate "${specs[@]}" "${args[@]}" ${GRANHYDRO_THREADS:+--threads "$GRANHYDRO_THREADS"} \
+    --output "$scratch" --format json >/dev/null
+  for spec in "${specs[@]}"; do
+    name=$(basename "$spec" .toml)
+    local dir=examples/report/data/$name$suffix
+    rm -rf "$dir"
+    mv "$scratch/$name"-seed*/ "$dir"
+    trim "$dir"
+  done
 }
 # Keeps the committed cache small: the velocity distributions, the phase-resolved table and the
 # NMR signal of slices starting below 12 d only (the report uses no higher ones), and no
@@ -34,7 +55,5 @@ trim() {
   mv "$dir/nmr_z.tmp" "$dir/nmr_z.csv"
   rm -f "$dir/nmr_x.csv"
 }
-for spec in examples/report/sim/*.toml; do
-  run "$(basename "$spec" .toml)" "$spec"
-done
-run n60g15-seed2 examples/report/sim/n60g15.toml --seed 2
+ensemble "" -- examples/report/sim/*.toml
+ensemble -seed2 --seeds 2 -- examples/report/sim/n60g15.toml
