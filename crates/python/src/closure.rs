@@ -446,6 +446,57 @@ impl PyClosure {
         })
     }
 
+    /// The shear viscosity η and the bulk viscosity η_b at densities `n` and temperatures `T`
+    /// (broadcast as in `evaluate`), in m (g d)^{1/2}/d², for the time-dependent hydrodynamics
+    /// (docs/physics/closures.md §10 in the granhydro source repository): a dict of read-only
+    /// arrays `shear`, `bulk`, masked where an input was masked. A theory without them raises
+    /// `InputError` of kind `not_supplied` naming those with them.
+    #[pyo3(signature = (n, T))]
+    #[allow(non_snake_case)]
+    fn viscosities<'py>(
+        &self,
+        py: Python<'py>,
+        n: &Bound<'py, PyAny>,
+        T: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let states = States::of(py, n, T)?;
+        let (ns, ts) = (states.n.as_slice()?, states.t.as_slice()?);
+        let closure = self.inner.as_ref();
+        let out = py
+            .detach(|| {
+                guarded(|| {
+                    ns.iter()
+                        .zip(ts)
+                        .enumerate()
+                        .map(|(i, (&d, &t))| {
+                            closure.viscosities(State::new(d, t)).map_err(|e| (i, e))
+                        })
+                        .collect::<Result<Vec<_>, _>>()
+                })
+            })
+            .map_err(internal)?
+            .map_err(|(i, e)| {
+                closure_error_in(
+                    &format!(
+                        "state {i} (n* = {}, T* = {})",
+                        short_number(ns[i]),
+                        short_number(ts[i])
+                    ),
+                    &e,
+                )
+            })?;
+        let d = PyDict::new(py);
+        d.set_item(
+            "shear",
+            states.output(py, out.iter().map(|v| v.shear).collect(), false)?,
+        )?;
+        d.set_item(
+            "bulk",
+            states.output(py, out.iter().map(|v| v.bulk).collect(), false)?,
+        )?;
+        Ok(d)
+    }
+
     fn __repr__(&self) -> String {
         format!("granhydro.Closure.from_json('{}')", self.spec())
     }

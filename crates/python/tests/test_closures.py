@@ -128,3 +128,22 @@ def test_parameters_rebuild_and_pickle():
     coeffs = c.evaluate(np.array([0.1, 0.4]), 2.0)
     again = pickle.loads(pickle.dumps(coeffs))
     assert np.array_equal(again.kappa, coeffs.kappa)
+
+
+def test_viscosities_broadcast_and_say_when_a_theory_has_none():
+    # issue 30, item 2: the shear and bulk viscosities of the time-dependent hydrodynamics
+    gd = gh.Closure("garzo-dufty", restitution=1.0)
+    n = np.array([0.1, 0.5, 0.9])
+    v = gd.viscosities(n, 2.0)
+    phi = np.pi / 6 * n
+    chi = (1 - phi / 2) / (1 - phi) ** 3
+    eta0 = 5 / 16 * np.sqrt(2.0 / np.pi)
+    # revised Enskog of elastic spheres (Chapman & Cowling)
+    shear = eta0 * (1 / chi + 3.2 * phi + 2.56 * (1 + 12 / np.pi) * phi ** 2 * chi)
+    np.testing.assert_allclose(v["shear"], shear, rtol=1e-14)
+    np.testing.assert_allclose(v["bulk"], 4 / 9 * np.sqrt(np.pi) * n ** 2 * chi * np.sqrt(2.0),
+                               rtol=1e-14)
+    assert v["shear"].shape == (3,) and not v["shear"].flags.writeable
+    with pytest.raises(gh.InputError) as err:
+        gh.Closure("sela-goldhirsch", restitution=0.9).viscosities(0.1, 1.0)
+    assert err.value.kind == "not_supplied" and "garzo-dufty" in err.value.fields["supplied"]
