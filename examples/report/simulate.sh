@@ -29,9 +29,11 @@ ensemble() { # OUT_SUFFIX [ARGS...] -- SPEC...  (runs the specs whose data/NAME 
     specs+=("$spec")
   done
   [ ${#specs[@]} -gt 0 ] || return 0
-  echo "simulating ${#specs[@]} beds on ${GRANHYDRO_THREADS:-all} cores" >&2
+  local threads=${GRANHYDRO_THREADS:-$(nproc)}
+  echo "simulating ${#specs[@]} beds on $threads threads" >&2
   rm -rf "$scratch"/*
-  granhydro simulate "${specs[@]}" "${args[@]}" ${GRANHYDRO_THREADS:+--threads "$GRANHYDRO_THREADS"} \
+  # --threads makes even one file an ensemble, so every run lands in STEM-seedK/
+  granhydro simulate "${specs[@]}" "${args[@]}" --threads "$threads" \
     --output "$scratch" --format json >/dev/null
   for spec in "${specs[@]}"; do
     name=$(basename "$spec" .toml)

@@ -25,6 +25,15 @@ impl CliError {
             CliError::Interrupted(_) => 130,
         }
     }
+    /// The same error with `context` before its message (e.g. which run of an ensemble).
+    pub fn prefixed(self, context: &str) -> CliError {
+        match self {
+            CliError::Input(m) => CliError::Input(format!("{context}: {m}")),
+            CliError::Numerical(m) => CliError::Numerical(format!("{context}: {m}")),
+            CliError::Io(m) => CliError::Io(format!("{context}: {m}")),
+            CliError::Interrupted(m) => CliError::Interrupted(format!("{context}: {m}")),
+        }
+    }
 }
 
 impl fmt::Display for CliError {

@@ -36,7 +36,8 @@ pub struct SimulateArgs {
     /// with errors from the spread between runs and the blocks, summary.json with every run's).
     #[arg(long, value_name = "SEEDS", conflicts_with_all = ["checkpoint", "trajectory"])]
     pub seeds: Option<String>,
-    /// Worker threads of an ensemble (default: the available cores; at most 4 per core).
+    /// Worker threads of an ensemble (default: the available cores; at most 4 per core); with
+    /// one file and no `--seeds`, an ensemble of that one run (DIR/STEM-seedK/ and DIR/STEM/).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Save the state here every tenth of the run and at its end; when the file exists the run
@@ -91,16 +92,12 @@ pub(crate) fn read_spec(path: &Path) -> Result<SimSpec, CliError> {
 
 /// Runs `granhydro simulate`: one run, or an ensemble (several files or `--seeds`).
 pub fn run(args: SimulateArgs) -> Result<(), CliError> {
+    // several files, --seeds or --threads make an ensemble
     let [path] = args.spec.as_slice() else {
         return crate::simulate_ensemble::run(&args);
     };
-    if args.seeds.is_some() {
+    if args.seeds.is_some() || args.threads.is_some() {
         return crate::simulate_ensemble::run(&args);
-    }
-    if args.threads.is_some() {
-        return Err(CliError::Input(
-            "--threads sets the workers of an ensemble: give several files or --seeds".into(),
-        ));
     }
     let mut spec = read_spec(path)?;
     if let Some(seed) = args.seed {

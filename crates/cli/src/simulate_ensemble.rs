@@ -154,42 +154,63 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let dir = args.output.as_deref().ok_or_else(|| {
         CliError::Input("an ensemble writes its runs into --output DIR: give one".into())
     })?;
-    let (members, names) = members(args, dir)?;
-    let inputs: Vec<&Path> = args.spec.iter().map(PathBuf::as_path).collect();
-    for m in &members {
-        check_output_dir(&m.dir, &inputs)?;
-    }
-    for name in &names {
-        check_output_dir(&dir.join(name), &inputs)?;
+    let single = [
+        ("--seed", args.seed.is_some()),
+        ("--checkpoint", args.checkpoint.is_some()),
+        ("--trajectory", args.trajectory.is_some()),
+    ];
+    if let Some((flag, _)) = single.iter().find(|(_, given)| *given) {
+        return Err(CliError::Input(format!(
+            "{flag} belongs to a single run: an ensemble (several files, --seeds or --threads) \
+             runs each file at its own seed or at --seeds, without checkpoints or trajectories"
+        )));
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = crate::limits::check_threads(args.threads, cores)?;
+    let (members, names) = members(args, dir)?;
+    let mut dirs: Vec<PathBuf> = members.iter().map(|m| m.dir.clone()).collect();
+    dirs.extend(names.iter().map(|n| dir.join(n)));
+    if let Some(d) = dirs
+        .iter()
+        .enumerate()
+        .find_map(|(i, d)| dirs[..i].contains(d).then_some(d))
+    {
+        return Err(CliError::Input(format!(
+            "two runs of the ensemble would write into {}: rename a file (a file's runs go to \
+             STEM-seedK/, their combination to STEM/)",
+            d.display()
+        )));
+    }
+    let inputs: Vec<&Path> = args.spec.iter().map(PathBuf::as_path).collect();
+    for d in &dirs {
+        check_output_dir(d, &inputs)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| CliError::Numerical(format!("cannot start {threads} threads: {e}")))?;
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<(Results, f64)> = pool.install(|| {
+    let results: Vec<(Results, serde_json::Value)> = pool.install(|| {
         members
             .par_iter()
             .map(|m| {
-                let r = run_one(m)?;
+                let name = m.dir.file_name().unwrap_or_default().to_string_lossy();
+                // each run's files are written as soon as it ends, so one failing run loses
+                // only itself
+                let (r, seconds) = run_one(m).map_err(|e| e.prefixed(&format!("run {name}")))?;
+                let summary = summary_json(&r, seconds)?;
+                write_outputs(&m.dir, &r, &summary)?;
                 let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                warn!(
-                    "simulate: {} done ({k} of {})",
-                    m.dir.file_name().unwrap_or_default().to_string_lossy(),
-                    members.len()
-                );
-                Ok(r)
+                warn!("simulate: {name} done ({k} of {})", members.len());
+                Ok((r, summary))
             })
             .collect::<Result<Vec<_>, CliError>>()
     })?;
-    let mut written = Vec::new();
-    for (m, (r, seconds)) in members.iter().zip(&results) {
-        let summary = summary_json(r, *seconds)?;
-        write_outputs(&m.dir, r, &summary)?;
-        written.push((m, r, summary));
-    }
+    let written: Vec<(&Member, &Results, serde_json::Value)> = members
+        .iter()
+        .zip(&results)
+        .map(|(m, (r, summary))| (m, r, summary.clone()))
+        .collect();
     let mut combined = serde_json::Map::new();
     for (file, name) in names.iter().enumerate() {
         let runs: Vec<_> = written

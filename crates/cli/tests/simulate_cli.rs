@@ -450,15 +450,25 @@ fn an_ensemble_refuses_what_it_cannot_do() {
         assert_eq!(code, 2, "{err}");
         assert!(err.contains(says), "{err}");
     }
-    let (code, _, err) = granhydro(&["simulate", &spec, "--threads", "2"]);
+    for ensemble in [["--threads", "2"], ["--seeds", "1..2"]] {
+        let (code, _, err) = granhydro(&["simulate", &spec, ensemble[0], ensemble[1]]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("--output DIR"), "{err}");
+    }
+    // what belongs to a single run is refused, not ignored, with several files
+    let other = spec_file("ens-other.toml", BED);
+    for single in [["--seed", "4"], ["--checkpoint", "state.json"]] {
+        let (code, _, err) = granhydro(&[
+            "simulate", &spec, &other, "--output", &out_s, single[0], single[1],
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("belongs to a single run"), "{err}");
+    }
+    // ens-bad.toml at its seed 3 writes ens-bad-seed3/, the combination of ens-bad-seed3.toml too
+    let clash = spec_file("ens-bad-seed3.toml", BED);
+    let (code, _, err) = granhydro(&["simulate", &spec, &clash, "--output", &out_s]);
     assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("--threads sets the workers of an ensemble"),
-        "{err}"
-    );
-    let (code, _, err) = granhydro(&["simulate", &spec, "--seeds", "1..2"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--output DIR"), "{err}");
+    assert!(err.contains("would write into"), "{err}");
     let (code, _, err) = granhydro(&["simulate", &spec, &spec, "--output", &out_s]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("two simulation files are named"), "{err}");

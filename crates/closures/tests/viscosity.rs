@@ -95,14 +95,20 @@ fn the_dilute_limits() {
         let nu = (1.0 - 0.25 * (1.0 - e) * (1.0 - e)) * (1.0 - c / 64.0);
         let zeta = 5.0 / 12.0 * (1.0 - e * e) * (1.0 + 3.0 * c / 32.0);
         assert!(rel(dilute.shear, eta0(t) / (nu - zeta / 2.0)) < 1e-15);
-        if c == 0.0 {
-            assert!(rel(nu - zeta / 2.0, (13.0 + 12.0 * e - e * e) / 24.0) < 1e-15);
-        }
+
         // Lun et al.: η0/(η(2 − η)) with η = (1 + ε)/2
         let lun = closure("lun", e).viscosities(State::new(1e-12, t)).unwrap();
         let h = 0.5 * (1.0 + e);
         assert!(rel(lun.shear, eta0(t) / (h * (2.0 - h))) < 1e-10, "ε = {e}");
     }
+    // at ε = 1/√2 the Sonine coefficient vanishes (1 − 2ε² = 0), so the dilute η* is the
+    // first-Sonine 24/(13 + 12ε − ε²) computed by hand, independent of the code's factors
+    let e = std::f64::consts::FRAC_1_SQRT_2;
+    assert!(granhydro_closures::garzo_dufty::GarzoDufty::sonine_coefficient(e).abs() < 1e-16);
+    let dilute = closure("brey-dufty-kim-santos", e)
+        .viscosities(State::new(0.2, 1.0))
+        .unwrap();
+    assert!(rel(dilute.shear, eta0(1.0) * 24.0 / (13.0 + 12.0 * e - e * e)) < 1e-15);
     // the elastic dilute gas: η0 = (4/15) κ0 (Eucken's ratio for a monatomic gas)
     assert!(rel(eta0(2.0), 4.0 / 15.0 * kappa0(2.0)) < 1e-15);
 }

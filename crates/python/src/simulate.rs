@@ -38,7 +38,11 @@ fn spec_keys(source: &Bound<'_, PyAny>) -> PyResult<Value> {
             path.display()
         ))
     })?;
-    let json = path.extension().is_some_and(|e| e == "json");
+    // the CLI's rule for a file's format (a name ending in .json, any case, is JSON)
+    let json = matches!(
+        granhydro_experiment::table::SpecFormat::of(&path),
+        granhydro_experiment::table::SpecFormat::Json
+    );
     let parsed = if json {
         serde_json::from_str::<Value>(&text).map_err(|e| e.to_string())
     } else {

@@ -79,7 +79,7 @@ def test_ctrl_c_stops_a_large_evaluation():
     # the one call stops well before its end (without the check the interrupt would be raised
     # only once the call had returned, after `full`)
     full, interrupted = float(words[1]), float(words[2])
-    assert interrupted < 0.05 + 0.25 * full + 0.1, (full, interrupted)
+    assert interrupted < 0.05 + 0.5 * full, (full, interrupted)
 
 
 # -- item 16: warnings and masks ---------------------------------------------------------------

@@ -4,8 +4,8 @@ on a Dask LocalCluster, each run equal to its serial self."""
 
 import csv
 import json
+import os
 import pickle
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -29,10 +29,11 @@ def without_wall_time(summary):
 
 
 def cli():
-    """The CLI binary the Rust tests built, if any (the comparison with it is skipped
-    otherwise)."""
-    path = REPO / "target" / "release" / "granhydro"
-    return path if path.exists() else shutil.which("granhydro")
+    """The CLI binary of the same build (`GRANHYDRO_CLI`, set by .ci/test to the one its Rust
+    tests built), or None: the comparison with it is skipped rather than made against a
+    binary of another build."""
+    path = os.environ.get("GRANHYDRO_CLI")
+    return path if path and os.path.exists(path) else None
 
 
 def test_the_study_beds_ship_as_simulation_files():
@@ -154,7 +155,14 @@ def test_combined_runs_pool_their_blocks():
     other = gh.simulate(short_bed(0.3), seed=1, run={"bin_width": 0.5})
     with pytest.raises(gh.InputError, match="not of one bed"):
         gh.combine([runs[0], other])
+    with pytest.raises(gh.InputError, match="not of one bed"):
+        gh.combine([runs[0], gh.simulate(short_bed(), seed=9, particles=45)])
+    with pytest.raises(gh.InputError, match="given twice"):
+        gh.combine([runs[0], runs[0]])
     assert pickle.loads(pickle.dumps(e)).summary == e.summary
+    back = pickle.loads(pickle.dumps(runs[0]))
+    with pytest.raises(ValueError):
+        back.profile["n"][0] = 1.0
 
 
 def test_an_ensemble_on_a_local_cluster_equals_the_serial_runs():

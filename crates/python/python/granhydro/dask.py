@@ -26,7 +26,7 @@ from typing import Any, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from . import Sweep, SweepResult
+from . import InputError, Sweep, SweepResult
 from .simulation import SimulationResult
 from .simulation import simulate as _simulate_here
 
@@ -69,9 +69,14 @@ def simulate(client: Any, specs: Union[Any, Sequence[Any]], seeds: Optional[Sequ
     in order (spec-major), each the same, bit for bit, as the run on one machine; pool the runs
     of one spec with :func:`granhydro.combine`. A path must be readable on the workers: give a
     dict (``granhydro.examples.simulation(name)``) for a remote cluster."""
+    for key in ("seed", "checkpoint"):
+        if key in overrides:
+            raise InputError(f"granhydro.dask.simulate: {key}= belongs to one run; give the "
+                             f"seeds as seeds=[...] (every task keeps no checkpoint)")
     if isinstance(specs, (str, Mapping)) or hasattr(specs, "__fspath__"):
         specs = [specs]
-    runs = [(spec, seed) for spec in specs for seed in (seeds if seeds is not None else [None])]
+    seeds = [None] if seeds is None else list(seeds)
+    runs = [(spec, seed) for spec in specs for seed in seeds]
     futures = [client.submit(_simulate_here, spec, seed=seed, pure=False, **overrides)
                for spec, seed in runs]
     return client.gather(futures)

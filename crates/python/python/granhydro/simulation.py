@@ -142,6 +142,15 @@ class SimulationResult:
             "thermal": None if phases is None else phases["thermal"],
         }
 
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        # unpickled arrays come back writable: make them read-only again
+        self.__dict__.update(state)
+        for value in state.values():
+            if isinstance(value, dict):
+                for column in value.values():
+                    if isinstance(column, np.ndarray):
+                        column.setflags(write=False)
+
     def __repr__(self) -> str:
         collisions = self.summary.get("collisions", {}).get("total")
         return (f"<granhydro.SimulationResult: {self.summary.get('measured_time')} measured, "
@@ -172,8 +181,23 @@ class EnsembleResult:
 
 def combine(results: Sequence[SimulationResult]) -> EnsembleResult:
     """Runs of one bed (the same simulation file, different seeds) combined as ``granhydro
-    simulate --seeds`` combines them; runs of different beds are refused (``InputError``)."""
+    simulate --seeds`` combines them; runs whose files differ in more than the seed, or a seed
+    given twice, are refused (``InputError``)."""
     results = list(results)
+    from . import InputError
+
+    def bed(r: SimulationResult) -> str:
+        config = json.loads(json.dumps(r.config))
+        config["run"].pop("seed", None)
+        return json.dumps(config, sort_keys=True)
+
+    if any(bed(r) != bed(results[0]) for r in results[1:]):
+        raise InputError("combine: the runs are not of one bed: their simulation files differ "
+                         "in more than the seed")
+    seeds = [r.config["run"]["seed"] for r in results]
+    if len(set(seeds)) != len(seeds):
+        raise InputError(f"combine: a seed is given twice ({seeds}): the same run counted twice "
+                         "would shrink the errors")
     combined = _granhydro._combine([json.dumps(r._run) for r in results])
     return EnsembleResult(results, json.loads(combined))
 
