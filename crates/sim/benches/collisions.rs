@@ -1,5 +1,6 @@
 //! Collision throughput on one core: N = 10⁴ elastic hard spheres in a periodic cube at
-//! φ = 0.1 and 0.3, and the study's vibrated bed (N = 60, D = 9 mm, d = 1.84 mm, 50 Hz, Γ = 15).
+//! φ = 0.1, 0.3 and 0.45 (the densities of the comparison with Smallenburg's EDMD), and the
+//! study's vibrated bed (N = 60, D = 9 mm, d = 1.84 mm, 50 Hz, Γ = 15).
 //! Prints collisions per second, events per collision and memory per grain.
 //!
 //! Run with `cargo bench --bench collisions`.
@@ -57,7 +58,7 @@ fn measure(sim: &mut Simulation, collisions: u64, step: f64) -> (u64, u64, f64, 
 }
 
 fn main() {
-    let cases: [(&str, SimSpec, f64, f64, u64); 3] = [
+    let cases: [(&str, SimSpec, f64, f64, u64); 4] = [
         (
             "periodic cube N=10^4 phi=0.1, elastic",
             cube(0.1),
@@ -68,6 +69,13 @@ fn main() {
         (
             "periodic cube N=10^4 phi=0.3, elastic",
             cube(0.3),
+            5.0,
+            1.0,
+            5_000_000,
+        ),
+        (
+            "periodic cube N=10^4 phi=0.45, elastic",
+            cube(0.45),
             5.0,
             1.0,
             5_000_000,

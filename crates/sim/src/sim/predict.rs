@@ -7,6 +7,7 @@ use super::{EventKind, Scheduled, SimError, Simulation};
 use crate::cells::Crossing;
 use crate::dynamics::Particle;
 use crate::pair;
+use std::mem::MaybeUninit;
 
 /// Whether event a comes before event b (ties by [`EventKind::rank`]).
 #[inline]
@@ -246,19 +247,33 @@ impl Simulation {
         // In three passes, so that the middle one, with the square root and the division,
         // runs over plain arrays and vectorizes: the quadratic's coefficients per member
         // (gathers), the contact times, the earliest.
-        let (mut b, mut c, mut v2) = ([0.0; GATHER], [0.0; GATHER], [0.0; GATHER]);
+        // The three arrays are left uninitialized (zeroing their 1.9 KB on every prediction
+        // cost several per cent of a run); only the first n entries are ever read, each after
+        // the first pass wrote it.
+        let mut b = [MaybeUninit::<f64>::uninit(); GATHER];
+        let mut c = [MaybeUninit::<f64>::uninit(); GATHER];
+        let mut v2 = [MaybeUninit::<f64>::uninit(); GATHER];
         for m in 0..n {
             let q = &particles[ids[m] as usize];
             let (dr, dv) = relative::<GRAVITY>(seen[from[m] as usize], p, q, now, g);
-            (b[m], c[m], v2[m]) = pair::contact_terms(dr, dv);
+            let (bm, cm, vm) = pair::contact_terms(dr, dv);
+            b[m].write(bm);
+            c[m].write(cm);
+            v2[m].write(vm);
         }
         // the contact times overwrite b (each b[m] is read once, by its own time)
         for m in 0..n {
-            b[m] = pair::time_from_terms(b[m], c[m], v2[m]);
+            // SAFETY: the loop above wrote b[m], c[m] and v2[m] for every m < n.
+            let t = unsafe {
+                pair::time_from_terms(b[m].assume_init(), c[m].assume_init(), v2[m].assume_init())
+            };
+            b[m].write(t);
         }
         for m in 0..n {
-            if b[m] <= best.time {
-                best.offer(b[m], ids[m] as usize);
+            // SAFETY: written by the loop above for every m < n.
+            let t = unsafe { b[m].assume_init() };
+            if t <= best.time {
+                best.offer(t, ids[m] as usize);
             }
         }
         best.partner.map(|k| Scheduled {
