@@ -308,10 +308,7 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
     /// finite, η > 0 and η_b ≥ 0; [`ClosureError::NotSupplied`] (naming the closures that do
     /// supply them) for a theory without them.
     fn viscosities(&self, state: State) -> Result<Viscosities, ClosureError> {
-        check_state(state, self.max_density(), self.pair_correlation())?;
-        if let Some(error) = self.domain().check(self.name(), state) {
-            return Err(error);
-        }
+        check_in_domain(self, state)?;
         let Some(v) = self.evaluate_viscosities(state) else {
             return Err(ClosureError::NotSupplied {
                 closure: self.name(),
@@ -323,19 +320,12 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
             ("shear viscosity", v.shear, v.shear > 0.0, "η > 0"),
             ("bulk viscosity", v.bulk, v.bulk >= 0.0, "η_b ≥ 0"),
         ];
-        for (quantity, value, ok, expected) in rules {
-            if !ok || !value.is_finite() {
-                return Err(ClosureError::NonPhysical {
-                    closure: self.name(),
-                    quantity,
-                    value,
-                    density: state.density,
-                    temperature: state.temperature,
-                    expected,
-                });
+        match rules.iter().find(|r| !(r.2 && r.1.is_finite())) {
+            Some(&(quantity, value, _, expected)) => {
+                Err(non_physical(self.name(), quantity, value, state, expected))
             }
+            None => Ok(v),
         }
-        Ok(v)
     }
 
     /// ∂/∂n* and ∂/∂T* of the coefficients. Default: central differences with step
@@ -371,10 +361,7 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
     /// state otherwise); every returned value finite
     /// (`mu` may be +∞ only at n* = 0, where `n_mu` carries the finite information).
     fn coefficients(&self, state: State) -> Result<Coefficients, ClosureError> {
-        check_state(state, self.max_density(), self.pair_correlation())?;
-        if let Some(error) = self.domain().check(self.name(), state) {
-            return Err(error);
-        }
+        check_in_domain(self, state)?;
         let c = self.evaluate(state);
         for (quantity, v) in c.fields() {
             let allowed_infinite = quantity == "mu" && state.density == 0.0 && v == f64::INFINITY;
@@ -387,17 +374,40 @@ pub trait Closure: std::fmt::Debug + Send + Sync {
                 });
             }
         }
-        if let Some((quantity, value, expected)) = c.unphysical() {
-            return Err(ClosureError::NonPhysical {
-                closure: self.name(),
-                quantity,
-                value,
-                density: state.density,
-                temperature: state.temperature,
-                expected,
-            });
+        match c.unphysical() {
+            Some((quantity, value, expected)) => {
+                Err(non_physical(self.name(), quantity, value, state, expected))
+            }
+            None => Ok(c),
         }
-        Ok(c)
+    }
+}
+
+/// The checks every checked evaluation starts with: a valid state ([`check_state`]) inside the
+/// closure's [`Domain`].
+fn check_in_domain<C: Closure + ?Sized>(closure: &C, state: State) -> Result<(), ClosureError> {
+    check_state(state, closure.max_density(), closure.pair_correlation())?;
+    match closure.domain().check(closure.name(), state) {
+        Some(error) => Err(error),
+        None => Ok(()),
+    }
+}
+
+/// [`ClosureError::NonPhysical`] for `quantity` = `value` at `state`, `expected` the rule.
+fn non_physical(
+    closure: &'static str,
+    quantity: &'static str,
+    value: f64,
+    state: State,
+    expected: &'static str,
+) -> ClosureError {
+    ClosureError::NonPhysical {
+        closure,
+        quantity,
+        value,
+        density: state.density,
+        temperature: state.temperature,
+        expected,
     }
 }
 

@@ -161,6 +161,18 @@ pub fn _coefficients(
     })
 }
 
+/// A closure's refusal of state `i` of an evaluation, naming the state.
+fn state_error(n: &[f64], t: &[f64], i: usize, e: &granhydro_closures::ClosureError) -> PyErr {
+    closure_error_in(
+        &format!(
+            "state {i} (n* = {}, T* = {})",
+            short_number(n[i]),
+            short_number(t[i])
+        ),
+        e,
+    )
+}
+
 /// States evaluated between two looks at the stop request (a few milliseconds' work), and the
 /// size from which an evaluation runs interruptibly (`crate::interrupt`): below it the call is
 /// over before a Ctrl-C could matter, and spawns no thread.
@@ -424,16 +436,7 @@ impl PyClosure {
         } else {
             interruptible(py, |stop| evaluate_all(closure, ns, ts, Some(stop)))?
         };
-        let out = out.map_err(|(i, e)| {
-            closure_error_in(
-                &format!(
-                    "state {i} (n* = {}, T* = {})",
-                    short_number(ns[i]),
-                    short_number(ts[i])
-                ),
-                &e,
-            )
-        })?;
+        let out = out.map_err(|(i, e)| state_error(ns, ts, i, &e))?;
         warn_above_packing(py, closure, ns)?;
         let [f, dfdn, pc, kappa, mu, n_mu] = out;
         Ok(Coefficients {
@@ -475,16 +478,7 @@ impl PyClosure {
                 })
             })
             .map_err(internal)?
-            .map_err(|(i, e)| {
-                closure_error_in(
-                    &format!(
-                        "state {i} (n* = {}, T* = {})",
-                        short_number(ns[i]),
-                        short_number(ts[i])
-                    ),
-                    &e,
-                )
-            })?;
+            .map_err(|(i, e)| state_error(ns, ts, i, &e))?;
         let d = PyDict::new(py);
         d.set_item(
             "shear",

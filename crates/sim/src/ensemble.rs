@@ -109,25 +109,13 @@ pub fn combine_profiles(runs: &[&Profiles]) -> Result<Profiles, EnsembleError> {
         .copied()
         .unwrap_or(first);
     let blocks: usize = runs.iter().map(|p| p.blocks).sum();
-    let mut out = Profiles {
-        z: longest.z.clone(),
-        blocks,
-        fraction_above: runs
-            .iter()
-            .map(|p| p.fraction_above * p.blocks as f64)
-            .sum::<f64>()
-            / (blocks.max(1) as f64),
-        n: Vec::new(),
-        n_err: Vec::new(),
-        t_z: Vec::new(),
-        t_x: Vec::new(),
-        t: Vec::new(),
-        t_z_err: Vec::new(),
-        t_x_err: Vec::new(),
-        t_err: Vec::new(),
-        v_z_mean: Vec::new(),
-        ..(*first).clone()
-    };
+    let mut out = Profiles::empty(first.bin_width, first.area, blocks);
+    out.z = longest.z.clone();
+    out.fraction_above = runs
+        .iter()
+        .map(|p| p.fraction_above * p.blocks as f64)
+        .sum::<f64>()
+        / (blocks.max(1) as f64);
     for k in 0..out.z.len() {
         let n = pool(
             &runs

@@ -59,6 +59,29 @@ pub struct Profiles {
     pub fraction_above: f64,
 }
 
+impl Profiles {
+    /// Profiles without bins yet, of bins `bin_width` wide over the cross-section `area`, from
+    /// `blocks` complete blocks (the bins are pushed by whoever fills them).
+    pub fn empty(bin_width: f64, area: f64, blocks: usize) -> Profiles {
+        Profiles {
+            bin_width,
+            area,
+            z: Vec::new(),
+            n: Vec::new(),
+            n_err: Vec::new(),
+            t_z: Vec::new(),
+            t_x: Vec::new(),
+            t: Vec::new(),
+            t_z_err: Vec::new(),
+            t_x_err: Vec::new(),
+            t_err: Vec::new(),
+            v_z_mean: Vec::new(),
+            blocks,
+            fraction_above: 0.0,
+        }
+    }
+}
+
 /// Mean temperatures of one bin from its sums: (T_z, T_x, T) with T = T_z/3 + 2T_x/3
 /// (Huan et al., Phys. Rev. E 69, 041302 (2004), §IV.B: the theory's T from the measured
 /// components), or `None` without grain-samples.
@@ -107,22 +130,7 @@ impl ProfileSums {
         let bins = (total.len().saturating_sub(1)) / STRIDE;
         let volume = area * self.bin_width;
         let blocks: Vec<&[f64]> = self.sums.complete_blocks(now).collect();
-        let mut p = Profiles {
-            bin_width: self.bin_width,
-            area,
-            z: Vec::new(),
-            n: Vec::new(),
-            n_err: Vec::new(),
-            t_z: Vec::new(),
-            t_x: Vec::new(),
-            t: Vec::new(),
-            t_z_err: Vec::new(),
-            t_x_err: Vec::new(),
-            t_err: Vec::new(),
-            v_z_mean: Vec::new(),
-            blocks: blocks.len(),
-            fraction_above: 0.0,
-        };
+        let mut p = Profiles::empty(self.bin_width, area, blocks.len());
         let binned: f64 = (0..bins).map(|k| entry(&total, 1 + STRIDE * k)).sum();
         if self.above > 0.0 {
             p.fraction_above = self.above / (self.above + binned);
